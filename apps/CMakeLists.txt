@@ -1,0 +1,6 @@
+foreach(app predmap_process predmap_sim)
+  add_executable(${app} ${app}.cpp)
+  target_link_libraries(${app} PRIVATE predmap)
+  predmap_target_options(${app})
+  install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()

@@ -1,0 +1,47 @@
+#pragma once
+/// \file pcd_file.h
+/// \brief Checked PCD reading and writing: every failure (missing, corrupt or truncated
+/// file, a cloud without x y z, an unwritable path) is a predmap::Error naming the path,
+/// never a crash. (pcl::io::loadPCDFile can crash on some corrupt headers.)
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/conversions.h>
+#include <pcl/point_cloud.h>
+
+#include <Eigen/Geometry>
+
+#include <string>
+
+namespace predmap {
+
+namespace detail {
+/// Reads and validates a PCD file into a blob. Throws predmap::Error.
+void readPcdBlob(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f& origin,
+                 Eigen::Quaternionf& orientation);
+/// Writes a blob as binary-compressed PCD. Throws predmap::Error.
+void writePcdBlob(const std::string& path, const pcl::PCLPointCloud2& blob,
+                  const Eigen::Vector4f& origin, const Eigen::Quaternionf& orientation);
+}  // namespace detail
+
+/// Loads a PCD file with at least the fields x, y and z, keeping its VIEWPOINT in
+/// sensor_origin_ / sensor_orientation_.
+template <typename PointT>
+void loadPcd(const std::string& path, pcl::PointCloud<PointT>& cloud) {
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  detail::readPcdBlob(path, blob, origin, orientation);
+  pcl::fromPCLPointCloud2(blob, cloud);
+  cloud.sensor_origin_ = origin;
+  cloud.sensor_orientation_ = orientation;
+}
+
+/// Saves a cloud as binary-compressed PCD with its VIEWPOINT.
+template <typename PointT>
+void savePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
+  pcl::PCLPointCloud2 blob;
+  pcl::toPCLPointCloud2(cloud, blob);
+  detail::writePcdBlob(path, blob, cloud.sensor_origin_, cloud.sensor_orientation_);
+}
+
+}  // namespace predmap

@@ -1,0 +1,28 @@
+add_library(predmap
+  grid/grid_geometry.cpp
+  filters/grid_cloud.cpp
+  filters/height_grid_projection.cpp
+  filters/median_filter_3x3.cpp
+  segmentation/grid_normals.cpp
+  sim/scene.cpp
+  sim/depth_camera.cpp
+  sim/scenarios.cpp
+  io/grid_png.cpp
+  io/grid_pcd.cpp
+  io/pcd_file.cpp
+)
+add_library(predmap::predmap ALIAS predmap)
+predmap_target_options(predmap)
+target_include_directories(predmap PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+target_link_libraries(predmap PUBLIC pcl_common pcl_io pcl_filters pcl_features pcl_search
+                                     pcl_kdtree pcl_segmentation octomap octomath Eigen3::Eigen)
+set_target_properties(predmap PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+include(GNUInstallDirs)
+install(TARGETS predmap EXPORT predmapTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

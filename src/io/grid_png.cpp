@@ -1,0 +1,59 @@
+#include <predmap/common/error.h>
+#include <predmap/io/grid_png.h>
+
+#include <pcl/io/png_io.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+
+namespace predmap {
+
+namespace {
+// A few stops of the viridis colour map, interpolated linearly.
+std::array<std::uint8_t, 3> ramp(float t) {
+  static constexpr float stops[5][3] = {
+      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  t = std::clamp(t, 0.f, 1.f) * 4.f;
+  const int i = std::min(static_cast<int>(t), 3);
+  const float f = t - i;
+  std::array<std::uint8_t, 3> c{};
+  for (int k = 0; k < 3; ++k)
+    c[k] = static_cast<std::uint8_t>(stops[i][k] + f * (stops[i + 1][k] - stops[i][k]) + 0.5f);
+  return c;
+}
+}  // namespace
+
+RgbImage renderHeights(const HeightGrid& grid, float min_z, float max_z) {
+  if (!(min_z < max_z)) {
+    const auto known = grid.data().isFinite();
+    min_z = known.any() ? known.select(grid.data(), INFINITY).minCoeff() : 0.f;
+    max_z = known.any() ? known.select(grid.data(), -INFINITY).maxCoeff() : 1.f;
+    if (!(min_z < max_z)) max_z = min_z + 1.f;
+  }
+  RgbImage img;
+  img.width = grid.cols();
+  img.height = grid.rows();
+  img.rgb.assign(3 * grid.size(), 0);
+  for (int r = 0; r < grid.rows(); ++r) {
+    const float* h = grid.row(r);
+    // Image row 0 is the top, i.e. the largest y: flip.
+    std::uint8_t* out = img.rgb.data() + 3 * static_cast<std::size_t>(grid.rows() - 1 - r) * img.width;
+    for (int c = 0; c < grid.cols(); ++c) {
+      if (!std::isfinite(h[c])) continue;
+      const auto col = ramp((h[c] - min_z) / (max_z - min_z));
+      std::copy(col.begin(), col.end(), out + 3 * c);
+    }
+  }
+  return img;
+}
+
+void savePng(const std::string& path, const RgbImage& image) {
+  // pcl::io::saveRgbPNGFile does not report failure, so probe writability first.
+  if (!std::ofstream(path, std::ios::binary))
+    throw Error("savePng: cannot write '" + path + "'");
+  pcl::io::saveRgbPNGFile(path, image.rgb.data(), image.width, image.height);
+}
+
+}  // namespace predmap

@@ -1,0 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable for the suite keeps the PCL-heavy link steps few; ctest lists every test.
+add_executable(predmap_tests
+  grid/test_grid_geometry.cpp
+  grid/test_grid_layer.cpp
+  filters/test_grid_cloud.cpp
+  filters/test_height_grid_projection.cpp
+  filters/test_median_filter_3x3.cpp
+  segmentation/test_grid_normals.cpp
+  sim/test_depth_camera.cpp
+  io/test_grid_png.cpp
+  io/test_pcd_file.cpp
+  real/test_real_recordings.cpp
+)
+target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(predmap_tests PRIVATE predmap GTest::gtest_main)
+predmap_target_options(predmap_tests)
+gtest_discover_tests(predmap_tests DISCOVERY_TIMEOUT 60)
+
+# Custom point types go through PCL_NO_PRECOMPILE, which must be set for the whole TU.
+add_executable(predmap_tests_custom_point filters/test_projection_custom_point.cpp)
+target_link_libraries(predmap_tests_custom_point PRIVATE predmap GTest::gtest_main)
+predmap_target_options(predmap_tests_custom_point)
+gtest_discover_tests(predmap_tests_custom_point DISCOVERY_TIMEOUT 60)
+
+if(PREDMAP_BUILD_APPS)
+  add_test(NAME apps.predmap_sim_and_process
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_apps.sh
+                   $<TARGET_FILE:predmap_sim> $<TARGET_FILE:predmap_process>
+                   ${PROJECT_SOURCE_DIR}/pcd/fig5)
+endif()
+
+# Installs into a temporary prefix and builds a tiny consumer with find_package(predmap).
+# Skipped under sanitizers: it tests packaging, not code, and the consumer is not sanitized.
+if(NOT PREDMAP_SANITIZE)
+  add_test(NAME install.find_package_consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_consumer.sh
+                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
+  set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 600)
+endif()

@@ -1,0 +1,36 @@
+#pragma once
+// Shared helpers for the test suite: the real-data folder and small cloud builders.
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace predmap_test {
+
+/// The folder of real recordings (../shared/data/real), from PREDMAP_REAL_DATA; empty if
+/// unset or absent, in which case tests GTEST_SKIP() with a message.
+inline std::string realDataDir() {
+  const char* env = std::getenv("PREDMAP_REAL_DATA");
+  if (!env || !*env || !std::filesystem::is_directory(env)) return {};
+  return env;
+}
+
+#define PREDMAP_REQUIRE_REAL_DATA(dir)                                                  \
+  const std::string dir = predmap_test::realDataDir();                                 \
+  if (dir.empty())                                                                     \
+  GTEST_SKIP() << "PREDMAP_REAL_DATA is unset or not a directory; skipping real-data " \
+                  "test (scripts/test sets it to ../shared/data/real when present)"
+
+template <typename PointT = pcl::PointXYZ>
+PointT makePoint(float x, float y, float z) {
+  PointT p;
+  p.x = x;
+  p.y = y;
+  p.z = z;
+  return p;
+}
+
+}  // namespace predmap_test
