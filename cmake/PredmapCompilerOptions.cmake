@@ -2,6 +2,9 @@
 # dependencies and consumers keep their own flags).
 function(predmap_target_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra)
+  # No code of ours reads errno after a math call; without this, std::sqrt keeps the grid
+  # kernels (normals) from vectorizing.
+  target_compile_options(${target} PRIVATE -fno-math-errno)
   if(PREDMAP_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)

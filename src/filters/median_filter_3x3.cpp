@@ -1,11 +1,15 @@
+#include <predmap/common/simd.h>
 #include <predmap/filters/median_filter_3x3.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace predmap {
 
 namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
 inline void sort2(float& a, float& b) {
   const float lo = std::min(a, b);
   b = std::max(a, b);
@@ -14,62 +18,149 @@ inline void sort2(float& a, float& b) {
 inline float med3(float a, float b, float c) {
   return std::max(std::min(a, b), std::min(std::max(a, b), c));
 }
-}  // namespace
 
-float MedianFilter3x3::windowMedian(const HeightGrid& in, int r, int c) {
-  const float centre = in(r, c);
-  if (std::isnan(centre)) return centre;
-  float v[9];
-  int n = 0;
-  for (int dr = -1; dr <= 1; ++dr) {
-    const int rr = r + dr;
-    if (rr < 0 || rr >= in.rows()) continue;
-    for (int dc = -1; dc <= 1; ++dc) {
-      const int cc = c + dc;
-      if (cc < 0 || cc >= in.cols()) continue;
-      const float h = in(rr, cc);
-      if (!std::isnan(h)) v[n++] = h;
-    }
-  }
-  std::nth_element(v, v + n / 2, v + n);
-  return v[n / 2];
-}
-
-void MedianFilter3x3::filterRow(const HeightGrid& in, int r, float* out) {
-  const int cols = in.cols();
-  const bool border_row = r == 0 || r == in.rows() - 1;
-  if (border_row || cols < 3) {
-    for (int c = 0; c < cols; ++c) out[c] = windowMedian(in, r, c);
-    return;
-  }
-  const float* up = in.row(r - 1);
-  const float* md = in.row(r);
-  const float* dn = in.row(r + 1);
-  float* lo = lo_.data();
-  float* mi = mid_.data();
-  float* hi = hi_.data();
-  unsigned char* bad = col_unknown_.data();
-  // Sort every column triple once; each is shared by three windows.
+// Sorts every column triple of rows up/md/dn once (each is shared by three windows) and
+// counts its unknown cells.
+PREDMAP_SIMD_CLONES
+void sortColumns(const float* __restrict up, const float* __restrict md,
+                 const float* __restrict dn, float* __restrict lo, float* __restrict mi,
+                 float* __restrict hi, int* __restrict unknown, int cols) {
   for (int c = 0; c < cols; ++c) {
     float a = up[c], b = md[c], d = dn[c];
+    unknown[c] = (a != a) + (b != b) + (d != d);
     sort2(a, b);
     sort2(b, d);
     sort2(a, b);
     lo[c] = a;
     mi[c] = b;
     hi[c] = d;
-    bad[c] = std::isnan(up[c]) | std::isnan(md[c]) | std::isnan(dn[c]);
   }
-  for (int c = 1; c < cols - 1; ++c) {
-    const float mx = std::max(std::max(lo[c - 1], lo[c]), lo[c + 1]);
-    const float mn = std::min(std::min(hi[c - 1], hi[c]), hi[c + 1]);
-    out[c] = med3(mx, med3(mi[c - 1], mi[c], mi[c + 1]), mn);
+}
+
+// The median of each window from its three sorted columns (arrays offset by one: entry c
+// is column c - 1). An unknown centre gives NaN; fix[c] flags the windows with a known
+// centre and unknown cells, which need the scalar median of their known cells. Returns
+// the number of flagged windows.
+PREDMAP_SIMD_CLONES
+int mergeColumns(const float* __restrict lo, const float* __restrict mi,
+                 const float* __restrict hi, const int* __restrict unknown,
+                 const float* __restrict md, float* __restrict out, int* __restrict fix,
+                 int cols) {
+  int flagged = 0;
+  for (int c = 0; c < cols; ++c) {
+    const float mx = std::max(std::max(lo[c], lo[c + 1]), lo[c + 2]);
+    const float mn = std::min(std::min(hi[c], hi[c + 1]), hi[c + 2]);
+    const float m = med3(mx, med3(mi[c], mi[c + 1], mi[c + 2]), mn);
+    const bool centre_known = md[c] == md[c];
+    out[c] = centre_known ? m : md[c];
+    fix[c] = centre_known & (unknown[c] + unknown[c + 1] + unknown[c + 2] != 0);
+    flagged += fix[c];
   }
-  // Windows with unknown cells and the two border columns take the scalar path.
-  out[0] = windowMedian(in, r, 0);
-  out[cols - 1] = windowMedian(in, r, cols - 1);
-  for (int c = 1; c < cols - 1; ++c)
-    if (bad[c - 1] | bad[c] | bad[c + 1]) out[c] = windowMedian(in, r, c);
+  return flagged;
+}
+}  // namespace
+
+namespace {
+constexpr int kLanes = 8;
+using Windows = float[9][kLanes];
+
+// Writes the 3x3 window of (r, c) into lane l. Unknown and outside cells are replaced
+// alternately by +inf and -inf (the first by +inf). With k of them, that adds ceil(k/2)
+// values above and floor(k/2) below all known ones, so the middle of the 9 is the upper
+// median of the 9 - k known values: the partial-window rule, computed by the same network.
+void gatherWindow(const HeightGrid& in, int r, int c, Windows& v, int l) {
+  int unknown = 0;
+  for (int dr = -1; dr <= 1; ++dr)
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int rr = r + dr, cc = c + dc;
+      const bool inside = rr >= 0 && rr < in.rows() && cc >= 0 && cc < in.cols();
+      const float h = inside ? in(rr, cc) : std::numeric_limits<float>::quiet_NaN();
+      const bool known = h == h;
+      v[(dr + 1) * 3 + dc + 1][l] = known ? h : ((unknown & 1) ? -kInf : kInf);
+      unknown += !known;
+    }
+}
+
+// One compare-exchange of the network across all lanes (rows a and b of the windows).
+inline void sortLanes(float* __restrict a, float* __restrict b) {
+  for (int l = 0; l < kLanes; ++l) {
+    const float x = a[l], y = b[l];
+    a[l] = std::min(x, y);
+    b[l] = std::max(x, y);
+  }
+}
+
+// The 19-exchange median-of-9 network on kLanes windows at once; the median ends in v[4].
+PREDMAP_SIMD_CLONES
+void median9(Windows& v) {
+  sortLanes(v[1], v[2]), sortLanes(v[4], v[5]), sortLanes(v[7], v[8]);
+  sortLanes(v[0], v[1]), sortLanes(v[3], v[4]), sortLanes(v[6], v[7]);
+  sortLanes(v[1], v[2]), sortLanes(v[4], v[5]), sortLanes(v[7], v[8]);
+  sortLanes(v[0], v[3]), sortLanes(v[5], v[8]), sortLanes(v[4], v[7]);
+  sortLanes(v[3], v[6]), sortLanes(v[1], v[4]), sortLanes(v[2], v[5]);
+  sortLanes(v[4], v[7]), sortLanes(v[4], v[2]), sortLanes(v[6], v[4]);
+  sortLanes(v[4], v[2]);
+}
+}  // namespace
+
+float MedianFilter3x3::windowMedian(const HeightGrid& in, int r, int c) {
+  if (std::isnan(in(r, c))) return in(r, c);
+  Windows v = {};
+  gatherWindow(in, r, c, v, 0);
+  median9(v);
+  return v[4][0];
+}
+
+void MedianFilter3x3::fixPartialWindows(const HeightGrid& in, HeightGrid& out) {
+  // Batched across the whole grid so that the lanes of the network stay full.
+  Windows v = {};
+  for (std::size_t start = 0; start < partial_.size(); start += kLanes) {
+    const int n = static_cast<int>(std::min<std::size_t>(kLanes, partial_.size() - start));
+    for (int l = 0; l < n; ++l) gatherWindow(in, partial_[start + l].x(), partial_[start + l].y(), v, l);
+    median9(v);
+    for (int l = 0; l < n; ++l) out(partial_[start + l]) = v[4][l];
+  }
+}
+
+void MedianFilter3x3::prepareBorder(int cols) {
+  // Cells beyond the border are virtual: -inf on every third column and +inf elsewhere, so
+  // any three consecutive virtual cells hold one -inf and two +inf. A window that reaches
+  // past one border (6 real cells) then holds one -inf and two +inf extra, and the median
+  // of its 9 values is the upper median of the 6 real ones; a corner window (4 real cells)
+  // holds two -inf and three +inf, giving the upper median of its 4. That is the
+  // partial-window rule, without a scalar path for the border. The phase k is chosen so
+  // that both corners see exactly one -inf among their two virtual row cells.
+  const int k = (cols % 3 == 0) ? 1 : 0;
+  border_row_.resize(static_cast<std::size_t>(cols));
+  for (int c = 0; c < cols; ++c) border_row_[c] = (c % 3 == k) ? -kInf : kInf;
+  const std::size_t n = static_cast<std::size_t>(cols) + 2;
+  lo_.resize(n);
+  mid_.resize(n);
+  hi_.resize(n);
+  unknown_.resize(n);
+  fix_.resize(n);
+  // The virtual column left and right of the grid, as a sorted triple: -inf, +inf, +inf.
+  for (std::size_t c : {std::size_t{0}, n - 1}) {
+    lo_[c] = -kInf;
+    mid_[c] = hi_[c] = kInf;
+    unknown_[c] = 0;
+  }
+}
+
+void MedianFilter3x3::filterRow(const HeightGrid& in, int r, float* out) {
+  const int cols = in.cols();
+  const float* md = in.row(r);
+  const float* up = r > 0 ? in.row(r - 1) : border_row_.data();
+  const float* dn = r + 1 < in.rows() ? in.row(r + 1) : border_row_.data();
+  sortColumns(up, md, dn, lo_.data() + 1, mid_.data() + 1, hi_.data() + 1, unknown_.data() + 1,
+              cols);
+  const int flagged = mergeColumns(lo_.data(), mid_.data(), hi_.data(), unknown_.data(), md, out,
+                                   fix_.data(), cols);
+  for (int c = 0, left = flagged; left > 0; ++c)
+    if (fix_[c]) {
+      partial_.emplace_back(r, c);
+      --left;
+    }
 }
 
 void MedianFilter3x3::filter(const HeightGrid& in, HeightGrid& out) {
@@ -78,13 +169,17 @@ void MedianFilter3x3::filter(const HeightGrid& in, HeightGrid& out) {
     copy_ = in;
     src = &copy_;
   }
-  const std::size_t cols = static_cast<std::size_t>(src->cols());
-  lo_.resize(cols);
-  mid_.resize(cols);
-  hi_.resize(cols);
-  col_unknown_.resize(cols);
   if (out.geometry() != src->geometry() || out.size() != src->size()) out.reset(src->geometry());
-  for (int r = 0; r < src->rows(); ++r) filterRow(*src, r, out.row(r));
+  const int rows = src->rows(), cols = src->cols();
+  if (rows < 2 || cols < 2) {  // the virtual border needs a real neighbour on each side
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) out(r, c) = windowMedian(*src, r, c);
+    return;
+  }
+  prepareBorder(cols);
+  partial_.clear();
+  for (int r = 0; r < rows; ++r) filterRow(*src, r, out.row(r));
+  fixPartialWindows(*src, out);
 }
 
 }  // namespace predmap

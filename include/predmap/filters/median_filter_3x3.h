@@ -23,7 +23,11 @@ namespace predmap {
 /// - a known centre whose window holds unknown cells, or reaches past the grid border, gets
 ///   the median of the known cells of its window (for an even count, the upper of the two
 ///   middle values). This is exactly what pcl::MedianFilter does on the organized form.
-/// Such windows take a scalar path; all others take the vectorized one.
+/// Windows with a known centre and unknown cells are gathered, eight at a time, into a
+/// median-of-9 sorting network with the unknown cells replaced by +-inf; all others, the
+/// border ones included (through virtual +-inf cells, see prepareBorder), take the
+/// column-reuse path. Known heights
+/// are expected to be finite, as the projection produces them.
 class MedianFilter3x3 {
 public:
   using Ptr = std::shared_ptr<MedianFilter3x3>;
@@ -33,12 +37,15 @@ public:
   void filter(const HeightGrid& in, HeightGrid& out);
 
 private:
+  void prepareBorder(int cols);
   void filterRow(const HeightGrid& in, int r, float* out);
+  void fixPartialWindows(const HeightGrid& in, HeightGrid& out);
   static float windowMedian(const HeightGrid& in, int r, int c);
 
   // Scratch rows reused between calls so that a cycle does not allocate.
-  std::vector<float> lo_, mid_, hi_;
-  std::vector<unsigned char> col_unknown_;
+  std::vector<float> lo_, mid_, hi_, border_row_;
+  std::vector<int> unknown_, fix_;
+  std::vector<Index> partial_;  // windows with a known centre and unknown cells
   HeightGrid copy_;  // used only when filtering in place
 };
 

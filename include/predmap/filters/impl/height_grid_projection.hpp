@@ -3,6 +3,7 @@
 /// \brief Template bodies of HeightGridProjection<PointT>.
 
 #include <predmap/common/error.h>
+#include <predmap/common/simd.h>
 #include <predmap/filters/grid_cloud.h>
 #include <predmap/filters/height_grid_projection.h>
 
@@ -22,18 +23,50 @@ struct ProjectionParams {
   float min_z, max_z;
 };
 
-/// Projects one point. Non-finite coordinates make fc or fr NaN or infinite, so the single
-/// range test rejects them together with the points outside the grid or the band: no
-/// separate finiteness check in the hot loop.
-inline void projectPoint(const ProjectionParams& p, float* cells, float x, float y, float z) {
-  const Eigen::Vector3f v(x, y, z);
-  const float fc = p.cx.dot(v) + p.ox;
-  const float fr = p.cy.dot(v) + p.oy;
-  const float h = p.cz.dot(v) + p.oz;
-  if (fc >= 0.f && fc < p.cols && fr >= 0.f && fr < p.rows && h >= p.min_z && h <= p.max_z) {
-    float& cell = cells[static_cast<int>(fr) * p.stride + static_cast<int>(fc)];
-    cell = std::max(cell, h);
+/// Points are projected in chunks of this many, so the scratch arrays stay in L1.
+constexpr int kProjectionChunk = 256;
+
+/// Pass 1 over a chunk: the cell offset (or -1) and map height of every point. Branchless
+/// over plain arrays so that it vectorizes. Non-finite coordinates make fc or fr NaN or
+/// infinite, so the single range test rejects them together with the points outside the
+/// grid or the band: no separate finiteness check.
+template <typename PointT>
+PREDMAP_SIMD_CLONES void projectChunk(const ProjectionParams& p, const PointT* __restrict pts, int n,
+                  int* __restrict cell, float* __restrict height) {
+  // Locals, so the compiler need not reload the parameters after each store.
+  const float cx0 = p.cx[0], cx1 = p.cx[1], cx2 = p.cx[2], ox = p.ox;
+  const float cy0 = p.cy[0], cy1 = p.cy[1], cy2 = p.cy[2], oy = p.oy;
+  const float cz0 = p.cz[0], cz1 = p.cz[1], cz2 = p.cz[2], oz = p.oz;
+  const float cols = p.cols, rows = p.rows, min_z = p.min_z, max_z = p.max_z;
+  const int stride = p.stride;
+  for (int i = 0; i < n; ++i) {
+    const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
+    const float fc = cx0 * x + cx1 * y + cx2 * z + ox;
+    const float fr = cy0 * x + cy1 * y + cy2 * z + oy;
+    const float h = cz0 * x + cz1 * y + cz2 * z + oz;
+    // Bitwise &, not &&: no branches, so the loop vectorizes.
+    const bool inside = (fc >= 0.f) & (fc < cols) & (fr >= 0.f) & (fr < rows) & (h >= min_z) &
+                        (h <= max_z);
+    // Select before converting so that rejected NaN/huge values never overflow the int.
+    const int c = static_cast<int>(inside ? fc : 0.f);
+    const int r = static_cast<int>(inside ? fr : 0.f);
+    cell[i] = inside ? r * stride + c : -1;
+    height[i] = h;
   }
+}
+
+/// Pass 2 over a chunk: the per-cell maximum. Neighbouring pixels of a depth image mostly
+/// share a cell, and each update waits on the previous store to that cell; walking four
+/// quarters of the chunk in lockstep gives the CPU four independent chains to overlap.
+inline void scatterMax(float* cells, const int* cell, const float* height, int n) {
+  const int q = n / 4;
+  for (int i = 0; i < q; ++i)
+    for (int k = 0; k < 4; ++k) {
+      const int j = i + k * q;
+      if (cell[j] >= 0) cells[cell[j]] = std::max(cells[cell[j]], height[j]);
+    }
+  for (int j = 4 * q; j < n; ++j)
+    if (cell[j] >= 0) cells[cell[j]] = std::max(cells[cell[j]], height[j]);
 }
 }  // namespace detail
 
@@ -56,14 +89,32 @@ void HeightGridProjection<PointT>::setHeightBand(float min_z, float max_z) {
 template <typename PointT>
 void HeightGridProjection<PointT>::projectAll(float* cells,
                                               const detail::ProjectionParams& p) const {
-  for (const PointT& pt : input_->points) detail::projectPoint(p, cells, pt.x, pt.y, pt.z);
+  alignas(64) int cell[detail::kProjectionChunk];
+  alignas(64) float height[detail::kProjectionChunk];
+  const PointT* pts = input_->points.data();
+  const int n = static_cast<int>(input_->size());
+  for (int start = 0; start < n; start += detail::kProjectionChunk) {
+    const int m = std::min(detail::kProjectionChunk, n - start);
+    detail::projectChunk(p, pts + start, m, cell, height);
+    detail::scatterMax(cells, cell, height, m);
+  }
 }
 
 template <typename PointT>
 void HeightGridProjection<PointT>::projectIndexed(float* cells,
                                                   const detail::ProjectionParams& p) const {
+  alignas(64) PointT gathered[detail::kProjectionChunk];
+  alignas(64) int cell[detail::kProjectionChunk];
+  alignas(64) float height[detail::kProjectionChunk];
   const auto& pts = input_->points;
-  for (const auto i : *indices_) detail::projectPoint(p, cells, pts[i].x, pts[i].y, pts[i].z);
+  const auto& idx = *indices_;
+  const int n = static_cast<int>(idx.size());
+  for (int start = 0; start < n; start += detail::kProjectionChunk) {
+    const int m = std::min(detail::kProjectionChunk, n - start);
+    for (int i = 0; i < m; ++i) gathered[i] = pts[idx[start + i]];
+    detail::projectChunk(p, gathered, m, cell, height);
+    detail::scatterMax(cells, cell, height, m);
+  }
 }
 
 template <typename PointT>
