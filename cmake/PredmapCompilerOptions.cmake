@@ -9,5 +9,9 @@ function(predmap_target_options target)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    # Eigen turns off "malloc is already aligned" under ASan and then frees with its own
+    # offset header, while the (unsanitized) PCL libraries allocate with plain malloc: clouds
+    # allocated in PCL and freed in our code would corrupt the heap. Keep Eigen's ABI.
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
 endfunction()
