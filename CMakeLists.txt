@@ -16,6 +16,7 @@ option(PREDMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PredmapCompilerOptions)
+include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_* in its interface
 
 # Debian 12 pitfall: find MPI (C) before PCL, or VTK::mpi fails to configure.
 find_package(MPI COMPONENTS C QUIET)
@@ -37,7 +38,6 @@ endif()
 
 # Install and export: find_package(predmap) + target_link_libraries(app predmap::predmap).
 include(CMakePackageConfigHelpers)
-include(GNUInstallDirs)
 install(DIRECTORY include/predmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT predmapTargets NAMESPACE predmap::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/predmap)

@@ -21,7 +21,6 @@ target_link_libraries(predmap PUBLIC pcl_common pcl_io pcl_filters pcl_features 
                                      pcl_kdtree pcl_segmentation octomap octomath Eigen3::Eigen)
 set_target_properties(predmap PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-include(GNUInstallDirs)
 install(TARGETS predmap EXPORT predmapTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
