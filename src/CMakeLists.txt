@@ -7,6 +7,8 @@ add_library(predmap
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp
+  sim/simulation.cpp
+  sim/top_view.cpp
   io/grid_png.cpp
   io/grid_pcd.cpp
   io/pcd_file.cpp

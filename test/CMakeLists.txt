@@ -10,6 +10,10 @@ add_executable(predmap_tests
   filters/test_median_filter_3x3.cpp
   segmentation/test_grid_normals.cpp
   sim/test_depth_camera.cpp
+  sim/test_scene.cpp
+  sim/test_simulation.cpp
+  sim/test_top_view.cpp
+  sim/test_scenarios.cpp
   io/test_grid_png.cpp
   io/test_pcd_file.cpp
   real/test_real_recordings.cpp

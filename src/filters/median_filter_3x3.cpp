@@ -69,16 +69,20 @@ using Windows = float[9][kLanes];
 // values above and floor(k/2) below all known ones, so the middle of the 9 is the upper
 // median of the 9 - k known values: the partial-window rule, computed by the same network.
 void gatherWindow(const HeightGrid& in, int r, int c, Windows& v, int l) {
+  const bool interior = r > 0 && r + 1 < in.rows() && c > 0 && c + 1 < in.cols();
   int unknown = 0;
-  for (int dr = -1; dr <= 1; ++dr)
+  for (int dr = -1; dr <= 1; ++dr) {
+    const int rr = r + dr;
+    const float* row = (interior || (rr >= 0 && rr < in.rows())) ? in.row(rr) : nullptr;
     for (int dc = -1; dc <= 1; ++dc) {
-      const int rr = r + dr, cc = c + dc;
-      const bool inside = rr >= 0 && rr < in.rows() && cc >= 0 && cc < in.cols();
-      const float h = inside ? in(rr, cc) : std::numeric_limits<float>::quiet_NaN();
+      const int cc = c + dc;
+      const bool inside = interior || (row && cc >= 0 && cc < in.cols());
+      const float h = inside ? row[cc] : std::numeric_limits<float>::quiet_NaN();
       const bool known = h == h;
       v[(dr + 1) * 3 + dc + 1][l] = known ? h : ((unknown & 1) ? -kInf : kInf);
       unknown += !known;
     }
+  }
 }
 
 // One compare-exchange of the network across all lanes (rows a and b of the windows).
@@ -138,7 +142,7 @@ void MedianFilter3x3::prepareBorder(int cols) {
   mid_.resize(n);
   hi_.resize(n);
   unknown_.resize(n);
-  fix_.resize(n);
+  fix_.assign(n + 8, 0);  // zero tail: the scan reads whole groups of eight
   // The virtual column left and right of the grid, as a sorted triple: -inf, +inf, +inf.
   for (std::size_t c : {std::size_t{0}, n - 1}) {
     lo_[c] = -kInf;
@@ -156,11 +160,18 @@ void MedianFilter3x3::filterRow(const HeightGrid& in, int r, float* out) {
               cols);
   const int flagged = mergeColumns(lo_.data(), mid_.data(), hi_.data(), unknown_.data(), md, out,
                                    fix_.data(), cols);
-  for (int c = 0, left = flagged; left > 0; ++c)
-    if (fix_[c]) {
-      partial_.emplace_back(r, c);
-      --left;
-    }
+  // Skip groups of eight unflagged windows at once: most rows hold a few flagged ones.
+  const int* fix = fix_.data();
+  for (int c = 0, left = flagged; left > 0; c += 8) {
+    if ((fix[c] | fix[c + 1] | fix[c + 2] | fix[c + 3] | fix[c + 4] | fix[c + 5] | fix[c + 6] |
+         fix[c + 7]) == 0)
+      continue;
+    for (int k = c; k < c + 8; ++k)
+      if (fix[k]) {
+        partial_.emplace_back(r, k);
+        --left;
+      }
+  }
 }
 
 void MedianFilter3x3::filter(const HeightGrid& in, HeightGrid& out) {

@@ -2,37 +2,137 @@
 #include <predmap/sim/scenarios.h>
 
 #include <cmath>
+#include <random>
 
 namespace predmap {
 namespace sim {
+
+namespace {
+using V2 = Eigen::Vector2f;
+using V3 = Eigen::Vector3f;
+
+// The common frame of every preset: the default head camera at the origin and a
+// 200 x 200 window at 0.02 m covering x in [0.5, 4.5), y in [-2, 2).
+Scenario base(const std::string& name, const std::string& description) {
+  Scenario s;
+  s.name = name;
+  s.description = description;
+  s.camera_pose = defaultHeadPose();
+  s.grid = GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200);
+  s.start = Position(0.f, 0.f);
+  s.goal = Position(4.f, 0.f);
+  return s;
+}
+
+Primitive moving(Primitive p, const Motion& m) {
+  p.motion = m;
+  return p;
+}
+}  // namespace
 
 Eigen::Isometry3f defaultHeadPose() {
   return DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4.0));
 }
 
 Scenario fig5Scenario() {
-  Scenario s;
-  s.name = "fig5";
-  s.camera_pose = defaultHeadPose();
-  // 4 m x 4 m in front of the robot, starting 0.5 m ahead of it.
-  s.grid = GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200);
+  Scenario s = base("fig5", "the paper's run-time scene: 3 static and 3 dynamic objects");
   auto& o = s.scene.objects;
-  // Static: a flat box (can be stepped onto), a tall box, a cylinder.
   o.push_back(Primitive::box({1.6f, -0.6f, 0.05f}, {0.5f, 0.4f, 0.1f}, 0.3f));
   o.push_back(Primitive::box({3.0f, 0.9f, 0.3f}, {0.4f, 0.4f, 0.6f}, -0.2f));
   o.push_back(Primitive::cylinder({2.4f, -1.1f, 0.2f}, 0.15f, 0.4f));
-  // Dynamic (their motion is the simulator's; here the pose at t = 0).
-  o.push_back(Primitive::box({2.0f, 0.4f, 0.1f}, {0.3f, 0.3f, 0.2f}, 0.f));
-  o.push_back(Primitive::box({3.4f, -0.3f, 0.15f}, {0.35f, 0.25f, 0.3f}, 0.5f));
-  o.push_back(Primitive::sphere({2.6f, 0.1f, 0.12f}, 0.12f));
+  o.push_back(moving(Primitive::box({2.0f, 0.4f, 0.1f}, {0.3f, 0.3f, 0.2f}),
+                     Motion::sliding({0.f, -1.2f}, 0.3f)));
+  o.push_back(moving(Primitive::box({3.6f, -0.6f, 0.15f}, {0.35f, 0.25f, 0.3f}, 0.5f),
+                     Motion::sliding({-0.9f, 0.9f}, 0.25f)));
+  o.push_back(moving(Primitive::sphere({3.9f, 0.2f, 0.12f}, 0.12f),
+                     Motion::rolling({-0.5f, 0.1f}, 0.003f)));
+  s.duration = 6.0;
   return s;
 }
 
-std::vector<std::string> scenarioNames() { return {"fig5"}; }
+Scenario gapScenario() {
+  Scenario s = base("gap", "a ball rolls into the gap between two obstacles on the direct path");
+  auto& o = s.scene.objects;
+  // A row of obstacles across the path at x = 2.2: tall blocks leave a 0.5 m gap at y = 0;
+  // beside it, at y = 0.55..1.25, a low bar (0.06 m) can be stepped over.
+  o.push_back(Primitive::box({2.2f, -1.0f, 0.3f}, {0.3f, 1.5f, 0.6f}));
+  o.push_back(Primitive::box({2.2f, 0.4f, 0.3f}, {0.3f, 0.3f, 0.6f}));
+  o.push_back(Primitive::box({2.2f, 0.9f, 0.03f}, {0.15f, 0.7f, 0.06f}));
+  o.push_back(Primitive::box({2.2f, 1.6f, 0.3f}, {0.3f, 0.7f, 0.6f}));
+  // The ball rolls from the far side toward the gap and stops in it: rolling resistance
+  // 0.0085 stops a 0.5 m/s ball after 1.5 m (v^2 / (2 c g)).
+  o.push_back(moving(Primitive::sphere({3.7f, 0.0f, 0.15f}, 0.15f),
+                     Motion::rolling({-0.5f, 0.f}, 0.0085f)));
+  s.duration = 6.5;  // it comes to rest after 6 s
+  return s;
+}
 
-Scenario scenarioByName(const std::string& name) {
+Scenario oncomingScenario() {
+  Scenario s = base("oncoming", "a ball rolls toward the robot; a flat box beside the path");
+  auto& o = s.scene.objects;
+  o.push_back(Primitive::box({1.8f, 0.45f, 0.05f}, {0.7f, 0.5f, 0.1f}));
+  o.push_back(moving(Primitive::sphere({4.2f, 0.0f, 0.15f}, 0.15f),
+                     Motion::rolling({-0.6f, 0.f}, 0.002f)));
+  s.duration = 6.0;
+  return s;
+}
+
+Scenario crossingScenario() {
+  Scenario s = base("crossing", "boxes slide across the path, entering and leaving the view");
+  auto& o = s.scene.objects;
+  // Enters from the right and stops in view (3.1 m at mu = 0.08).
+  o.push_back(moving(Primitive::box({1.6f, -2.3f, 0.1f}, {0.3f, 0.3f, 0.2f}),
+                     Motion::sliding({0.f, 2.2f}, 0.08f)));
+  // Crosses the whole view and leaves it on the right.
+  o.push_back(moving(Primitive::box({2.5f, 2.4f, 0.12f}, {0.35f, 0.3f, 0.24f}, 0.4f),
+                     Motion::sliding({0.f, -2.5f}, 0.05f)));
+  // Enters and stops near the right edge (0.8 m at mu = 0.25).
+  o.push_back(moving(Primitive::box({3.3f, -2.4f, 0.1f}, {0.3f, 0.4f, 0.2f}, -0.3f),
+                     Motion::sliding({0.2f, 2.0f}, 0.25f)));
+  s.duration = 5.0;
+  return s;
+}
+
+Scenario randomScenario(std::uint32_t seed) {
+  Scenario s = base("random", "randomized objects and motions from a seed");
+  std::mt19937 rng(seed);
+  auto u = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
+  const int n = std::uniform_int_distribution<int>(2, 6)(rng);
+  for (int i = 0; i < n; ++i) {
+    const V2 xy(u(1.0f, 4.2f), u(-1.7f, 1.7f));
+    const int kind = std::uniform_int_distribution<int>(0, 3)(rng);
+    const float heading = u(0.f, 2.f * static_cast<float>(M_PI));
+    const V2 dir(std::cos(heading), std::sin(heading));
+    if (kind == 0) {  // static box or step
+      const V3 size(u(0.2f, 0.6f), u(0.2f, 0.6f), u(0.05f, 0.5f));
+      s.scene.objects.push_back(Primitive::box({xy.x(), xy.y(), 0.5f * size.z()}, size, u(-1.5f, 1.5f)));
+    } else if (kind == 1) {  // sliding box
+      const V3 size(u(0.2f, 0.4f), u(0.2f, 0.4f), u(0.1f, 0.35f));
+      s.scene.objects.push_back(moving(Primitive::box({xy.x(), xy.y(), 0.5f * size.z()}, size, u(-1.5f, 1.5f)),
+                                       Motion::sliding(u(0.5f, 2.f) * dir, u(0.2f, 0.6f))));
+    } else if (kind == 2) {  // rolling ball
+      const float r = u(0.08f, 0.2f);
+      s.scene.objects.push_back(moving(Primitive::sphere({xy.x(), xy.y(), r}, r),
+                                       Motion::rolling(u(0.3f, 1.f) * dir, u(0.005f, 0.02f))));
+    } else {  // static cylinder
+      const float h = u(0.1f, 0.6f);
+      s.scene.objects.push_back(Primitive::cylinder({xy.x(), xy.y(), 0.5f * h}, u(0.08f, 0.2f), h));
+    }
+  }
+  s.duration = 6.0;
+  return s;
+}
+
+std::vector<std::string> scenarioNames() { return {"fig5", "gap", "oncoming", "crossing", "random"}; }
+
+Scenario scenarioByName(const std::string& name, std::uint32_t seed) {
   if (name == "fig5") return fig5Scenario();
-  detail::throwInvalid("scenarioByName", "scenario", "'" + name + "'", "is not known");
+  if (name == "gap") return gapScenario();
+  if (name == "oncoming") return oncomingScenario();
+  if (name == "crossing") return crossingScenario();
+  if (name == "random") return randomScenario(seed);
+  detail::throwInvalid("scenarioByName", "scenario", "'" + name + "'",
+                       "is not known (fig5, gap, oncoming, crossing, random)");
 }
 
 }  // namespace sim

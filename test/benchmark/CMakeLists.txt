@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(predmap_bench
   bench_main.cpp
   bench_foundation.cpp
+  bench_sim.cpp
 )
 target_link_libraries(predmap_bench PRIVATE predmap benchmark::benchmark)
 predmap_target_options(predmap_bench)

@@ -24,6 +24,17 @@ struct CameraIntrinsics {
   float cx = 319.5f, cy = 239.5f;
   float min_range = 0.5f;
   float max_range = 4.5f;
+
+  /// The Xtion's 320 x 240 (QVGA) mode: the same field of view at half the resolution.
+  static CameraIntrinsics qvga() {
+    CameraIntrinsics k;
+    k.width = 320;
+    k.height = 240;
+    k.fx = k.fy = 262.5f;
+    k.cx = 159.5f;
+    k.cy = 119.5f;
+    return k;
+  }
 };
 
 /// Depth noise model. sigma(z) = sigma_const + sigma_quadratic * z^2 (structured light).
@@ -32,6 +43,8 @@ struct DepthNoise {
   float sigma_quadratic = 0.f;
   /// Probability that a valid pixel drops out (NaN).
   float dropout = 0.f;
+  /// Depth quantization step in metres (an Xtion reports millimetres); 0 = none.
+  float quantization = 0.f;
   std::uint32_t seed = 1;
 };
 
