@@ -4,6 +4,7 @@ add_library(predmap
   filters/height_grid_projection.cpp
   filters/median_filter_3x3.cpp
   segmentation/grid_normals.cpp
+  segmentation/planar_segmentation.cpp
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp

@@ -9,6 +9,7 @@ add_executable(predmap_tests
   filters/test_height_grid_projection.cpp
   filters/test_median_filter_3x3.cpp
   segmentation/test_grid_normals.cpp
+  segmentation/test_planar_segmentation.cpp
   sim/test_depth_camera.cpp
   sim/test_scene.cpp
   sim/test_simulation.cpp
@@ -44,3 +45,8 @@ if(NOT PREDMAP_SANITIZE)
                    ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
   set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 600)
 endif()
+
+# The paper's noise-robustness protocol at full size (10 000 maps per sigma); not a test.
+add_executable(predmap_eval_noise eval/predmap_eval_noise.cpp)
+target_link_libraries(predmap_eval_noise PRIVATE predmap)
+predmap_target_options(predmap_eval_noise)

@@ -1,0 +1,94 @@
+#pragma once
+/// \file planar_segmentation.h
+/// \brief PlanarSegmentation: region growing over grid normals into planar segments, then
+/// non-planar ones (the paper's section III).
+
+#include <predmap/segmentation/segment.h>
+
+#include <pcl/PointIndices.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <memory>
+#include <vector>
+
+namespace predmap {
+
+/// Segments a height grid with its normals (GridNormals).
+///
+/// 1. Seeds: a cell whose normal is within max_slope of vertical and whose 4 neighbours'
+///    normals are all within seed_angle of its own.
+/// 2. Planar growing from each seed (in raster order), 4-connected: an unlabelled
+///    neighbour joins if its normal is within max_slope of vertical and within grow_angle
+///    of the normal of the cell it is reached from, so large, slightly curved regions stay
+///    one segment. A neighbour without a normal (next to an unknown cell or the grid
+///    border) but with a height within attach_tolerance of that cell's joins as a leaf,
+///    from which growth continues only to other cells without normals: surfaces reach up
+///    to shadows and the border, and never leak through them onto another surface.
+/// 3. While growing, the sums of a least-squares plane fit are accumulated; a grown region
+///    whose standard deviation of distances to its plane exceeds max_deviation, or with
+///    fewer than min_planar_cells cells, becomes non-planar.
+/// 4. All remaining known cells are grown into non-planar segments by 4-connectivity.
+/// There is no cap on the number of segments.
+class PlanarSegmentation {
+public:
+  using Ptr = std::shared_ptr<PlanarSegmentation>;
+  using ConstPtr = std::shared_ptr<const PlanarSegmentation>;
+
+  /// Defaults: tuned with the paper's noise protocol (docs/results.md): with them, 100% of
+  /// 10 000 fig5 maps with 2 cm of Gaussian height noise are robustly segmented after the
+  /// 3x3 median. The angles are wide because 3x3 normals of a noisy 2 cm grid scatter by
+  /// about 10 degrees; object edges (a 0.1 m step tilts the edge normals by ~68 degrees)
+  /// stay far outside them.
+  struct Parameters {
+    /// Seed test: the largest angle between a cell's normal and its 4 neighbours', degrees.
+    float seed_angle_deg = 22.f;
+    /// Growing test: the largest angle between a cell's normal and the normal of the
+    /// neighbour it is reached from, degrees.
+    float grow_angle_deg = 28.f;
+    /// The largest angle of a planar cell's normal from vertical, degrees (steeper
+    /// surfaces cannot be stood on).
+    float max_slope_deg = 42.f;
+    /// A grown region whose distances to its least-squares plane have a larger standard
+    /// deviation is non-planar, metres (catches large smooth objects such as a big ball).
+    float max_deviation = 0.02f;
+    /// A grown region with fewer cells is non-planar (too small to stand on; also the top
+    /// cap of a ball).
+    int min_planar_cells = 50;
+    /// Height difference up to which a cell without a normal joins a neighbouring
+    /// surface, metres.
+    float attach_tolerance = 0.03f;
+  };
+
+  PlanarSegmentation() { setParameters(Parameters()); }
+  explicit PlanarSegmentation(const Parameters& p) { setParameters(p); }
+
+  /// Throws predmap::Error naming the parameter for a value out of range.
+  void setParameters(const Parameters& p);
+  const Parameters& getParameters() const { return params_; }
+
+  /// Segments grid (with normals computed from it). Throws predmap::Error if the normals'
+  /// geometry differs from the grid's.
+  void segment(const HeightGrid& grid, const NormalGrid& normals, SegmentationResult& out);
+
+  /// The same result in PCL's forms over the organized grid cloud (width = cols): a label
+  /// per point (0 = none) and the point indices of each segment, as
+  /// pcl::OrganizedMultiPlaneSegmentation returns them.
+  static void toPcl(const SegmentationResult& result, pcl::PointCloud<pcl::Label>& labels,
+                    std::vector<pcl::PointIndices>& indices);
+
+private:
+  struct PlaneSums;
+  void growPlanar(const HeightGrid& grid, const NormalGrid& normals, int seed,
+                  SegmentationResult& out);
+  void growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
+  void finishSegment(const HeightGrid& grid, const PlaneSums& sums, Segment& s, bool planar,
+                     SegmentationResult& out) const;
+  bool isSeed(const NormalGrid& n, int r, int c) const;
+
+  Parameters params_;
+  float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f;
+  std::vector<std::uint32_t> queue_;
+};
+
+}  // namespace predmap

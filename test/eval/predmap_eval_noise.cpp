@@ -1,0 +1,60 @@
+// predmap_eval_noise: the paper's noise-robustness protocol over many maps.
+// Usage: predmap_eval_noise [MAPS] [SIGMA_CM ...] [name=value ...]
+//   (default 10000 maps, 1.0 to 3.0 cm; name=value sets a PlanarSegmentation parameter:
+//    seed, grow, slope (degrees), deviation (m), min_cells, attach (m))
+// Prints, per sigma, how many maps were robustly segmented and the first failure reasons.
+#include "noise_robustness.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+
+int main(int argc, char** argv) {
+  const int maps = argc > 1 ? std::atoi(argv[1]) : 10000;
+  std::vector<float> sigmas;
+  predmap::PlanarSegmentation::Parameters p;
+  for (int i = 2; i < argc; ++i) {
+    const char* eq = std::strchr(argv[i], '=');
+    if (!eq) {
+      sigmas.push_back(static_cast<float>(std::atof(argv[i])));
+      continue;
+    }
+    const std::string name(argv[i], static_cast<std::size_t>(eq - argv[i]));
+    const float v = static_cast<float>(std::atof(eq + 1));
+    if (name == "seed") p.seed_angle_deg = v;
+    else if (name == "grow") p.grow_angle_deg = v;
+    else if (name == "slope") p.max_slope_deg = v;
+    else if (name == "deviation") p.max_deviation = v;
+    else if (name == "min_cells") p.min_planar_cells = static_cast<int>(v);
+    else if (name == "attach") p.attach_tolerance = v;
+    else {
+      std::fprintf(stderr, "predmap_eval_noise: unknown parameter '%s'\n", name.c_str());
+      return 2;
+    }
+  }
+  if (sigmas.empty()) sigmas = {1.0f, 1.5f, 2.0f, 2.5f, 3.0f};
+  if (maps <= 0) {
+    std::fprintf(stderr, "predmap_eval_noise: MAPS = %d must be > 0\n", maps);
+    return 2;
+  }
+  predmap_eval::NoiseRobustness eval(p);
+  std::printf("sigma_cm robust maps share failures\n");
+  for (const float s : sigmas) {
+    int ok = 0;
+    std::map<std::string, int> reasons;
+    for (int k = 0; k < maps; ++k) {
+      std::string why;
+      if (eval.robust(s * 0.01f, static_cast<std::uint32_t>(k) + 1u, &why))
+        ++ok;
+      else
+        ++reasons[why];
+    }
+    std::printf("%.2f %d %d %.4f", s, ok, maps, static_cast<double>(ok) / maps);
+    for (const auto& [why, n] : reasons) std::printf(" [%s: %d]", why.c_str(), n);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,201 @@
+#include <predmap/common/error.h>
+#include <predmap/filters/median_filter_3x3.h>
+#include <predmap/segmentation/grid_normals.h>
+#include <predmap/segmentation/planar_segmentation.h>
+#include <predmap/sim/top_view.h>
+
+#include "eval/noise_robustness.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+using namespace predmap;
+
+namespace {
+
+const GridGeometry kGeom(Position(0.f, 0.f), 0.02f, 60, 80);
+
+SegmentationResult segmentGrid(const HeightGrid& g, PlanarSegmentation::Parameters p = {}) {
+  NormalGrid n;
+  GridNormals().compute(g, n);
+  SegmentationResult out;
+  PlanarSegmentation(p).segment(g, n, out);
+  return out;
+}
+
+HeightGrid topView(const sim::Scene& s, const GridGeometry& g) { return sim::renderTopView(s, g).heights; }
+
+TEST(PlanarSegmentation, FlatFloorIsOnePlanarSegmentBorderIncluded) {
+  const HeightGrid g(kGeom, 0.25f);
+  const SegmentationResult r = segmentGrid(g);
+  ASSERT_EQ(r.segments.size(), 1u);
+  const Segment& s = r.segments[0];
+  EXPECT_EQ(s.id, 1u);
+  EXPECT_EQ(s.cls, CellClass::Planar);
+  EXPECT_EQ(s.cell_count, kGeom.size());  // border cells (no normal) attach as leaves
+  EXPECT_NEAR(s.area, kGeom.size() * 0.0004f, 1e-6f);
+  EXPECT_NEAR(s.plane[2], 1.f, 1e-6f);
+  EXPECT_NEAR(s.plane[3], -0.25f, 1e-5f);
+  EXPECT_NEAR(s.deviation, 0.f, 1e-5f);
+  EXPECT_NEAR(s.centroid.x(), 0.8f, 1e-4f);
+  EXPECT_NEAR(s.centroid.z(), 0.25f, 1e-5f);
+  EXPECT_EQ(s.min_cell.x(), 0);
+  EXPECT_EQ(s.max_cell.y(), 79);
+  EXPECT_TRUE((r.labels.data() == 1u).all());
+  EXPECT_TRUE((r.classes.data() == CellClass::Planar).all());
+}
+
+TEST(PlanarSegmentation, BoxTopIsSeparateFromTheFloor) {
+  sim::Scene s;
+  s.objects.push_back(sim::Primitive::box({0.8f, 0.6f, 0.05f}, {0.4f, 0.3f, 0.1f}));
+  const HeightGrid g = topView(s, kGeom);
+  const SegmentationResult r = segmentGrid(g);
+  const std::uint32_t floor = r.labels(2, 2), top = r.labels(30, 40);
+  ASSERT_NE(floor, 0u);
+  ASSERT_NE(top, 0u);
+  EXPECT_NE(floor, top);
+  EXPECT_EQ(r.segments[floor - 1].cls, CellClass::Planar);
+  EXPECT_EQ(r.segments[top - 1].cls, CellClass::Planar);
+  EXPECT_NEAR(r.segments[top - 1].centroid.z(), 0.1f, 1e-5f);
+  // No cell of the floor is on the box, none of the top off it.
+  for (int i = 0; i < g.data().size(); ++i) {
+    const std::uint32_t l = r.labels.data().data()[i];
+    if (l == floor) {
+      ASSERT_NEAR(g.data().data()[i], 0.f, 1e-5f);
+    } else if (l == top) {
+      ASSERT_NEAR(g.data().data()[i], 0.1f, 1e-5f);
+    }
+  }
+  // Every known cell has a segment; ids are dense.
+  EXPECT_TRUE((r.labels.data() > 0u).all());
+  for (std::size_t k = 0; k < r.segments.size(); ++k) EXPECT_EQ(r.segments[k].id, k + 1);
+}
+
+TEST(PlanarSegmentation, BigBallBecomesNonPlanar) {
+  sim::Scene s;
+  s.objects.push_back(sim::Primitive::sphere({0.8f, 0.6f, 0.5f}, 0.5f));
+  const GridGeometry g(Position(0.f, 0.f), 0.02f, 60, 80);
+  const sim::TopView v = sim::renderTopView(s, g);
+  const SegmentationResult r = segmentGrid(v.heights);
+  std::size_t ball = 0, ball_planar = 0;
+  for (int i = 0; i < v.labels.data().size(); ++i)
+    if (v.labels.data().data()[i] == 1) {
+      ++ball;
+      ball_planar += r.classes.data().data()[i] == CellClass::Planar;
+    }
+  ASSERT_GT(ball, 1000u);
+  EXPECT_EQ(ball_planar, 0u);
+  // Its top cap was grown as one region and rejected by its plane deviation.
+  const Segment& cap = r.segments[r.labels(30, 40) - 1];
+  EXPECT_EQ(cap.cls, CellClass::NonPlanar);
+  EXPECT_GT(cap.cell_count, 200u);
+  EXPECT_GT(cap.deviation, 0.02f);
+}
+
+TEST(PlanarSegmentation, SlightlyCurvedRegionStaysOneSegment) {
+  // A cylinder-like bend of radius 10 m over 1.6 m: normals turn by 9 degrees in all.
+  HeightGrid g(kGeom);
+  for (int r = 0; r < g.rows(); ++r)
+    for (int c = 0; c < g.cols(); ++c) {
+      const float x = kGeom.cellCentre(Index(r, c)).x() - 0.8f;
+      g(r, c) = 10.f - std::sqrt(100.f - x * x);
+    }
+  const SegmentationResult r = segmentGrid(g);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].cls, CellClass::Planar);
+}
+
+TEST(PlanarSegmentation, SteepSlopeIsNotPlanar) {
+  HeightGrid g(kGeom);
+  for (int r = 0; r < g.rows(); ++r)
+    for (int c = 0; c < g.cols(); ++c) g(r, c) = 1.2f * kGeom.cellCentre(Index(r, c)).x();  // 50 deg
+  const SegmentationResult r = segmentGrid(g);
+  EXPECT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].cls, CellClass::NonPlanar);
+  EXPECT_NEAR(r.segments[0].plane[0], -1.2f / std::sqrt(1.f + 1.44f), 1e-4f);
+}
+
+TEST(PlanarSegmentation, SmallFlatPatchesAreNotFootholds) {
+  sim::Scene s;
+  s.objects.push_back(sim::Primitive::box({0.8f, 0.6f, 0.3f}, {0.1f, 0.1f, 0.3f}));  // 5x5 cells
+  const SegmentationResult r = segmentGrid(topView(s, kGeom));
+  EXPECT_EQ(r.classes(30, 40), CellClass::NonPlanar);
+}
+
+TEST(PlanarSegmentation, UnknownInfiniteAndTinyGrids) {
+  HeightGrid unknown(kGeom);
+  SegmentationResult r = segmentGrid(unknown);
+  EXPECT_TRUE(r.segments.empty());
+  EXPECT_TRUE((r.classes.data() == CellClass::Unknown).all());
+  HeightGrid one(GridGeometry(Position(0, 0), 0.1f, 1, 1), 0.5f);
+  r = segmentGrid(one);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].cls, CellClass::NonPlanar);
+  EXPECT_EQ(r.segments[0].cell_count, 1u);
+  HeightGrid inf(kGeom, 0.f);
+  inf(10, 10) = INFINITY;
+  inf(20, 20) = -INFINITY;
+  r = segmentGrid(inf);
+  EXPECT_EQ(r.labels(10, 10), 0u);
+  EXPECT_EQ(r.classes(20, 20), CellClass::Unknown);
+  EXPECT_EQ(r.classes(40, 40), CellClass::Planar);
+  // A half-unknown grid: the known half is one planar segment, up to the hole.
+  HeightGrid half(kGeom, 0.f);
+  half.data().rightCols(40).setConstant(HeightGrid::kUnknown);
+  r = segmentGrid(half);
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_EQ(r.segments[0].cell_count, 60u * 40u);
+}
+
+TEST(PlanarSegmentation, BadParametersAndMismatchedNormals) {
+  PlanarSegmentation::Parameters p;
+  p.grow_angle_deg = 0.f;
+  try {
+    PlanarSegmentation seg(p);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("grow_angle_deg = 0"), std::string::npos);
+  }
+  p = {};
+  p.min_planar_cells = 0;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.max_deviation = NAN;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  NormalGrid n(GridGeometry(Position(0, 0), 0.02f, 10, 10));
+  SegmentationResult out;
+  EXPECT_THROW(PlanarSegmentation().segment(HeightGrid(kGeom), n, out), Error);
+}
+
+TEST(PlanarSegmentation, PclFormsMatch) {
+  sim::Scene s;
+  s.objects.push_back(sim::Primitive::box({0.8f, 0.6f, 0.05f}, {0.4f, 0.3f, 0.1f}));
+  const SegmentationResult r = segmentGrid(topView(s, kGeom));
+  pcl::PointCloud<pcl::Label> labels;
+  std::vector<pcl::PointIndices> indices;
+  PlanarSegmentation::toPcl(r, labels, indices);
+  ASSERT_EQ(labels.width, 80u);
+  ASSERT_EQ(labels.height, 60u);
+  ASSERT_EQ(indices.size(), r.segments.size());
+  std::size_t total = 0;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    total += indices[k].indices.size();
+    for (const int i : indices[k].indices) ASSERT_EQ(labels[i].label, k + 1);
+  }
+  EXPECT_EQ(total, kGeom.size());
+}
+
+// The paper's protocol at its 1.5 cm and at our 2.0 cm goal, on 200 maps each.
+TEST(PlanarSegmentation, NoiseRobustnessAt1p5And2cm) {
+  predmap_eval::NoiseRobustness eval;
+  for (const float sigma : {0.015f, 0.02f}) {
+    int ok = 0;
+    std::string why;
+    for (std::uint32_t k = 1; k <= 200; ++k) ok += eval.robust(sigma, k, &why);
+    EXPECT_EQ(ok, 200) << "sigma " << sigma << ", last failure: " << why;
+  }
+}
+
+}  // namespace
