@@ -1,8 +1,10 @@
 #include <predmap/common/error.h>
+#include <predmap/common/simd.h>
 #include <predmap/segmentation/planar_segmentation.h>
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 
 namespace predmap {
@@ -16,14 +18,42 @@ void checkAngle(const char* name, float deg) {
 }
 }  // namespace
 
-/// Sums for the least-squares plane z = a x + b y + c of a segment's cells, in double and
-/// relative to the grid origin for conditioning.
+/// Sums for the least-squares plane z = a x + b y + c of a segment's cells, relative to the
+/// grid origin for conditioning. The cell-coordinate moments are exact integers; only the
+/// height moments are floating point.
 struct PlanarSegmentation::PlaneSums {
   double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
-  void add(double px, double py, double pz) {
-    n += 1, x += px, y += py, z += pz;
-    xx += px * px, xy += px * py, yy += py * py;
-    xz += px * pz, yz += py * pz, zz += pz * pz;
+
+  /// Accumulates cells (packed row << 16 | col) with heights z[k], for cell size res.
+  std::uint32_t min_r = 0xffffu, min_c = 0xffffu, max_r = 0, max_c = 0;  // cell bounds
+
+  void accumulate(const std::uint32_t* rc, const std::uint32_t* cell, const float* h,
+                  std::uint32_t count, double res) {
+    std::int64_t sc = 0, sr = 0, scc = 0, srr = 0, src = 0;
+    // Two sets of height accumulators break the floating-point dependency chains.
+    double sz[2] = {0, 0}, scz[2] = {0, 0}, srz[2] = {0, 0}, szz[2] = {0, 0};
+    for (std::uint32_t k = 0; k < count; ++k) {
+      const std::uint32_t ur = rc[k] >> 16, uc = rc[k] & 0xffffu;
+      min_r = std::min(min_r, ur), max_r = std::max(max_r, ur);
+      min_c = std::min(min_c, uc), max_c = std::max(max_c, uc);
+      const std::int64_t r = ur, c = uc;
+      const double hz = h[cell[k]];
+      sc += c, sr += r, scc += c * c, srr += r * r, src += r * c;
+      const int a = k & 1;
+      sz[a] += hz, scz[a] += c * hz, srz[a] += r * hz, szz[a] += hz * hz;
+    }
+    // Cell centres: x = (c + 0.5) res, y = (r + 0.5) res.
+    n = count;
+    const double Sz = sz[0] + sz[1], Scz = scz[0] + scz[1], Srz = srz[0] + srz[1];
+    x = res * (sc + 0.5 * n);
+    y = res * (sr + 0.5 * n);
+    z = Sz;
+    xx = res * res * (scc + sc + 0.25 * n);
+    yy = res * res * (srr + sr + 0.25 * n);
+    xy = res * res * (src + 0.5 * sr + 0.5 * sc + 0.25 * n);
+    xz = res * (Scz + 0.5 * Sz);
+    yz = res * (Srz + 0.5 * Sz);
+    zz = szz[0] + szz[1];
   }
 };
 
@@ -43,36 +73,77 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
   cos_slope_ = std::cos(p.max_slope_deg * kDegToRad);
 }
 
-bool PlanarSegmentation::isSeed(const NormalGrid& n, int r, int c) const {
-  const int cols = n.nx.cols();
-  const std::size_t i = static_cast<std::size_t>(r) * cols + c;
-  const float* nx = n.nx.data().data();
-  const float* ny = n.ny.data().data();
-  const float* nz = n.nz.data().data();
-  if (!(nz[i] >= cos_slope_)) return false;  // also false for NaN
-  if (r == 0 || c == 0 || r + 1 >= n.nx.rows() || c + 1 >= cols) return false;
-  for (const std::size_t j : {i - 1, i + 1, i - cols, i + cols})
-    if (!(nx[i] * nx[j] + ny[i] * ny[j] + nz[i] * nz[j] >= cos_seed_)) return false;
-  return true;
+namespace {
+enum CellFlag : std::uint8_t {
+  kEligible = 1,      // has a normal within max_slope of vertical and a finite height
+  kHasNormal = 2,
+  kGrowRight = 4,     // normal within grow_angle of the next column's
+  kGrowDown = 8,      // ... of the next row's
+  kSeedRight = 16,    // normal within seed_angle of the next column's
+  kSeedDown = 32,     // ... of the next row's
+};
+
+// The per-cell tests of region growing, for one row, precomputed branch-free so the
+// breadth-first search only reads flags. nx1.. are the next row (or nullptr for the last).
+PREDMAP_SIMD_CLONES
+void rowFlags(const float* __restrict h, const float* __restrict nx, const float* __restrict ny,
+              const float* __restrict nz, const float* __restrict dx, const float* __restrict dy,
+              const float* __restrict dz, std::uint8_t* __restrict f, int cols, float cos_slope,
+              float cos_grow, float cos_seed) {
+  for (int c = 0; c < cols; ++c) {
+    const bool has_normal = nz[c] == nz[c];
+    const bool eligible = (nz[c] >= cos_slope) & (h[c] - h[c] == 0.f);
+    const float down = nx[c] * dx[c] + ny[c] * dy[c] + nz[c] * dz[c];
+    f[c] = static_cast<std::uint8_t>(eligible * kEligible + has_normal * kHasNormal +
+                                     (down >= cos_grow) * kGrowDown + (down >= cos_seed) * kSeedDown);
+  }
+  for (int c = 0; c + 1 < cols; ++c) {
+    const float right = nx[c] * nx[c + 1] + ny[c] * ny[c + 1] + nz[c] * nz[c + 1];
+    f[c] = static_cast<std::uint8_t>(f[c] + (right >= cos_grow) * kGrowRight +
+                                     (right >= cos_seed) * kSeedRight);
+  }
+}
+}  // namespace
+
+void PlanarSegmentation::computeFlags(const HeightGrid& grid, const NormalGrid& n) {
+  const int rows = grid.rows(), cols = grid.cols();
+  flags_.resize(grid.size());
+  // The last row has no next row: compare it with NaN normals (never similar).
+  nan_row_.assign(static_cast<std::size_t>(cols), NAN);
+  for (int r = 0; r < rows; ++r) {
+    const bool last = r + 1 == rows;
+    const float* dx = last ? nan_row_.data() : n.nx.row(r + 1);
+    const float* dy = last ? nan_row_.data() : n.ny.row(r + 1);
+    const float* dz = last ? nan_row_.data() : n.nz.row(r + 1);
+    rowFlags(grid.row(r), n.nx.row(r), n.ny.row(r), n.nz.row(r), dx, dy, dz,
+             flags_.data() + static_cast<std::size_t>(r) * cols, cols, cos_slope_, cos_grow_,
+             cos_seed_);
+  }
 }
 
-void PlanarSegmentation::finishSegment(const HeightGrid& grid, const PlaneSums& s,
-                                       Segment& seg, bool planar,
+bool PlanarSegmentation::isSeed(int rows, int cols, int r, int c) const {
+  if (r == 0 || c == 0 || r + 1 >= rows || c + 1 >= cols) return false;
+  const std::uint8_t* f = flags_.data();
+  const std::size_t i = static_cast<std::size_t>(r) * cols + c;
+  return (f[i] & kEligible) && (f[i] & kSeedRight) && (f[i - 1] & kSeedRight) &&
+         (f[i] & kSeedDown) && (f[i - cols] & kSeedDown);
+}
+
+void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, bool planar,
                                        SegmentationResult& out) const {
   const GridGeometry& g = grid.geometry();
   const float res = g.resolution();
   seg.cell_count = static_cast<std::uint32_t>(out.cells.size() - seg.first_cell);
+  // The plane-fit sums, in one tight pass over the segment's cells (kept out of the
+  // breadth-first search, where they would not stay in registers).
+  PlaneSums s;
+  s.accumulate(rc_.data(), out.cells.data() + seg.first_cell, grid.data().data(), seg.cell_count, res);
   seg.area = seg.cell_count * res * res;
   seg.centroid = Eigen::Vector3f(static_cast<float>(s.x / s.n) + g.origin().x(),
                                  static_cast<float>(s.y / s.n) + g.origin().y(),
                                  static_cast<float>(s.z / s.n));
-  seg.min_cell = Index(g.rows(), g.cols());
-  seg.max_cell = Index(-1, -1);
-  for (auto it = out.cellsBegin(seg); it != out.cellsEnd(seg); ++it) {
-    const Index i(static_cast<int>(*it / g.cols()), static_cast<int>(*it % g.cols()));
-    seg.min_cell = seg.min_cell.min(i);
-    seg.max_cell = seg.max_cell.max(i);
-  }
+  seg.min_cell = Index(static_cast<int>(s.min_r), static_cast<int>(s.min_c));
+  seg.max_cell = Index(static_cast<int>(s.max_r), static_cast<int>(s.max_c));
   seg.min = g.cellCentre(seg.min_cell);
   seg.max = g.cellCentre(seg.max_cell);
   seg.plane.setConstant(NAN);
@@ -100,74 +171,78 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, const PlaneSums& 
   for (auto it = out.cellsBegin(seg); it != out.cellsEnd(seg); ++it) cls[*it] = seg.cls;
 }
 
-void PlanarSegmentation::growPlanar(const HeightGrid& grid, const NormalGrid& normals,
-                                    int seed, SegmentationResult& out) {
+void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out) {
   const int rows = grid.rows(), cols = grid.cols();
-  const float res = grid.geometry().resolution();
   const float* h = grid.data().data();
-  const float* nx = normals.nx.data().data();
-  const float* ny = normals.ny.data().data();
-  const float* nz = normals.nz.data().data();
   std::uint32_t* label = out.labels.data().data();
   Segment seg;
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
   seg.first_cell = static_cast<std::uint32_t>(out.cells.size());
-  PlaneSums sums;
-  auto take = [&](std::uint32_t i) {
+  // rc_ holds each taken cell's packed (row, col), so no cell index is ever divided.
+  rc_.clear();
+  auto take = [&](std::uint32_t i, int r, int c) {
     label[i] = seg.id;
     out.cells.push_back(i);
-    sums.add((i % cols + 0.5) * res, (i / cols + 0.5) * res, h[i]);
+    rc_.push_back(static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c));
   };
-  take(static_cast<std::uint32_t>(seed));
+  take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols);
   // out.cells doubles as the breadth-first queue of this segment.
   for (std::size_t k = seg.first_cell; k < out.cells.size(); ++k) {
     const std::uint32_t i = out.cells[k];
     // A cell without a normal was attached by height; from it, growth continues only to
     // other such cells (along the grid border or a shadow's rim), never onto a surface.
-    const bool leaf = !(nz[i] == nz[i]);
-    const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
+    const std::uint8_t* f = flags_.data();
+    const bool leaf = !(f[i] & kHasNormal);
+    const std::uint32_t rc = rc_[k - seg.first_cell];
+    const int r = static_cast<int>(rc >> 16), c = static_cast<int>(rc & 0xffffu);
+    // Neighbours left, right, up (previous row), down (next row), and whether the normals
+    // across the shared edge are similar enough to grow.
     const std::uint32_t nb[4] = {i - 1, i + 1, i - cols, i + cols};
+    const int nr[4] = {r, r, r - 1, r + 1}, nc[4] = {c - 1, c + 1, c, c};
     const bool inside[4] = {c > 0, c + 1 < cols, r > 0, r + 1 < rows};
     for (int k4 = 0; k4 < 4; ++k4) {
       if (!inside[k4]) continue;
       const std::uint32_t j = nb[k4];
-      if (label[j] != 0 || !std::isfinite(h[j])) continue;
-      if (nz[j] == nz[j]) {
-        if (leaf || nz[j] < cos_slope_ || nx[i] * nx[j] + ny[i] * ny[j] + nz[i] * nz[j] < cos_grow_) continue;
-      } else if (!(std::abs(h[j] - h[i]) <= params_.attach_tolerance)) {
+      if (label[j] != 0) continue;
+      if (f[j] & kHasNormal) {
+        const bool similar = k4 == 0 ? (f[j] & kGrowRight) : k4 == 1 ? (f[i] & kGrowRight)
+                           : k4 == 2 ? (f[j] & kGrowDown) : (f[i] & kGrowDown);
+        if (leaf || !(f[j] & kEligible) || !similar) continue;
+      } else if (!(std::abs(h[j] - h[i]) <= params_.attach_tolerance)) {  // false for NaN/Inf
         continue;
       }
-      take(j);
+      take(j, nr[k4], nc[k4]);
     }
   }
-  finishSegment(grid, sums, seg, true, out);
+  finishSegment(grid, seg, true, out);
   out.segments.push_back(seg);
 }
 
 void PlanarSegmentation::growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out) {
   const int rows = grid.rows(), cols = grid.cols();
-  const float res = grid.geometry().resolution();
   const float* h = grid.data().data();
   std::uint32_t* label = out.labels.data().data();
   Segment seg;
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
   seg.first_cell = static_cast<std::uint32_t>(out.cells.size());
-  PlaneSums sums;
-  auto take = [&](std::uint32_t i) {
+  // rc_ holds each taken cell's packed (row, col), so no cell index is ever divided.
+  rc_.clear();
+  auto take = [&](std::uint32_t i, int r, int c) {
     label[i] = seg.id;
     out.cells.push_back(i);
-    sums.add((i % cols + 0.5) * res, (i / cols + 0.5) * res, h[i]);
+    rc_.push_back(static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c));
   };
-  take(static_cast<std::uint32_t>(seed));
+  take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols);
   for (std::size_t k = seg.first_cell; k < out.cells.size(); ++k) {
     const std::uint32_t i = out.cells[k];
-    const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
-    if (c > 0 && label[i - 1] == 0 && std::isfinite(h[i - 1])) take(i - 1);
-    if (c + 1 < cols && label[i + 1] == 0 && std::isfinite(h[i + 1])) take(i + 1);
-    if (r > 0 && label[i - cols] == 0 && std::isfinite(h[i - cols])) take(i - cols);
-    if (r + 1 < rows && label[i + cols] == 0 && std::isfinite(h[i + cols])) take(i + cols);
+    const std::uint32_t rc = rc_[k - seg.first_cell];
+    const int r = static_cast<int>(rc >> 16), c = static_cast<int>(rc & 0xffffu);
+    if (c > 0 && label[i - 1] == 0 && std::isfinite(h[i - 1])) take(i - 1, r, c - 1);
+    if (c + 1 < cols && label[i + 1] == 0 && std::isfinite(h[i + 1])) take(i + 1, r, c + 1);
+    if (r > 0 && label[i - cols] == 0 && std::isfinite(h[i - cols])) take(i - cols, r - 1, c);
+    if (r + 1 < rows && label[i + cols] == 0 && std::isfinite(h[i + cols])) take(i + cols, r + 1, c);
   }
-  finishSegment(grid, sums, seg, false, out);
+  finishSegment(grid, seg, false, out);
   out.segments.push_back(seg);
 }
 
@@ -179,6 +254,10 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
                 std::to_string(normals.nx.rows()) + " x " + std::to_string(normals.nx.cols()) +
                 ") is not the height grid's (" + std::to_string(g.rows()) + " x " +
                 std::to_string(g.cols()) + ")");
+  // Cells are queued as packed (row, col) pairs of 16 bits each.
+  if (g.rows() > 65535 || g.cols() > 65535)
+    throw Error("PlanarSegmentation::segment: grid of " + std::to_string(g.rows()) + " x " +
+                std::to_string(g.cols()) + " cells; rows and cols must be <= 65535");
   if (out.labels.geometry() != g || out.labels.size() != g.size()) {
     out.labels.reset(g, 0u);
     out.classes.reset(g, CellClass::Unknown);
@@ -189,14 +268,16 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   out.segments.clear();
   out.cells.clear();
   out.cells.reserve(g.size());
+  rc_.reserve(g.size());
   // Infinite heights are not measurements: treat them as unknown, like NaN.
+  computeFlags(grid, normals);
   const float* h = grid.data().data();
   const std::uint32_t* label = out.labels.data().data();
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
-      if (label[i] == 0 && std::isfinite(h[i]) && isSeed(normals, r, c))
-        growPlanar(grid, normals, static_cast<int>(i), out);
+      if (label[i] == 0 && isSeed(g.rows(), g.cols(), r, c))
+        growPlanar(grid, static_cast<int>(i), out);
     }
   for (std::size_t i = 0; i < g.size(); ++i)
     if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);

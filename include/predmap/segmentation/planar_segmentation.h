@@ -79,16 +79,18 @@ public:
 
 private:
   struct PlaneSums;
-  void growPlanar(const HeightGrid& grid, const NormalGrid& normals, int seed,
-                  SegmentationResult& out);
+  void growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
   void growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
-  void finishSegment(const HeightGrid& grid, const PlaneSums& sums, Segment& s, bool planar,
+  void finishSegment(const HeightGrid& grid, Segment& s, bool planar,
                      SegmentationResult& out) const;
-  bool isSeed(const NormalGrid& n, int r, int c) const;
+  void computeFlags(const HeightGrid& grid, const NormalGrid& normals);
+  bool isSeed(int rows, int cols, int r, int c) const;
 
   Parameters params_;
   float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f;
-  std::vector<std::uint32_t> queue_;
+  std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
+  std::vector<float> nan_row_;
+  std::vector<std::uint32_t> rc_;  // packed (row << 16 | col) of the current segment's cells
 };
 
 }  // namespace predmap
