@@ -3,6 +3,8 @@ add_library(predmap
   filters/grid_cloud.cpp
   filters/height_grid_projection.cpp
   filters/median_filter_3x3.cpp
+  filters/shadow_filling.cpp
+  mapping/global_map.cpp
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp
   sim/scene.cpp
@@ -10,6 +12,7 @@ add_library(predmap
   sim/scenarios.cpp
   sim/simulation.cpp
   sim/top_view.cpp
+  sim/static_map.cpp
   io/grid_png.cpp
   io/grid_pcd.cpp
   io/pcd_file.cpp

@@ -16,6 +16,7 @@ add_executable(predmap_tests
   sim/test_top_view.cpp
   sim/test_scenarios.cpp
   io/test_grid_png.cpp
+  mapping/test_global_map.cpp
   io/test_pcd_file.cpp
   real/test_real_recordings.cpp
 )
