@@ -5,6 +5,7 @@ add_library(predmap
   filters/median_filter_3x3.cpp
   filters/shadow_filling.cpp
   mapping/global_map.cpp
+  mapping/level_pose.cpp
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp
   sim/scene.cpp

@@ -17,8 +17,10 @@ add_executable(predmap_tests
   sim/test_scenarios.cpp
   io/test_grid_png.cpp
   mapping/test_global_map.cpp
+  mapping/test_level_pose.cpp
   io/test_pcd_file.cpp
   real/test_real_recordings.cpp
+  real/test_real_segmentation.cpp
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_tests PRIVATE predmap GTest::gtest_main)
@@ -51,3 +53,9 @@ endif()
 add_executable(predmap_eval_noise eval/predmap_eval_noise.cpp)
 target_link_libraries(predmap_eval_noise PRIVATE predmap)
 predmap_target_options(predmap_eval_noise)
+
+# Segmentation quality on ../shared/data/real; not a test (the test checks a floor of it).
+add_executable(predmap_eval_real eval/predmap_eval_real.cpp)
+target_include_directories(predmap_eval_real PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(predmap_eval_real PRIVATE predmap)
+predmap_target_options(predmap_eval_real)

@@ -33,7 +33,7 @@ struct PlanarSegmentation::PlaneSums {
     // Two sets of height accumulators break the floating-point dependency chains.
     double sz[2] = {0, 0}, scz[2] = {0, 0}, srz[2] = {0, 0}, szz[2] = {0, 0};
     for (std::uint32_t k = 0; k < count; ++k) {
-      const std::uint32_t ur = rc[k] >> 16, uc = rc[k] & 0xffffu;
+      const std::uint32_t ur = (rc[k] >> 16) & 0x7fffu, uc = rc[k] & 0xffffu;
       min_r = std::min(min_r, ur), max_r = std::max(max_r, ur);
       min_c = std::min(min_c, uc), max_c = std::max(max_c, uc);
       const std::int64_t r = ur, c = uc;
@@ -82,6 +82,11 @@ enum CellFlag : std::uint8_t {
   kSeedRight = 16,    // normal within seed_angle of the next column's
   kSeedDown = 32,     // ... of the next row's
 };
+
+// Queue entries pack (row << 16 | col); bit 31 marks a leaf attached from another leaf.
+constexpr std::uint32_t kOuterLeafBit = 1u << 31;
+inline int rowOf(std::uint32_t rc) { return static_cast<int>((rc >> 16) & 0x7fffu); }
+inline int colOf(std::uint32_t rc) { return static_cast<int>(rc & 0xffffu); }
 
 // The per-cell tests of region growing, for one row, precomputed branch-free so the
 // breadth-first search only reads flags. nx1.. are the next row (or nullptr for the last).
@@ -133,7 +138,7 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
                                        SegmentationResult& out) const {
   const GridGeometry& g = grid.geometry();
   const float res = g.resolution();
-  seg.cell_count = static_cast<std::uint32_t>(out.cells.size() - seg.first_cell);
+  seg.cell_count = static_cast<std::uint32_t>(cursor_ - seg.first_cell);
   // The plane-fit sums, in one tight pass over the segment's cells (kept out of the
   // breadth-first search, where they would not stay in registers).
   PlaneSums s;
@@ -175,26 +180,32 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
   const int rows = grid.rows(), cols = grid.cols();
   const float* h = grid.data().data();
   std::uint32_t* label = out.labels.data().data();
+  std::uint32_t* cells = out.cells.data();
+  std::uint32_t* queued = rc_.data();
   Segment seg;
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
-  seg.first_cell = static_cast<std::uint32_t>(out.cells.size());
+  seg.first_cell = static_cast<std::uint32_t>(cursor_);
   // rc_ holds each taken cell's packed (row, col), so no cell index is ever divided.
-  rc_.clear();
-  auto take = [&](std::uint32_t i, int r, int c) {
+  auto take = [&](std::uint32_t i, int r, int c, std::uint32_t mark = 0u) {
     label[i] = seg.id;
-    out.cells.push_back(i);
-    rc_.push_back(static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c));
+    // Plain stores into storage sized for the whole grid: no capacity checks per cell.
+    cells[cursor_] = i;
+    queued[cursor_ - seg.first_cell] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
+    ++cursor_;
   };
   take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols);
   // out.cells doubles as the breadth-first queue of this segment.
-  for (std::size_t k = seg.first_cell; k < out.cells.size(); ++k) {
-    const std::uint32_t i = out.cells[k];
-    // A cell without a normal was attached by height; from it, growth continues only to
-    // other such cells (along the grid border or a shadow's rim), never onto a surface.
+  for (std::size_t k = seg.first_cell; k < cursor_; ++k) {
+    const std::uint32_t i = cells[k];
+    // A cell without a normal is attached by height as a leaf. A leaf attached from a
+    // surface cell may attach one more leaf (the grid's corners touch only border leaves),
+    // which attaches nothing: chains of leaves along a shadow's rim cannot climb an
+    // object's side in small steps.
     const std::uint8_t* f = flags_.data();
     const bool leaf = !(f[i] & kHasNormal);
-    const std::uint32_t rc = rc_[k - seg.first_cell];
-    const int r = static_cast<int>(rc >> 16), c = static_cast<int>(rc & 0xffffu);
+    const std::uint32_t rc = queued[k - seg.first_cell];
+    const bool outer_leaf = rc & kOuterLeafBit;
+    const int r = rowOf(rc), c = colOf(rc);
     // Neighbours left, right, up (previous row), down (next row), and whether the normals
     // across the shared edge are similar enough to grow.
     const std::uint32_t nb[4] = {i - 1, i + 1, i - cols, i + cols};
@@ -208,10 +219,10 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
         const bool similar = k4 == 0 ? (f[j] & kGrowRight) : k4 == 1 ? (f[i] & kGrowRight)
                            : k4 == 2 ? (f[j] & kGrowDown) : (f[i] & kGrowDown);
         if (leaf || !(f[j] & kEligible) || !similar) continue;
-      } else if (!(std::abs(h[j] - h[i]) <= params_.attach_tolerance)) {  // false for NaN/Inf
-        continue;
+      } else if (outer_leaf || !(std::abs(h[j] - h[i]) <= params_.attach_tolerance)) {
+        continue;  // (false for NaN/Inf heights)
       }
-      take(j, nr[k4], nc[k4]);
+      take(j, nr[k4], nc[k4], leaf ? kOuterLeafBit : 0u);
     }
   }
   finishSegment(grid, seg, true, out);
@@ -222,21 +233,24 @@ void PlanarSegmentation::growNonPlanar(const HeightGrid& grid, int seed, Segment
   const int rows = grid.rows(), cols = grid.cols();
   const float* h = grid.data().data();
   std::uint32_t* label = out.labels.data().data();
+  std::uint32_t* cells = out.cells.data();
+  std::uint32_t* queued = rc_.data();
   Segment seg;
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
-  seg.first_cell = static_cast<std::uint32_t>(out.cells.size());
+  seg.first_cell = static_cast<std::uint32_t>(cursor_);
   // rc_ holds each taken cell's packed (row, col), so no cell index is ever divided.
-  rc_.clear();
-  auto take = [&](std::uint32_t i, int r, int c) {
+  auto take = [&](std::uint32_t i, int r, int c, std::uint32_t mark = 0u) {
     label[i] = seg.id;
-    out.cells.push_back(i);
-    rc_.push_back(static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c));
+    // Plain stores into storage sized for the whole grid: no capacity checks per cell.
+    cells[cursor_] = i;
+    queued[cursor_ - seg.first_cell] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
+    ++cursor_;
   };
   take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols);
-  for (std::size_t k = seg.first_cell; k < out.cells.size(); ++k) {
-    const std::uint32_t i = out.cells[k];
-    const std::uint32_t rc = rc_[k - seg.first_cell];
-    const int r = static_cast<int>(rc >> 16), c = static_cast<int>(rc & 0xffffu);
+  for (std::size_t k = seg.first_cell; k < cursor_; ++k) {
+    const std::uint32_t i = cells[k];
+    const std::uint32_t rc = queued[k - seg.first_cell];
+    const int r = rowOf(rc), c = colOf(rc);
     if (c > 0 && label[i - 1] == 0 && std::isfinite(h[i - 1])) take(i - 1, r, c - 1);
     if (c + 1 < cols && label[i + 1] == 0 && std::isfinite(h[i + 1])) take(i + 1, r, c + 1);
     if (r > 0 && label[i - cols] == 0 && std::isfinite(h[i - cols])) take(i - cols, r - 1, c);
@@ -254,10 +268,10 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
                 std::to_string(normals.nx.rows()) + " x " + std::to_string(normals.nx.cols()) +
                 ") is not the height grid's (" + std::to_string(g.rows()) + " x " +
                 std::to_string(g.cols()) + ")");
-  // Cells are queued as packed (row, col) pairs of 16 bits each.
-  if (g.rows() > 65535 || g.cols() > 65535)
+  // Cells are queued as packed (row, col) pairs of 15 and 16 bits.
+  if (g.rows() > 32767 || g.cols() > 65535)
     throw Error("PlanarSegmentation::segment: grid of " + std::to_string(g.rows()) + " x " +
-                std::to_string(g.cols()) + " cells; rows and cols must be <= 65535");
+                std::to_string(g.cols()) + " cells; rows must be <= 32767 and cols <= 65535");
   if (out.labels.geometry() != g || out.labels.size() != g.size()) {
     out.labels.reset(g, 0u);
     out.classes.reset(g, CellClass::Unknown);
@@ -266,9 +280,9 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
     out.classes.data().setConstant(CellClass::Unknown);
   }
   out.segments.clear();
-  out.cells.clear();
-  out.cells.reserve(g.size());
-  rc_.reserve(g.size());
+  out.cells.resize(g.size());
+  rc_.resize(g.size());
+  cursor_ = 0;
   // Infinite heights are not measurements: treat them as unknown, like NaN.
   computeFlags(grid, normals);
   const float* h = grid.data().data();
@@ -281,6 +295,7 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
     }
   for (std::size_t i = 0; i < g.size(); ++i)
     if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
+  out.cells.resize(cursor_);  // shrinks only: the storage stays for the next call
 }
 
 void PlanarSegmentation::toPcl(const SegmentationResult& result,

@@ -5,6 +5,7 @@
 #include <predmap/segmentation/grid_normals.h>
 #include <predmap/segmentation/planar_segmentation.h>
 #include <predmap/sim/scenarios.h>
+#include <predmap/sim/top_view.h>
 
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/features/normal_3d.h>
@@ -14,13 +15,15 @@
 
 #include <benchmark/benchmark.h>
 
+#include <map>
+
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// The fig5 scene seen by the head camera, projected, unknown cells set to the floor (as
-// after shadow filling).
-const predmap::HeightGrid& grid() {
+// The fig5 scene seen by the head camera, projected; measured() keeps the projection,
+// grid() sets its unknown cells to the floor (as after shadow filling).
+const predmap::HeightGrid& measured() {
   static const predmap::HeightGrid g = [] {
     const auto s = predmap::sim::fig5Scenario();
     auto cloud = std::make_shared<Cloud>();
@@ -31,10 +34,53 @@ const predmap::HeightGrid& grid() {
     proj.setGridGeometry(s.grid);
     predmap::HeightGrid h;
     proj.filter(h);
+    return h;
+  }();
+  return g;
+}
+const predmap::HeightGrid& grid() {
+  static const predmap::HeightGrid g = [] {
+    predmap::HeightGrid h = measured();
     h.data() = h.data().isNaN().select(0.f, h.data());
     return h;
   }();
   return g;
+}
+
+// Quality on the same grid against the scene's labels, over the measured cells (objects
+// outside the view are not judged), as benchmark counters:
+// floor_share = share of the floor's cells in the segment holding most of them;
+// objects_merged = objects with 10% or more of their cells in that segment.
+void reportQuality(benchmark::State& state, const std::vector<std::uint32_t>& labels) {
+  const auto s = predmap::sim::fig5Scenario();
+  const predmap::sim::TopView truth = predmap::sim::renderTopView(s.scene, s.grid);
+  std::map<std::uint32_t, int> on_floor;
+  int floor_cells = 0;
+  const float* h = measured().data().data();
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (truth.labels.data().data()[i] == 0 && !std::isnan(h[i])) ++floor_cells, ++on_floor[labels[i]];
+  std::uint32_t floor = 0;
+  int most = 0;
+  for (const auto& [l, n] : on_floor)
+    if (l != 0 && n > most) floor = l, most = n;
+  std::map<std::uint32_t, std::pair<int, int>> objects;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const std::uint32_t t = truth.labels.data().data()[i];
+    if (t == 0 || std::isnan(h[i])) continue;
+    ++objects[t].first;
+    objects[t].second += labels[i] == floor;
+  }
+  int merged = 0;
+  for (const auto& [id, c] : objects) merged += c.first >= 20 && c.second * 10 >= c.first;
+  state.counters["floor_share"] = static_cast<double>(most) / floor_cells;
+  state.counters["objects_merged"] = merged;
+}
+
+std::vector<std::uint32_t> fromClusters(const std::vector<pcl::PointIndices>& clusters) {
+  std::vector<std::uint32_t> labels(grid().size(), 0u);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    for (const int i : clusters[k].indices) labels[i] = static_cast<std::uint32_t>(k + 1);
+  return labels;
 }
 
 void BM_Segmentation(benchmark::State& state) {
@@ -47,6 +93,8 @@ void BM_Segmentation(benchmark::State& state) {
     benchmark::DoNotOptimize(out.labels.data().data());
   }
   state.counters["segments"] = static_cast<double>(out.segments.size());
+  reportQuality(state, std::vector<std::uint32_t>(out.labels.data().data(),
+                                                  out.labels.data().data() + out.labels.size()));
 }
 BENCHMARK(BM_Segmentation)->Arg(200)->Unit(benchmark::kMillisecond);
 
@@ -88,6 +136,7 @@ void BM_PclRegionGrowing(benchmark::State& state) {
     benchmark::DoNotOptimize(clusters.data());
   }
   state.counters["segments"] = static_cast<double>(clusters.size());
+  reportQuality(state, fromClusters(clusters));
 }
 BENCHMARK(BM_PclRegionGrowing)->Arg(200)->Unit(benchmark::kMillisecond);
 
@@ -112,6 +161,8 @@ void BM_PclOrganizedMultiPlane(benchmark::State& state) {
     mps.segmentAndRefine(regions);
     benchmark::DoNotOptimize(regions.data());
   }
+  // Only the plane count: the overload of segmentAndRefine that also returns the inliers
+  // (needed to score it like the others) crashes in PCL 1.13 on this input.
   state.counters["planes"] = static_cast<double>(regions.size());
 }
 BENCHMARK(BM_PclOrganizedMultiPlane)->Arg(200)->Unit(benchmark::kMillisecond);

@@ -23,8 +23,9 @@ namespace predmap {
 ///    of the normal of the cell it is reached from, so large, slightly curved regions stay
 ///    one segment. A neighbour without a normal (next to an unknown cell or the grid
 ///    border) but with a height within attach_tolerance of that cell's joins as a leaf,
-///    from which growth continues only to other cells without normals: surfaces reach up
-///    to shadows and the border, and never leak through them onto another surface.
+///    which may attach one more such cell by the same test (the grid's corners touch only
+///    border cells) and no further: surfaces reach up to shadows and the grid border, and
+///    never creep along a shadow's rim onto another surface.
 /// 3. While growing, the sums of a least-squares plane fit are accumulated; a grown region
 ///    whose standard deviation of distances to its plane exceeds max_deviation, or with
 ///    fewer than min_planar_cells cells, becomes non-planar.
@@ -90,7 +91,8 @@ private:
   float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f;
   std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
   std::vector<float> nan_row_;
-  std::vector<std::uint32_t> rc_;  // packed (row << 16 | col) of the current segment's cells
+  std::vector<std::uint32_t> rc_;
+  std::size_t cursor_ = 0;  // cells taken so far in this call  // packed (row << 16 | col) of the current segment's cells
 };
 
 }  // namespace predmap

@@ -1,0 +1,59 @@
+// Segmentation on real recordings (skipped when ../shared/data/real is absent).
+#include "eval/real_segmentation.h"
+#include "test_helpers.h"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+TEST(RealRecordings, MosdTableIsOnePlaneAndObjectsAreSeparate) {
+  PREDMAP_REQUIRE_REAL_DATA(dir);
+  int objects = 0, separated = 0;
+  for (int k : {0, 5, 10, 17, 20, 25, 30, 33, 38, 44}) {
+    const std::string file = dir + "/mosd_learn/learn" + std::to_string(k) + ".pcd";
+    const predmap_eval::MosdScore s = predmap_eval::scoreMosd(file);
+    EXPECT_TRUE(s.table_planar) << file;
+    EXPECT_GT(s.table_iou, 0.95) << file;
+    objects += s.objects;
+    separated += s.separated;
+  }
+  EXPECT_GE(objects, 20);
+  EXPECT_EQ(separated, objects);
+}
+
+// Floor scenes, on the robot's 2 cm grid: the floor comes out as one planar segment
+// holding at least 85% of the cells measured within 1.5 cm of it, and nothing standing on
+// it (cells more than 8 cm above it: the box, the bottles, the chair; the flat base of the
+// laptop is lower than that) is part of it. 8 cm = the segmentation's 3 cm attach
+// tolerance for cells at a shadow's rim plus the sensor's depth noise. Judged within 2.5 m
+// of the camera: beyond, a Kinect's depth noise (about 0.0029 z^2 m) grows past 2 cm.
+TEST(RealRecordings, FloorScenesKeepObjectsOffTheFloor) {
+  PREDMAP_REQUIRE_REAL_DATA(dir);
+  for (const char* name : {"scenes/region_growing_rgb_tutorial.pcd", "scenes/milk_cartoon_all_small_clorox.pcd",
+                           "pcl_grabber_sequence/frame_20121214T142255.814212.pcd"}) {
+    pcl::PointCloud<pcl::PointXYZRGBA> cloud;
+    predmap::loadPcd(dir + "/" + name, cloud);
+    const predmap_eval::RealSegmentation s = predmap_eval::segmentRecording(cloud, 0.02f);
+    ASSERT_NE(s.dominant, 0u) << name;
+    const predmap::Segment& floor = s.result.segments[s.dominant - 1];
+    EXPECT_EQ(floor.cls, predmap::CellClass::Planar) << name;
+    std::size_t floor_cells = 0, near_floor = 0, raised = 0, raised_in_floor = 0;
+    for (int i = 0; i < s.heights.data().size(); ++i) {
+      const predmap::Index cell(i / s.grid.cols(), i % s.grid.cols());
+      if (s.grid.cellCentre(cell).norm() > 2.5f) continue;  // the camera is above the origin
+      const float h = s.heights.data().data()[i];
+      const bool in_floor = s.result.labels.data().data()[i] == s.dominant;
+      floor_cells += in_floor;
+      near_floor += std::abs(h) < 0.015f;
+      if (h > 0.08f) {
+        ++raised;
+        raised_in_floor += in_floor;
+      }
+    }
+    EXPECT_GT(floor_cells, near_floor * 85 / 100) << name;
+    EXPECT_GT(raised, 50u) << name;
+    EXPECT_EQ(raised_in_floor, 0u) << name;
+  }
+}
+
+}  // namespace
