@@ -8,6 +8,7 @@ add_library(predmap
   mapping/level_pose.cpp
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp
+  tracking/assignment.cpp
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp

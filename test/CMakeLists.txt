@@ -10,6 +10,7 @@ add_executable(predmap_tests
   filters/test_median_filter_3x3.cpp
   segmentation/test_grid_normals.cpp
   segmentation/test_planar_segmentation.cpp
+  tracking/test_assignment.cpp
   sim/test_depth_camera.cpp
   sim/test_scene.cpp
   sim/test_simulation.cpp
