@@ -9,6 +9,7 @@ add_library(predmap
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp
   tracking/assignment.cpp
+  tracking/motion_predictor.cpp
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp

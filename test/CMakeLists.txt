@@ -11,6 +11,7 @@ add_executable(predmap_tests
   segmentation/test_grid_normals.cpp
   segmentation/test_planar_segmentation.cpp
   tracking/test_assignment.cpp
+  tracking/test_motion_predictor.cpp
   sim/test_depth_camera.cpp
   sim/test_scene.cpp
   sim/test_simulation.cpp

@@ -1,0 +1,50 @@
+// Tracking building blocks.
+#include <predmap/tracking/assignment.h>
+#include <predmap/tracking/motion_predictor.h>
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+namespace {
+
+// n objects that moved a little between frames, with the tracker's Gaussian score turned
+// into a cost (a - a exp(-k r^2)).
+void BM_Assignment(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 4.0), jitter(-0.02, 0.02);
+  std::vector<Eigen::Vector2d> prev(n), cur(n);
+  for (int i = 0; i < n; ++i) {
+    prev[i] = Eigen::Vector2d(u(rng), u(rng));
+    cur[i] = prev[i] + Eigen::Vector2d(jitter(rng), jitter(rng));
+  }
+  Eigen::MatrixXd cost(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) cost(i, j) = 1.0 - std::exp(-20.0 * (cur[i] - prev[j]).squaredNorm());
+  predmap::Assignment solver;
+  predmap::AssignmentResult r;
+  for (auto _ : state) {
+    solver.solve(cost, 0.45, r);
+    benchmark::DoNotOptimize(r.row_to_col.data());
+  }
+}
+BENCHMARK(BM_Assignment)->Arg(6)->Arg(200)->Unit(benchmark::kMillisecond);
+
+// Fitting one track of 10 frames (0.3 s at 30 fps) and predicting 20 steps.
+void BM_MotionFit(benchmark::State& state) {
+  predmap::TrackHistory h;
+  for (int k = 0; k < 10; ++k) {
+    const double t = k / 30.0;
+    h.push_back({t, Eigen::Vector2f(static_cast<float>(1.0 + 1.2 * t - 1.47 * t * t), 0.5f)});
+  }
+  predmap::MotionPredictor predictor;
+  predmap::MotionModel model;
+  for (auto _ : state) {
+    predictor.fit(h, model);
+    for (int k = 1; k <= 20; ++k) benchmark::DoNotOptimize(model.predict(h.back().stamp + 0.5 * k));
+  }
+}
+BENCHMARK(BM_MotionFit)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
