@@ -10,6 +10,8 @@ add_library(predmap
   segmentation/planar_segmentation.cpp
   tracking/assignment.cpp
   tracking/motion_predictor.cpp
+  tracking/object_detection.cpp
+  tracking/object_tracker.cpp
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp

@@ -1,5 +1,6 @@
 #include <predmap/common/error.h>
 #include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
 
 #include <cmath>
 #include <random>
@@ -93,33 +94,66 @@ Scenario crossingScenario() {
   return s;
 }
 
+namespace {
+// Radius of a primitive's footprint (its bounding circle on the floor).
+float footprintRadius(const Primitive& p) {
+  if (p.shape == Primitive::Shape::Sphere || p.shape == Primitive::Shape::Cylinder) return p.size.x();
+  return 0.5f * std::hypot(p.size.x(), p.size.y());
+}
+
+// Whether the candidate keeps at least `margin` between its footprint and every other
+// object's at every 0.1 s of the scenario (objects do not collide in the simulator, so
+// the scene must not ask them to).
+bool keepsClear(const Scene& scene, const Primitive& candidate, double duration, float margin) {
+  Scene s = scene;
+  s.objects.push_back(candidate);
+  const Simulation sim(s);
+  const std::size_t c = s.objects.size() - 1;
+  const auto path = sim.trajectory(c, 0.0, duration, 0.1);
+  for (std::size_t i = 0; i < c; ++i) {
+    const auto other = sim.trajectory(i, 0.0, duration, 0.1);
+    const float clear = footprintRadius(candidate) + footprintRadius(s.objects[i]) + margin;
+    for (std::size_t k = 0; k < path.size(); ++k)
+      if ((path[k].position.head<2>() - other[k].position.head<2>()).norm() < clear) return false;
+  }
+  return true;
+}
+}  // namespace
+
 Scenario randomScenario(std::uint32_t seed) {
   Scenario s = base("random", "randomized objects and motions from a seed");
+  s.duration = 6.0;
   std::mt19937 rng(seed);
   auto u = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
   const int n = std::uniform_int_distribution<int>(2, 6)(rng);
-  for (int i = 0; i < n; ++i) {
-    const V2 xy(u(1.0f, 4.2f), u(-1.7f, 1.7f));
-    const int kind = std::uniform_int_distribution<int>(0, 3)(rng);
-    const float heading = u(0.f, 2.f * static_cast<float>(M_PI));
-    const V2 dir(std::cos(heading), std::sin(heading));
-    if (kind == 0) {  // static box or step
-      const V3 size(u(0.2f, 0.6f), u(0.2f, 0.6f), u(0.05f, 0.5f));
-      s.scene.objects.push_back(Primitive::box({xy.x(), xy.y(), 0.5f * size.z()}, size, u(-1.5f, 1.5f)));
-    } else if (kind == 1) {  // sliding box
-      const V3 size(u(0.2f, 0.4f), u(0.2f, 0.4f), u(0.1f, 0.35f));
-      s.scene.objects.push_back(moving(Primitive::box({xy.x(), xy.y(), 0.5f * size.z()}, size, u(-1.5f, 1.5f)),
-                                       Motion::sliding(u(0.5f, 2.f) * dir, u(0.2f, 0.6f))));
-    } else if (kind == 2) {  // rolling ball
-      const float r = u(0.08f, 0.2f);
-      s.scene.objects.push_back(moving(Primitive::sphere({xy.x(), xy.y(), r}, r),
-                                       Motion::rolling(u(0.3f, 1.f) * dir, u(0.005f, 0.02f))));
-    } else {  // static cylinder
-      const float h = u(0.1f, 0.6f);
-      s.scene.objects.push_back(Primitive::cylinder({xy.x(), xy.y(), 0.5f * h}, u(0.08f, 0.2f), h));
+  // Rejection sampling: a candidate whose path would meet another object's is drawn again
+  // (at most 50 times per object).
+  for (int i = 0; i < n; ++i)
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      const V2 xy(u(1.0f, 4.2f), u(-1.7f, 1.7f));
+      const int kind = std::uniform_int_distribution<int>(0, 3)(rng);
+      const float heading = u(0.f, 2.f * static_cast<float>(M_PI));
+      const V2 dir(std::cos(heading), std::sin(heading));
+      Primitive p;
+      if (kind == 0) {  // static box or step
+        const V3 size(u(0.2f, 0.6f), u(0.2f, 0.6f), u(0.05f, 0.5f));
+        p = Primitive::box({xy.x(), xy.y(), 0.5f * size.z()}, size, u(-1.5f, 1.5f));
+      } else if (kind == 1) {  // sliding box
+        const V3 size(u(0.2f, 0.4f), u(0.2f, 0.4f), u(0.1f, 0.35f));
+        p = moving(Primitive::box({xy.x(), xy.y(), 0.5f * size.z()}, size, u(-1.5f, 1.5f)),
+                   Motion::sliding(u(0.5f, 2.f) * dir, u(0.2f, 0.6f)));
+      } else if (kind == 2) {  // rolling ball
+        const float r = u(0.08f, 0.2f);
+        p = moving(Primitive::sphere({xy.x(), xy.y(), r}, r), Motion::rolling(u(0.3f, 1.f) * dir, u(0.005f, 0.02f)));
+      } else {  // static cylinder
+        const float h = u(0.1f, 0.6f);
+        p = Primitive::cylinder({xy.x(), xy.y(), 0.5f * h}, u(0.08f, 0.2f), h);
+      }
+      if (keepsClear(s.scene, p, s.duration, 0.1f)) {
+        s.scene.objects.push_back(p);
+        break;
+      }
     }
-  }
-  s.duration = 6.0;
   return s;
 }
 

@@ -48,3 +48,49 @@ void BM_MotionFit(benchmark::State& state) {
 BENCHMARK(BM_MotionFit)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+#include <predmap/filters/median_filter_3x3.h>
+#include <predmap/segmentation/grid_normals.h>
+#include <predmap/segmentation/planar_segmentation.h>
+#include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
+#include <predmap/sim/top_view.h>
+#include <predmap/tracking/object_detection.h>
+#include <predmap/tracking/object_tracker.h>
+
+namespace {
+
+// Detection + association + prediction for the fig5 scene: one frame's segmentation is
+// prepared outside the loop; each iteration detects its objects and updates a tracker
+// that has seen the previous frames (so every track refits its motion model).
+void BM_Tracking(benchmark::State& state) {
+  const auto sc = predmap::sim::fig5Scenario();
+  const predmap::sim::Simulation sim(sc.scene);
+  predmap::MedianFilter3x3 median;
+  predmap::GridNormals gn;
+  predmap::PlanarSegmentation seg;
+  predmap::ObjectDetection det;
+  predmap::ObjectTracker tracker;
+  predmap::HeightGrid grid;
+  predmap::NormalGrid n;
+  predmap::SegmentationResult result;
+  std::vector<predmap::Object> objects;
+  double t = 0.0;
+  for (int k = 0; k < 10; ++k, t += 1.0 / 30.0) {  // warm-up: 10 frames of history
+    median.filter(predmap::sim::renderTopView(sim.sceneAt(t), sc.grid).heights, grid);
+    gn.compute(grid, n);
+    seg.segment(grid, n, result);
+    det.detect(grid, result, t, objects);
+    tracker.update(objects, t);
+  }
+  for (auto _ : state) {
+    det.detect(grid, result, t, objects);
+    tracker.update(objects, t);
+    t += 1.0 / 30.0;
+    benchmark::DoNotOptimize(tracker.tracks().data());
+  }
+  state.counters["objects"] = static_cast<double>(objects.size());
+}
+BENCHMARK(BM_Tracking)->Unit(benchmark::kMillisecond);
+
+}  // namespace

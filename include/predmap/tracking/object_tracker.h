@@ -1,0 +1,69 @@
+#pragma once
+/// \file object_tracker.h
+/// \brief ObjectTracker: frame-to-frame association of objects by the paper's Gaussian
+/// score and an optimal assignment, with stable track ids and histories.
+
+#include <predmap/tracking/assignment.h>
+#include <predmap/tracking/motion_predictor.h>
+#include <predmap/tracking/object_detection.h>
+
+#include <memory>
+#include <vector>
+
+namespace predmap {
+
+/// One tracked object.
+struct Track {
+  int id = 0;                 ///< stable over the track's life, never reused
+  TrackHistory history;       ///< up to f_max samples, oldest first
+  Object last;                ///< the latest detection
+  int unseen = 0;             ///< frames since it was last detected
+  MotionModel model;          ///< fitted after each update in which it was seen
+};
+
+/// Associates each frame's objects with the tracks of the previous frames.
+///
+/// The score of an object o and a track p is S = a exp(-k r^2) (r: distance of the
+/// centroids on the floor plane). The globally best assignment maximizes the total score;
+/// pairs with S below min_score are never associated, so objects can appear (new tracks)
+/// and disappear (tracks end after max_unseen frames without a detection). Solved by
+/// Assignment on cost a - S with non-assignment cost (a - min_score) / 2.
+class ObjectTracker {
+public:
+  using Ptr = std::shared_ptr<ObjectTracker>;
+
+  struct Parameters {
+    double a = 1.0;             ///< score scale
+    double k = 50.0;            ///< 1/m^2: S = a / e at r = 0.14 m
+    double min_score = 0.1;     ///< pairs below (r > 0.21 m for the defaults) are not associated
+    int f_max = 30;             ///< samples kept per track (1 s at 30 fps)
+    int max_unseen = 5;         ///< frames a track survives without a detection
+  };
+
+  ObjectTracker() = default;
+  explicit ObjectTracker(const Parameters& p, const MotionPredictor::Parameters& m = {});
+  /// Throws predmap::Error naming a parameter out of range.
+  void setParameters(const Parameters& p);
+
+  /// One frame. Throws predmap::Error (and changes nothing) if stamp is not finite or not
+  /// later than the previous frame's.
+  void update(const std::vector<Object>& objects, double stamp);
+
+  const std::vector<Track>& tracks() const { return tracks_; }
+  /// The track each of the last update's objects was assigned to (its index in tracks()).
+  const std::vector<int>& objectTracks() const { return object_track_; }
+  void reset();
+
+private:
+  Parameters params_;
+  MotionPredictor predictor_;
+  std::vector<Track> tracks_;
+  std::vector<int> object_track_;
+  Assignment solver_;
+  AssignmentResult result_;
+  Eigen::MatrixXd cost_;
+  int next_id_ = 1;
+  double last_stamp_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace predmap

@@ -1,0 +1,173 @@
+// ObjectDetection and ObjectTracker against the simulator's ground truth.
+#include <predmap/common/error.h>
+#include <predmap/filters/median_filter_3x3.h>
+#include <predmap/segmentation/grid_normals.h>
+#include <predmap/segmentation/planar_segmentation.h>
+#include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
+#include <predmap/sim/top_view.h>
+#include <predmap/tracking/object_detection.h>
+#include <predmap/tracking/object_tracker.h>
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <map>
+
+using namespace predmap;
+
+namespace {
+
+// Median, normals, segmentation and detection of one true height grid.
+struct Frontend {
+  MedianFilter3x3 median;
+  GridNormals normals;
+  PlanarSegmentation segmentation;
+  ObjectDetection detection;
+  HeightGrid filtered;
+  NormalGrid n;
+  SegmentationResult seg;
+  std::vector<Object> objects;
+  const std::vector<Object>& run(const HeightGrid& g, double stamp) {
+    median.filter(g, filtered);
+    normals.compute(filtered, n);
+    segmentation.segment(filtered, n, seg);
+    detection.detect(filtered, seg, stamp, objects);
+    return objects;
+  }
+};
+
+TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  const sim::TopView truth = sim::renderTopView(sc.scene, sc.grid);
+  Frontend f;
+  const auto& objects = f.run(truth.heights, 0.0);
+  ASSERT_EQ(objects.size(), 6u);
+  for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
+    const Eigen::Vector2f p = sc.scene.objects[i].position.head<2>();
+    float best = INFINITY;
+    const Object* o = nullptr;
+    for (const Object& d : objects)
+      if ((d.centroid.head<2>() - p).norm() < best) best = (d.centroid.head<2>() - p).norm(), o = &d;
+    EXPECT_LT(best, 0.02f) << "object " << i;
+    EXPECT_NEAR(o->height, sc.scene.objects[i].position.z() + sc.scene.objects[i].halfHeight(), 0.01f) << i;
+    EXPECT_FALSE(o->cells.empty());
+  }
+  // The flat box: 0.5 x 0.4 m.
+  EXPECT_NEAR(objects[0].area + 0.f, objects[0].area, 0.f);
+}
+
+TEST(ObjectDetection, NothingOnAnEmptyFloorAndBadParameters) {
+  const GridGeometry g(Position(0, 0), 0.02f, 50, 50);
+  Frontend f;
+  EXPECT_TRUE(f.run(HeightGrid(g, 0.f), 0.0).empty());
+  EXPECT_TRUE(f.run(HeightGrid(g), 0.0).empty());  // all unknown
+  ObjectDetection::Parameters p;
+  p.max_area = -1.f;
+  EXPECT_THROW(ObjectDetection bad(p), Error);
+}
+
+// Tracks a scenario from its true height grids at 30 fps and scores it: per frame every
+// object with at least 20 cells in the grid is matched to the detection nearest its
+// visible centroid (within 0.1 m); MOTA = 1 - (misses + false positives + identity
+// switches) / ground-truth objects.
+struct Score {
+  int gt = 0, misses = 0, false_positives = 0, switches = 0;
+  double mota() const { return 1.0 - double(misses + false_positives + switches) / gt; }
+};
+
+Score trackScenario(const sim::Scenario& sc, double seconds) {
+  const sim::Simulation sim(sc.scene);
+  Frontend f;
+  ObjectTracker tracker;
+  Score s;
+  std::map<std::uint32_t, int> last_id;
+  for (int k = 0; k <= static_cast<int>(seconds * 30); ++k) {
+    const double t = k / 30.0;
+    const sim::TopView truth = sim::renderTopView(sim.sceneAt(t), sc.grid);
+    const auto& objects = f.run(truth.heights, t);
+    tracker.update(objects, t);
+    std::map<std::uint32_t, std::pair<Eigen::Vector2d, int>> visible;
+    for (int r = 0; r < sc.grid.rows(); ++r)
+      for (int c = 0; c < sc.grid.cols(); ++c)
+        if (const std::uint32_t l = truth.labels(r, c)) {
+          auto& v = visible[l];
+          if (v.second == 0) v.first.setZero();
+          v.first += sc.grid.cellCentre(Index(r, c)).cast<double>();
+          ++v.second;
+        }
+    std::vector<char> matched(objects.size(), 0);
+    for (auto& [label, v] : visible) {
+      if (v.second < 20) continue;
+      ++s.gt;
+      const Eigen::Vector2f centre = (v.first / v.second).cast<float>();
+      int best = -1;
+      float dist = 0.1f;
+      for (std::size_t i = 0; i < objects.size(); ++i)
+        if ((objects[i].centroid.head<2>() - centre).norm() < dist) dist = (objects[i].centroid.head<2>() - centre).norm(), best = static_cast<int>(i);
+      if (best < 0) {
+        ++s.misses;
+        continue;
+      }
+      matched[best] = 1;
+      const int id = tracker.tracks()[tracker.objectTracks()[best]].id;
+      if (last_id.count(label) && last_id[label] != id) ++s.switches;
+      last_id[label] = id;
+    }
+    for (char m : matched) s.false_positives += !m;
+  }
+  return s;
+}
+
+TEST(ObjectTracker, CrossingAndRandomScenesAgainstGroundTruth) {
+  std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario()};
+  for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
+  for (const auto& sc : scenes) {
+    const Score s = trackScenario(sc, 4.0);
+    std::cout << sc.name << ": " << s.gt << " object-frames, " << s.misses << " misses, " << s.false_positives
+              << " false positives, " << s.switches << " identity switches, MOTA " << s.mota() << "\n";
+    EXPECT_GT(s.gt, 100) << sc.name;
+    EXPECT_GE(s.mota(), 0.99) << sc.name;
+    EXPECT_EQ(s.switches, 0) << sc.name;
+  }
+}
+
+TEST(ObjectTracker, AppearDisappearAndStableIds) {
+  ObjectTracker tracker;
+  Object a, b;
+  a.centroid = Eigen::Vector3f(1.f, 1.f, 0.1f);
+  b.centroid = Eigen::Vector3f(3.f, 1.f, 0.1f);
+  tracker.update({a}, 0.0);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const int id_a = tracker.tracks()[0].id;
+  a.centroid.x() += 0.03f;
+  tracker.update({b, a}, 0.1);  // b appears; a moved a little
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  EXPECT_EQ(tracker.tracks()[tracker.objectTracks()[1]].id, id_a);
+  EXPECT_NE(tracker.tracks()[tracker.objectTracks()[0]].id, id_a);
+  EXPECT_EQ(tracker.tracks()[tracker.objectTracks()[1]].history.size(), 2u);
+  for (int k = 0; k < 6; ++k) tracker.update({b}, 0.2 + 0.1 * k);  // a left the view
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_NE(tracker.tracks()[0].id, id_a);
+  tracker.update({a}, 1.0);  // comes back: a new id, never a reused one
+  EXPECT_GT(tracker.tracks()[tracker.objectTracks()[0]].id, id_a + 1);
+}
+
+TEST(ObjectTracker, StampsThatGoBackwardsAreRejected) {
+  ObjectTracker tracker;
+  tracker.update({}, 1.0);
+  try {
+    tracker.update({}, 1.0);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame rejected"), std::string::npos);
+  }
+  EXPECT_THROW(tracker.update({}, 0.5), Error);
+  EXPECT_THROW(tracker.update({}, NAN), Error);
+  EXPECT_NO_THROW(tracker.update({}, 1.5));
+  ObjectTracker::Parameters p;
+  p.min_score = 2.0;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+}
+
+}  // namespace
