@@ -172,59 +172,59 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
                  !(seg.deviation <= params_.max_deviation)))
     planar = false;
   seg.cls = planar ? CellClass::Planar : CellClass::NonPlanar;
-  CellClass* cls = out.classes.data().data();
-  for (auto it = out.cellsBegin(seg); it != out.cellsEnd(seg); ++it) cls[*it] = seg.cls;
 }
 
 void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out) {
   const int rows = grid.rows(), cols = grid.cols();
   const float* h = grid.data().data();
+  const std::uint8_t* f = flags_.data();
+  const float tolerance = params_.attach_tolerance;
   std::uint32_t* label = out.labels.data().data();
   std::uint32_t* cells = out.cells.data();
-  std::uint32_t* queued = rc_.data();
   Segment seg;
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
   seg.first_cell = static_cast<std::uint32_t>(cursor_);
-  // rc_ holds each taken cell's packed (row, col), so no cell index is ever divided.
-  auto take = [&](std::uint32_t i, int r, int c, std::uint32_t mark = 0u) {
+  // queued holds each taken cell's packed (row, col), so no cell index is ever divided;
+  // end is the local copy of cursor_, so the loop keeps it in a register.
+  std::uint32_t* queued = rc_.data() - seg.first_cell;
+  std::size_t end = cursor_;
+  auto take = [&](std::uint32_t i, int r, int c, std::uint32_t mark) {
     label[i] = seg.id;
     // Plain stores into storage sized for the whole grid: no capacity checks per cell.
-    cells[cursor_] = i;
-    queued[cursor_ - seg.first_cell] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
-    ++cursor_;
+    cells[end] = i;
+    queued[end] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
+    ++end;
   };
-  take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols);
+  take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols, 0u);
   // out.cells doubles as the breadth-first queue of this segment.
-  for (std::size_t k = seg.first_cell; k < cursor_; ++k) {
+  for (std::size_t k = seg.first_cell; k < end; ++k) {
     const std::uint32_t i = cells[k];
     // A cell without a normal is attached by height as a leaf. A leaf attached from a
     // surface cell may attach one more leaf (the grid's corners touch only border leaves),
     // which attaches nothing: chains of leaves along a shadow's rim cannot climb an
     // object's side in small steps.
-    const std::uint8_t* f = flags_.data();
-    const bool leaf = !(f[i] & kHasNormal);
-    const std::uint32_t rc = queued[k - seg.first_cell];
+    const std::uint8_t fi = f[i];
+    const bool leaf = !(fi & kHasNormal);
+    const std::uint32_t rc = queued[k];
     const bool outer_leaf = rc & kOuterLeafBit;
     const int r = rowOf(rc), c = colOf(rc);
-    // Neighbours left, right, up (previous row), down (next row), and whether the normals
-    // across the shared edge are similar enough to grow.
-    const std::uint32_t nb[4] = {i - 1, i + 1, i - cols, i + cols};
-    const int nr[4] = {r, r, r - 1, r + 1}, nc[4] = {c - 1, c + 1, c, c};
-    const bool inside[4] = {c > 0, c + 1 < cols, r > 0, r + 1 < rows};
-    for (int k4 = 0; k4 < 4; ++k4) {
-      if (!inside[k4]) continue;
-      const std::uint32_t j = nb[k4];
-      if (label[j] != 0) continue;
+    const std::uint32_t mark = leaf ? kOuterLeafBit : 0u;
+    // One neighbour j; similar: whether the normals across the shared edge allow growth.
+    auto visit = [&](std::uint32_t j, int rj, int cj, bool similar) {
+      if (label[j] != 0) return;
       if (f[j] & kHasNormal) {
-        const bool similar = k4 == 0 ? (f[j] & kGrowRight) : k4 == 1 ? (f[i] & kGrowRight)
-                           : k4 == 2 ? (f[j] & kGrowDown) : (f[i] & kGrowDown);
-        if (leaf || !(f[j] & kEligible) || !similar) continue;
-      } else if (outer_leaf || !(std::abs(h[j] - h[i]) <= params_.attach_tolerance)) {
-        continue;  // (false for NaN/Inf heights)
+        if (leaf || !(f[j] & kEligible) || !similar) return;
+      } else if (outer_leaf || !(std::abs(h[j] - h[i]) <= tolerance)) {
+        return;  // (false for NaN/Inf heights)
       }
-      take(j, nr[k4], nc[k4], leaf ? kOuterLeafBit : 0u);
-    }
+      take(j, rj, cj, mark);
+    };
+    if (c > 0) visit(i - 1, r, c - 1, f[i - 1] & kGrowRight);
+    if (c + 1 < cols) visit(i + 1, r, c + 1, fi & kGrowRight);
+    if (r > 0) visit(i - cols, r - 1, c, f[i - cols] & kGrowDown);
+    if (r + 1 < rows) visit(i + cols, r + 1, c, fi & kGrowDown);
   }
+  cursor_ = end;
   finishSegment(grid, seg, true, out);
   out.segments.push_back(seg);
 }
@@ -277,7 +277,6 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
     out.classes.reset(g, CellClass::Unknown);
   } else {
     out.labels.data().setZero();
-    out.classes.data().setConstant(CellClass::Unknown);
   }
   out.segments.clear();
   out.cells.resize(g.size());
@@ -296,6 +295,12 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   for (std::size_t i = 0; i < g.size(); ++i)
     if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
   out.cells.resize(cursor_);  // shrinks only: the storage stays for the next call
+  // The class layer in one sequential pass, from each cell's segment.
+  class_of_.resize(out.segments.size() + 1);
+  class_of_[0] = CellClass::Unknown;
+  for (const Segment& s : out.segments) class_of_[s.id] = s.cls;
+  CellClass* cls = out.classes.data().data();
+  for (std::size_t i = 0; i < g.size(); ++i) cls[i] = class_of_[label[i]];
 }
 
 void PlanarSegmentation::toPcl(const SegmentationResult& result,

@@ -91,6 +91,7 @@ private:
   float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f;
   std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
   std::vector<float> nan_row_;
+  std::vector<CellClass> class_of_;  // class per segment id, for the class layer
   std::vector<std::uint32_t> rc_;
   std::size_t cursor_ = 0;  // cells taken so far in this call  // packed (row << 16 | col) of the current segment's cells
 };
