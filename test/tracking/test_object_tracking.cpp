@@ -53,12 +53,13 @@ TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
     EXPECT_NEAR(o->height, sc.scene.objects[i].position.z() + sc.scene.objects[i].halfHeight(), 0.01f) << i;
     EXPECT_FALSE(o->cells.empty());
   }
-  // The flat box, 0.5 m x 0.4 m = 0.2 m^2 (its rim ring on the floor side adds a little).
+  // The flat box, 0.5 m x 0.4 m = 0.2 m^2, plus the one-cell ring of edge cells on the
+  // floor side (1.8 m of outline x 0.02 m = 0.036 m^2, and the corners).
   const Object* flat = nullptr;
   for (const Object& d : objects)
     if ((d.centroid.head<2>() - Eigen::Vector2f(1.6f, -0.6f)).norm() < 0.05f) flat = &d;
   ASSERT_NE(flat, nullptr);
-  EXPECT_NEAR(flat->area, 0.2f, 0.03f);
+  EXPECT_NEAR(flat->area, 0.2f + 0.036f + 0.0016f, 0.01f);
   EXPECT_EQ(flat->cells.size(), static_cast<std::size_t>(std::lround(flat->area / 0.0004f)));
 }
 
