@@ -159,6 +159,19 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
   EXPECT_GT(tracker.tracks()[tracker.objectTracks()[0]].id, id_a + 1);
 }
 
+TEST(ObjectTracker, ObjectsWithoutCellsAndSingleFrameTracks) {
+  ObjectTracker tracker;
+  Object empty;  // no cells: tracked by its centroid like any other
+  empty.centroid = Eigen::Vector3f(2.f, 0.f, 0.f);
+  tracker.update({empty}, 0.0);
+  ASSERT_EQ(tracker.tracks().size(), 1u);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_EQ(t.history.size(), 1u);
+  EXPECT_EQ(t.model.kind, MotionModel::Kind::None);  // a single frame: no prediction
+  EXPECT_FALSE(t.model.dynamic());
+  EXPECT_TRUE(t.model.predict(5.0).allFinite());
+}
+
 TEST(ObjectTracker, StampsThatGoBackwardsAreRejected) {
   ObjectTracker tracker;
   tracker.update({}, 1.0);
