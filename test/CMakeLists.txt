@@ -62,3 +62,8 @@ add_executable(predmap_eval_real eval/predmap_eval_real.cpp)
 target_include_directories(predmap_eval_real PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_eval_real PRIVATE predmap)
 predmap_target_options(predmap_eval_real)
+
+# ADE / FDE of the motion prediction on random scenes; not a test.
+add_executable(predmap_eval_prediction eval/predmap_eval_prediction.cpp)
+target_link_libraries(predmap_eval_prediction PRIVATE predmap)
+predmap_target_options(predmap_eval_prediction)
