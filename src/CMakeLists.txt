@@ -29,7 +29,8 @@ target_include_directories(predmap PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
 target_link_libraries(predmap PUBLIC pcl_common pcl_io pcl_filters pcl_features pcl_search
-                                     pcl_kdtree pcl_segmentation octomap octomath Eigen3::Eigen)
+                                     pcl_kdtree pcl_segmentation FLANN::FLANN octomap octomath
+                                     Eigen3::Eigen)
 set_target_properties(predmap PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS predmap EXPORT predmapTargets

@@ -1,7 +1,11 @@
 #include <predmap/common/error.h>
 #include <predmap/tracking/object_tracker.h>
 
+#include <flann/flann.hpp>
+
 #include <cmath>
+#include <map>
+#include <numeric>
 #include <sstream>
 
 namespace predmap {
@@ -17,6 +21,8 @@ void ObjectTracker::setParameters(const Parameters& p) {
     detail::throwInvalid("ObjectTracker", "min_score", p.min_score, "must be in [0, a)");
   if (p.f_max < 1) detail::throwInvalid("ObjectTracker", "f_max", p.f_max, "must be >= 1");
   if (p.max_unseen < 0) detail::throwInvalid("ObjectTracker", "max_unseen", p.max_unseen, "must be >= 0");
+  if (p.gating_min_pairs < 0)
+    detail::throwInvalid("ObjectTracker", "gating_min_pairs", p.gating_min_pairs, "must be >= 0");
   params_ = p;
 }
 
@@ -25,6 +31,75 @@ void ObjectTracker::reset() {
   object_track_.clear();
   next_id_ = 1;
   last_stamp_ = -std::numeric_limits<double>::infinity();
+}
+
+void ObjectTracker::assignDense(const std::vector<Object>& objects) {
+  const int n = static_cast<int>(objects.size()), m = static_cast<int>(tracks_.size());
+  cost_.resize(n, m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const float r2 = (objects[i].centroid.head<2>() - tracks_[j].last.centroid.head<2>()).squaredNorm();
+      cost_(i, j) = params_.a - params_.a * std::exp(-params_.k * r2);
+    }
+  solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
+  row_to_col_ = result_.row_to_col;
+}
+
+namespace {
+int findRoot(std::vector<int>& parent, int x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+}  // namespace
+
+void ObjectTracker::assignGated(const std::vector<Object>& objects) {
+  const int n = static_cast<int>(objects.size()), m = static_cast<int>(tracks_.size());
+  row_to_col_.assign(n, -1);
+  // Candidate pairs: within the radius where S = a exp(-k r^2) falls to min_score.
+  const double r2 = params_.min_score > 0.0 ? std::log(params_.a / params_.min_score) / params_.k
+                                            : std::numeric_limits<double>::infinity();
+  std::vector<float> tracks_xy(2 * static_cast<std::size_t>(m)), objects_xy(2 * static_cast<std::size_t>(n));
+  for (int j = 0; j < m; ++j) {
+    tracks_xy[2 * j] = tracks_[j].last.centroid.x();
+    tracks_xy[2 * j + 1] = tracks_[j].last.centroid.y();
+  }
+  for (int i = 0; i < n; ++i) {
+    objects_xy[2 * i] = objects[i].centroid.x();
+    objects_xy[2 * i + 1] = objects[i].centroid.y();
+  }
+  flann::Index<flann::L2_Simple<float>> index(flann::Matrix<float>(tracks_xy.data(), m, 2),
+                                              flann::KDTreeSingleIndexParams(10));
+  index.buildIndex();
+  std::vector<std::vector<std::size_t>> found;
+  std::vector<std::vector<float>> dist;
+  index.radiusSearch(flann::Matrix<float>(objects_xy.data(), n, 2), found, dist,
+                     static_cast<float>(std::min(r2, 1e30)), flann::SearchParams(-1));
+  // Groups of objects and tracks linked by candidate pairs are independent problems.
+  std::vector<int> parent(n + m);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int i = 0; i < n; ++i)
+    for (const std::size_t j : found[i]) parent[findRoot(parent, i)] = findRoot(parent, n + static_cast<int>(j));
+  std::map<int, std::pair<std::vector<int>, std::vector<int>>> groups;  // root -> (objects, tracks)
+  for (int i = 0; i < n; ++i)
+    if (!found[i].empty()) groups[findRoot(parent, i)].first.push_back(i);
+  for (int j = 0; j < m; ++j) {
+    auto it = groups.find(findRoot(parent, n + j));
+    if (it != groups.end()) it->second.second.push_back(j);
+  }
+  for (const auto& [root, members] : groups) {
+    const auto& rows = members.first;
+    const auto& cols = members.second;
+    // Pairs outside the gate cost a, which is more than leaving both unassigned.
+    cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.a);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      for (std::size_t c = 0; c < cols.size(); ++c) {
+        const float d2 = (objects[rows[r]].centroid.head<2>() - tracks_[cols[c]].last.centroid.head<2>()).squaredNorm();
+        if (d2 <= r2) cost_(r, c) = params_.a - params_.a * std::exp(-params_.k * d2);
+      }
+    solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      if (result_.row_to_col[r] >= 0) row_to_col_[rows[r]] = cols[result_.row_to_col[r]];
+  }
 }
 
 void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
@@ -36,17 +111,14 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   }
   last_stamp_ = stamp;
   const int n = static_cast<int>(objects.size()), m = static_cast<int>(tracks_.size());
-  cost_.resize(n, m);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const float r2 = (objects[i].centroid.head<2>() - tracks_[j].last.centroid.head<2>()).squaredNorm();
-      cost_(i, j) = params_.a - params_.a * std::exp(-params_.k * r2);
-    }
-  solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
+  if (static_cast<long>(n) * m > params_.gating_min_pairs)
+    assignGated(objects);
+  else
+    assignDense(objects);
   std::vector<char> seen(m, 0);
   object_track_.assign(n, -1);
   for (int i = 0; i < n; ++i) {
-    int j = result_.row_to_col[i];
+    int j = row_to_col_[i];
     if (j < 0) {  // a new object
       Track t;
       t.id = next_id_++;

@@ -94,3 +94,24 @@ void BM_Tracking(benchmark::State& state) {
 BENCHMARK(BM_Tracking)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+namespace {
+
+// A cluttered scene: 200 objects drifting a little each frame, through the gated path.
+void BM_Tracking200Objects(benchmark::State& state) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 8.f), step(-0.03f, 0.03f);
+  std::vector<predmap::Object> objects(200);
+  for (auto& o : objects) o.centroid = Eigen::Vector3f(u(rng), u(rng), 0.1f);
+  predmap::ObjectTracker tracker;
+  double t = 0.0;
+  for (auto _ : state) {
+    for (auto& o : objects) o.centroid += Eigen::Vector3f(step(rng), step(rng), 0.f);
+    tracker.update(objects, t);
+    t += 1.0 / 30.0;
+    benchmark::DoNotOptimize(tracker.tracks().data());
+  }
+}
+BENCHMARK(BM_Tracking200Objects)->Name("BM_Tracking/200objects")->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -12,7 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <limits>
 #include <map>
+#include <random>
 
 using namespace predmap;
 
@@ -157,6 +159,40 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
   EXPECT_NE(tracker.tracks()[0].id, id_a);
   tracker.update({a}, 1.0);  // comes back: a new id, never a reused one
   EXPECT_GT(tracker.tracks()[tracker.objectTracks()[0]].id, id_a + 1);
+}
+
+// Hundreds of objects: the gated path (FLANN k-d tree, groups solved apart) associates
+// exactly like the dense one.
+TEST(ObjectTracker, GatedAssociationEqualsDense) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.f, 6.f), step(-0.04f, 0.04f);
+  std::vector<Object> first(300);
+  for (auto& o : first) o.centroid = Eigen::Vector3f(u(rng), u(rng), 0.1f);
+  ObjectTracker::Parameters dense_params;
+  dense_params.gating_min_pairs = std::numeric_limits<long>::max();
+  ObjectTracker gated, dense(dense_params);
+  gated.update(first, 0.0);
+  dense.update(first, 0.0);
+  for (int frame = 1; frame <= 5; ++frame) {
+    std::vector<Object> next;
+    for (std::size_t k = 0; k < first.size(); ++k) {
+      if ((k + frame) % 17 == 0) continue;  // some disappear
+      Object o = first[k];
+      o.centroid += Eigen::Vector3f(step(rng), step(rng), 0.f);
+      next.push_back(o);
+    }
+    for (int k = 0; k < 10; ++k) {  // and some appear
+      Object o;
+      o.centroid = Eigen::Vector3f(u(rng), u(rng), 0.1f);
+      next.push_back(o);
+    }
+    gated.update(next, frame * 0.1);
+    dense.update(next, frame * 0.1);
+    ASSERT_EQ(gated.tracks().size(), dense.tracks().size());
+    for (std::size_t i = 0; i < next.size(); ++i)
+      ASSERT_EQ(gated.tracks()[gated.objectTracks()[i]].id, dense.tracks()[dense.objectTracks()[i]].id) << frame << " " << i;
+    first = next;
+  }
 }
 
 TEST(ObjectTracker, ObjectsWithoutCellsAndSingleFrameTracks) {

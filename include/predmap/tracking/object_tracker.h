@@ -38,6 +38,10 @@ public:
     double min_score = 0.1;     ///< pairs below (r > 0.21 m for the defaults) are not associated
     int f_max = 30;             ///< samples kept per track (1 s at 30 fps)
     int max_unseen = 5;         ///< frames a track survives without a detection
+    /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
+    /// tree over the tracks' centroids (radius where S = min_score) and the assignment is
+    /// solved per connected group of candidates: near n log n plus small solves.
+    long gating_min_pairs = 1024;
   };
 
   ObjectTracker() = default;
@@ -55,6 +59,9 @@ public:
   void reset();
 
 private:
+  void assignDense(const std::vector<Object>& objects);
+  void assignGated(const std::vector<Object>& objects);
+
   Parameters params_;
   MotionPredictor predictor_;
   std::vector<Track> tracks_;
@@ -62,6 +69,7 @@ private:
   Assignment solver_;
   AssignmentResult result_;
   Eigen::MatrixXd cost_;
+  std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   int next_id_ = 1;
   double last_stamp_ = -std::numeric_limits<double>::infinity();
 };
