@@ -39,61 +39,61 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   const std::size_t n = seg.segments.size() + 1;
   parent_.resize(n);
   for (std::uint32_t i = 0; i < n; ++i) parent_[i] = i;
+  // Only the candidates' own cells are visited (not the whole grid): looking right and
+  // down from every candidate cell finds every pair of touching candidates.
   const std::uint32_t* l = seg.labels.data().data();
-  for (int r = 0; r < g.rows(); ++r)
-    for (int c = 0; c < g.cols(); ++c) {
-      const std::uint32_t a = l[r * g.cols() + c];
-      if (!candidate(a)) continue;
-      for (const std::uint32_t b : {c + 1 < g.cols() ? l[r * g.cols() + c + 1] : 0u,
-                                    r + 1 < g.rows() ? l[(r + 1) * g.cols() + c] : 0u})
-        if (b != a && candidate(b)) parent_[findRoot(parent_, a)] = findRoot(parent_, b);
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()), rows = static_cast<std::uint32_t>(g.rows());
+  for (const Segment& s : seg.segments) {
+    if (!candidate(s.id)) continue;
+    for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
+      const std::uint32_t i = *it, c = i % cols, r = i / cols;
+      for (const std::uint32_t b : {c + 1 < cols ? l[i + 1] : 0u, r + 1 < rows ? l[i + cols] : 0u})
+        if (b != s.id && candidate(b)) parent_[findRoot(parent_, s.id)] = findRoot(parent_, b);
     }
+  }
   // Gather each merged candidate's cells.
   std::map<std::uint32_t, std::vector<std::uint32_t>> groups;
   for (std::uint32_t id = 1; id < n; ++id)
     if (candidate(id)) groups[findRoot(parent_, id)].push_back(id);
   const float cell_area = g.resolution() * g.resolution();
+  // The support's height under a point: n.p + d = 0 solved for z.
+  Eigen::Vector3f base(0.f, 0.f, 0.f);  // z = base.x x + base.y y + base.z
+  if (support) base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) / support->plane[2];
   for (const auto& [root, ids] : groups) {
-    Object o;
-    o.stamp = stamp;
-    o.segments = ids;
-    std::size_t count = 0;
+    // One pass over the group's cells: sums, bounds, height above the support, and the
+    // cells themselves (made relative to the centroid's cell afterwards).
+    scratch_.clear();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     float top_above = -INFINITY;
     Index lo(g.rows(), g.cols()), hi(-1, -1);
     for (const std::uint32_t id : ids) {
       const Segment& s = seg.segments[id - 1];
       for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
-        const Index i(static_cast<int>(*it / g.cols()), static_cast<int>(*it % g.cols()));
-        const Position p = g.cellCentre(i);
-        const float h = grid(i);
+        const int r = static_cast<int>(*it / cols), c = static_cast<int>(*it - r * cols);
+        const Position p = g.cellCentre(Index(r, c));
+        const float h = grid.data().data()[*it];
         sum += Eigen::Vector3d(p.x(), p.y(), h);
-        ++count;
-        lo = lo.min(i), hi = hi.max(i);
-        // Height above the support's plane n.p + d = 0 (vertical distance).
-        const float base = support ? -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) /
-                                         support->plane[2]
-                                   : 0.f;
-        top_above = std::max(top_above, h - base);
+        lo = lo.min(Index(r, c)), hi = hi.max(Index(r, c));
+        top_above = std::max(top_above, h - (base.x() * p.x() + base.y() * p.y() + base.z()));
+        scratch_.push_back({r, c, h});
       }
     }
-    o.area = count * cell_area;
-    if (count == 0 || o.area < params_.min_area || o.area > params_.max_area || top_above < params_.min_height)
+    const std::size_t count = scratch_.size();
+    const float area = count * cell_area;
+    if (count == 0 || area < params_.min_area || area > params_.max_area || top_above < params_.min_height)
       continue;
+    Object o;
+    o.stamp = stamp;
+    o.segments = ids;
+    o.area = area;
     o.centroid = (sum / static_cast<double>(count)).cast<float>();
     o.height = top_above;
     o.min = g.cellCentre(lo);
     o.max = g.cellCentre(hi);
     Index ci;
     if (!g.index(o.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
-    o.cells.reserve(count);
-    for (const std::uint32_t id : ids) {
-      const Segment& s = seg.segments[id - 1];
-      for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
-        const int r = static_cast<int>(*it / g.cols()), c = static_cast<int>(*it % g.cols());
-        o.cells.push_back({r - ci.x(), c - ci.y(), grid(r, c)});
-      }
-    }
+    o.cells = scratch_;
+    for (Object::Cell& cell : o.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
     objects.push_back(std::move(o));
   }
 }

@@ -56,6 +56,7 @@ public:
 private:
   Parameters params_;
   std::vector<std::uint32_t> parent_;  // union-find over segment ids
+  std::vector<Object::Cell> scratch_;  // a group's cells, in absolute (row, col)
 };
 
 }  // namespace predmap
