@@ -1,6 +1,9 @@
 #pragma once
 // Shared helpers for the test suite: the real-data folder and small cloud builders.
 
+#include <predmap/filters/height_grid_projection.h>
+#include <predmap/sim/scenarios.h>
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -31,6 +34,21 @@ PointT makePoint(float x, float y, float z) {
   p.y = y;
   p.z = z;
   return p;
+}
+
+/// Renders the scenario's scene with the default depth camera into cloud and projects it
+/// into the scenario's grid.
+inline predmap::HeightGrid projectScenario(const predmap::sim::Scenario& sc,
+                                           std::shared_ptr<pcl::PointCloud<pcl::PointXYZ>>& cloud) {
+  cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  predmap::sim::DepthCamera().render(sc.scene, sc.camera_pose, *cloud);
+  predmap::HeightGridProjection<pcl::PointXYZ> proj;
+  proj.setInputCloud(cloud);
+  proj.setSensorPose(sc.camera_pose);
+  proj.setGridGeometry(sc.grid);
+  predmap::HeightGrid grid;
+  proj.filter(grid);
+  return grid;
 }
 
 }  // namespace predmap_test

@@ -3,7 +3,6 @@
 #include <predmap/filters/height_grid_projection.h>
 #include <predmap/filters/median_filter_3x3.h>
 #include <predmap/segmentation/grid_normals.h>
-#include <predmap/sim/scenarios.h>
 
 #include <pcl/common/transforms.h>
 #include <pcl/features/normal_3d.h>
@@ -13,40 +12,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_scene.h"
+
 namespace {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-// The fig5 scene seen by the default head camera: 640x480, fx = fy = 525, 1.65 m high,
-// pitched down 45 degrees; rendered once.
-const predmap::sim::Scenario& scenario() {
-  static const predmap::sim::Scenario s = predmap::sim::fig5Scenario();
-  return s;
-}
-Cloud::ConstPtr sceneCloud() {
-  static const Cloud::ConstPtr cloud = [] {
-    auto c = std::make_shared<Cloud>();
-    predmap::sim::DepthCamera().render(scenario().scene, scenario().camera_pose, *c);
-    return c;
-  }();
-  return cloud;
-}
-// The projected 200x200 height grid (with its occlusion shadows) and a copy whose unknown
-// cells are filled with the floor, as after shadow filling.
-const predmap::HeightGrid& sceneGrid(bool filled) {
-  static const auto grids = [] {
-    predmap::HeightGridProjection<pcl::PointXYZ> proj;
-    proj.setInputCloud(sceneCloud());
-    proj.setSensorPose(scenario().camera_pose);
-    proj.setGridGeometry(scenario().grid);
-    std::array<predmap::HeightGrid, 2> g;
-    proj.filter(g[0]);
-    g[1] = g[0];
-    g[1].data() = g[1].data().isNaN().select(0.f, g[1].data());
-    return g;
-  }();
-  return grids[filled ? 1 : 0];
-}
+using predmap_bench::Cloud;
+using predmap_bench::scenario;
+using predmap_bench::sceneCloud;
+using predmap_bench::sceneGrid;
 
 void BM_Projection(benchmark::State& state) {
   predmap::HeightGridProjection<pcl::PointXYZ> proj;

@@ -15,37 +15,18 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_scene.h"
+
 #include <map>
 
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
-// The fig5 scene seen by the head camera, projected; measured() keeps the projection,
-// grid() sets its unknown cells to the floor (as after shadow filling).
-const predmap::HeightGrid& measured() {
-  static const predmap::HeightGrid g = [] {
-    const auto s = predmap::sim::fig5Scenario();
-    auto cloud = std::make_shared<Cloud>();
-    predmap::sim::DepthCamera().render(s.scene, s.camera_pose, *cloud);
-    predmap::HeightGridProjection<pcl::PointXYZ> proj;
-    proj.setInputCloud(cloud);
-    proj.setSensorPose(s.camera_pose);
-    proj.setGridGeometry(s.grid);
-    predmap::HeightGrid h;
-    proj.filter(h);
-    return h;
-  }();
-  return g;
-}
-const predmap::HeightGrid& grid() {
-  static const predmap::HeightGrid g = [] {
-    predmap::HeightGrid h = measured();
-    h.data() = h.data().isNaN().select(0.f, h.data());
-    return h;
-  }();
-  return g;
-}
+// The fig5 grid (bench_scene.h): measured() as projected, grid() with its unknown cells
+// set to the floor (as after shadow filling).
+const predmap::HeightGrid& measured() { return predmap_bench::sceneGrid(false); }
+const predmap::HeightGrid& grid() { return predmap_bench::sceneGrid(true); }
 
 // Quality on the same grid against the scene's labels, over the measured cells (objects
 // outside the view are not judged), as benchmark counters:

@@ -162,14 +162,8 @@ TEST(HeightGridProjection, OrganizedGridCloudOverload) {
 // resolution, so the grid origin is chosen on that lattice.
 TEST(HeightGridProjection, AgreesWithPclGridMinimumOnARenderedScene) {
   const sim::Scenario sc = sim::fig5Scenario();
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  sim::DepthCamera().render(sc.scene, sc.camera_pose, *cloud);
-  HeightGridProjection<pcl::PointXYZ> proj;
-  proj.setInputCloud(cloud);
-  proj.setSensorPose(sc.camera_pose);
-  proj.setGridGeometry(sc.grid);
-  HeightGrid ours;
-  proj.filter(ours);
+  std::shared_ptr<pcl::PointCloud<pcl::PointXYZ>> cloud;
+  HeightGrid ours = predmap_test::projectScenario(sc, cloud);
 
   pcl::PointCloud<pcl::PointXYZ> map_cloud;
   pcl::transformPointCloud(*cloud, map_cloud, sc.camera_pose.matrix());

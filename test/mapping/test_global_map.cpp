@@ -140,14 +140,8 @@ TEST(GlobalMap, BadFilesNameThemselves) {
 
 TEST(ShadowFilling, FillsShadowsFromTheGlobalMapAndMarksThem) {
   const sim::Scenario sc = sim::fig5Scenario();
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  sim::DepthCamera().render(sc.scene, sc.camera_pose, *cloud);
-  HeightGridProjection<pcl::PointXYZ> proj;
-  proj.setInputCloud(cloud);
-  proj.setSensorPose(sc.camera_pose);
-  proj.setGridGeometry(sc.grid);
-  HeightGrid grid;
-  proj.filter(grid);
+  std::shared_ptr<pcl::PointCloud<pcl::PointXYZ>> cloud;
+  HeightGrid grid = predmap_test::projectScenario(sc, cloud);
   const std::size_t unknown_before = grid.size() - grid.countKnown();
   GlobalMap map = fig5Map();
   MaskGrid filled;
