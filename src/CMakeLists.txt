@@ -12,6 +12,10 @@ add_library(predmap
   tracking/motion_predictor.cpp
   tracking/object_detection.cpp
   tracking/object_tracker.cpp
+  prediction/edge_distance.cpp
+  prediction/prediction_map_set.cpp
+  prediction/prediction_map_builder.cpp
+  pipeline/pipeline.cpp
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp

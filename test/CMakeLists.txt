@@ -24,6 +24,9 @@ add_executable(predmap_tests
   io/test_pcd_file.cpp
   real/test_real_recordings.cpp
   real/test_real_segmentation.cpp
+  prediction/test_edge_distance.cpp
+  prediction/test_prediction_maps.cpp
+  pipeline/test_pipeline.cpp
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_tests PRIVATE predmap GTest::gtest_main)

@@ -2,7 +2,7 @@
 #include <predmap/tracking/object_detection.h>
 
 #include <cmath>
-#include <map>
+#include <algorithm>
 
 namespace predmap {
 
@@ -24,10 +24,12 @@ std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t x) {
 
 void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
                              std::vector<Object>& objects) {
-  objects.clear();
+  // objects keeps its elements' storage from call to call (no allocation per cycle).
   const GridGeometry& g = grid.geometry();
-  if (seg.labels.geometry() != g || seg.labels.size() != g.size())
+  if (seg.labels.geometry() != g || seg.labels.size() != g.size()) {
+    objects.clear();
     throw Error("ObjectDetection::detect: the segmentation's grid is not the height grid's");
+  }
   // The support: the largest planar segment.
   const Segment* support = nullptr;
   for (const Segment& s : seg.segments)
@@ -51,23 +53,30 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
         if (b != s.id && candidate(b)) parent_[findRoot(parent_, s.id)] = findRoot(parent_, b);
     }
   }
-  // Gather each merged candidate's cells.
-  std::map<std::uint32_t, std::vector<std::uint32_t>> groups;
+  // Gather each merged candidate's segment ids, grouped by root in ascending order (a
+  // sorted vector rather than a map, so that a cycle does not allocate).
+  groups_.clear();
   for (std::uint32_t id = 1; id < n; ++id)
-    if (candidate(id)) groups[findRoot(parent_, id)].push_back(id);
+    if (candidate(id)) groups_.push_back({findRoot(parent_, id), id});
+  std::sort(groups_.begin(), groups_.end());
   const float cell_area = g.resolution() * g.resolution();
   // The support's height under a point: n.p + d = 0 solved for z.
   Eigen::Vector3f base(0.f, 0.f, 0.f);  // z = base.x x + base.y y + base.z
   if (support) base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) / support->plane[2];
-  for (const auto& [root, ids] : groups) {
+  std::size_t found = 0;  // objects[0, found) hold this frame's objects; the rest is reused storage
+  for (std::size_t first = 0; first < groups_.size();) {
+    std::size_t last = first;
+    while (last < groups_.size() && groups_[last].first == groups_[first].first) ++last;
+    const std::size_t group_begin = first;
+    first = last;
     // One pass over the group's cells: sums, bounds, height above the support, and the
     // cells themselves (made relative to the centroid's cell afterwards).
     scratch_.clear();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     float top_above = -INFINITY;
     Index lo(g.rows(), g.cols()), hi(-1, -1);
-    for (const std::uint32_t id : ids) {
-      const Segment& s = seg.segments[id - 1];
+    for (std::size_t k = group_begin; k < last; ++k) {
+      const Segment& s = seg.segments[groups_[k].second - 1];
       for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
         const int r = static_cast<int>(*it / cols), c = static_cast<int>(*it - r * cols);
         const Position p = g.cellCentre(Index(r, c));
@@ -82,9 +91,11 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     const float area = count * cell_area;
     if (count == 0 || area < params_.min_area || area > params_.max_area || top_above < params_.min_height)
       continue;
-    Object o;
+    if (found == objects.size()) objects.emplace_back();
+    Object& o = objects[found++];
     o.stamp = stamp;
-    o.segments = ids;
+    o.segments.clear();
+    for (std::size_t k = group_begin; k < last; ++k) o.segments.push_back(groups_[k].second);
     o.area = area;
     o.centroid = (sum / static_cast<double>(count)).cast<float>();
     o.height = top_above;
@@ -92,10 +103,11 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     o.max = g.cellCentre(hi);
     Index ci;
     if (!g.index(o.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
-    o.cells = scratch_;
+    o.cell = ci;
+    o.cells.assign(scratch_.begin(), scratch_.end());
     for (Object::Cell& cell : o.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
-    objects.push_back(std::move(o));
   }
+  objects.resize(found);
 }
 
 }  // namespace predmap

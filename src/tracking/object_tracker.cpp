@@ -115,7 +115,8 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     assignGated(objects);
   else
     assignDense(objects);
-  std::vector<char> seen(m, 0);
+  std::vector<char>& seen = seen_;  // member scratch: a cycle does not allocate
+  seen.assign(m, 0);
   object_track_.assign(n, -1);
   for (int i = 0; i < n; ++i) {
     int j = row_to_col_[i];
@@ -137,15 +138,17 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   }
   // Tracks not seen this frame age; old ones end. Indices into tracks_ shift, so the
   // object-to-track map is rebuilt.
-  std::vector<int> new_index(tracks_.size(), -1);
-  std::vector<Track> kept;
-  kept.reserve(tracks_.size());
+  // Compacted in place, so that the surviving tracks keep their storage.
+  std::vector<int>& new_index = new_index_;
+  new_index.assign(tracks_.size(), -1);
+  std::size_t kept = 0;
   for (std::size_t j = 0; j < tracks_.size(); ++j) {
     if (!seen[j] && ++tracks_[j].unseen > params_.max_unseen) continue;
-    new_index[j] = static_cast<int>(kept.size());
-    kept.push_back(std::move(tracks_[j]));
+    new_index[j] = static_cast<int>(kept);
+    if (kept != j) tracks_[kept] = std::move(tracks_[j]);
+    ++kept;
   }
-  tracks_ = std::move(kept);
+  tracks_.resize(kept);
   for (int& j : object_track_) j = new_index[j];
 }
 

@@ -6,6 +6,7 @@
 #include <predmap/segmentation/segment.h>
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace predmap {
@@ -24,6 +25,7 @@ struct Object {
     float h;
   };
   std::vector<Cell> cells;
+  Index cell = Index::Zero();  ///< the cell that cells are relative to (the centroid's)
   std::vector<std::uint32_t> segments;  ///< ids of the segments it is made of
 };
 
@@ -56,7 +58,8 @@ public:
 private:
   Parameters params_;
   std::vector<std::uint32_t> parent_;  // union-find over segment ids
-  std::vector<Object::Cell> scratch_;  // a group's cells, in absolute (row, col)
+  std::vector<Object::Cell> scratch_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> groups_;  // (root, segment id), sorted  // a group's cells, in absolute (row, col)
 };
 
 }  // namespace predmap

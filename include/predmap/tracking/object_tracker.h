@@ -69,6 +69,8 @@ private:
   Assignment solver_;
   AssignmentResult result_;
   Eigen::MatrixXd cost_;
+  std::vector<char> seen_;        // per track: detected this frame
+  std::vector<int> new_index_;    // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   int next_id_ = 1;
   double last_stamp_ = -std::numeric_limits<double>::infinity();

@@ -1,0 +1,47 @@
+#pragma once
+// Template body of Pipeline::update for a point type.
+#include <predmap/common/error.h>
+#include <predmap/filters/height_grid_projection.h>
+#include <predmap/pipeline/pipeline.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace predmap {
+
+template <typename PointT>
+struct Pipeline::Projector : Pipeline::ProjectorBase {
+  HeightGridProjection<PointT> projection;
+};
+
+template <typename PointT>
+PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
+                                            const Eigen::Isometry3f& sensor_pose, double stamp) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!cloud || cloud->empty()) throw Error("Pipeline::update: the cloud is empty");
+  checkStamp(stamp);
+  auto* p = dynamic_cast<Projector<PointT>*>(projector_.get());
+  if (!p) {  // first cycle, or a new point type
+    auto fresh = std::make_unique<Projector<PointT>>();
+    fresh->projection.setGridGeometry(config_.grid);
+    fresh->projection.setHeightBand(config_.min_height, config_.max_height);
+    p = fresh.get();
+    projector_ = std::move(fresh);
+  }
+  p->projection.setSensorPose(sensor_pose);  // throws for a non-finite pose
+  p->projection.setInputCloud(cloud);
+  p->projection.filter(raw_);
+  if (raw_.countKnown() == 0) {
+    bool any_finite = false;
+    for (const PointT& q : *cloud)
+      if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) {
+        any_finite = true;
+        break;
+      }
+    if (!any_finite) throw Error("Pipeline::update: the cloud has no finite point (NaN only)");
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return runFromRaw(stamp, ms);
+}
+
+}  // namespace predmap

@@ -1,0 +1,104 @@
+#pragma once
+/// \file pipeline.h
+/// \brief Pipeline: one cycle of the framework, from a cloud (or a projected grid) to the
+/// published PredictionMapSet.
+#include <predmap/filters/median_filter_3x3.h>
+#include <predmap/filters/shadow_filling.h>
+#include <predmap/mapping/global_map.h>
+#include <predmap/pipeline/pipeline_config.h>
+#include <predmap/pipeline/snapshot_pool.h>
+#include <predmap/prediction/prediction_map_builder.h>
+#include <predmap/segmentation/grid_normals.h>
+
+#include <pcl/point_cloud.h>
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <mutex>
+
+namespace predmap {
+
+/// Runs projection, median filter, shadow filling, normals, segmentation, detection,
+/// tracking and prediction, and publishes the cycle's PredictionMapSet.
+///
+/// Threading: update() is called from one thread. The snapshot it returns, and latest()
+/// from any thread, is immutable; the next cycle builds into another slot of a pool, so a
+/// planner holding a snapshot never sees a half-built map. After the first cycles a cycle
+/// does not allocate on the heap (as long as the scene's object count does not grow).
+class Pipeline {
+public:
+  using Ptr = std::shared_ptr<Pipeline>;
+
+  /// Throws predmap::Error naming a parameter out of range.
+  explicit Pipeline(const PipelineConfig& config = PipelineConfig());
+  const PipelineConfig& config() const { return config_; }
+
+  /// The static environment for shadow filling (nullptr: none). Shared, because a mapping
+  /// thread may own it; it must not change during update().
+  void setGlobalMap(GlobalMap::Ptr map) { map_ = std::move(map); }
+  const GlobalMap::Ptr& globalMap() const { return map_; }
+
+  /// One cycle from a cloud in the sensor frame and the sensor's pose in the map frame.
+  /// Throws predmap::Error, and changes nothing, for a null or empty cloud, a cloud
+  /// without a finite point, a non-finite pose, or a stamp that is not finite or not
+  /// later than the previous cycle's; the tracks and the published snapshot stay as they were.
+  template <typename PointT>
+  PredictionMapSet::ConstPtr update(const typename pcl::PointCloud<PointT>::ConstPtr& cloud,
+                                    const Eigen::Isometry3f& sensor_pose, double stamp);
+  /// One cycle from an already projected grid (raw heights, NaN unknown) of the
+  /// configured geometry. Same errors for the stamp and the geometry.
+  PredictionMapSet::ConstPtr update(const HeightGrid& raw, double stamp);
+
+  /// The last published snapshot (nullptr before the first cycle); thread-safe.
+  PredictionMapSet::ConstPtr latest() const;
+  /// The last cycle's stage times.
+  const StageTimes& timings() const { return times_; }
+
+  /// The last cycle's intermediate results, for output and inspection.
+  const HeightGrid& rawHeights() const { return raw_; }
+  const HeightGrid& heights() const { return filtered_; }
+  const MaskGrid& filledCells() const { return filled_; }
+  const SegmentationResult& segmentation() const { return seg_; }
+  const std::vector<Object>& objects() const { return objects_; }
+  const ObjectTracker& tracker() const { return tracker_; }
+
+  /// Forgets the tracks and the last stamp (the global map stays).
+  void reset();
+
+private:
+  struct ProjectorBase {
+    virtual ~ProjectorBase() = default;
+  };
+  template <typename PointT>
+  struct Projector;
+
+  void checkStamp(double stamp) const;
+  PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms);
+
+  PipelineConfig config_;
+  GlobalMap::Ptr map_;
+  std::unique_ptr<ProjectorBase> projector_;  // the projection of the last point type
+  MedianFilter3x3 median_;
+  ShadowFilling shadow_;
+  GridNormals normals_;
+  PlanarSegmentation segmentation_;
+  ObjectDetection detection_;
+  ObjectTracker tracker_;
+  PredictionMapBuilder builder_;
+  SnapshotPool<PredictionMapSet> pool_;
+  HeightGrid raw_, filtered_;
+  MaskGrid filled_;
+  NormalGrid n_;
+  SegmentationResult seg_;
+  std::vector<Object> objects_;
+  StageTimes times_;
+  double last_stamp_ = -std::numeric_limits<double>::infinity();
+  mutable std::mutex latest_mutex_;
+  PredictionMapSet::ConstPtr latest_;
+};
+
+}  // namespace predmap
+
+#ifdef PCL_NO_PRECOMPILE
+#include <predmap/pipeline/impl/pipeline.hpp>
+#endif

@@ -1,0 +1,37 @@
+#pragma once
+/// \file pipeline_config.h
+/// \brief PipelineConfig: every stage's parameters, with defaults, in one struct; and the
+/// per-stage times of a cycle.
+#include <predmap/grid/grid_geometry.h>
+#include <predmap/prediction/prediction_map_builder.h>
+#include <predmap/segmentation/planar_segmentation.h>
+#include <predmap/tracking/object_detection.h>
+#include <predmap/tracking/object_tracker.h>
+
+namespace predmap {
+
+struct PipelineConfig {
+  /// The local grid in the map frame: 200 x 200 cells of 2 cm (4 m x 4 m) in front of a
+  /// robot at the origin looking along +x, the paper's map size.
+  GridGeometry grid{Position(0.5f, -2.f), 0.02f, 200, 200};
+  /// Points outside this band of map-frame heights are dropped by the projection, m.
+  float min_height = -1.f, max_height = 2.5f;
+  /// The 3x3 median filter (off only for noise-free input such as the simulator's).
+  bool median_filter = true;
+  /// Fill unknown cells from the global map (when one is set) and use its raster for the
+  /// cells that removed dynamic objects uncover.
+  bool shadow_filling = true;
+  PlanarSegmentation::Parameters segmentation;
+  ObjectDetection::Parameters detection;
+  ObjectTracker::Parameters tracker;
+  MotionPredictor::Parameters motion;
+  PredictionMapBuilder::Parameters prediction;
+};
+
+/// Wall-clock time of each stage of one cycle, milliseconds.
+struct StageTimes {
+  double projection = 0, median = 0, shadow_filling = 0, normals = 0, segmentation = 0,
+         detection = 0, tracking = 0, prediction = 0, total = 0;
+};
+
+}  // namespace predmap

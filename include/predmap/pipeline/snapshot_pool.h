@@ -1,0 +1,89 @@
+#pragma once
+/// \file snapshot_pool.h
+/// \brief SnapshotPool<T>: reusable storage for immutable snapshots handed out as
+/// std::shared_ptr<const T>, without a heap allocation per snapshot.
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <new>
+#include <vector>
+
+namespace predmap {
+
+/// A pool of T slots for a single writer and any number of readers.
+///
+/// The writer takes a slot that no reader holds (acquire()), fills it, and publishes it
+/// (publish()) as a shared_ptr<const T>; readers copy that pointer freely. The shared_ptr's
+/// control block lives in the slot (a one-block allocator), and its deallocation, the last
+/// thing the last owner does, marks the slot free with a release store that acquire()
+/// reads with acquire: the writer never touches a slot a reader may still be reading, and
+/// a cycle allocates nothing once the pool holds enough slots (usually 2 or 3: the
+/// published one, the one being built, one a slow reader still holds). A new slot is
+/// allocated only when every slot is held.
+template <typename T>
+class SnapshotPool {
+public:
+  SnapshotPool() = default;
+  SnapshotPool(const SnapshotPool&) = delete;
+  SnapshotPool& operator=(const SnapshotPool&) = delete;
+
+  /// A free slot for writing (its previous content is kept, so storage is reused). Until
+  /// publish() or abandon(), the slot counts as held.
+  T& acquire() {
+    pending_ = nullptr;
+    for (auto& s : slots_)
+      if (!s->held.load(std::memory_order_acquire)) {
+        pending_ = s.get();
+        break;
+      }
+    if (!pending_) {
+      slots_.push_back(std::make_unique<Slot>());
+      pending_ = slots_.back().get();
+    }
+    pending_->held.store(true, std::memory_order_relaxed);
+    return pending_->value;
+  }
+  /// Publishes the slot taken by the last acquire().
+  std::shared_ptr<const T> publish() {
+    Slot* s = pending_;
+    pending_ = nullptr;
+    return std::shared_ptr<const T>(&s->value, [](const T*) {}, BlockAllocator<T>(s));
+  }
+  /// Gives the slot taken by the last acquire() back unpublished (after a failed build).
+  void abandon() {
+    if (pending_) pending_->held.store(false, std::memory_order_release);
+    pending_ = nullptr;
+  }
+  std::size_t slots() const { return slots_.size(); }
+
+private:
+  static constexpr std::size_t kBlockBytes = 128;  // room for the shared_ptr control block
+  struct Slot {
+    T value;
+    std::atomic<bool> held{false};
+    alignas(std::max_align_t) unsigned char block[kBlockBytes];
+  };
+  template <typename U>
+  struct BlockAllocator {
+    using value_type = U;
+    Slot* slot;
+    explicit BlockAllocator(Slot* s) : slot(s) {}
+    template <typename V>
+    BlockAllocator(const BlockAllocator<V>& o) : slot(o.slot) {}  // NOLINT: rebinding
+    U* allocate(std::size_t n) {
+      static_assert(sizeof(U) <= kBlockBytes && alignof(U) <= alignof(std::max_align_t),
+                    "the shared_ptr control block does not fit the slot's block");
+      if (n != 1) throw std::bad_alloc();
+      return reinterpret_cast<U*>(slot->block);
+    }
+    void deallocate(U*, std::size_t) { slot->held.store(false, std::memory_order_release); }
+    template <typename V>
+    bool operator==(const BlockAllocator<V>& o) const { return slot == o.slot; }
+    template <typename V>
+    bool operator!=(const BlockAllocator<V>& o) const { return slot != o.slot; }
+  };
+  std::vector<std::unique_ptr<Slot>> slots_;
+  Slot* pending_ = nullptr;
+};
+
+}  // namespace predmap

@@ -1,0 +1,174 @@
+#pragma once
+/// \file prediction_map_set.h
+/// \brief PredictionMapSet: the maps of one cycle for t0, t0 + dt, ..., t0 + K dt, as an
+/// immutable snapshot that planners query by (x, y, t).
+#include <predmap/grid/grid_layer.h>
+#include <predmap/tracking/motion_predictor.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace predmap {
+
+class PredictionMapBuilder;
+
+/// The maps of one cycle: map 0 is the current one (time t0, the objects where they were
+/// seen), map k the prediction for t0 + k dt, k = 1..K.
+///
+/// Storage exploits that only the cells near moving objects differ between the maps: one
+/// base map (the static scene: the dynamic objects removed and their cells filled, with
+/// heights, labels, classes and edge distances) plus, per dynamic object, one footprint
+/// template (its cells' heights and a distance-to-footprint window) and a placement per
+/// map (a shift and a growth radius). A query combines the base cell with the placements
+/// of its map that cover it; materialize() writes out a full map. A per-cell occupancy
+/// bitmask over the maps answers interval queries without touching the maps.
+///
+/// Once published (std::shared_ptr<const PredictionMapSet>) a set is never modified, so
+/// any number of threads may query it while the next one is built.
+class PredictionMapSet {
+public:
+  using Ptr = std::shared_ptr<PredictionMapSet>;
+  using ConstPtr = std::shared_ptr<const PredictionMapSet>;
+
+  /// Label of cells covered by a predicted dynamic object (never a foothold).
+  static constexpr std::uint32_t kDynamicLabel = 0xffffffffu;
+  /// Label of cells that a removed dynamic object uncovered and that were filled with a
+  /// height not on the supporting plane (from the global map).
+  static constexpr std::uint32_t kFilledLabel = 0xfffffffeu;
+  /// The occupancy bitmask has one bit per map.
+  static constexpr int kMaxMaps = 64;
+
+  /// A dynamic object with its predictions.
+  struct PredictedObject {
+    int track_id = 0;
+    MotionModel model;
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< where it was last seen
+    float top = 0.f;  ///< its highest cell, m (the height of its grown ring)
+    // The footprint template: a window of cells around the footprint at its last seen
+    // position (origin = the window's first cell), holding per cell the distance to the
+    // footprint in cells and the footprint's height (NaN outside it).
+    Index window_origin = Index::Zero();
+    int window_rows = 0, window_cols = 0;
+    std::size_t window_offset = 0;
+    std::size_t first_placement = 0;  ///< placements of maps 0..K
+  };
+  /// Where a dynamic object is in one map.
+  struct Placement {
+    Eigen::Vector2f position = Eigen::Vector2f::Zero();  ///< predicted centroid, map frame
+    Index shift = Index::Zero();  ///< cells from the template's position
+    float growth = 0.f;           ///< radius added around the footprint for uncertainty, m
+    float growth_cells = 0.f;
+  };
+  /// A map index for a time.
+  struct MapIndex {
+    int index = 0;
+    bool before_start = false;    ///< t < t0: the current map is used
+    bool beyond_horizon = false;  ///< t > t0 + K dt: the last map is used
+  };
+  /// Everything known about one cell in one map.
+  struct CellState {
+    float height = HeightGrid::kUnknown;
+    std::uint32_t label = 0;
+    CellClass cls = CellClass::Unknown;
+    float edge_distance = 0.f;  ///< m, capped at inflationRadius()
+    bool dynamic = false;       ///< covered by a predicted dynamic object
+  };
+  /// A foot rectangle: centre, yaw (of its length axis from the x axis), length x width.
+  struct Foot {
+    Position centre = Position::Zero();
+    float yaw = 0.f;
+    float length = 0.21f, width = 0.13f;
+  };
+  struct FootholdResult {
+    /// Ok, then from the most severe to the least.
+    enum class Reason { Ok, OutsideMap, Unknown, Dynamic, NotPlanar, MixedSegments, NearEdge };
+    Reason reason = Reason::Ok;
+    bool ok() const { return reason == Reason::Ok; }
+    float height = HeightGrid::kUnknown;  ///< mean height under the foot (if ok)
+    std::uint32_t label = 0;              ///< the segment it stands on (if ok)
+    int map = 0;
+  };
+
+  PredictionMapSet() = default;
+
+  const GridGeometry& geometry() const { return base_height_.geometry(); }
+  double stamp() const { return t0_; }
+  double timeStep() const { return dt_; }
+  /// K + 1: the current map and K predictions.
+  int mapCount() const { return maps_; }
+  double horizon() const { return t0_ + (maps_ - 1) * dt_; }
+  double mapTime(int k) const { return t0_ + k * dt_; }
+  float inflationRadius() const { return inflation_radius_; }
+
+  /// The map for time t: the nearest map time (ties round up), clamped to [0, K]; before
+  /// t0 the current map, past the horizon the last map, flagged. NaN gives map 0 with
+  /// before_start set.
+  MapIndex mapIndex(double t) const;
+
+  /// The state of a cell in map k (0 <= k < mapCount()); cells outside the grid are
+  /// unknown.
+  CellState cell(const Index& i, int k) const;
+  /// Queries by position and time (see mapIndex for the time).
+  CellState at(const Position& p, double t) const;
+  float height(const Position& p, double t) const { return at(p, t).height; }
+  CellClass cellClass(const Position& p, double t) const { return at(p, t).cls; }
+  float edgeDistance(const Position& p, double t) const { return at(p, t).edge_distance; }
+
+  /// Whether the foot rectangle is a safe foothold at time t: every cell whose centre lies
+  /// in it is known, planar, not covered by a dynamic object, of one segment, and at least
+  /// edge_margin from an edge. The reason is the most severe failure over the cells, in
+  /// the order of Reason. Throws predmap::Error if edge_margin is negative or above the
+  /// inflation radius (distances are capped there, so it could never pass).
+  FootholdResult checkFoothold(const Foot& foot, double t, float edge_margin) const;
+  bool isFoothold(const Foot& foot, double t, float edge_margin) const {
+    return checkFoothold(foot, t, edge_margin).ok();
+  }
+
+  /// Bit k is set if a predicted dynamic object covers the cell in map k (0 outside).
+  std::uint64_t occupancy(const Index& i) const;
+  /// True if no predicted dynamic object covers p in any map from the one at or before t1
+  /// to the one at or after t2 (conservative: the bracketing maps count). Past the horizon
+  /// the last map counts. Throws predmap::Error if t2 < t1 or either is NaN.
+  bool isFree(const Position& p, double t1, double t2) const;
+  /// The earliest and latest map time at which a predicted dynamic object covers p;
+  /// false (first, last untouched) if none does.
+  bool occupiedInterval(const Position& p, double& first, double& last) const;
+
+  const std::vector<PredictedObject>& objects() const { return objects_; }
+  const Placement& placement(const PredictedObject& o, int k) const {
+    return placements_[o.first_placement + k];
+  }
+
+  /// Writes map k in full (any of the outputs may be nullptr).
+  void materialize(int k, HeightGrid* height, ClassGrid* classes, DistanceGrid* edge_distance,
+                   LabelGrid* labels = nullptr) const;
+  /// The base map: the static scene with the dynamic objects removed.
+  const HeightGrid& baseHeights() const { return base_height_; }
+  const ClassGrid& baseClasses() const { return base_class_; }
+  const LabelGrid& baseLabels() const { return base_label_; }
+  const DistanceGrid& baseEdgeDistance() const { return base_edge_; }
+
+  /// Bytes held by the set's layers and templates.
+  std::size_t memoryBytes() const;
+
+private:
+  friend class PredictionMapBuilder;
+  void applyPlacements(const Index& i, int k, CellState& s) const;
+
+  double t0_ = 0.0, dt_ = 0.5;
+  int maps_ = 0;
+  float inflation_radius_ = 0.f;
+  HeightGrid base_height_;
+  LabelGrid base_label_;
+  ClassGrid base_class_;
+  DistanceGrid base_edge_;
+  GridLayer<std::uint64_t> occupancy_;
+  std::vector<PredictedObject> objects_;
+  std::vector<Placement> placements_;
+  std::vector<float> window_distance_;  // cells, per template cell
+  std::vector<float> window_height_;    // NaN outside the footprint
+};
+
+}  // namespace predmap

@@ -1,0 +1,189 @@
+#include <predmap/common/error.h>
+#include <predmap/prediction/prediction_map_builder.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace predmap {
+
+void PredictionMapBuilder::setParameters(const Parameters& p) {
+  const char* w = "PredictionMapBuilder";
+  if (p.maps < 0 || p.maps >= PredictionMapSet::kMaxMaps)
+    detail::throwInvalid(w, "maps", p.maps, "must be in [0, 63] (one occupancy bit per map)");
+  if (!(p.time_step > 0.0) || !std::isfinite(p.time_step))
+    detail::throwInvalid(w, "time_step", p.time_step, "must be finite and > 0");
+  if (!(p.inflation_radius >= 0.f) || !std::isfinite(p.inflation_radius) || p.inflation_radius > 10.f)
+    detail::throwInvalid(w, "inflation_radius", p.inflation_radius, "must be in [0, 10] m");
+  if (!(p.uncertainty_scale >= 0.f) || !std::isfinite(p.uncertainty_scale))
+    detail::throwInvalid(w, "uncertainty_scale", p.uncertainty_scale, "must be finite and >= 0");
+  if (!(p.max_growth >= 0.f) || !std::isfinite(p.max_growth) || p.max_growth > 10.f)
+    detail::throwInvalid(w, "max_growth", p.max_growth, "must be in [0, 10] m");
+  if (!(p.attach_tolerance >= 0.f) || !std::isfinite(p.attach_tolerance))
+    detail::throwInvalid(w, "attach_tolerance", p.attach_tolerance, "must be finite and >= 0");
+  if (p.max_unseen < 0) detail::throwInvalid(w, "max_unseen", p.max_unseen, "must be >= 0");
+  params_ = p;
+}
+
+namespace {
+
+bool predicted(const Track& t, int max_unseen) { return t.model.dynamic() && t.unseen <= max_unseen; }
+
+const Segment* largestPlanar(const SegmentationResult& seg) {
+  const Segment* support = nullptr;
+  for (const Segment& s : seg.segments)
+    if (s.cls == CellClass::Planar && (!support || s.cell_count > support->cell_count)) support = &s;
+  return support;
+}
+
+}  // namespace
+
+void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResult& seg,
+                                 const std::vector<Track>& tracks, const HeightGrid* raster,
+                                 double stamp, PredictionMapSet& out) {
+  const GridGeometry& g = grid.geometry();
+  if (seg.labels.geometry() != g || seg.classes.geometry() != g)
+    throw Error("PredictionMapBuilder::build: the segmentation's grid is not the height grid's");
+  if (raster && raster->geometry() != g)
+    throw Error("PredictionMapBuilder::build: the global map raster's grid is not the height grid's");
+  if (!std::isfinite(stamp)) detail::throwInvalid("PredictionMapBuilder::build", "stamp", stamp, "must be finite");
+  out.t0_ = stamp;
+  out.dt_ = params_.time_step;
+  out.maps_ = params_.maps + 1;
+  out.inflation_radius_ = params_.inflation_radius;
+  // Layer assignment keeps the set's storage when the size is unchanged.
+  out.base_height_ = grid;
+  out.base_label_ = seg.labels;
+  out.base_class_ = seg.classes;
+  const Segment* support = largestPlanar(seg);
+  for (const Track& t : tracks)
+    if (predicted(t, params_.max_unseen) && t.unseen == 0) removeObject(t.last, raster, support, out);
+  edt_.compute(out.base_label_, params_.inflation_radius, out.base_edge_);
+  out.objects_.clear();
+  out.placements_.clear();
+  out.window_distance_.clear();
+  out.window_height_.clear();
+  for (const Track& t : tracks)
+    if (predicted(t, params_.max_unseen)) addTemplate(t, support, stamp, out);
+  markOccupancy(out);
+}
+
+void PredictionMapBuilder::removeObject(const Object& o, const HeightGrid* raster,
+                                        const Segment* support, PredictionMapSet& out) const {
+  const GridGeometry& g = out.geometry();
+  const bool plane_ok = support && std::isfinite(support->plane[2]) && support->plane[2] > 0.f;
+  for (const Object::Cell& cell : o.cells) {
+    const Index i = o.cell + Index(cell.dr, cell.dc);
+    if (!g.contains(i)) continue;
+    const Position p = g.cellCentre(i);
+    const float on_support =
+        plane_ok ? -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) / support->plane[2]
+                 : HeightGrid::kUnknown;
+    float h = raster ? (*raster)(i) : HeightGrid::kUnknown;
+    if (!std::isfinite(h) && params_.fill_from_support) h = on_support;
+    out.base_height_(i) = h;
+    if (!std::isfinite(h)) {
+      out.base_label_(i) = 0;
+      out.base_class_(i) = CellClass::Unknown;
+    } else if (plane_ok && std::abs(h - on_support) <= params_.attach_tolerance) {
+      out.base_label_(i) = support->id;
+      out.base_class_(i) = CellClass::Planar;
+    } else {
+      out.base_label_(i) = PredictionMapSet::kFilledLabel;
+      out.base_class_(i) = CellClass::NonPlanar;
+    }
+  }
+}
+
+// The support plane's height at p, or -inf without a usable plane.
+static float supportHeight(const Segment* support, const Position& p) {
+  if (!support || !(support->plane[2] > 0.f)) return -INFINITY;
+  return -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) / support->plane[2];
+}
+
+void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, double stamp,
+                                       PredictionMapSet& out) {
+  const Object& o = t.last;
+  const MotionModel& m = t.model;
+  const GridGeometry& g = out.geometry();
+  const float res = g.resolution();
+  // The footprint: the object's cells above its support. Its segments also hold the ring of
+  // floor cells around it (their 3x3 normals see the object's side); those are floor, and
+  // the edge distance keeps feet off them anyway.
+  footprint_.clear();
+  for (const Object::Cell& c : o.cells) {
+    const Position p = g.cellCentre(o.cell + Index(c.dr, c.dc));
+    if (c.h - supportHeight(support, p) > params_.attach_tolerance) footprint_.push_back(c);
+  }
+  if (footprint_.empty()) return;
+  // Placements first: the largest growth sets the template's margin.
+  PredictionMapSet::PredictedObject po;
+  po.track_id = t.id;
+  po.model = m;
+  po.centroid = o.centroid;
+  po.first_placement = out.placements_.size();
+  const Eigen::Vector2f seen_at = m.predict(m.t_ref);
+  float max_growth_cells = 0.f;
+  for (int k = 0; k < out.maps_; ++k) {
+    const double tk = stamp + k * params_.time_step;
+    PredictionMapSet::Placement pl;
+    const Eigen::Vector2f disp = m.predict(tk) - seen_at;
+    pl.position = o.centroid.head<2>() + disp;
+    pl.shift = Index(static_cast<int>(std::lround(disp.y() / res)), static_cast<int>(std::lround(disp.x() / res)));
+    const float u = params_.uncertainty_scale * m.uncertainty(tk);
+    pl.growth = std::isfinite(u) ? std::min(u, params_.max_growth) : params_.max_growth;
+    pl.growth_cells = pl.growth / res;
+    max_growth_cells = std::max(max_growth_cells, pl.growth_cells);
+    out.placements_.push_back(pl);
+  }
+  // The template window: the footprint's bounding box plus the largest growth, the
+  // inflation radius and a cell of slack, so that distances at its rim never matter.
+  Index lo(footprint_[0].dr, footprint_[0].dc), hi = lo;
+  po.top = -INFINITY;
+  for (const Object::Cell& c : footprint_) {
+    lo = lo.min(Index(c.dr, c.dc)), hi = hi.max(Index(c.dr, c.dc));
+    po.top = std::max(po.top, c.h);
+  }
+  const int margin = static_cast<int>(std::ceil(max_growth_cells)) +
+                     static_cast<int>(std::ceil(params_.inflation_radius / res)) + 2;
+  po.window_rows = hi.x() - lo.x() + 1 + 2 * margin;
+  po.window_cols = hi.y() - lo.y() + 1 + 2 * margin;
+  po.window_origin = o.cell + lo - margin;
+  po.window_offset = out.window_distance_.size();
+  const std::size_t n = static_cast<std::size_t>(po.window_rows) * po.window_cols;
+  seeds_.assign(n, 0);
+  out.window_height_.resize(po.window_offset + n, HeightGrid::kUnknown);
+  for (const Object::Cell& c : footprint_) {
+    const std::size_t local = static_cast<std::size_t>(c.dr - lo.x() + margin) * po.window_cols + (c.dc - lo.y() + margin);
+    seeds_[local] = 1;
+    float& h = out.window_height_[po.window_offset + local];
+    h = std::isnan(h) ? c.h : std::max(h, c.h);
+  }
+  out.window_distance_.resize(po.window_offset + n);
+  edt_.compute(seeds_.data(), po.window_rows, po.window_cols, margin,
+               out.window_distance_.data() + po.window_offset);
+  out.objects_.push_back(po);
+}
+
+void PredictionMapBuilder::markOccupancy(PredictionMapSet& out) const {
+  const GridGeometry& g = out.geometry();
+  out.occupancy_.reset(g, 0);
+  for (const PredictionMapSet::PredictedObject& o : out.objects_) {
+    for (int k = 0; k < out.maps_; ++k) {
+      const PredictionMapSet::Placement& pl = out.placements_[o.first_placement + k];
+      const std::uint64_t bit = std::uint64_t{1} << k;
+      // Only cells within the growth of the footprint can be covered: skip the margin.
+      const int skip = static_cast<int>(std::ceil(params_.inflation_radius / g.resolution())) + 1;
+      const Index origin = o.window_origin + pl.shift;
+      const int r0 = std::max(skip, -origin.x()), r1 = std::min(o.window_rows - skip, g.rows() - origin.x());
+      const int c0 = std::max(skip, -origin.y()), c1 = std::min(o.window_cols - skip, g.cols() - origin.y());
+      for (int r = r0; r < r1; ++r) {
+        const float* d = out.window_distance_.data() + o.window_offset + static_cast<std::size_t>(r) * o.window_cols;
+        std::uint64_t* occ = out.occupancy_.row(origin.x() + r) + origin.y();
+        for (int c = c0; c < c1; ++c) occ[c] |= d[c] <= pl.growth_cells ? bit : 0u;
+      }
+    }
+  }
+}
+
+}  // namespace predmap

@@ -1,0 +1,141 @@
+// Pipeline: a whole cycle from clouds of the simulated depth camera, bad input, stage
+// times, and the snapshot model (old snapshots stay valid and unchanged).
+#include <predmap/common/error.h>
+#include <predmap/pipeline/pipeline.h>
+#include <predmap/sim/depth_camera.h>
+#include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
+#include <predmap/sim/static_map.h>
+#include <predmap/sim/top_view.h>
+
+#include <pcl/common/io.h>
+
+#include <gtest/gtest.h>
+
+using namespace predmap;
+
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+Cloud::ConstPtr render(const sim::Scenario& sc, double t) {
+  auto cloud = std::make_shared<Cloud>();
+  sim::DepthCamera().render(sim::Simulation(sc.scene).sceneAt(t), sc.camera_pose, *cloud);
+  return cloud;
+}
+
+PipelineConfig configFor(const sim::Scenario& sc) {
+  PipelineConfig c;
+  c.grid = sc.grid;
+  return c;
+}
+
+}  // namespace
+
+TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  Pipeline pipeline(configFor(sc));
+  pipeline.setGlobalMap(std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
+  PredictionMapSet::ConstPtr set;
+  for (int f = 0; f < 12; ++f) set = pipeline.update<pcl::PointXYZ>(render(sc, f / 30.0), sc.camera_pose, f / 30.0);
+  ASSERT_TRUE(set);
+  EXPECT_EQ(set, pipeline.latest());
+  EXPECT_EQ(set->mapCount(), 21);
+  EXPECT_DOUBLE_EQ(set->stamp(), 11 / 30.0);
+  EXPECT_EQ(set->objects().size(), 3u);  // the three moving objects
+  // The tall box's shadow was filled from the global map.
+  EXPECT_GT((pipeline.filledCells().data() != 0).count(), 100);
+  const StageTimes& t = pipeline.timings();
+  for (const double ms : {t.projection, t.median, t.shadow_filling, t.normals, t.segmentation, t.detection,
+                          t.tracking, t.prediction})
+    EXPECT_GE(ms, 0.0);
+  EXPECT_GT(t.projection, 0.0);
+  EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.normals + t.segmentation + t.detection +
+                           t.tracking + t.prediction, 1e-9);
+}
+
+TEST(Pipeline, OtherPointTypesGoThroughTheSamePath) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  const Cloud::ConstPtr xyz = render(sc, 0.0);
+  auto rgb = std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
+  pcl::copyPointCloud(*xyz, *rgb);
+  Pipeline a(configFor(sc)), b(configFor(sc));
+  a.update<pcl::PointXYZ>(xyz, sc.camera_pose, 1.0);
+  b.update<pcl::PointXYZRGB>(rgb, sc.camera_pose, 1.0);
+  EXPECT_TRUE((a.heights().data() == b.heights().data() || (a.heights().data().isNaN() && b.heights().data().isNaN())).all());
+}
+
+TEST(Pipeline, OldSnapshotsStayValidAndUnchanged) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  Pipeline pipeline(configFor(sc));
+  const sim::Simulation sim(sc.scene);
+  PredictionMapSet::ConstPtr first;
+  for (int f = 0; f < 10; ++f) first = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  HeightGrid before;
+  first->materialize(10, &before, nullptr, nullptr);
+  const double stamp = first->stamp();
+  for (int f = 10; f < 40; ++f) pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  HeightGrid after;
+  first->materialize(10, &after, nullptr, nullptr);
+  EXPECT_EQ(first->stamp(), stamp);
+  EXPECT_TRUE(((before.data() == after.data()) || (before.data().isNaN() && after.data().isNaN())).all());
+  EXPECT_NE(pipeline.latest(), first);
+}
+
+TEST(Pipeline, RejectsBadInputAndKeepsItsState) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  Pipeline pipeline(configFor(sc));
+  const Cloud::ConstPtr cloud = render(sc, 0.0);
+  const auto good = pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 1.0);
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 1.0), Error);  // same stamp
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 0.5), Error);  // backwards
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, NAN), Error);
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(nullptr, sc.camera_pose, 2.0), Error);
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(std::make_shared<Cloud>(), sc.camera_pose, 2.0), Error);
+  auto nan_cloud = std::make_shared<Cloud>(*cloud);
+  for (auto& p : *nan_cloud) p.x = p.y = p.z = NAN;
+  try {
+    pipeline.update<pcl::PointXYZ>(nan_cloud, sc.camera_pose, 2.0);
+    FAIL() << "a NaN-only cloud was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+  }
+  Eigen::Isometry3f bad = sc.camera_pose;
+  bad.translation().x() = INFINITY;
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, bad, 2.0), Error);
+  EXPECT_THROW(pipeline.update(HeightGrid(GridGeometry(Position(0.f, 0.f), 0.02f, 10, 10)), 2.0), Error);
+  EXPECT_EQ(pipeline.latest(), good);
+  EXPECT_NO_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 2.0));
+  PipelineConfig c = configFor(sc);
+  c.min_height = 3.f;
+  EXPECT_THROW(Pipeline{c}, Error);
+  c = configFor(sc);
+  c.prediction.maps = -1;
+  EXPECT_THROW(Pipeline{c}, Error);
+}
+
+TEST(Pipeline, SnapshotPoolReusesItsSlots) {
+  SnapshotPool<int> pool;
+  pool.acquire() = 1;
+  auto a = pool.publish();
+  pool.acquire() = 2;
+  auto b = pool.publish();
+  EXPECT_EQ(pool.slots(), 2u);
+  EXPECT_EQ(*a, 1);
+  a.reset();  // its slot is free again
+  pool.acquire() = 3;
+  auto c = pool.publish();
+  EXPECT_EQ(pool.slots(), 2u);
+  EXPECT_EQ(*b, 2);
+  EXPECT_EQ(*c, 3);
+  pool.acquire();
+  pool.abandon();
+  pool.acquire() = 4;
+  EXPECT_EQ(pool.slots(), 3u);
+  auto d = pool.publish();
+  auto copy = d;  // copies share the slot
+  d.reset();
+  pool.acquire() = 5;
+  EXPECT_EQ(pool.slots(), 4u);
+  EXPECT_EQ(*copy, 4);
+}
