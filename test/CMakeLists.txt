@@ -39,6 +39,15 @@ target_link_libraries(predmap_tests_custom_point PRIVATE predmap GTest::gtest_ma
 predmap_target_options(predmap_tests_custom_point)
 gtest_discover_tests(predmap_tests_custom_point DISCOVERY_TIMEOUT 60)
 
+# No heap allocation per Pipeline cycle: malloc is interposed for the whole process, so
+# this is its own executable; sanitizers interpose malloc themselves.
+if(NOT PREDMAP_SANITIZE)
+  add_executable(predmap_tests_allocation pipeline/test_no_allocation.cpp)
+  target_link_libraries(predmap_tests_allocation PRIVATE predmap GTest::gtest_main)
+  predmap_target_options(predmap_tests_allocation)
+  gtest_discover_tests(predmap_tests_allocation DISCOVERY_TIMEOUT 60)
+endif()
+
 if(PREDMAP_BUILD_APPS)
   add_test(NAME apps.predmap_sim_and_process
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_apps.sh

@@ -18,12 +18,15 @@ void Assignment::solve(const Eigen::MatrixXd& cost, double lambda, AssignmentRes
     out.cost = lambda * (rows + cols);
     return;
   }
-  const Eigen::MatrixXd clamped = cost.cwiseMin(2.0 * lambda);
   // The solver assigns every row of its (rows <= cols) input: give it the smaller side.
-  if (rows <= cols)
-    solveRectangular(clamped, false, out);
-  else
-    solveRectangular(clamped.transpose(), true, out);
+  // clamped_ is reused storage (same cell count, same buffer), so a call does not allocate.
+  if (rows <= cols) {
+    clamped_ = cost.cwiseMin(2.0 * lambda);
+    solveRectangular(clamped_, false, out);
+  } else {
+    clamped_ = cost.transpose().cwiseMin(2.0 * lambda);
+    solveRectangular(clamped_, true, out);
+  }
   int assigned = 0;
   for (int i = 0; i < rows; ++i) {
     const int j = out.row_to_col[i];

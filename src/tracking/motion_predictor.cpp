@@ -68,23 +68,24 @@ void checkHistory(const TrackHistory& h) {
   }
 }
 
-// Least squares of s ~ X theta by Newton's method: gradient 2 X^T (X theta - s), Hessian
-// 2 X^T X. The objective is quadratic, so the first step lands on the minimum; the loop
-// ends when a step no longer changes theta.
+// Least squares of s ~ X theta by Newton's method, from the normal-equation sums (so that
+// nothing is allocated): H = X^T X, b = X^T s, ss = s^T s. Gradient 2 (H theta - b),
+// Hessian 2 H. The objective is quadratic, so the first step lands on the minimum; the loop
+// ends when a step no longer changes theta. rss receives the residual sum of squares.
 template <int P>
-Eigen::Matrix<double, P, 1> newtonLeastSquares(const Eigen::Matrix<double, Eigen::Dynamic, P>& X,
-                                               const Eigen::VectorXd& s,
-                                               Eigen::Matrix<double, P, P>& inv_normal) {
-  const Eigen::Matrix<double, P, P> H = X.transpose() * X;
+Eigen::Matrix<double, P, 1> newtonLeastSquares(const Eigen::Matrix<double, P, P>& H,
+                                               const Eigen::Matrix<double, P, 1>& b, double ss,
+                                               Eigen::Matrix<double, P, P>& inv_normal, double& rss) {
   const Eigen::LDLT<Eigen::Matrix<double, P, P>> ldlt(H);
   inv_normal = ldlt.solve(Eigen::Matrix<double, P, P>::Identity());
   Eigen::Matrix<double, P, 1> theta = Eigen::Matrix<double, P, 1>::Zero();
   for (int it = 0; it < 5; ++it) {
-    const Eigen::Matrix<double, P, 1> gradient = X.transpose() * (X * theta - s);
+    const Eigen::Matrix<double, P, 1> gradient = H * theta - b;
     const Eigen::Matrix<double, P, 1> step = ldlt.solve(gradient);
     theta -= step;
     if (step.norm() <= 1e-12 * (1.0 + theta.norm())) break;
   }
+  rss = std::max(0.0, theta.dot(H * theta) - 2.0 * theta.dot(b) + ss);
   return theta;
 }
 
@@ -150,20 +151,26 @@ void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, bool allow_
   if ((h.back().position - h.front().position).cast<double>().dot(dir) < 0.0) dir = -dir;
   m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
 
-  Eigen::VectorXd s(n);
-  Eigen::Matrix<double, Eigen::Dynamic, 3> X3(n, 3);
-  Eigen::Matrix<double, Eigen::Dynamic, 2> X2(n, 2);
+  // Normal-equation sums of the parabola s = A tau^2 + B tau + C; the line's are their
+  // lower-right 2x2 block.
+  Eigen::Matrix3d H3 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b3 = Eigen::Vector3d::Zero();
+  double ss = 0.0;
   for (int k = 0; k < n; ++k) {
     const double tau = h[k].stamp - m.t_ref;
-    s[k] = (h[k].position.cast<double>() - mean).dot(dir);
-    X3.row(k) << tau * tau, tau, 1.0;
-    X2.row(k) << tau, 1.0;
+    const double sk = (h[k].position.cast<double>() - mean).dot(dir);
+    const Eigen::Vector3d x(tau * tau, tau, 1.0);
+    H3 += x * x.transpose();
+    b3 += x * sk;
+    ss += sk * sk;
   }
   Eigen::Matrix3d inv3;
   Eigen::Matrix2d inv2;
-  const Eigen::Vector3d par = newtonLeastSquares<3>(X3, s, inv3);
-  const Eigen::Vector2d lin = newtonLeastSquares<2>(X2, s, inv2);
-  const double rss3 = (X3 * par - s).squaredNorm(), rss2 = (X2 * lin - s).squaredNorm();
+  double rss3 = 0.0, rss2 = 0.0;
+  const Eigen::Vector3d par = newtonLeastSquares<3>(H3, b3, ss, inv3, rss3);
+  const Eigen::Matrix2d H2 = H3.bottomRightCorner<2, 2>();
+  const Eigen::Vector2d b2 = b3.tail<2>();
+  const Eigen::Vector2d lin = newtonLeastSquares<2>(H2, b2, ss, inv2, rss2);
   const double rms3 = std::sqrt(rss3 / n), rms2 = std::sqrt(rss2 / n);
 
   // The line, unless the curvature explains significantly more than the noise: an F test

@@ -104,6 +104,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     Index ci;
     if (!g.index(o.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
     o.cell = ci;
+    if (o.cells.capacity() < scratch_.size()) o.cells.reserve(scratch_.size() * 3 / 2);  // headroom
     o.cells.assign(scratch_.begin(), scratch_.end());
     for (Object::Cell& cell : o.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
   }

@@ -123,12 +123,16 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     if (j < 0) {  // a new object
       Track t;
       t.id = next_id_++;
+      t.history.reserve(params_.f_max + 1);  // the window's full size, allocated once
       tracks_.push_back(std::move(t));
       seen.push_back(0);
       j = static_cast<int>(tracks_.size()) - 1;
     }
     Track& t = tracks_[j];
     seen[j] = 1;
+    // Headroom for the cells, so that an object whose outline grows by a few cells from
+    // frame to frame does not reallocate every time.
+    if (t.last.cells.capacity() < objects[i].cells.size()) t.last.cells.reserve(objects[i].cells.size() * 3 / 2);
     t.last = objects[i];
     t.unseen = 0;
     t.history.push_back({stamp, objects[i].centroid.head<2>()});

@@ -32,6 +32,7 @@ public:
   void solve(const Eigen::MatrixXd& cost, double non_assignment_cost, AssignmentResult& out);
 
 private:
+  Eigen::MatrixXd clamped_;  // the costs clamped at 2 lambda, smaller side as rows
   void solveRectangular(const Eigen::MatrixXd& c, bool transposed, AssignmentResult& out);
   std::vector<double> u_, v_, minv_;
   std::vector<int> p_, way_;
