@@ -13,6 +13,7 @@ option(PREDMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PREDMAP_BUILD_BENCHMARKS "Build predmap_bench (Google Benchmark)" ON)
 option(PREDMAP_BUILD_APPS "Build the command-line programs" ON)
 option(PREDMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PREDMAP_SANITIZE_THREAD "Build with ThreadSanitizer (for the snapshot threading test)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PredmapCompilerOptions)

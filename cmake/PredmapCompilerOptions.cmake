@@ -14,4 +14,13 @@ function(predmap_target_options target)
     # allocated in PCL and freed in our code would corrupt the heap. Keep Eigen's ABI.
     target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
+  if(PREDMAP_SANITIZE_THREAD)
+    # PCL and octomap stay uninstrumented; the state shared between threads (snapshots,
+    # their reference counts, the pool's flags) is all in predmap's own code and headers.
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=thread)
+    # The SIMD clones' ifunc resolvers run before the sanitizer's runtime is up and crash
+    # when instrumented: the TSan build uses the portable code path.
+    target_compile_definitions(${target} PRIVATE PREDMAP_NO_SIMD_CLONES=1)
+  endif()
 endfunction()

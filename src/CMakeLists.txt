@@ -25,6 +25,8 @@ add_library(predmap
   io/grid_png.cpp
   io/grid_pcd.cpp
   io/pcd_file.cpp
+  io/map_images.cpp
+  io/frame_json.cpp
 )
 add_library(predmap::predmap ALIAS predmap)
 predmap_target_options(predmap)

@@ -39,9 +39,23 @@ target_link_libraries(predmap_tests_custom_point PRIVATE predmap GTest::gtest_ma
 predmap_target_options(predmap_tests_custom_point)
 gtest_discover_tests(predmap_tests_custom_point DISCOVERY_TIMEOUT 60)
 
+# Readers on other threads during updates; scripts/test --tsan builds and runs only this
+# under ThreadSanitizer.
+add_executable(predmap_tests_threads pipeline/test_snapshot_threads.cpp)
+target_link_libraries(predmap_tests_threads PRIVATE predmap GTest::gtest_main)
+predmap_target_options(predmap_tests_threads)
+if(PREDMAP_SANITIZE_THREAD)
+  # GCC 12's ThreadSanitizer cannot map its shadow memory under the kernel's full mmap
+  # randomization (vm.mmap_rnd_bits = 32): run it with address randomization off.
+  add_test(NAME SnapshotThreads.ReadersNeverSeeAHalfBuiltMap
+           COMMAND setarch -R $<TARGET_FILE:predmap_tests_threads>)
+else()
+  gtest_discover_tests(predmap_tests_threads DISCOVERY_TIMEOUT 60)
+endif()
+
 # No heap allocation per Pipeline cycle: malloc is interposed for the whole process, so
 # this is its own executable; sanitizers interpose malloc themselves.
-if(NOT PREDMAP_SANITIZE)
+if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
   add_executable(predmap_tests_allocation pipeline/test_no_allocation.cpp)
   target_link_libraries(predmap_tests_allocation PRIVATE predmap GTest::gtest_main)
   predmap_target_options(predmap_tests_allocation)

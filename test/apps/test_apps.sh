@@ -26,12 +26,30 @@ for sc in gap oncoming crossing random; do
 done
 expect_exit 0 "same seed, same output" "$sim" --scenario random --frames 1 --qvga --noise 0.003 --dropout 0.05 --quantize 0.001 --seed 3 --out "$work/random2"
 check 'cmp -s "$work/random/cloud_0000.pcd" "$work/random2/cloud_0000.pcd"' "deterministic from the seed"
-expect_exit 0 "predmap_process on the sequence" "$process" "$work/seq" --out "$work/out"
-check '[ -s "$work/out/frame_0000/grid.pcd" ] && [ -s "$work/out/frame_0001/grid.png" ]' "grid.pcd and grid.png per frame"
-check 'grep -q "known cells" "$work/out.txt"' "progress line names the known cells"
+expect_exit 0 "predmap_process on the sequence" "$process" "$work/seq" --poses "$work/seq/poses.txt" --out "$work/out"
+for f in grid.pcd segments.json height.png classes.png edges.png predictions.png; do
+  check '[ -s "$work/out/frame_0000/$f" ] && [ -s "$work/out/frame_0001/$f" ]' "$f per frame"
+done
+check '[ -s "$work/out/summary.json" ]' "summary.json written"
+check 'grep -q "\[2/2\].*segments.*objects.*cycle" "$work/out.txt"' "progress line per frame"
+check 'head -c 400 "$work/out/frame_0000/grid.pcd" | grep -q "FIELDS x y z label"' "grid.pcd is PointXYZL"
+if command -v python3 >/dev/null; then
+  check 'python3 -c "
+import json,sys
+d=json.load(open(sys.argv[1]+\"/frame_0001/segments.json\"))
+assert d[\"grid\"][\"rows\"]==200 and d[\"maps\"][\"count\"]==21
+assert any(s[\"class\"]==\"planar\" for s in d[\"segments\"])
+assert len(d[\"objects\"])>=5 and all(len(o[\"predictions\"])==21 for o in d[\"objects\"])
+s=json.load(open(sys.argv[1]+\"/summary.json\"))
+assert len(s[\"frames\"])==2 and s[\"frames\"][1][\"ms\"][\"total\"]>0
+" "$work/out"' "segments.json and summary.json parse with segments, objects and predictions"
+fi
+expect_exit 0 "predmap_process with --pose and --fps" "$process" "$work/seq" --pose 0 0 1.65 -2.356194 0 -1.570796 --fps 15 --out "$work/out2"
+expect_exit 0 "predmap_process with --level" "$process" "$work/seq/cloud_0000.pcd" --level --out "$work/out3"
+check '[ -s "$work/out3/frame_0000/segments.json" ]' "a single file with --level"
 
-expect_exit 0 "predmap_process on the bundled pcd/ data" "$process" "$pcd" --out "$work/bundled"
-check '[ -s "$work/bundled/frame_0000/grid.pcd" ]' "bundled frame processed"
+expect_exit 0 "predmap_process on the bundled pcd/ data" "$process" "$pcd" --poses "$pcd/poses.txt" --out "$work/bundled"
+check '[ -s "$work/bundled/frame_0017/predictions.png" ]' "bundled sequence processed"
 
 # Bad input: one-line errors, exit code 2, nothing half-written.
 expect_exit 2 "unknown scenario" "$sim" --scenario nope --frames 1 --out "$work/bad1"
@@ -50,7 +68,20 @@ expect_exit 2 "missing input" "$process" "$work/none.pcd" --out "$work/bad5"
 expect_exit 2 "resolution <= 0" "$process" "$work/seq" --resolution 0 --out "$work/bad6"
 check 'grep -q "resolution = 0" "$work/out.txt"' "error names the resolution"
 expect_exit 2 "absurd grid" "$process" "$work/seq" --rows 100000 --cols 100000 --out "$work/bad7"
+expect_exit 2 "backwards stamps" "$process" "$work/seq" --fps -5 --out "$work/bad8"
+check 'grep -q -- "--fps" "$work/out.txt"' "error names --fps"
+printf '0 0 0 1 0 0 0 1\n0 0 0 1 0 0 0 1\n' > "$work/poses_back.txt"
+expect_exit 2 "poses file whose stamps do not increase" "$process" "$work/seq" --poses "$work/poses_back.txt" --out "$work/bad9"
+check 'grep -q "line 2" "$work/out.txt"' "error names the line"
+printf '0 0 0 1 0 0 0 1\n' > "$work/poses_short.txt"
+expect_exit 2 "poses file shorter than the sequence" "$process" "$work/seq" --poses "$work/poses_short.txt" --out "$work/bad10"
+expect_exit 2 "unknown option" "$process" "$work/seq" --bogus --out "$work/bad11"
+check 'grep -q -- "--bogus" "$work/out.txt"' "error names the option"
+expect_exit 2 "bad threshold" "$process" "$work/seq" --maps 100 --out "$work/bad12"
+check 'grep -q "maps = 100" "$work/out.txt"' "error names the parameter"
+expect_exit 2 "pose with too few values" "$process" "$work/seq" --pose 1 2 --out "$work/bad13"
 expect_exit 0 "--help" "$process" --help
+check 'grep -q "segments.json" "$work/out.txt" && grep -q -- "--poses" "$work/out.txt"' "process help documents outputs and options"
 expect_exit 0 "predmap_sim --help" "$sim" --help
 check 'grep -q "ground_truth.json" "$work/out.txt"' "help documents the outputs"
 exit $fail

@@ -5,6 +5,7 @@ add_executable(predmap_bench
   bench_sim.cpp
   bench_segmentation.cpp
   bench_tracking.cpp
+  bench_pipeline.cpp
 )
 target_link_libraries(predmap_bench PRIVATE predmap benchmark::benchmark)
 predmap_target_options(predmap_bench)

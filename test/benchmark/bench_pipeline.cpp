@@ -1,0 +1,116 @@
+// The whole cycle: median filter, shadow filling, normals, segmentation, detection,
+// tracking and 20 prediction maps, on the fig5 scene with its three moving objects; from a
+// height grid (BM_FullCycle/N for N x N cells of 2 cm) and from the 640x480 cloud
+// (BM_FullCycleFromCloud, projection included).
+//
+// fig5's sliding boxes stop after 0.41 s and 0.52 s, so every iteration replays the first
+// ten frames (untimed) into a fresh pipeline and times the eleventh cycle (t = 0.33 s),
+// when all three objects move and have ten frames of history: manual time, one cycle.
+#include <predmap/pipeline/pipeline.h>
+#include <predmap/sim/depth_camera.h>
+#include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
+#include <predmap/sim/static_map.h>
+#include <predmap/sim/top_view.h>
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+namespace {
+
+constexpr int kWarmup = 10;  // frames before the timed one, at 30 fps
+
+predmap::GridGeometry gridOfSize(int n) {
+  // 2 cm cells centred where the scenario's 200 x 200 grid is centred, (2.5, 0).
+  const float half = 0.01f * n;
+  return predmap::GridGeometry(predmap::Position(2.5f - half, -half), 0.02f, n, n);
+}
+
+std::shared_ptr<predmap::GlobalMap> staticMap() {
+  static const auto map = [] {
+    const auto sc = predmap::sim::fig5Scenario();
+    return std::make_shared<predmap::GlobalMap>(predmap::sim::buildStaticMap(sc.scene, {sc.camera_pose}));
+  }();
+  return map;
+}
+
+void addStageCounters(benchmark::State& state, const predmap::StageTimes& sum, double n,
+                      const predmap::PredictionMapSet& set) {
+  const auto avg = [&](double ms) { return benchmark::Counter(ms / n); };
+  state.counters["projection_ms"] = avg(sum.projection);
+  state.counters["median_ms"] = avg(sum.median);
+  state.counters["shadow_ms"] = avg(sum.shadow_filling);
+  state.counters["normals_ms"] = avg(sum.normals);
+  state.counters["segmentation_ms"] = avg(sum.segmentation);
+  state.counters["detection_ms"] = avg(sum.detection);
+  state.counters["tracking_ms"] = avg(sum.tracking);
+  state.counters["prediction_ms"] = avg(sum.prediction);
+  state.counters["dynamic_objects"] = static_cast<double>(set.objects().size());
+  state.counters["snapshot_KiB"] = set.memoryBytes() / 1024.0;
+}
+
+void accumulate(predmap::StageTimes& sum, const predmap::StageTimes& t) {
+  sum.projection += t.projection, sum.median += t.median, sum.shadow_filling += t.shadow_filling;
+  sum.normals += t.normals, sum.segmentation += t.segmentation, sum.detection += t.detection;
+  sum.tracking += t.tracking, sum.prediction += t.prediction, sum.total += t.total;
+}
+
+// Height grids with 5 mm of Gaussian noise (about what survives projection), one per frame.
+void BM_FullCycle(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto sc = predmap::sim::fig5Scenario();
+  const predmap::sim::Simulation sim(sc.scene);
+  predmap::PipelineConfig config;
+  config.grid = gridOfSize(n);
+  std::vector<predmap::HeightGrid> frames;
+  for (int f = 0; f <= kWarmup; ++f)
+    frames.push_back(predmap::sim::renderTopView(sim.sceneAt(f / 30.0), config.grid, 0.005f, f + 1).heights);
+  predmap::StageTimes sum;
+  predmap::PredictionMapSet::ConstPtr set;
+  double cycles = 0;
+  for (auto _ : state) {
+    predmap::Pipeline pipeline(config);
+    pipeline.setGlobalMap(staticMap());
+    for (int f = 0; f < kWarmup; ++f) pipeline.update(frames[f], f / 30.0);
+    const auto start = std::chrono::steady_clock::now();
+    set = pipeline.update(frames[kWarmup], kWarmup / 30.0);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    accumulate(sum, pipeline.timings());
+    ++cycles;
+  }
+  addStageCounters(state, sum, cycles, *set);
+  state.counters["cells"] = static_cast<double>(n) * n;
+}
+BENCHMARK(BM_FullCycle)->Arg(100)->Arg(200)->Arg(300)->Arg(400)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+// The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid.
+void BM_FullCycleFromCloud(benchmark::State& state) {
+  const auto sc = predmap::sim::fig5Scenario();
+  const predmap::sim::Simulation sim(sc.scene);
+  predmap::PipelineConfig config;
+  config.grid = sc.grid;
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
+  for (int f = 0; f <= kWarmup; ++f) {
+    auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    predmap::sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *c);
+    clouds.push_back(c);
+  }
+  predmap::StageTimes sum;
+  predmap::PredictionMapSet::ConstPtr set;
+  double cycles = 0;
+  for (auto _ : state) {
+    predmap::Pipeline pipeline(config);
+    pipeline.setGlobalMap(staticMap());
+    for (int f = 0; f < kWarmup; ++f) pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
+    const auto start = std::chrono::steady_clock::now();
+    set = pipeline.update<pcl::PointXYZ>(clouds[kWarmup], sc.camera_pose, kWarmup / 30.0);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    accumulate(sum, pipeline.timings());
+    ++cycles;
+  }
+  addStageCounters(state, sum, cycles, *set);
+}
+BENCHMARK(BM_FullCycleFromCloud)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
