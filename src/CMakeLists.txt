@@ -16,12 +16,14 @@ add_library(predmap
   prediction/prediction_map_set.cpp
   prediction/prediction_map_builder.cpp
   pipeline/pipeline.cpp
+  planning/footstep_planner.cpp
   sim/scene.cpp
   sim/depth_camera.cpp
   sim/scenarios.cpp
   sim/simulation.cpp
   sim/top_view.cpp
   sim/static_map.cpp
+  sim/execution.cpp
   io/grid_png.cpp
   io/grid_pcd.cpp
   io/pcd_file.cpp

@@ -27,6 +27,7 @@ add_executable(predmap_tests
   prediction/test_edge_distance.cpp
   prediction/test_prediction_maps.cpp
   pipeline/test_pipeline.cpp
+  planning/test_footstep_planner.cpp
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_tests PRIVATE predmap GTest::gtest_main)

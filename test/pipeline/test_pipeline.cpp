@@ -139,3 +139,26 @@ TEST(Pipeline, SnapshotPoolReusesItsSlots) {
   EXPECT_EQ(pool.slots(), 4u);
   EXPECT_EQ(*copy, 4);
 }
+
+TEST(Pipeline, SnapshotsOutliveThePipeline) {
+  PredictionMapSet::ConstPtr kept;
+  {
+    const sim::Scenario sc = sim::fig5Scenario();
+    Pipeline pipeline(configFor(sc));
+    const sim::Simulation simulation(sc.scene);
+    for (int f = 0; f < 3; ++f) kept = pipeline.update(sim::renderTopView(simulation.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  }
+  // The pipeline and its pool are gone; the snapshot is not (ASan would see a use after free).
+  EXPECT_EQ(kept->mapCount(), 21);
+  EXPECT_NEAR(kept->height(Position(1.f, 0.f), kept->stamp()), 0.f, 1e-3f);
+  SnapshotPool<std::vector<int>> pool;
+  pool.acquire().assign(1000, 7);
+  auto held = pool.publish();
+  pool.acquire();
+  auto other = pool.publish();
+  other.reset();
+  {
+    SnapshotPool<std::vector<int>> moved_out;  // an empty pool dies cleanly too
+  }
+  EXPECT_EQ(held->size(), 1000u);
+}

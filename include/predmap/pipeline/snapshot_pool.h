@@ -19,28 +19,35 @@ namespace predmap {
 /// reads with acquire: the writer never touches a slot a reader may still be reading, and
 /// a cycle allocates nothing once the pool holds enough slots (usually 2 or 3: the
 /// published one, the one being built, one a slow reader still holds). A new slot is
-/// allocated only when every slot is held.
+/// allocated only when every slot is held. Snapshots outlive the pool: a slot still held
+/// when the pool is destroyed is freed by its last owner.
 template <typename T>
 class SnapshotPool {
 public:
   SnapshotPool() = default;
   SnapshotPool(const SnapshotPool&) = delete;
   SnapshotPool& operator=(const SnapshotPool&) = delete;
+  ~SnapshotPool() {
+    // Free slots die now; held ones are orphaned and die with their last owner.
+    for (Slot* s : slots_)
+      if (s->state.exchange(kOrphan, std::memory_order_acq_rel) == kFree) delete s;
+  }
 
   /// A free slot for writing (its previous content is kept, so storage is reused). Until
   /// publish() or abandon(), the slot counts as held.
   T& acquire() {
     pending_ = nullptr;
-    for (auto& s : slots_)
-      if (!s->held.load(std::memory_order_acquire)) {
-        pending_ = s.get();
+    for (Slot* s : slots_)
+      if (s->state.load(std::memory_order_acquire) == kFree) {
+        pending_ = s;
         break;
       }
     if (!pending_) {
-      slots_.push_back(std::make_unique<Slot>());
-      pending_ = slots_.back().get();
+      slots_.reserve(slots_.size() + 1);  // so that push_back cannot throw and leak the slot
+      pending_ = new Slot;
+      slots_.push_back(pending_);
     }
-    pending_->held.store(true, std::memory_order_relaxed);
+    pending_->state.store(kHeld, std::memory_order_relaxed);
     return pending_->value;
   }
   /// Publishes the slot taken by the last acquire().
@@ -51,16 +58,17 @@ public:
   }
   /// Gives the slot taken by the last acquire() back unpublished (after a failed build).
   void abandon() {
-    if (pending_) pending_->held.store(false, std::memory_order_release);
+    if (pending_) pending_->state.store(kFree, std::memory_order_release);
     pending_ = nullptr;
   }
   std::size_t slots() const { return slots_.size(); }
 
 private:
   static constexpr std::size_t kBlockBytes = 128;  // room for the shared_ptr control block
+  enum : int { kFree = 0, kHeld = 1, kOrphan = 2 };
   struct Slot {
     T value;
-    std::atomic<bool> held{false};
+    std::atomic<int> state{kFree};
     alignas(std::max_align_t) unsigned char block[kBlockBytes];
   };
   template <typename U>
@@ -76,13 +84,17 @@ private:
       if (n != 1) throw std::bad_alloc();
       return reinterpret_cast<U*>(slot->block);
     }
-    void deallocate(U*, std::size_t) { slot->held.store(false, std::memory_order_release); }
+    // The last owner's last step: frees the slot for the writer, or deletes it if the pool
+    // is gone (the control block in it is already destroyed).
+    void deallocate(U*, std::size_t) {
+      if (slot->state.exchange(kFree, std::memory_order_acq_rel) == kOrphan) delete slot;
+    }
     template <typename V>
     bool operator==(const BlockAllocator<V>& o) const { return slot == o.slot; }
     template <typename V>
     bool operator!=(const BlockAllocator<V>& o) const { return slot != o.slot; }
   };
-  std::vector<std::unique_ptr<Slot>> slots_;
+  std::vector<Slot*> slots_;  // owned, unless orphaned by the destructor
   Slot* pending_ = nullptr;
 };
 

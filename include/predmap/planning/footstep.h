@@ -1,0 +1,37 @@
+#pragma once
+/// \file footstep.h
+/// \brief Footsteps, plans and the robot's foot and stepping limits.
+#include <predmap/grid/types.h>
+
+#include <string>
+#include <vector>
+
+namespace predmap {
+
+enum class Foot : std::uint8_t { Left = 0, Right = 1 };
+
+/// One placed foot: which, where (its rectangle's centre, height and yaw) and when it lands.
+struct Footstep {
+  Foot foot = Foot::Left;
+  float x = 0.f, y = 0.f, z = 0.f, yaw = 0.f;
+  double time = 0.0;
+};
+
+/// A robot pose for start and goal: the midpoint between the feet and the heading.
+struct RobotPose {
+  float x = 0.f, y = 0.f, yaw = 0.f;
+};
+
+/// The result of a search.
+struct Plan {
+  enum class Status { Found, StartNotFoothold, GoalNotFoothold, Unreachable, BudgetExhausted };
+  Status status = Status::Unreachable;
+  bool found() const { return status == Status::Found; }
+  std::string reason;               ///< a sentence for the user when not found
+  std::vector<Footstep> footsteps;  ///< the two start feet first, then one per step
+  double cost = 0.0;                ///< steps plus the penalties of the action set
+  long expansions = 0;
+  double planning_ms = 0.0;
+};
+
+}  // namespace predmap

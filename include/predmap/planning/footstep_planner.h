@@ -1,0 +1,99 @@
+#pragma once
+/// \file footstep_planner.h
+/// \brief FootstepPlanner: time-aware A* over biped footsteps on a PredictionMapSet; each
+/// step is checked in the map of the time the robot is expected to take it.
+#include <predmap/planning/footstep.h>
+#include <predmap/prediction/prediction_map_set.h>
+
+#include <memory>
+#include <vector>
+
+namespace predmap {
+
+/// Anytime weighted A* over footstep placements.
+///
+/// State: the stance foot (side, position, yaw) and the step index; a step swings the
+/// other foot to a placement relative to the stance foot from the action set. Step k lands
+/// at start_time + k * step_duration and is checked in the map of that time (mode
+/// Prediction) or in the current map (mode Static: the baseline that ignores prediction):
+/// - foothold: the whole foot rectangle on one planar segment, edge_margin from its edges,
+///   not covered by a dynamic object (PredictionMapSet::checkFoothold), within
+///   max_step_height of the stance foot's height, so the robot can step onto flat objects;
+/// - swing: along the straight line from the foot's previous placement, every cell under
+///   the foot is at most max_step_height above the higher of the two placements (it can
+///   step over low obstacles) and no dynamic object covers it at the swing's start or end.
+/// Heuristic: a 2D Dijkstra from the goal over the cells a foot can stand on or pass over
+/// (planar, or low enough to step over), in metres divided by the longest reach of a step
+/// and by the octile metric's worst excess over the Euclidean distance (1.0824): admissible,
+/// and dead ends (cells that cannot reach the goal) are pruned at once.
+/// Closed set: (side, cell, yaw bin, step index), the step index capped at the first step
+/// past the horizon (after it every map is the last one); in Static mode the step index is
+/// left out (every step sees the same map).
+class FootstepPlanner {
+public:
+  using Ptr = std::shared_ptr<FootstepPlanner>;
+  enum class Mode { Prediction, Static };
+  /// A relative placement of the swing foot in the stance foot's frame: forward dx,
+  /// outward dy (away from the stance foot, added to the nominal stance width), turn dyaw
+  /// (towards the swing side positive), and a cost (1 per step plus a penalty).
+  struct Action {
+    float dx, dy, dyaw, cost;
+  };
+  /// Defaults for a REEM-C-sized humanoid (about 1.65 m, 80 kg; PAL Robotics' data and the
+  /// paper's experiments): foot 0.21 x 0.13 m, steps up to 0.3 m long and 0.15 m high,
+  /// 0.8 s per step, feet 0.2 m apart.
+  struct Parameters {
+    float foot_length = 0.21f, foot_width = 0.13f;
+    float stance_width = 0.2f;      ///< lateral distance between the feet's centres, m
+    float max_step_length = 0.3f;   ///< longest forward step of the swing foot, m
+    float max_step_height = 0.15f;  ///< height change and clearance limit, m
+    double step_duration = 0.8;     ///< s per step (empirical, as in the paper)
+    float edge_margin = 0.02f;      ///< distance of a foothold from segment edges, m
+    float goal_tolerance = 0.15f;   ///< the feet's midpoint within this of the goal, m
+    double time_budget_ms = 200.0;  ///< search time limit
+    /// Anytime weighted A* (f = g + w h): a first search with w = initial_weight finds a
+    /// plan fast; searches with w halved, down to heuristic_weight, improve it while the
+    /// budget lasts (each plan costs at most w times the optimum; w = 1 is plain A*).
+    float initial_weight = 4.f;
+    float heuristic_weight = 1.5f;
+    long max_expansions = 200000;
+    Mode mode = Mode::Prediction;
+    /// Empty: the default set (forward up to max_step_length, back, sideways, turns).
+    std::vector<Action> actions;
+  };
+
+  FootstepPlanner() { setParameters(Parameters()); }
+  explicit FootstepPlanner(const Parameters& p) { setParameters(p); }
+  /// Throws predmap::Error naming a parameter out of range (a zero or negative budget, a
+  /// non-positive foot size or step duration, ...).
+  void setParameters(const Parameters& p);
+  const Parameters& getParameters() const { return params_; }
+  const std::vector<Action>& actions() const { return actions_; }
+
+  /// Plans from start to goal, the first step lifting start_time (>= the set's t0) + one
+  /// step duration later. Throws predmap::Error for a null set, a set with no maps, or a
+  /// start or goal outside the map or not finite; a start or goal that is not a foothold
+  /// is a Plan status with a reason.
+  Plan plan(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal,
+            double start_time);
+  /// The same from the set's own time.
+  Plan plan(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal) {
+    return plan(maps, start, goal, maps ? maps->stamp() : 0.0);
+  }
+
+  /// The default action set for the parameters.
+  static std::vector<Action> defaultActions(const Parameters& p);
+
+private:
+  struct Node;
+  struct Search;
+  void buildHeuristic(const PredictionMapSet& maps, const RobotPose& goal);
+  bool swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to, float stance_z,
+                  double t_lift, double t_land) const;
+
+  Parameters params_;
+  std::vector<Action> actions_;
+  std::vector<float> heuristic_;  // metres to the goal per cell (inf: cannot reach it)
+};
+
+}  // namespace predmap

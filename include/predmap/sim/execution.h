@@ -1,0 +1,35 @@
+#pragma once
+/// \file execution.h
+/// \brief Plays a footstep plan against the simulator's true scene: the ground truth for
+/// the planners' collision rates.
+#include <predmap/planning/footstep_planner.h>
+#include <predmap/sim/scene.h>
+
+#include <string>
+#include <vector>
+
+namespace predmap {
+namespace sim {
+
+struct ExecutionResult {
+  bool collided = false;
+  int step = -1;       ///< index into the footsteps of the first collision
+  double time = 0.0;   ///< when it happened
+  std::string what;    ///< "foothold on <object>" or "swing through <object>"
+};
+
+/// Plays the footsteps (the two start feet first, as FootstepPlanner returns them) at
+/// their times in the scene's simulation. A collision is a foothold whose rectangle meets
+/// a moving object at its landing time, or whose rectangle meets a static object whose top
+/// is not within 3 cm of the foot's height; or a swing (the foot moving on a straight line
+/// from its previous placement during the step before landing, sampled every 0.05 s and
+/// 2 cm) that meets a moving object, or a static one taller than the clearance
+/// (max_step_height above the higher placement).
+ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& footsteps,
+                            const FootstepPlanner::Parameters& robot);
+
+/// Whether p lies in the primitive's footprint on the floor (ramps count as floor).
+bool footprintContains(const Primitive& object, const Eigen::Vector2f& p);
+
+}  // namespace sim
+}  // namespace predmap

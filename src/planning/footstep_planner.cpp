@@ -1,0 +1,322 @@
+#include <predmap/common/error.h>
+#include <predmap/planning/footstep_planner.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <unordered_set>
+
+namespace predmap {
+
+namespace {
+
+constexpr int kYawBins = 32;
+constexpr float kOctileExcess = 1.0824f;  // octile over Euclidean distance, at worst
+
+float wrapAngle(float a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// The foot rectangle of a placement.
+PredictionMapSet::Foot footRect(const Footstep& f, const FootstepPlanner::Parameters& p) {
+  PredictionMapSet::Foot r;
+  r.centre = Position(f.x, f.y);
+  r.yaw = f.yaw;
+  r.length = p.foot_length;
+  r.width = p.foot_width;
+  return r;
+}
+
+}  // namespace
+
+std::vector<FootstepPlanner::Action> FootstepPlanner::defaultActions(const Parameters& p) {
+  // Forward steps up to the longest, a short back step, stepping in place (waiting one
+  // step's time, so the robot can let an object pass), wider steps (sideways motion) and
+  // turns towards and away from the swing side. Cost: one per step plus small penalties
+  // that prefer straight, forward walking.
+  std::vector<Action> a;
+  const float L = p.max_step_length;
+  for (const float dx : {-0.1f, 0.f, 0.35f * L, 0.7f * L, L})
+    for (const float dy : {0.f, 0.1f})
+      for (const float dyaw : {0.f, 0.3f, -0.15f}) {
+        float cost = 1.f + 0.5f * std::abs(dyaw) + (dx < 0.f ? 0.3f : 0.f) + (dy > 0.f ? 0.05f : 0.f);
+        if (dx == 0.f && dy == 0.f && dyaw == 0.f) cost = 1.1f;  // waiting
+        a.push_back({dx, dy, dyaw, cost});
+      }
+  return a;
+}
+
+void FootstepPlanner::setParameters(const Parameters& p) {
+  const char* w = "FootstepPlanner";
+  const auto positive = [&](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) detail::throwInvalid(w, name, v, "must be finite and > 0");
+  };
+  positive("foot_length", p.foot_length);
+  positive("foot_width", p.foot_width);
+  positive("stance_width", p.stance_width);
+  positive("max_step_length", p.max_step_length);
+  positive("max_step_height", p.max_step_height);
+  positive("step_duration", p.step_duration);
+  positive("goal_tolerance", p.goal_tolerance);
+  positive("time_budget_ms", p.time_budget_ms);
+  if (!(p.initial_weight >= 1.f) || !std::isfinite(p.initial_weight))
+    detail::throwInvalid(w, "initial_weight", p.initial_weight, "must be finite and >= 1");
+  if (!(p.heuristic_weight >= 1.f) || !std::isfinite(p.heuristic_weight))
+    detail::throwInvalid(w, "heuristic_weight", p.heuristic_weight, "must be finite and >= 1");
+  if (p.max_expansions <= 0) detail::throwInvalid(w, "max_expansions", p.max_expansions, "must be > 0");
+  if (!(p.edge_margin >= 0.f) || !std::isfinite(p.edge_margin))
+    detail::throwInvalid(w, "edge_margin", p.edge_margin, "must be finite and >= 0");
+  for (const Action& a : p.actions)
+    if (!std::isfinite(a.dx) || !std::isfinite(a.dy) || !std::isfinite(a.dyaw) || !(a.cost >= 1.f))
+      throw Error("FootstepPlanner: an action has a non-finite offset or a cost below 1 (the heuristic counts steps)");
+  params_ = p;
+  actions_ = p.actions.empty() ? defaultActions(p) : p.actions;
+}
+
+// Dijkstra from the goal over the base map: metres along 8-connected cells that a foot can
+// stand on or swing over. A known cell more than max_step_height above its lowest known
+// neighbour is a wall (the rim of a tall obstacle); everything else passes (unknown cells
+// too: the heuristic must stay optimistic).
+void FootstepPlanner::buildHeuristic(const PredictionMapSet& maps, const RobotPose& goal) {
+  const GridGeometry& g = maps.geometry();
+  const int rows = g.rows(), cols = g.cols();
+  const HeightGrid& h = maps.baseHeights();
+  std::vector<std::uint8_t> wall(g.size(), 0);
+  // In Static mode the current map's dynamic objects are as permanent as walls to the
+  // search, so the heuristic treats them so (no basin of states in front of them).
+  if (params_.mode == Mode::Static)
+    for (std::size_t i = 0; i < g.size(); ++i) wall[i] = (maps.occupancy(Index(i / cols, i % cols)) & 1u) != 0;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const float z = h(r, c);
+      if (!std::isfinite(z)) continue;
+      float lowest = z;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int rr = r + dr, cc = c + dc;
+          if (rr >= 0 && rr < rows && cc >= 0 && cc < cols && std::isfinite(h(rr, cc))) lowest = std::min(lowest, h(rr, cc));
+        }
+      wall[g.offset(Index(r, c))] |= z - lowest > params_.max_step_height;
+    }
+  heuristic_.assign(g.size(), std::numeric_limits<float>::infinity());
+  Index gi = Index::Zero();
+  g.index(Position(goal.x, goal.y), gi);
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  heuristic_[g.offset(gi)] = 0.f;
+  open.push({0.f, static_cast<int>(g.offset(gi))});
+  const float res = g.resolution(), diag = res * std::sqrt(2.f);
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > heuristic_[i]) continue;
+    const int r = i / cols, c = i % cols;
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int rr = r + dr, cc = c + dc;
+        if ((dr == 0 && dc == 0) || rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
+        const int j = rr * cols + cc;
+        if (wall[j]) continue;
+        const float nd = d + (dr != 0 && dc != 0 ? diag : res);
+        if (nd < heuristic_[j]) {
+          heuristic_[j] = nd;
+          open.push({nd, j});
+        }
+      }
+  }
+}
+
+bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to,
+                                 float stance_z, double t_lift, double t_land) const {
+  const GridGeometry& g = maps.geometry();
+  const float top = std::max({from.z, to.z, stance_z}) + params_.max_step_height;
+  const Eigen::Vector2f a(from.x, from.y), b(to.x, to.y);
+  const int samples = std::max(2, static_cast<int>(std::ceil((b - a).norm() / g.resolution())) + 1);
+  const bool predict = params_.mode == Mode::Prediction;
+  const int k_lift = maps.mapIndex(predict ? t_lift : maps.stamp()).index;
+  const int k_mid = maps.mapIndex(predict ? 0.5 * (t_lift + t_land) : maps.stamp()).index;
+  const int k_land = maps.mapIndex(predict ? t_land : maps.stamp()).index;
+  for (int s = 0; s < samples; ++s) {
+    const float f = static_cast<float>(s) / (samples - 1);
+    const Eigen::Vector2f p = a + f * (b - a);
+    const float yaw = from.yaw + f * wrapAngle(to.yaw - from.yaw);
+    const Eigen::Vector2f side(-std::sin(yaw) * 0.5f * params_.foot_width, std::cos(yaw) * 0.5f * params_.foot_width);
+    for (const Eigen::Vector2f& q : {p, Eigen::Vector2f(p + side), Eigen::Vector2f(p - side)}) {
+      Index i;
+      if (!g.index(q, i)) return false;
+      for (const int k : {k_lift, k_mid, k_land}) {
+        const auto c = maps.cell(i, k);
+        if (c.dynamic) return false;
+        if (std::isfinite(c.height) && c.height > top) return false;
+      }
+    }
+  }
+  return true;
+}
+
+struct FootstepPlanner::Node {
+  Footstep stance, swing_from;  // the foot standing, and where the other one will lift from
+  int parent = -1;
+  int step = 0;  // steps taken: the stance foot landed at start_time + step * duration
+  float g = 0.f;
+};
+
+Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start, const RobotPose& goal,
+                           double start_time) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  if (!maps_ptr) throw Error("FootstepPlanner::plan: no prediction map set");
+  const PredictionMapSet& maps = *maps_ptr;
+  if (maps.mapCount() <= 0) throw Error("FootstepPlanner::plan: the prediction map set has no maps");
+  const GridGeometry& g = maps.geometry();
+  for (const auto& [name, pose] : {std::pair<const char*, RobotPose>{"start", start}, {"goal", goal}}) {
+    Index unused;
+    if (!std::isfinite(pose.yaw) || !g.index(Position(pose.x, pose.y), unused))
+      throw Error(std::string("FootstepPlanner::plan: the ") + name + " (" + std::to_string(pose.x) + ", " +
+                  std::to_string(pose.y) + ") is outside the map or not finite");
+  }
+  if (!std::isfinite(start_time)) detail::throwInvalid("FootstepPlanner::plan", "start_time", start_time, "must be finite");
+  const float margin = std::min(params_.edge_margin, maps.inflationRadius());
+  const bool predict = params_.mode == Mode::Prediction;
+  const auto mapTime = [&](double t) { return predict ? t : maps.stamp(); };
+
+  Plan plan;
+  // The start feet, either side of the start pose.
+  const auto placeFeet = [&](const RobotPose& r, Footstep& left, Footstep& right) {
+    const Eigen::Vector2f lateral(-std::sin(r.yaw), std::cos(r.yaw));
+    const Eigen::Vector2f c(r.x, r.y);
+    left = {Foot::Left, c.x() + 0.5f * params_.stance_width * lateral.x(), c.y() + 0.5f * params_.stance_width * lateral.y(), 0.f, r.yaw, start_time};
+    right = {Foot::Right, c.x() - 0.5f * params_.stance_width * lateral.x(), c.y() - 0.5f * params_.stance_width * lateral.y(), 0.f, r.yaw, start_time};
+  };
+  Footstep sl, sr, gl, gr;
+  placeFeet(start, sl, sr);
+  placeFeet(goal, gl, gr);
+  for (Footstep* f : {&sl, &sr}) {
+    const auto r = maps.checkFoothold(footRect(*f, params_), mapTime(start_time), margin);
+    if (!r.ok() && r.reason != PredictionMapSet::FootholdResult::Reason::NearEdge) {
+      plan.status = Plan::Status::StartNotFoothold;
+      plan.reason = "the start is not a foothold (a foot is not on known planar ground)";
+      return plan;
+    }
+    f->z = std::isfinite(r.height) ? r.height : maps.height(Position(f->x, f->y), start_time);
+  }
+  for (Footstep* f : {&gl, &gr}) {
+    const auto r = maps.checkFoothold(footRect(*f, params_), maps.horizon(), 0.f);
+    if (!r.ok() || r.reason == PredictionMapSet::FootholdResult::Reason::Dynamic) {
+      plan.status = Plan::Status::GoalNotFoothold;
+      plan.reason = "the goal is not on a planar region (its feet do not fit on one planar segment)";
+      return plan;
+    }
+  }
+  buildHeuristic(maps, goal);
+
+  float reach = 0.f;  // the farthest a step moves the stance foot
+  for (const Action& a : actions_) reach = std::max(reach, std::hypot(a.dx, params_.stance_width + a.dy));
+  const float slack = params_.goal_tolerance + 0.5f * params_.stance_width;
+  const auto h = [&](const Footstep& f) {
+    Index i = Index::Zero();
+    if (!g.index(Position(f.x, f.y), i)) return std::numeric_limits<float>::infinity();
+    const float d = heuristic_[g.offset(i)];
+    return std::isinf(d) ? d : std::max(0.f, d / kOctileExcess - slack) / reach;
+  };
+  const int step_cap =
+      predict ? static_cast<int>(std::ceil((maps.horizon() - start_time) / params_.step_duration)) + 1 : 0;
+  const auto key = [&](const Node& n) {
+    Index i = Index::Zero();
+    g.index(Position(n.stance.x, n.stance.y), i);
+    const int yaw_bin = static_cast<int>(std::lround((wrapAngle(n.stance.yaw) + M_PI) / (2 * M_PI) * kYawBins)) % kYawBins;
+    return (static_cast<std::uint64_t>(g.offset(i)) << 20) | (static_cast<std::uint64_t>(yaw_bin) << 12) |
+           (static_cast<std::uint64_t>(std::min(std::max(n.step, 0), step_cap)) << 1) |
+           static_cast<std::uint64_t>(n.stance.foot);
+  };
+  const auto elapsed_ms = [&] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_begin).count();
+  };
+  // One weighted A* search with f = g + w h. Returns Found (into best if cheaper),
+  // Unreachable, or BudgetExhausted.
+  const auto search = [&](float w, Plan& best) {
+    std::vector<Node> nodes;
+    using Item = std::pair<float, int>;  // f, node
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    std::unordered_set<std::uint64_t> closed;
+    closed.reserve(1 << 14);
+    for (const auto& [stance, other] : {std::pair<Footstep, Footstep>{sl, sr}, {sr, sl}}) {
+      Node n;
+      n.stance = stance;
+      n.swing_from = other;
+      nodes.push_back(n);
+      open.push({w * h(stance), static_cast<int>(nodes.size()) - 1});
+    }
+    while (!open.empty()) {
+      if (best.expansions >= params_.max_expansions || elapsed_ms() > params_.time_budget_ms)
+        return Plan::Status::BudgetExhausted;
+      const int id = open.top().second;
+      open.pop();
+      // With a plan in hand, nodes that cannot beat it are not worth expanding.
+      if (best.found() && nodes[id].g + h(nodes[id].stance) >= best.cost) continue;
+      if (!closed.insert(key(nodes[id])).second) continue;
+      ++best.expansions;
+      const Node cur = nodes[id];
+      const Foot swing_side = cur.swing_from.foot;
+      const float sign = swing_side == Foot::Left ? 1.f : -1.f;
+      const double t_lift = start_time + cur.step * params_.step_duration;
+      const double t_land = t_lift + params_.step_duration;
+      const float cy = std::cos(cur.stance.yaw), sy = std::sin(cur.stance.yaw);
+      for (const Action& a : actions_) {
+        Node n;
+        n.parent = id;
+        n.step = cur.step + 1;
+        n.g = cur.g + a.cost;
+        n.swing_from = cur.stance;
+        const float lx = a.dx, ly = sign * (params_.stance_width + a.dy);
+        n.stance = {swing_side, cur.stance.x + cy * lx - sy * ly, cur.stance.y + sy * lx + cy * ly, 0.f,
+                    wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
+        const float hn = h(n.stance);
+        if (std::isinf(hn) || closed.count(key(n))) continue;
+        // Cheap rejection first: the centre cell alone fails most candidates.
+        const auto centre = maps.at(Position(n.stance.x, n.stance.y), mapTime(t_land));
+        if (centre.cls != CellClass::Planar || centre.dynamic || centre.edge_distance < margin) continue;
+        const auto r = maps.checkFoothold(footRect(n.stance, params_), mapTime(t_land), margin);
+        if (!r.ok() || std::abs(r.height - cur.stance.z) > params_.max_step_height) continue;
+        n.stance.z = r.height;
+        if (!swingClear(maps, cur.swing_from, n.stance, cur.stance.z, t_lift, t_land)) continue;
+        nodes.push_back(n);
+        const int nid = static_cast<int>(nodes.size()) - 1;
+        const Eigen::Vector2f mid = 0.5f * Eigen::Vector2f(n.stance.x + cur.stance.x, n.stance.y + cur.stance.y);
+        if ((mid - Eigen::Vector2f(goal.x, goal.y)).norm() <= params_.goal_tolerance &&
+            std::abs(wrapAngle(n.stance.yaw - goal.yaw)) <= 0.5f) {
+          if (!best.found() || n.g < best.cost) {
+            std::vector<Footstep> rev;
+            for (int i = nid; i >= 0; i = nodes[i].parent) {
+              rev.push_back(nodes[i].stance);
+              if (nodes[i].parent < 0) rev.push_back(nodes[i].swing_from);
+            }
+            best.footsteps.assign(rev.rbegin(), rev.rend());
+            best.cost = n.g;
+            best.status = Plan::Status::Found;
+          }
+          return Plan::Status::Found;
+        }
+        open.push({n.g + w * hn, nid});
+      }
+    }
+    return Plan::Status::Unreachable;
+  };
+  // Anytime: a greedy search first (a plan fast), then lower weights down to
+  // heuristic_weight while the budget lasts, keeping the cheapest plan.
+  Plan::Status last = Plan::Status::Unreachable;
+  for (float w = std::max(params_.initial_weight, params_.heuristic_weight);; w = std::max(params_.heuristic_weight, 0.5f * w)) {
+    last = search(w, plan);
+    if (last != Plan::Status::Found || w <= params_.heuristic_weight) break;
+  }
+  plan.planning_ms = elapsed_ms();
+  if (plan.found()) return plan;
+  plan.status = last;
+  if (last == Plan::Status::BudgetExhausted)
+    plan.reason = "no path within the budget (" + std::to_string(plan.expansions) + " expansions, " +
+                  std::to_string(plan.planning_ms) + " ms)";
+  else
+    plan.reason = "the goal cannot be reached (" + std::to_string(plan.expansions) + " footholds explored)";
+  return plan;
+}
+
+}  // namespace predmap

@@ -1,0 +1,92 @@
+#include <predmap/sim/execution.h>
+#include <predmap/sim/simulation.h>
+
+#include <cmath>
+
+namespace predmap {
+namespace sim {
+
+bool footprintContains(const Primitive& o, const Eigen::Vector2f& p) {
+  const Eigen::Vector2f d = p - o.position.head<2>();
+  switch (o.shape) {
+    case Primitive::Shape::Sphere:
+    case Primitive::Shape::Cylinder: return d.norm() <= o.size.x();
+    case Primitive::Shape::Box: {
+      const float c = std::cos(o.yaw), s = std::sin(o.yaw);
+      return std::abs(c * d.x() + s * d.y()) <= 0.5f * o.size.x() && std::abs(-s * d.x() + c * d.y()) <= 0.5f * o.size.y();
+    }
+    default: return false;  // ramps are terrain
+  }
+}
+
+namespace {
+
+// Points covering a foot rectangle every 2 cm, edges included.
+std::vector<Eigen::Vector2f> footPoints(const Eigen::Vector2f& c, float yaw, float length, float width) {
+  std::vector<Eigen::Vector2f> pts;
+  const Eigen::Vector2f ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
+  const int nl = static_cast<int>(std::ceil(length / 0.02f)), nw = static_cast<int>(std::ceil(width / 0.02f));
+  for (int i = 0; i <= nl; ++i)
+    for (int j = 0; j <= nw; ++j)
+      pts.push_back(c + (length * (static_cast<float>(i) / nl - 0.5f)) * ax + (width * (static_cast<float>(j) / nw - 0.5f)) * ay);
+  return pts;
+}
+
+}  // namespace
+
+ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& steps,
+                            const FootstepPlanner::Parameters& robot) {
+  ExecutionResult result;
+  const Simulation sim(scene);
+  const auto objectAt = [&](double t) {
+    Scene s = scene;
+    for (std::size_t i = 0; i < s.objects.size(); ++i)
+      if (s.objects[i].motion.type != Motion::Type::Static) s.objects[i].position = sim.state(i, t).position;
+    return s;
+  };
+  const auto name = [&](std::size_t i) {
+    return std::string(scene.objects[i].motion.type == Motion::Type::Static ? "static" : "moving") + " object " +
+           std::to_string(i);
+  };
+  for (std::size_t k = 2; k < steps.size(); ++k) {
+    const Footstep& to = steps[k];
+    const Footstep& from = steps[k - 2];
+    // The landing.
+    const Scene at = objectAt(to.time);
+    for (const auto& p : footPoints({to.x, to.y}, to.yaw, robot.foot_length, robot.foot_width))
+      for (std::size_t i = 0; i < at.objects.size(); ++i) {
+        const Primitive& o = at.objects[i];
+        if (!footprintContains(o, p)) continue;
+        const bool moving = o.motion.type != Motion::Type::Static;
+        const float top = o.position.z() + o.halfHeight();
+        if (moving || std::abs(top - to.z) > 0.03f) {
+          result = {true, static_cast<int>(k), to.time, "foothold on " + name(i)};
+          return result;
+        }
+      }
+    // The swing, during the step before the landing.
+    const float clearance = std::max(from.z, to.z) + robot.max_step_height;
+    const int samples = std::max(2, static_cast<int>(std::ceil(robot.step_duration / 0.05)));
+    for (int s = 0; s <= samples; ++s) {
+      const float f = static_cast<float>(s) / samples;
+      const double t = to.time - robot.step_duration + f * robot.step_duration;
+      const Scene now = objectAt(t);
+      const Eigen::Vector2f c = Eigen::Vector2f(from.x, from.y) + f * Eigen::Vector2f(to.x - from.x, to.y - from.y);
+      const float yaw = from.yaw + f * std::atan2(std::sin(to.yaw - from.yaw), std::cos(to.yaw - from.yaw));
+      for (const auto& p : footPoints(c, yaw, robot.foot_length, robot.foot_width))
+        for (std::size_t i = 0; i < now.objects.size(); ++i) {
+          const Primitive& o = now.objects[i];
+          if (!footprintContains(o, p)) continue;
+          const bool moving = o.motion.type != Motion::Type::Static;
+          if (moving || o.position.z() + o.halfHeight() > clearance) {
+            result = {true, static_cast<int>(k), t, "swing through " + name(i)};
+            return result;
+          }
+        }
+    }
+  }
+  return result;
+}
+
+}  // namespace sim
+}  // namespace predmap

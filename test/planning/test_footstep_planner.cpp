@@ -1,0 +1,122 @@
+// FootstepPlanner on the paper's scenarios, executed against the simulator's truth, and
+// its handling of bad input.
+#include <predmap/common/error.h>
+#include <predmap/sim/execution.h>
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "planning/planning_helpers.h"
+
+using namespace predmap;
+using predmap_test::observe;
+using predmap_test::taskGoal;
+using predmap_test::taskStart;
+
+namespace {
+
+struct Outcome {
+  Plan plan;
+  sim::ExecutionResult exec;
+};
+
+Outcome planAndRun(const sim::Scenario& sc, const PredictionMapSet::ConstPtr& set, FootstepPlanner::Mode mode) {
+  FootstepPlanner::Parameters p;
+  p.mode = mode;
+  FootstepPlanner planner(p);
+  Outcome o;
+  o.plan = planner.plan(set, taskStart(), taskGoal());
+  if (o.plan.found()) o.exec = sim::executePlan(sc.scene, o.plan.footsteps, p);
+  std::cout << sc.name << (mode == FootstepPlanner::Mode::Static ? " static" : " prediction") << ": "
+            << (o.plan.found() ? "found" : o.plan.reason) << ", " << o.plan.footsteps.size() << " footsteps, "
+            << o.plan.expansions << " expansions, " << o.plan.planning_ms << " ms"
+            << (o.exec.collided ? ", collides: " + o.exec.what : "") << "\n";
+  return o;
+}
+
+float maxAbsY(const Plan& p) {
+  float m = 0.f;
+  for (const auto& f : p.footsteps) m = std::max(m, std::abs(f.y));
+  return m;
+}
+
+}  // namespace
+
+TEST(FootstepPlanner, OpenFloorWalksStraightToTheGoal) {
+  sim::Scenario sc = sim::fig5Scenario();
+  sc.scene.objects.clear();
+  const auto set = observe(sc, 0.2);
+  FootstepPlanner planner;
+  const Plan plan = planner.plan(set, taskStart(), taskGoal());
+  ASSERT_TRUE(plan.found()) << plan.reason;
+  // 3 m at up to 0.3 m per step (less the goal tolerance): at least 9 steps, no detour.
+  EXPECT_GE(plan.footsteps.size(), 11u);
+  EXPECT_LE(plan.footsteps.size(), 26u);
+  EXPECT_LT(maxAbsY(plan), 0.25f);
+  for (std::size_t k = 1; k < plan.footsteps.size(); ++k) {
+    EXPECT_NE(plan.footsteps[k].foot, plan.footsteps[k - 1].foot);  // feet alternate
+    EXPECT_GE(plan.footsteps[k].time, plan.footsteps[k - 1].time);
+    EXPECT_NEAR(plan.footsteps[k].z, 0.f, 0.01f);
+  }
+  EXPECT_GT(plan.expansions, 0);
+}
+
+TEST(FootstepPlanner, ExecutionCheckSeesACollision) {
+  // Walking straight through fig5's rolling ball: the plan of an empty scene, played
+  // against the real one, meets it.
+  sim::Scenario empty = sim::oncomingScenario();
+  empty.scene.objects.clear();
+  const auto set = observe(empty, 0.2);
+  FootstepPlanner planner;
+  const Plan plan = planner.plan(set, taskStart(), taskGoal(), 1.0);
+  ASSERT_TRUE(plan.found());
+  const auto exec = sim::executePlan(sim::oncomingScenario().scene, plan.footsteps, planner.getParameters());
+  EXPECT_TRUE(exec.collided);
+  EXPECT_NE(exec.what.find("moving object 1"), std::string::npos) << exec.what;
+  EXPECT_FALSE(sim::executePlan(empty.scene, plan.footsteps, planner.getParameters()).collided);
+}
+
+TEST(FootstepPlanner, CrossingAvoidsTheSlidingBoxes) {
+  const sim::Scenario sc = sim::crossingScenario();
+  const auto set = observe(sc, 0.5);
+  const Outcome pr = planAndRun(sc, set, FootstepPlanner::Mode::Prediction);
+  ASSERT_TRUE(pr.plan.found()) << pr.plan.reason;
+  EXPECT_FALSE(pr.exec.collided) << pr.exec.what;
+  planAndRun(sc, set, FootstepPlanner::Mode::Static);  // reported, not asserted
+}
+
+TEST(FootstepPlanner, BadInput) {
+  const sim::Scenario sc = sim::gapScenario();
+  const auto set = observe(sc, 0.1);
+  FootstepPlanner planner;
+  EXPECT_THROW(planner.plan(nullptr, taskStart(), taskGoal()), Error);
+  EXPECT_THROW(planner.plan(set, {-3.f, 0.f, 0.f}, taskGoal()), Error);  // start outside the map
+  EXPECT_THROW(planner.plan(set, taskStart(), {9.f, 0.f, 0.f}), Error);  // goal outside
+  EXPECT_THROW(planner.plan(set, taskStart(), {3.f, 0.f, NAN}), Error);
+  EXPECT_THROW(planner.plan(set, taskStart(), taskGoal(), NAN), Error);
+  // A start that is not a foothold: on the rolling ball.
+  Plan p = planner.plan(set, {3.65f, 0.f, 0.f}, taskGoal());
+  EXPECT_EQ(p.status, Plan::Status::StartNotFoothold);
+  EXPECT_FALSE(p.reason.empty());
+  // A goal that is not on a planar region: the low bar (0.15 m wide).
+  p = planner.plan(set, taskStart(), {2.2f, 0.9f, 0.f});
+  EXPECT_EQ(p.status, Plan::Status::GoalNotFoothold);
+  // A map set with zero maps.
+  EXPECT_THROW(planner.plan(std::make_shared<PredictionMapSet>(), taskStart(), taskGoal()), Error);
+  // A zero budget is a parameter error; a tiny one ends the search with a reason.
+  FootstepPlanner::Parameters bad;
+  bad.time_budget_ms = 0.0;
+  EXPECT_THROW(FootstepPlanner{bad}, Error);
+  bad = {};
+  bad.max_expansions = 0;
+  EXPECT_THROW(FootstepPlanner{bad}, Error);
+  bad = {};
+  bad.step_duration = -1.0;
+  EXPECT_THROW(FootstepPlanner{bad}, Error);
+  FootstepPlanner::Parameters tiny;
+  tiny.max_expansions = 3;
+  p = FootstepPlanner(tiny).plan(set, taskStart(), {3.65f, -1.2f, 0.f});
+  EXPECT_EQ(p.status, Plan::Status::BudgetExhausted);
+  EXPECT_NE(p.reason.find("budget"), std::string::npos);
+}
