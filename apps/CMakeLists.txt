@@ -5,3 +5,9 @@ foreach(app predmap_process predmap_sim)
   predmap_target_options(${app})
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+
+# The embedding example of docs/architecture.md: compiled (and run by a test) so that the
+# documentation cannot rot.
+add_executable(example_embed example_embed.cpp)
+target_link_libraries(example_embed PRIVATE predmap)
+predmap_target_options(example_embed)
