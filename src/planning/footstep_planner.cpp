@@ -12,10 +12,17 @@ namespace predmap {
 
 namespace {
 
-constexpr int kYawBins = 32;
+constexpr int kYawBins = 16;          // closed-set resolution of the stance yaw
+constexpr float kStateCell = 0.04f;   // ... and of its position, m
 constexpr float kOctileExcess = 1.0824f;  // octile over Euclidean distance, at worst
 
-float wrapAngle(float a) { return std::atan2(std::sin(a), std::cos(a)); }
+// Into [-pi, pi); the search's angles stay within a few turns, so a loop beats atan2.
+float wrapAngle(float a) {
+  const float two_pi = 2.f * static_cast<float>(M_PI);
+  while (a >= static_cast<float>(M_PI)) a -= two_pi;
+  while (a < -static_cast<float>(M_PI)) a += two_pi;
+  return a;
+}
 
 // The foot rectangle of a placement.
 PredictionMapSet::Foot footRect(const Footstep& f, const FootstepPlanner::Parameters& p) {
@@ -36,7 +43,7 @@ std::vector<FootstepPlanner::Action> FootstepPlanner::defaultActions(const Param
   // that prefer straight, forward walking.
   std::vector<Action> a;
   const float L = p.max_step_length;
-  for (const float dx : {-0.1f, 0.f, 0.35f * L, 0.7f * L, L})
+  for (const float dx : {-0.1f, 0.f, 0.35f * L, 0.7f * L, 0.85f * L, L})
     for (const float dy : {0.f, 0.1f})
       for (const float dyaw : {0.f, 0.3f, -0.15f}) {
         float cost = 1.f + 0.5f * std::abs(dyaw) + (dx < 0.f ? 0.3f : 0.f) + (dy > 0.f ? 0.05f : 0.f);
@@ -98,59 +105,96 @@ void FootstepPlanner::buildHeuristic(const PredictionMapSet& maps, const RobotPo
         }
       wall[g.offset(Index(r, c))] |= z - lowest > params_.max_step_height;
     }
-  heuristic_.assign(g.size(), std::numeric_limits<float>::infinity());
+  // Dial's algorithm (a bucket queue) on integer costs 5 (straight) and 7 (diagonal): linear
+  // in the cells, where a binary heap took 4 ms for 200 x 200. 7/5 is within 1% of sqrt(2);
+  // the metric exceeds the Euclidean distance by at most 7.7%, inside kOctileExcess.
+  constexpr int kStraight = 5, kDiagonal = 7, kBuckets = kDiagonal + 1;
+  std::vector<int> dist(g.size(), std::numeric_limits<int>::max());
+  std::vector<int> buckets[kBuckets];
   Index gi = Index::Zero();
   g.index(Position(goal.x, goal.y), gi);
-  using Item = std::pair<float, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  heuristic_[g.offset(gi)] = 0.f;
-  open.push({0.f, static_cast<int>(g.offset(gi))});
-  const float res = g.resolution(), diag = res * std::sqrt(2.f);
-  while (!open.empty()) {
-    const auto [d, i] = open.top();
-    open.pop();
-    if (d > heuristic_[i]) continue;
-    const int r = i / cols, c = i % cols;
-    for (int dr = -1; dr <= 1; ++dr)
-      for (int dc = -1; dc <= 1; ++dc) {
-        const int rr = r + dr, cc = c + dc;
-        if ((dr == 0 && dc == 0) || rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
-        const int j = rr * cols + cc;
-        if (wall[j]) continue;
-        const float nd = d + (dr != 0 && dc != 0 ? diag : res);
-        if (nd < heuristic_[j]) {
-          heuristic_[j] = nd;
-          open.push({nd, j});
+  dist[g.offset(gi)] = 0;
+  buckets[0].push_back(static_cast<int>(g.offset(gi)));
+  std::size_t pending = 1;
+  for (int d = 0; pending > 0; ++d) {
+    std::vector<int>& bucket = buckets[d % kBuckets];
+    for (std::size_t b = 0; b < bucket.size(); ++b) {  // costs >= 5: nothing joins this bucket now
+      const int i = bucket[b];
+      --pending;
+      if (dist[i] != d) continue;  // a stale entry
+      const int r = i / cols, c = i % cols;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int rr = r + dr, cc = c + dc;
+          if ((dr == 0 && dc == 0) || rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
+          const int j = rr * cols + cc;
+          if (wall[j]) continue;
+          const int nd = d + (dr != 0 && dc != 0 ? kDiagonal : kStraight);
+          if (nd < dist[j]) {
+            dist[j] = nd;
+            buckets[nd % kBuckets].push_back(j);
+            ++pending;
+          }
         }
-      }
+    }
+    bucket.clear();
   }
+  heuristic_.resize(g.size());
+  const float unit = g.resolution() / kStraight;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    heuristic_[i] = dist[i] == std::numeric_limits<int>::max() ? std::numeric_limits<float>::infinity() : dist[i] * unit;
 }
 
 bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to,
                                  float stance_z, double t_lift, double t_land) const {
   const GridGeometry& g = maps.geometry();
   const float top = std::max({from.z, to.z, stance_z}) + params_.max_step_height;
+  // Dynamic objects during the whole swing, from the occupancy bits of the bracketing maps
+  // (in Static mode: the current map only).
+  const std::uint64_t mask =
+      params_.mode == Mode::Prediction ? maps.mapMask(t_lift, t_land) : std::uint64_t{1};
   const Eigen::Vector2f a(from.x, from.y), b(to.x, to.y);
-  const int samples = std::max(2, static_cast<int>(std::ceil((b - a).norm() / g.resolution())) + 1);
-  const bool predict = params_.mode == Mode::Prediction;
-  const int k_lift = maps.mapIndex(predict ? t_lift : maps.stamp()).index;
-  const int k_mid = maps.mapIndex(predict ? 0.5 * (t_lift + t_land) : maps.stamp()).index;
-  const int k_land = maps.mapIndex(predict ? t_land : maps.stamp()).index;
+  const int samples = std::max(2, static_cast<int>(std::ceil((b - a).norm() / (2.f * g.resolution()))) + 1);
+  // The sole grown by edge_margin: the map is a grid, and an obstacle's outline is only
+  // known to a cell.
+  const float hl = 0.5f * params_.foot_length + params_.edge_margin;
+  const float hw = 0.5f * params_.foot_width + params_.edge_margin;
+  const HeightGrid& heights = maps.baseHeights();
   for (int s = 0; s < samples; ++s) {
     const float f = static_cast<float>(s) / (samples - 1);
     const Eigen::Vector2f p = a + f * (b - a);
     const float yaw = from.yaw + f * wrapAngle(to.yaw - from.yaw);
-    const Eigen::Vector2f side(-std::sin(yaw) * 0.5f * params_.foot_width, std::cos(yaw) * 0.5f * params_.foot_width);
-    for (const Eigen::Vector2f& q : {p, Eigen::Vector2f(p + side), Eigen::Vector2f(p - side)}) {
-      Index i;
-      if (!g.index(q, i)) return false;
-      for (const int k : {k_lift, k_mid, k_land}) {
-        const auto c = maps.cell(i, k);
-        if (c.dynamic) return false;
-        if (std::isfinite(c.height) && c.height > top) return false;
+    const Eigen::Vector2f ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
+    // The whole sole, every two cells or closer (edges included): its corners sweep wider
+    // than its centre when it moves sideways or turns.
+    const int nu = static_cast<int>(std::ceil(2.f * hl / (2.f * g.resolution())));
+    const int nv = static_cast<int>(std::ceil(2.f * hw / (2.f * g.resolution())));
+    for (int iu = 0; iu <= nu; ++iu)
+      for (int iv = 0; iv <= nv; ++iv) {
+        const float u = -hl + 2.f * hl * iu / nu, v = -hw + 2.f * hw * iv / nv;
+        Index i;
+        if (!g.index(p + u * ax + v * ay, i)) return false;
+        if (maps.occupancy(i) & mask) return false;
+        const float z = heights(i);
+        if (std::isfinite(z) && z > top) return false;
       }
-    }
   }
+  return true;
+}
+
+// No predicted object reaches the foot's cells while it stands, [t_land, t_lift_next].
+bool FootstepPlanner::standClear(const PredictionMapSet& maps, const Footstep& foot, double t_land,
+                                 double t_lift) const {
+  if (params_.mode != Mode::Prediction) return true;  // the current map's check suffices
+  const std::uint64_t mask = maps.mapMask(t_land, t_lift);
+  const GridGeometry& g = maps.geometry();
+  const Eigen::Vector2f ax(std::cos(foot.yaw), std::sin(foot.yaw)), ay(-ax.y(), ax.x());
+  const float hl = 0.5f * params_.foot_length, hw = 0.5f * params_.foot_width;
+  for (float u = -hl; u <= hl + 1e-4f; u += g.resolution())
+    for (float v = -hw; v <= hw + 1e-4f; v += g.resolution()) {
+      Index i;
+      if (g.index(Position(foot.x, foot.y) + u * ax + v * ay, i) && (maps.occupancy(i) & mask)) return false;
+    }
   return true;
 }
 
@@ -221,10 +265,12 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const Rob
   const int step_cap =
       predict ? static_cast<int>(std::ceil((maps.horizon() - start_time) / params_.step_duration)) + 1 : 0;
   const auto key = [&](const Node& n) {
-    Index i = Index::Zero();
-    g.index(Position(n.stance.x, n.stance.y), i);
+    // Position bins of kStateCell (coarser than the map: footholds 1-2 cm apart are the
+    // same choice to the search, and the state space shrinks by the square).
+    const auto bx = static_cast<std::uint64_t>(std::floor((n.stance.x - g.origin().x()) / kStateCell));
+    const auto by = static_cast<std::uint64_t>(std::floor((n.stance.y - g.origin().y()) / kStateCell));
     const int yaw_bin = static_cast<int>(std::lround((wrapAngle(n.stance.yaw) + M_PI) / (2 * M_PI) * kYawBins)) % kYawBins;
-    return (static_cast<std::uint64_t>(g.offset(i)) << 20) | (static_cast<std::uint64_t>(yaw_bin) << 12) |
+    return (bx << 40) | (by << 20) | (static_cast<std::uint64_t>(yaw_bin) << 12) |
            (static_cast<std::uint64_t>(std::min(std::max(n.step, 0), step_cap)) << 1) |
            static_cast<std::uint64_t>(n.stance.foot);
   };
@@ -235,6 +281,7 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const Rob
   // Unreachable, or BudgetExhausted.
   const auto search = [&](float w, Plan& best) {
     std::vector<Node> nodes;
+    nodes.reserve(1 << 15);
     using Item = std::pair<float, int>;  // f, node
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
     std::unordered_set<std::uint64_t> closed;
@@ -278,6 +325,7 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const Rob
         const auto r = maps.checkFoothold(footRect(n.stance, params_), mapTime(t_land), margin);
         if (!r.ok() || std::abs(r.height - cur.stance.z) > params_.max_step_height) continue;
         n.stance.z = r.height;
+        if (!standClear(maps, n.stance, t_land, t_land + params_.step_duration)) continue;
         if (!swingClear(maps, cur.swing_from, n.stance, cur.stance.z, t_lift, t_land)) continue;
         nodes.push_back(n);
         const int nid = static_cast<int>(nodes.size()) - 1;
@@ -305,7 +353,10 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const Rob
   // heuristic_weight while the budget lasts, keeping the cheapest plan.
   Plan::Status last = Plan::Status::Unreachable;
   for (float w = std::max(params_.initial_weight, params_.heuristic_weight);; w = std::max(params_.heuristic_weight, 0.5f * w)) {
+    const bool had_plan = plan.found();
     last = search(w, plan);
+    if (last == Plan::Status::Found) plan.final_weight = w;
+    if (!had_plan && plan.found()) plan.first_plan_ms = elapsed_ms(), plan.first_plan_expansions = plan.expansions;
     if (last != Plan::Status::Found || w <= params_.heuristic_weight) break;
   }
   plan.planning_ms = elapsed_ms();

@@ -105,8 +105,24 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
   int count = 0;
   bool first = true;
   Reason worst = Reason::Ok;
+  // Fast path: with no placement of this map near the foot, the cells are the base map's.
+  bool near_object = false;
+  for (const PredictedObject& o : objects_) {
+    const Index origin = o.window_origin + placements_[o.first_placement + result.map].shift;
+    near_object = near_object || (ilo.x() < origin.x() + o.window_rows && ihi.x() >= origin.x() &&
+                                  ilo.y() < origin.y() + o.window_cols && ihi.y() >= origin.y());
+  }
   const auto test = [&](const Index& i) {
-    const CellState s = cell(i, result.map);
+    CellState s;
+    if (near_object) {
+      s = cell(i, result.map);
+    } else {
+      const std::size_t off = geometry().offset(i);
+      s.height = base_height_.data().data()[off];
+      s.label = base_label_.data().data()[off];
+      s.cls = base_class_.data().data()[off];
+      s.edge_distance = base_edge_.data().data()[off];
+    }
     Reason r = Reason::Ok;
     if (s.cls == CellClass::Unknown) r = Reason::Unknown;
     else if (s.dynamic) r = Reason::Dynamic;
@@ -139,20 +155,24 @@ std::uint64_t PredictionMapSet::occupancy(const Index& i) const {
   return geometry().contains(i) ? occupancy_(i) : 0u;
 }
 
-bool PredictionMapSet::isFree(const Position& p, double t1, double t2) const {
+std::uint64_t PredictionMapSet::mapMask(double t1, double t2) const {
   if (std::isnan(t1) || std::isnan(t2) || t2 < t1)
-    throw Error("PredictionMapSet::isFree: the interval [" + std::to_string(t1) + ", " +
-                std::to_string(t2) + "] is not an interval");
-  Index i;
-  if (!geometry().index(p, i)) return true;
+    throw Error("PredictionMapSet: the interval [" + std::to_string(t1) + ", " + std::to_string(t2) +
+                "] is not an interval");
   const int last = maps_ - 1;
   const auto clampIndex = [&](double x) {
-    return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(last)));
+    return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(std::max(last, 0))));
   };
   const int k1 = clampIndex(std::floor((t1 - t0_) / dt_));
   const int k2 = clampIndex(std::ceil((t2 - t0_) / dt_));
   const std::uint64_t upto = k2 >= 63 ? ~std::uint64_t{0} : (std::uint64_t{1} << (k2 + 1)) - 1;
-  const std::uint64_t mask = upto & ~((std::uint64_t{1} << k1) - 1);
+  return upto & ~((std::uint64_t{1} << k1) - 1);
+}
+
+bool PredictionMapSet::isFree(const Position& p, double t1, double t2) const {
+  const std::uint64_t mask = mapMask(t1, t2);  // validates the interval
+  Index i;
+  if (!geometry().index(p, i)) return true;
   return (occupancy_(i) & mask) == 0;
 }
 

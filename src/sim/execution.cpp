@@ -51,8 +51,9 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
   for (std::size_t k = 2; k < steps.size(); ++k) {
     const Footstep& to = steps[k];
     const Footstep& from = steps[k - 2];
-    // The landing.
-    const Scene at = objectAt(to.time);
+    // The landing, and the foot standing until the other foot has swung (the next step).
+    for (double t = to.time; t <= to.time + robot.step_duration + 1e-9; t += 0.05) {
+    const Scene at = objectAt(t);
     for (const auto& p : footPoints({to.x, to.y}, to.yaw, robot.foot_length, robot.foot_width))
       for (std::size_t i = 0; i < at.objects.size(); ++i) {
         const Primitive& o = at.objects[i];
@@ -60,10 +61,11 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
         const bool moving = o.motion.type != Motion::Type::Static;
         const float top = o.position.z() + o.halfHeight();
         if (moving || std::abs(top - to.z) > 0.03f) {
-          result = {true, static_cast<int>(k), to.time, "foothold on " + name(i)};
+          result = {true, static_cast<int>(k), t, "foothold on " + name(i)};
           return result;
         }
       }
+    }
     // The swing, during the step before the landing.
     const float clearance = std::max(from.z, to.z) + robot.max_step_height;
     const int samples = std::max(2, static_cast<int>(std::ceil(robot.step_duration / 0.05)));

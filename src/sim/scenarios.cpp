@@ -55,10 +55,11 @@ Scenario gapScenario() {
   Scenario s = base("gap", "a ball rolls into the gap between two obstacles on the direct path");
   auto& o = s.scene.objects;
   // A row of obstacles across the path at x = 2.2: tall blocks leave a 0.5 m gap at y = 0;
-  // beside it, at y = 0.55..1.25, a low bar (0.06 m) can be stepped over.
+  // beside it, at y = 0.55..1.25, a low bar (0.05 m high, 0.04 m deep, like a cable
+  // guard) can be stepped over: a 0.3 m step with 0.21 m feet clears 0.09 m between them.
   o.push_back(Primitive::box({2.2f, -1.0f, 0.3f}, {0.3f, 1.5f, 0.6f}));
   o.push_back(Primitive::box({2.2f, 0.4f, 0.3f}, {0.3f, 0.3f, 0.6f}));
-  o.push_back(Primitive::box({2.2f, 0.9f, 0.03f}, {0.15f, 0.7f, 0.06f}));
+  o.push_back(Primitive::box({2.2f, 0.9f, 0.025f}, {0.04f, 0.7f, 0.05f}));
   o.push_back(Primitive::box({2.2f, 1.6f, 0.3f}, {0.3f, 0.7f, 0.6f}));
   // The ball rolls from the far side toward the gap and stops in it: rolling resistance
   // 0.0085 stops a 0.5 m/s ball after 1.5 m (v^2 / (2 c g)).

@@ -21,9 +21,19 @@ struct Outcome {
   sim::ExecutionResult exec;
 };
 
-Outcome planAndRun(const sim::Scenario& sc, const PredictionMapSet::ConstPtr& set, FootstepPlanner::Mode mode) {
+// One greedy pass (w = 4) bounded by expansions, not time: deterministic, and sanitizer
+// builds get the same plans.
+FootstepPlanner::Parameters testParameters(FootstepPlanner::Mode mode) {
   FootstepPlanner::Parameters p;
   p.mode = mode;
+  p.initial_weight = p.heuristic_weight = 4.f;
+  p.time_budget_ms = 1e6;
+  p.max_expansions = 60000;
+  return p;
+}
+
+Outcome planAndRun(const sim::Scenario& sc, const PredictionMapSet::ConstPtr& set, FootstepPlanner::Mode mode) {
+  const FootstepPlanner::Parameters p = testParameters(mode);
   FootstepPlanner planner(p);
   Outcome o;
   o.plan = planner.plan(set, taskStart(), taskGoal());
@@ -75,6 +85,40 @@ TEST(FootstepPlanner, ExecutionCheckSeesACollision) {
   EXPECT_TRUE(exec.collided);
   EXPECT_NE(exec.what.find("moving object 1"), std::string::npos) << exec.what;
   EXPECT_FALSE(sim::executePlan(empty.scene, plan.footsteps, planner.getParameters()).collided);
+}
+
+TEST(FootstepPlanner, GapStaticCollidesPredictionStepsOverTheBar) {
+  const sim::Scenario sc = sim::gapScenario();
+  const auto set = observe(sc, 1.0);
+  const Outcome st = planAndRun(sc, set, FootstepPlanner::Mode::Static);
+  const Outcome pr = planAndRun(sc, set, FootstepPlanner::Mode::Prediction);
+  ASSERT_TRUE(st.plan.found()) << st.plan.reason;
+  ASSERT_TRUE(pr.plan.found()) << pr.plan.reason;
+  EXPECT_TRUE(st.exec.collided) << "the static plan should meet the ball stopping in the gap";
+  bool through_gap = false;
+  for (const auto& f : st.plan.footsteps) through_gap = through_gap || (std::abs(f.x - 2.2f) < 0.2f && std::abs(f.y) < 0.25f);
+  EXPECT_TRUE(through_gap) << "the static plan should go through the gap";
+  EXPECT_FALSE(pr.exec.collided) << pr.exec.what;
+  // Over the low bar at y = 0.55 .. 1.25: a foot crosses x = 2.2 there.
+  bool over_bar = false;
+  for (std::size_t k = 2; k < pr.plan.footsteps.size(); ++k) {
+    const auto& a = pr.plan.footsteps[k - 2];
+    const auto& b = pr.plan.footsteps[k];
+    if (a.x < 2.2f && b.x > 2.2f && a.y > 0.5f && b.y > 0.5f && a.y < 1.3f && b.y < 1.3f) over_bar = true;
+  }
+  EXPECT_TRUE(over_bar);
+}
+
+TEST(FootstepPlanner, OncomingAvoidsTheBall) {
+  const sim::Scenario sc = sim::oncomingScenario();
+  const auto set = observe(sc, 1.0);
+  const Outcome st = planAndRun(sc, set, FootstepPlanner::Mode::Static);
+  const Outcome pr = planAndRun(sc, set, FootstepPlanner::Mode::Prediction);
+  ASSERT_TRUE(pr.plan.found()) << pr.plan.reason;
+  EXPECT_FALSE(pr.exec.collided) << pr.exec.what;
+  if (st.plan.found()) {
+    EXPECT_TRUE(st.exec.collided) << "the static plan should meet the ball";
+  }
 }
 
 TEST(FootstepPlanner, CrossingAvoidsTheSlidingBoxes) {

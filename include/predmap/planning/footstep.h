@@ -32,6 +32,11 @@ struct Plan {
   double cost = 0.0;                ///< steps plus the penalties of the action set
   long expansions = 0;
   double planning_ms = 0.0;
+  /// The anytime search's first plan (the greedy pass): when it was found, and how many
+  /// expansions it took; the rest of the budget improved on it.
+  double first_plan_ms = 0.0;
+  long first_plan_expansions = 0;
+  float final_weight = 0.f;  ///< the lowest heuristic weight whose search completed
 };
 
 }  // namespace predmap

@@ -19,9 +19,12 @@ namespace predmap {
 /// - foothold: the whole foot rectangle on one planar segment, edge_margin from its edges,
 ///   not covered by a dynamic object (PredictionMapSet::checkFoothold), within
 ///   max_step_height of the stance foot's height, so the robot can step onto flat objects;
+///   and no predicted dynamic object reaches its cells while it stands (until the other foot
+///   has swung: the occupancy bits of the maps bracketing that interval);
 /// - swing: along the straight line from the foot's previous placement, every cell under
-///   the foot is at most max_step_height above the higher of the two placements (it can
-///   step over low obstacles) and no dynamic object covers it at the swing's start or end.
+///   the sole (grown by edge_margin, as the map knows outlines only to a cell) is at most max_step_height above the higher
+///   placement (it can step over low obstacles), and no predicted dynamic object covers it
+///   in the maps bracketing the swing.
 /// Heuristic: a 2D Dijkstra from the goal over the cells a foot can stand on or pass over
 /// (planar, or low enough to step over), in metres divided by the longest reach of a step
 /// and by the octile metric's worst excess over the Euclidean distance (1.0824): admissible,
@@ -90,6 +93,7 @@ private:
   void buildHeuristic(const PredictionMapSet& maps, const RobotPose& goal);
   bool swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to, float stance_z,
                   double t_lift, double t_land) const;
+  bool standClear(const PredictionMapSet& maps, const Footstep& foot, double t_land, double t_lift) const;
 
   Parameters params_;
   std::vector<Action> actions_;

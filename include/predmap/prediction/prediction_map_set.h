@@ -128,6 +128,11 @@ public:
 
   /// Bit k is set if a predicted dynamic object covers the cell in map k (0 outside).
   std::uint64_t occupancy(const Index& i) const;
+  /// The bits of the maps from the one at or before t1 to the one at or after t2 (clamped
+  /// to the maps; past the horizon the last map counts): occupancy(i) & mapMask(t1, t2)
+  /// is zero when no predicted object covers cell i during [t1, t2]. Throws
+  /// predmap::Error if t2 < t1 or either is NaN.
+  std::uint64_t mapMask(double t1, double t2) const;
   /// True if no predicted dynamic object covers p in any map from the one at or before t1
   /// to the one at or after t2 (conservative: the bracketing maps count). Past the horizon
   /// the last map counts. Throws predmap::Error if t2 < t1 or either is NaN.

@@ -20,8 +20,8 @@ struct ExecutionResult {
 
 /// Plays the footsteps (the two start feet first, as FootstepPlanner returns them) at
 /// their times in the scene's simulation. A collision is a foothold whose rectangle meets
-/// a moving object at its landing time, or whose rectangle meets a static object whose top
-/// is not within 3 cm of the foot's height; or a swing (the foot moving on a straight line
+/// a moving object from its landing until the other foot has swung (every 0.05 s), or a
+/// static object whose top is not within 3 cm of the foot's height; or a swing (the foot moving on a straight line
 /// from its previous placement during the step before landing, sampled every 0.05 s and
 /// 2 cm) that meets a moving object, or a static one taller than the clearance
 /// (max_step_height above the higher placement).
