@@ -1,6 +1,7 @@
 add_executable(predmap_process predmap_process.cpp process_options.cpp)
 add_executable(predmap_sim predmap_sim.cpp)
-foreach(app predmap_process predmap_sim)
+add_executable(predmap_plan predmap_plan.cpp)
+foreach(app predmap_process predmap_sim predmap_plan)
   target_link_libraries(${app} PRIVATE predmap)
   predmap_target_options(${app})
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

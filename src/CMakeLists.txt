@@ -29,6 +29,7 @@ add_library(predmap
   io/pcd_file.cpp
   io/map_images.cpp
   io/frame_json.cpp
+  io/plan_image.cpp
 )
 add_library(predmap::predmap ALIAS predmap)
 predmap_target_options(predmap)

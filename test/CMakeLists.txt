@@ -70,7 +70,7 @@ if(PREDMAP_BUILD_APPS)
   add_test(NAME apps.predmap_sim_and_process
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_apps.sh
                    $<TARGET_FILE:predmap_sim> $<TARGET_FILE:predmap_process>
-                   ${PROJECT_SOURCE_DIR}/pcd/fig5)
+                   ${PROJECT_SOURCE_DIR}/pcd/fig5 $<TARGET_FILE:predmap_plan>)
 endif()
 
 # Installs into a temporary prefix and builds a tiny consumer with find_package(predmap).
@@ -92,6 +92,12 @@ add_executable(predmap_eval_real eval/predmap_eval_real.cpp)
 target_include_directories(predmap_eval_real PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_eval_real PRIVATE predmap)
 predmap_target_options(predmap_eval_real)
+
+# Planner statistics over random scenarios (static vs prediction); not a test.
+add_executable(predmap_eval_planning eval/predmap_eval_planning.cpp)
+target_include_directories(predmap_eval_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(predmap_eval_planning PRIVATE predmap)
+predmap_target_options(predmap_eval_planning)
 
 # ADE / FDE of the motion prediction on random scenes; not a test.
 add_executable(predmap_eval_prediction eval/predmap_eval_prediction.cpp)

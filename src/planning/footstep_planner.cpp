@@ -91,8 +91,13 @@ void FootstepPlanner::buildHeuristic(const PredictionMapSet& maps, const RobotPo
   std::vector<std::uint8_t> wall(g.size(), 0);
   // In Static mode the current map's dynamic objects are as permanent as walls to the
   // search, so the heuristic treats them so (no basin of states in front of them).
-  if (params_.mode == Mode::Static)
-    for (std::size_t i = 0; i < g.size(); ++i) wall[i] = (maps.occupancy(Index(i / cols, i % cols)) & 1u) != 0;
+  // In Prediction mode, so are the objects of the last map (those predicted to come to
+  // rest, like a ball stopping in a gap): a step taken late meets them where they rest. The
+  // heuristic then guides the search around them (a weighted search is not admissible
+  // anyway; an early passage is still found, at the price of more expansions).
+  const std::uint64_t bit = params_.mode == Mode::Static ? 1u : std::uint64_t{1} << (maps.mapCount() - 1);
+  for (std::size_t i = 0; i < g.size(); ++i)
+    wall[i] = (maps.occupancy(Index(static_cast<int>(i) / cols, static_cast<int>(i) % cols)) & bit) != 0;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
       const float z = h(r, c);
@@ -165,19 +170,27 @@ bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& f
     const Eigen::Vector2f p = a + f * (b - a);
     const float yaw = from.yaw + f * wrapAngle(to.yaw - from.yaw);
     const Eigen::Vector2f ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
-    // The whole sole, every two cells or closer (edges included): its corners sweep wider
-    // than its centre when it moves sideways or turns.
+    // The sole's outline and its long centre line, every two cells or closer: for a foot
+    // moving along a line its leading edge passes every cell its interior later covers, and
+    // the start and end placements are checked whole as footholds.
     const int nu = static_cast<int>(std::ceil(2.f * hl / (2.f * g.resolution())));
     const int nv = static_cast<int>(std::ceil(2.f * hw / (2.f * g.resolution())));
-    for (int iu = 0; iu <= nu; ++iu)
-      for (int iv = 0; iv <= nv; ++iv) {
-        const float u = -hl + 2.f * hl * iu / nu, v = -hw + 2.f * hw * iv / nv;
-        Index i;
-        if (!g.index(p + u * ax + v * ay, i)) return false;
-        if (maps.occupancy(i) & mask) return false;
-        const float z = heights(i);
-        if (std::isfinite(z) && z > top) return false;
-      }
+    const auto blocked = [&](float u, float v) {
+      Index i;
+      if (!g.index(p + u * ax + v * ay, i)) return true;
+      const std::size_t off = g.offset(i);
+      if (maps.occupancy(i) & mask) return true;
+      const float z = heights.data().data()[off];
+      return std::isfinite(z) && z > top;
+    };
+    for (int iu = 0; iu <= nu; ++iu) {
+      const float u = -hl + 2.f * hl * iu / nu;
+      if (blocked(u, -hw) || blocked(u, 0.f) || blocked(u, hw)) return false;
+    }
+    for (int iv = 1; iv < nv; ++iv) {
+      const float v = -hw + 2.f * hw * iv / nv;
+      if (blocked(-hl, v) || blocked(hl, v)) return false;
+    }
   }
   return true;
 }

@@ -151,10 +151,6 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
   return result;
 }
 
-std::uint64_t PredictionMapSet::occupancy(const Index& i) const {
-  return geometry().contains(i) ? occupancy_(i) : 0u;
-}
-
 std::uint64_t PredictionMapSet::mapMask(double t1, double t2) const {
   if (std::isnan(t1) || std::isnan(t2) || t2 < t1)
     throw Error("PredictionMapSet: the interval [" + std::to_string(t1) + ", " + std::to_string(t2) +

@@ -38,14 +38,20 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
                             const FootstepPlanner::Parameters& robot) {
   ExecutionResult result;
   const Simulation sim(scene);
+  // The scene at time t; an object at rest (a box that has slid to a stop) counts as
+  // static from then on: it can be stepped over or onto like any other.
   const auto objectAt = [&](double t) {
     Scene s = scene;
     for (std::size_t i = 0; i < s.objects.size(); ++i)
-      if (s.objects[i].motion.type != Motion::Type::Static) s.objects[i].position = sim.state(i, t).position;
+      if (s.objects[i].motion.type != Motion::Type::Static) {
+        const ObjectState state = sim.state(i, t);
+        s.objects[i].position = state.position;
+        if (state.velocity.norm() < 1e-3f) s.objects[i].motion.type = Motion::Type::Static;
+      }
     return s;
   };
-  const auto name = [&](std::size_t i) {
-    return std::string(scene.objects[i].motion.type == Motion::Type::Static ? "static" : "moving") + " object " +
+  const auto name = [&](const Scene& now, std::size_t i) {
+    return std::string(now.objects[i].motion.type == Motion::Type::Static ? "static" : "moving") + " object " +
            std::to_string(i);
   };
   for (std::size_t k = 2; k < steps.size(); ++k) {
@@ -61,7 +67,7 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
         const bool moving = o.motion.type != Motion::Type::Static;
         const float top = o.position.z() + o.halfHeight();
         if (moving || std::abs(top - to.z) > 0.03f) {
-          result = {true, static_cast<int>(k), t, "foothold on " + name(i)};
+          result = {true, static_cast<int>(k), t, "foothold on " + name(at, i)};
           return result;
         }
       }
@@ -81,7 +87,7 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
           if (!footprintContains(o, p)) continue;
           const bool moving = o.motion.type != Motion::Type::Static;
           if (moving || o.position.z() + o.halfHeight() > clearance) {
-            result = {true, static_cast<int>(k), t, "swing through " + name(i)};
+            result = {true, static_cast<int>(k), t, "swing through " + name(now, i)};
             return result;
           }
         }

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end test of the command-line programs: simulate, process, and bad input.
-# Usage: test_apps.sh PREDMAP_SIM PREDMAP_PROCESS PCD_DIR
+# Usage: test_apps.sh PREDMAP_SIM PREDMAP_PROCESS PCD_DIR [PREDMAP_PLAN]
 set -u
-sim=$1 process=$2 pcd=$3
+sim=$1 process=$2 pcd=$3 plan=${4:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
@@ -84,4 +84,16 @@ expect_exit 0 "--help" "$process" --help
 check 'grep -q "segments.json" "$work/out.txt" && grep -q -- "--poses" "$work/out.txt"' "process help documents outputs and options"
 expect_exit 0 "predmap_sim --help" "$sim" --help
 check 'grep -q "ground_truth.json" "$work/out.txt"' "help documents the outputs"
+if [ -n "$plan" ]; then
+  expect_exit 0 "predmap_plan on the crossing scenario" "$plan" --scenario crossing --out "$work/plan"
+  check '[ -s "$work/plan/plan.json" ] && [ -s "$work/plan/plan.png" ]' "plan.json and plan.png written"
+  check 'grep -q "no collision" "$work/out.txt"' "the plan is played against the simulator"
+  expect_exit 0 "predmap_plan --static" "$plan" --scenario crossing --static --out "$work/plan2"
+  expect_exit 2 "predmap_plan start outside the map" "$plan" --scenario gap --start 9 0 0 --out "$work/plan3"
+  check 'grep -q "outside the map" "$work/out.txt"' "error names the start"
+  expect_exit 1 "predmap_plan goal not planar" "$plan" --scenario gap --goal 2.2 0.9 0 --out "$work/plan4"
+  check 'grep -q "planar region" "$work/out.txt"' "the reason is printed"
+  expect_exit 2 "predmap_plan zero budget" "$plan" --scenario gap --budget 0 --out "$work/plan5"
+  expect_exit 0 "predmap_plan --help" "$plan" --help
+fi
 exit $fail

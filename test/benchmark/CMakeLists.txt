@@ -8,4 +8,5 @@ add_executable(predmap_bench
   bench_pipeline.cpp
 )
 target_link_libraries(predmap_bench PRIVATE predmap benchmark::benchmark)
+target_include_directories(predmap_bench PRIVATE ${PROJECT_SOURCE_DIR}/test)
 predmap_target_options(predmap_bench)

@@ -114,3 +114,35 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
 BENCHMARK(BM_FullCycleFromCloud)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// The footstep search only (the snapshot is prepared outside the loop): the 3 m walk of
+// the gap and crossing scenarios after observing them for 1 s, with the default (anytime)
+// parameters but a single greedy pass (w = 4), as the tests and the statistics use it.
+#include <predmap/planning/footstep_planner.h>
+
+#include "planning/planning_helpers.h"
+
+namespace {
+
+void BM_FootstepPlan(benchmark::State& state, predmap::sim::Scenario (*make)()) {
+  const predmap::sim::Scenario sc = make();
+  const auto set = predmap_test::observe(sc, 1.0);
+  predmap::FootstepPlanner::Parameters p;
+  p.initial_weight = p.heuristic_weight = 4.f;
+  p.time_budget_ms = 1e6;
+  p.max_expansions = 60000;
+  predmap::FootstepPlanner planner(p);
+  predmap::Plan plan;
+  for (auto _ : state) {
+    plan = planner.plan(set, predmap_test::taskStart(), predmap_test::taskGoal());
+    benchmark::DoNotOptimize(plan.footsteps.data());
+  }
+  state.counters["expansions"] = static_cast<double>(plan.expansions);
+  state.counters["footsteps"] = static_cast<double>(plan.footsteps.size());
+  state.counters["found"] = plan.found();
+}
+BENCHMARK_CAPTURE(BM_FootstepPlan, gap, &predmap::sim::gapScenario)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FootstepPlan, crossing, &predmap::sim::crossingScenario)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FootstepPlan, oncoming, &predmap::sim::oncomingScenario)->Unit(benchmark::kMillisecond);
+
+}  // namespace

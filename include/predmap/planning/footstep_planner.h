@@ -53,7 +53,7 @@ public:
     double step_duration = 0.8;     ///< s per step (empirical, as in the paper)
     float edge_margin = 0.02f;      ///< distance of a foothold from segment edges, m
     float goal_tolerance = 0.15f;   ///< the feet's midpoint within this of the goal, m
-    double time_budget_ms = 200.0;  ///< search time limit
+    double time_budget_ms = 1000.0;  ///< search time limit (anytime: a plan found earlier is improved until it)
     /// Anytime weighted A* (f = g + w h): a first search with w = initial_weight finds a
     /// plan fast; searches with w halved, down to heuristic_weight, improve it while the
     /// budget lasts (each plan costs at most w times the optimum; w = 1 is plain A*).

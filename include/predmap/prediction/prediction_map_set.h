@@ -127,7 +127,9 @@ public:
   }
 
   /// Bit k is set if a predicted dynamic object covers the cell in map k (0 outside).
-  std::uint64_t occupancy(const Index& i) const;
+  std::uint64_t occupancy(const Index& i) const {
+    return geometry().contains(i) ? occupancy_.data().data()[geometry().offset(i)] : 0u;
+  }
   /// The bits of the maps from the one at or before t1 to the one at or after t2 (clamped
   /// to the maps; past the horizon the last map counts): occupancy(i) & mapMask(t1, t2)
   /// is zero when no predicted object covers cell i during [t1, t2]. Throws

@@ -24,7 +24,8 @@ struct ExecutionResult {
 /// static object whose top is not within 3 cm of the foot's height; or a swing (the foot moving on a straight line
 /// from its previous placement during the step before landing, sampled every 0.05 s and
 /// 2 cm) that meets a moving object, or a static one taller than the clearance
-/// (max_step_height above the higher placement).
+/// (max_step_height above the higher placement). An object at rest at that time (a box
+/// that has slid to a stop) counts as static.
 ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& footsteps,
                             const FootstepPlanner::Parameters& robot);
 

@@ -1,0 +1,196 @@
+// predmap_plan: plans a footstep path over the prediction maps of a simulated scenario or
+// of a PCD sequence, prints it, and writes a JSON of the footsteps and a PNG of the plan
+// over the predicted footprints (like the paper's Figs. 11 and 12).
+#include <predmap/common/error.h>
+#include <predmap/io/pcd_file.h>
+#include <predmap/io/plan_image.h>
+#include <predmap/pipeline/pipeline.h>
+#include <predmap/planning/footstep_planner.h>
+#include <predmap/sim/execution.h>
+#include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
+#include <predmap/sim/top_view.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace predmap;
+
+namespace {
+
+void printHelp(const char* argv0) {
+  std::printf(
+      "Usage: %s (--scenario NAME [--seed S] | --pcd DIR [--fps F]) --out DIR [options]\n"
+      "Observes a scene with the pipeline, plans a footstep path over the last cycle's\n"
+      "prediction maps, prints it, and writes DIR/plan.json and DIR/plan.png.\n\n"
+      "  --scenario NAME    a simulator scenario (fig5, gap, oncoming, crossing, random), seen\n"
+      "                     as true top views at 30 fps; the plan is also played against the\n"
+      "                     simulator's truth and any collision reported\n"
+      "  --seed S           the random scenario's seed (default 1)\n"
+      "  --observe T        seconds of observation before planning (default 1)\n"
+      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default 30)\n"
+      "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0)\n"
+      "  --goal x y yaw     goal (default 3.65 0 0)\n"
+      "  --static           ignore prediction: check every step in the current map\n"
+      "  --budget MS        planning time limit (default 1000)\n"
+      "  -h, --help         this text\n"
+      "plan.json: status, reason, cost, expansions, planning_ms and the footsteps (foot, x, y,\n"
+      "z, yaw, time). plan.png: the footsteps (left magenta, right white) over the predicted\n"
+      "footprints (red now to blue at the 10 s horizon). Exit 0 when a plan is found, 1 when\n"
+      "none is (with the reason), 2 on bad arguments or input.\n",
+      argv0);
+}
+
+double number(const std::string& option, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (!text[0] || *end || !std::isfinite(v)) throw Error(option + " = '" + text + "' is not a finite number");
+  return v;
+}
+
+struct Options {
+  std::string scenario, pcd, out;
+  std::uint32_t seed = 1;
+  double observe = 1.0, fps = 30.0;
+  RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
+  FootstepPlanner::Parameters planner;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto need = [&](int n) {
+      if (i + n >= argc) throw Error(a + " needs " + std::to_string(n) + " value(s)");
+    };
+    if (a == "--scenario") need(1), o.scenario = argv[++i];
+    else if (a == "--pcd") need(1), o.pcd = argv[++i];
+    else if (a == "--out") need(1), o.out = argv[++i];
+    else if (a == "--seed") need(1), o.seed = static_cast<std::uint32_t>(number(a, argv[++i]));
+    else if (a == "--observe") need(1), o.observe = number(a, argv[++i]);
+    else if (a == "--fps") need(1), o.fps = number(a, argv[++i]);
+    else if (a == "--budget") need(1), o.planner.time_budget_ms = number(a, argv[++i]);
+    else if (a == "--static") o.planner.mode = FootstepPlanner::Mode::Static;
+    else if (a == "--start" || a == "--goal") {
+      need(3);
+      RobotPose& p = a == "--start" ? o.start : o.goal;
+      p.x = number(a, argv[++i]), p.y = number(a, argv[++i]), p.yaw = number(a, argv[++i]);
+    } else {
+      throw Error("unknown argument '" + a + "'; see --help");
+    }
+  }
+  if (o.scenario.empty() == o.pcd.empty()) throw Error("give one of --scenario and --pcd");
+  if (o.out.empty()) throw Error("no --out DIR given");
+  if (!(o.observe >= 0.0)) throw Error("--observe must be >= 0");
+  if (!(o.fps > 0.0)) throw Error("--fps must be > 0");
+  FootstepPlanner check(o.planner);  // validates the budget
+  return o;
+}
+
+PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double seconds) {
+  PipelineConfig c;
+  c.grid = sc.grid;
+  Pipeline pipeline(c);
+  const sim::Simulation sim(sc.scene);
+  PredictionMapSet::ConstPtr set;
+  for (int f = 0; f / 30.0 <= seconds + 1e-9; ++f)
+    set = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  return set;
+}
+
+PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(dir)) throw Error("--pcd '" + dir + "' is not a directory");
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".pcd") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw Error("directory '" + dir + "' holds no .pcd files");
+  Pipeline pipeline;
+  PredictionMapSet::ConstPtr set;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    loadPcd(files[i].string(), *cloud);
+    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+    pose.linear() = cloud->sensor_orientation_.normalized().toRotationMatrix();
+    pose.translation() = cloud->sensor_origin_.head<3>();
+    set = pipeline.update<pcl::PointXYZ>(cloud, pose, i / fps);
+  }
+  return set;
+}
+
+const char* statusName(Plan::Status s) {
+  switch (s) {
+    case Plan::Status::Found: return "found";
+    case Plan::Status::StartNotFoothold: return "start_not_foothold";
+    case Plan::Status::GoalNotFoothold: return "goal_not_foothold";
+    case Plan::Status::Unreachable: return "unreachable";
+    default: return "budget_exhausted";
+  }
+}
+
+void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResult* exec) {
+  std::ofstream o(path);
+  o << "{\n  \"status\": \"" << statusName(plan.status) << "\", \"reason\": \"" << plan.reason
+    << "\",\n  \"cost\": " << plan.cost << ", \"expansions\": " << plan.expansions
+    << ", \"planning_ms\": " << plan.planning_ms;
+  if (exec)
+    o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false") << ", \"what\": \""
+      << exec->what << "\", \"time\": " << exec->time << "}";
+  o << ",\n  \"footsteps\": [";
+  for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
+    const Footstep& f = plan.footsteps[k];
+    o << (k ? ",\n" : "\n") << "    {\"foot\": \"" << (f.foot == Foot::Left ? "left" : "right") << "\", \"x\": " << f.x
+      << ", \"y\": " << f.y << ", \"z\": " << f.z << ", \"yaw\": " << f.yaw << ", \"time\": " << f.time << "}";
+  }
+  o << "\n  ]\n}\n";
+  if (!o) throw Error("cannot write '" + path.string() + "'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
+      printHelp(argv[0]);
+      return 0;
+    }
+  try {
+    const Options o = parse(argc, argv);
+    sim::Scenario sc;
+    PredictionMapSet::ConstPtr set;
+    if (!o.scenario.empty()) {
+      sc = sim::scenarioByName(o.scenario, o.seed);
+      set = observeScenario(sc, o.observe);
+    } else {
+      set = observePcds(o.pcd, o.fps);
+    }
+    FootstepPlanner planner(o.planner);
+    const Plan plan = planner.plan(set, o.start, o.goal);
+    sim::ExecutionResult exec;
+    if (plan.found() && !o.scenario.empty()) exec = sim::executePlan(sc.scene, plan.footsteps, o.planner);
+    fs::create_directories(o.out);
+    writeJson(fs::path(o.out) / "plan.json", plan, o.scenario.empty() || !plan.found() ? nullptr : &exec);
+    savePng((fs::path(o.out) / "plan.png").string(), renderPlan(*set, plan, o.planner.foot_length, o.planner.foot_width));
+    std::printf("%s: %s, %zu footsteps, cost %.2f, %ld expansions, %.1f ms\n",
+                o.planner.mode == FootstepPlanner::Mode::Static ? "static" : "prediction",
+                plan.found() ? "found" : plan.reason.c_str(), plan.footsteps.size(), plan.cost, plan.expansions,
+                plan.planning_ms);
+    for (const Footstep& f : plan.footsteps)
+      std::printf("  %-5s x %6.3f y %6.3f z %5.3f yaw %6.3f t %5.2f\n", f.foot == Foot::Left ? "left" : "right", f.x,
+                  f.y, f.z, f.yaw, f.time);
+    if (plan.found() && !o.scenario.empty())
+      std::printf("execution against the simulator: %s\n", exec.collided ? ("collision: " + exec.what).c_str() : "no collision");
+    std::printf("wrote %s/plan.json and %s/plan.png\n", o.out.c_str(), o.out.c_str());
+    return plan.found() ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "predmap_plan: error: " << e.what() << "\n";
+    return 2;
+  }
+}
