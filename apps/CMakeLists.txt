@@ -12,3 +12,12 @@ endforeach()
 add_executable(example_embed example_embed.cpp)
 target_link_libraries(example_embed PRIVATE predmap)
 predmap_target_options(example_embed)
+
+# The live demo: PCL's grabbers and visualizer (VTK), linked only here, never into the
+# library.
+find_package(PCL 1.13 REQUIRED COMPONENTS visualization)
+add_executable(predmap_openni_viewer predmap_openni_viewer.cpp)
+target_link_libraries(predmap_openni_viewer PRIVATE predmap pcl_visualization)
+target_include_directories(predmap_openni_viewer PRIVATE ${PCL_INCLUDE_DIRS})
+predmap_target_options(predmap_openni_viewer)
+install(TARGETS predmap_openni_viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -67,6 +67,10 @@ if(PREDMAP_BUILD_APPS)
   add_test(NAME apps.example_embed
            COMMAND $<TARGET_FILE:example_embed> ${PROJECT_SOURCE_DIR}/pcd/fig5/cloud_0000.pcd)
   set_tests_properties(apps.example_embed PROPERTIES PASS_REGULAR_EXPRESSION "foothold at")
+  add_test(NAME apps.openni_viewer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_viewer.sh
+                   $<TARGET_FILE:predmap_openni_viewer> ${PROJECT_SOURCE_DIR}/pcd/fig5)
+  set_tests_properties(apps.openni_viewer PROPERTIES TIMEOUT 600)
   add_test(NAME apps.predmap_sim_and_process
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_apps.sh
                    $<TARGET_FILE:predmap_sim> $<TARGET_FILE:predmap_process>

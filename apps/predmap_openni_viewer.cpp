@@ -1,0 +1,313 @@
+// predmap_openni_viewer: the live demo. Clouds from an OpenNI2 device, a directory of PCDs
+// or an .oni recording (all through pcl::Grabber) go to the pipeline on its own thread;
+// a PCLVisualizer shows the segmented height map, the tracked objects and their predicted
+// positions, or, with --headless, status lines and PNGs are written instead.
+#include "frame_mailbox.h"
+
+#include <predmap/common/error.h>
+#include <predmap/io/map_images.h>
+#include <predmap/mapping/level_pose.h>
+#include <predmap/pipeline/pipeline.h>
+#include <predmap/sim/depth_camera.h>
+
+#include <pcl/io/oni_grabber.h>
+#include <pcl/io/openni2_grabber.h>
+#include <pcl/io/pcd_grabber.h>
+#include <pcl/visualization/pcl_visualizer.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+namespace fs = std::filesystem;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+void printHelp(const char* argv0) {
+  std::printf(
+      "Usage: %s [source] [pose] [display]\n"
+      "The live demo: clouds through the whole predmap cycle, shown as they come.\n"
+      "Source (one):\n"
+      "  (none)               a live OpenNI2 device (Asus Xtion, PrimeSense, Kinect v1)\n"
+      "  --replay DIR         the PCDs of DIR in name order (pcl::PCDGrabber)\n"
+      "  --rate HZ            replay rate (default 15)\n"
+      "  --loop               replay (or .oni) again and again\n"
+      "  --oni FILE           an OpenNI recording (pcl::ONIGrabber)\n"
+      "Camera pose (map frame: z up, floor at 0, robot at the origin looking along +x):\n"
+      "  --height M --pitch DEG --roll DEG   a fixed head pose (defaults 1.65 m, 45 down, 0)\n"
+      "  --level              estimate it from the dominant plane of the first frame\n"
+      "  default              each cloud's VIEWPOINT if it has one, else --level\n"
+      "Display:\n"
+      "  --headless           no window: a status line per frame, PNGs every --png-every\n"
+      "  --out DIR            where --headless writes PNGs (default viewer_out)\n"
+      "  --png-every N        frames between PNGs (default 10)\n"
+      "  --screenshot FILE    (window mode) save a screenshot after the first frames and exit\n"
+      "  --frames N           stop after N processed frames\n"
+      "  --timeout S          stop after S seconds\n"
+      "Status: fps processed, cycle ms, frames dropped because the pipeline was busy.\n"
+      "Exit 0, or 2 on bad arguments or when no device is found (one line, names --replay).\n",
+      argv0);
+}
+
+struct Options {
+  enum class Source { Device, Replay, Oni } source = Source::Device;
+  std::string path, out = "viewer_out", screenshot;
+  float rate = 15.f;
+  bool loop = false, headless = false, level = false, fixed_pose = false;
+  float height = 1.65f, pitch_deg = 45.f, roll_deg = 0.f;
+  int png_every = 10, max_frames = 0;
+  double timeout = 0.0;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw predmap::Error(a + " needs a value");
+      return argv[++i];
+    };
+    const auto number = [&]() {
+      const std::string v = value();
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !std::isfinite(x)) throw predmap::Error(a + " = '" + v + "' is not a finite number");
+      return x;
+    };
+    if (a == "--replay") o.source = Options::Source::Replay, o.path = value();
+    else if (a == "--oni") o.source = Options::Source::Oni, o.path = value();
+    else if (a == "--rate") o.rate = number();
+    else if (a == "--loop") o.loop = true;
+    else if (a == "--height") o.height = number(), o.fixed_pose = true;
+    else if (a == "--pitch") o.pitch_deg = number(), o.fixed_pose = true;
+    else if (a == "--roll") o.roll_deg = number(), o.fixed_pose = true;
+    else if (a == "--level") o.level = true;
+    else if (a == "--headless") o.headless = true;
+    else if (a == "--out") o.out = value();
+    else if (a == "--png-every") o.png_every = static_cast<int>(number());
+    else if (a == "--screenshot") o.screenshot = value();
+    else if (a == "--frames") o.max_frames = static_cast<int>(number());
+    else if (a == "--timeout") o.timeout = number();
+    else throw predmap::Error("unknown argument '" + a + "'; see --help");
+  }
+  if (!(o.rate > 0.f)) throw predmap::Error("--rate must be > 0");
+  if (o.png_every <= 0) throw predmap::Error("--png-every must be > 0");
+  if (o.fixed_pose && o.level) throw predmap::Error("choose --height/--pitch/--roll or --level, not both");
+  return o;
+}
+
+std::shared_ptr<pcl::Grabber> makeGrabber(const Options& o, std::size_t& frame_count) {
+  frame_count = 0;
+  if (o.source == Options::Source::Replay) {
+    std::vector<std::string> files;
+    if (!fs::is_directory(o.path)) throw predmap::Error("--replay '" + o.path + "' is not a directory");
+    for (const auto& e : fs::directory_iterator(o.path))
+      if (e.path().extension() == ".pcd") files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw predmap::Error("--replay '" + o.path + "' holds no .pcd files");
+    frame_count = files.size();
+    return std::make_shared<pcl::PCDGrabber<pcl::PointXYZ>>(files, o.rate, o.loop);
+  }
+  if (o.source == Options::Source::Oni) {
+    if (!fs::is_regular_file(o.path)) throw predmap::Error("--oni '" + o.path + "' is not a file");
+    return std::make_shared<pcl::ONIGrabber>(o.path, o.loop, true);
+  }
+  try {
+    return std::make_shared<pcl::io::OpenNI2Grabber>();
+  } catch (const std::exception& e) {
+    throw predmap::Error(std::string("no OpenNI device found (") + e.what() +
+                         "); connect one, or replay a recording with --replay DIR (e.g. pcd/fig5) or --oni FILE");
+  }
+}
+
+Eigen::Isometry3f fixedPose(const Options& o) {
+  Eigen::Isometry3f pose = predmap::sim::DepthCamera::headPose(0.f, 0.f, o.height, 0.f,
+                                                               static_cast<float>(o.pitch_deg * M_PI / 180.0));
+  pose.linear() = pose.linear() * Eigen::AngleAxisf(static_cast<float>(o.roll_deg * M_PI / 180.0),
+                                                    Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  return pose;
+}
+
+// What the display shows of one cycle; written by the pipeline thread, read by the main one.
+struct Shared {
+  std::mutex mutex;
+  predmap::PredictionMapSet::ConstPtr set;
+  long processed = 0, errors = 0;
+  double cycle_ms = 0.0, fps = 0.0;
+};
+
+// The pipeline thread: takes the newest cloud, runs the cycle, publishes.
+void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& shared, std::atomic<bool>& stop) {
+  predmap::Pipeline pipeline;
+  bool have_pose = false;
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  const auto start = Clock::now();
+  auto last = start;
+  while (!stop) {
+    const Cloud::ConstPtr cloud = mailbox.take(std::chrono::milliseconds(100));
+    if (!cloud) continue;
+    try {
+      if (o.fixed_pose) {
+        pose = fixedPose(o);
+      } else if (!o.level && !(cloud->sensor_origin_.head<3>().isZero() && cloud->sensor_orientation_.isApprox(Eigen::Quaternionf::Identity()))) {
+        pose.linear() = cloud->sensor_orientation_.normalized().toRotationMatrix();
+        pose.translation() = cloud->sensor_origin_.head<3>();
+      } else if (!have_pose) {
+        pose = predmap::estimateLevelPose(*cloud).pose;  // once: the floor does not move
+        have_pose = true;
+      }
+      const auto now = Clock::now();
+      const auto set = pipeline.update<pcl::PointXYZ>(cloud, pose, std::chrono::duration<double>(now - start).count());
+      std::lock_guard<std::mutex> lock(shared.mutex);
+      shared.set = set;
+      ++shared.processed;
+      shared.cycle_ms = pipeline.timings().total;
+      const double dt = std::chrono::duration<double>(now - last).count();
+      if (shared.processed > 1 && dt > 0) shared.fps = shared.fps == 0 ? 1.0 / dt : 0.8 * shared.fps + 0.2 / dt;
+      last = now;
+    } catch (const std::exception& e) {
+      std::cerr << "predmap_openni_viewer: frame skipped: " << e.what() << "\n";
+      std::lock_guard<std::mutex> lock(shared.mutex);
+      ++shared.errors;
+    }
+  }
+}
+
+// The map as coloured points at the cell centres (planar green, non-planar red, darker
+// near edges), and each predicted object as spheres along its path, red now to blue.
+void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMapSet& set) {
+  const predmap::GridGeometry& g = set.geometry();
+  const predmap::RgbImage edges = predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(),
+                                                       std::max(set.inflationRadius(), 1e-3f));
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
+  for (int r = 0; r < g.rows(); ++r)
+    for (int c = 0; c < g.cols(); ++c) {
+      const float h = set.baseHeights()(r, c);
+      if (!std::isfinite(h)) continue;
+      const predmap::Position p = g.cellCentre(predmap::Index(r, c));
+      const std::uint8_t* rgb = edges.rgb.data() + 3 * (static_cast<std::size_t>(g.rows() - 1 - r) * edges.width + c);
+      pcl::PointXYZRGB q;
+      q.x = p.x(), q.y = p.y(), q.z = h;
+      q.r = rgb[0], q.g = rgb[1], q.b = rgb[2];
+      cloud->push_back(q);
+    }
+  if (!viewer.updatePointCloud(cloud, "map")) viewer.addPointCloud(cloud, "map");
+  viewer.setPointCloudRenderingProperties(pcl::visualization::PCL_VISUALIZER_POINT_SIZE, 3, "map");
+  viewer.removeAllShapes();
+  const int last = std::max(1, set.mapCount() - 1);
+  for (const auto& o : set.objects()) {
+    for (int k = 0; k < set.mapCount(); k += 2) {
+      const auto& pl = set.placement(o, k);
+      const double t = static_cast<double>(k) / last;
+      pcl::PointXYZ c(pl.position.x(), pl.position.y(), o.top);
+      viewer.addSphere(c, 0.05 + pl.growth, 1.0 - t, 0.3, t, "obj" + std::to_string(o.track_id) + "_" + std::to_string(k));
+    }
+    pcl::PointXYZ label(o.centroid.x(), o.centroid.y(), o.top + 0.15f);
+    viewer.addText3D("#" + std::to_string(o.track_id), label, 0.08, 1, 1, 1, "id" + std::to_string(o.track_id));
+  }
+}
+
+void writePngs(const Options& o, const predmap::PredictionMapSet& set, long frame) {
+  fs::create_directories(o.out);
+  char name[64];
+  std::snprintf(name, sizeof name, "predictions_%04ld.png", frame);
+  predmap::savePng((fs::path(o.out) / name).string(), predmap::renderPredictions(set));
+  std::snprintf(name, sizeof name, "classes_%04ld.png", frame);
+  predmap::savePng((fs::path(o.out) / name).string(), predmap::renderClasses(set.baseClasses()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
+      printHelp(argv[0]);
+      return 0;
+    }
+  try {
+    const Options o = parse(argc, argv);
+    std::size_t replay_frames = 0;
+    const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o, replay_frames);
+    predmap_apps::FrameMailbox mailbox;
+    std::function<void(const Cloud::ConstPtr&)> callback = [&mailbox](const Cloud::ConstPtr& c) { mailbox.post(c); };
+    grabber->registerCallback(callback);
+    Shared shared;
+    std::atomic<bool> stop{false};
+    std::thread worker(runPipeline, std::cref(o), std::ref(mailbox), std::ref(shared), std::ref(stop));
+    std::unique_ptr<pcl::visualization::PCLVisualizer> viewer;
+    if (!o.headless) {
+      viewer = std::make_unique<pcl::visualization::PCLVisualizer>("predmap");
+      viewer->setBackgroundColor(0.05, 0.05, 0.1);
+      viewer->setCameraPosition(-1.5, 0, 3.0, 2.5, 0, 0, 0, 0, 1);
+      viewer->addText("waiting for frames", 10, 40, 14, 1, 1, 1, "status");
+    }
+    grabber->start();
+    const auto start = Clock::now();
+    long shown = 0;
+    bool done = false;
+    while (!done) {
+      if (viewer) {
+        viewer->spinOnce(30);
+        done = viewer->wasStopped();
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      predmap::PredictionMapSet::ConstPtr set;
+      long processed, errors;
+      double fps, cycle;
+      {
+        std::lock_guard<std::mutex> lock(shared.mutex);
+        set = shared.set, processed = shared.processed, errors = shared.errors, fps = shared.fps, cycle = shared.cycle_ms;
+      }
+      const long consumed = processed + errors + mailbox.dropped();
+      if (set && processed != shown) {
+        shown = processed;
+        char status[160];
+        std::snprintf(status, sizeof status, "frame %ld: %.1f fps, cycle %.2f ms, dropped %ld, %zu moving objects",
+                      processed, fps, cycle, mailbox.dropped(), set->objects().size());
+        if (viewer) {
+          draw(*viewer, *set);
+          viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status");
+          if (!o.screenshot.empty() && processed >= 3) {
+            viewer->spinOnce(100);
+            viewer->saveScreenshot(o.screenshot);
+            done = true;
+          }
+        } else {
+          std::printf("%s\n", status);
+          std::fflush(stdout);
+          if (processed % o.png_every == 1 || o.png_every == 1) writePngs(o, *set, processed);
+        }
+      }
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      if (o.max_frames > 0 && processed >= o.max_frames) done = true;
+      if (o.timeout > 0 && elapsed > o.timeout) done = true;
+      // A replay without --loop ends when every frame was processed, dropped or skipped.
+      if (replay_frames > 0 && !o.loop && consumed >= static_cast<long>(replay_frames) &&
+          static_cast<std::size_t>(mailbox.received()) >= replay_frames)
+        done = true;
+      if (o.source == Options::Source::Oni && !o.loop && !grabber->isRunning() && elapsed > 1.0) done = true;
+    }
+    grabber->stop();
+    stop = true;
+    mailbox.close();
+    worker.join();
+    if (o.headless) {
+      std::lock_guard<std::mutex> lock(shared.mutex);
+      if (shared.set) writePngs(o, *shared.set, shared.processed);
+      std::printf("done: %ld frames processed, %ld dropped, %ld skipped\n", shared.processed, mailbox.dropped(),
+                  shared.errors);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "predmap_openni_viewer: error: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# predmap_openni_viewer without a camera: headless replays of the bundled sequence and of
+# the real grabber recording, the no-device message, bad arguments, and a screenshot
+# under Xvfb (where xvfb-run is installed) that must not be blank.
+# Usage: test_viewer.sh PREDMAP_OPENNI_VIEWER PCD_DIR   (real data from PREDMAP_REAL_DATA)
+set -u
+viewer=$1 pcd=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# Third-party libraries (OpenNI2, VTK, Mesa) leak at exit; that is not ours to report.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"
+fail=0
+check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; else echo "ok: $2"; fi; }
+run() {  # CODE DESCRIPTION COMMAND...: the exit status must be CODE (within 120 s)
+  local code=$1 what=$2; shift 2
+  timeout 120 "$@" >"$work/out.txt" 2>&1; local got=$?
+  if [ "$got" != "$code" ]; then echo "FAIL: $what (exit $got, wanted $code)"; tail -5 "$work/out.txt"; fail=1;
+  else echo "ok: $what"; fi
+}
+
+run 0 "headless replay of the bundled sequence" "$viewer" --replay "$pcd" --rate 15 --headless --out "$work/fig5"
+check 'grep -q "^frame 1: .*fps, cycle .* ms, dropped [0-9]*, [0-9]* moving objects" "$work/out.txt"' "status line per frame"
+check 'grep -q "^done: 18 frames processed" "$work/out.txt" || grep -Eq "^done: [0-9]+ frames processed, [1-9][0-9]* dropped" "$work/out.txt"' "every frame processed or counted as dropped"
+check 'ls "$work/fig5"/predictions_*.png >/dev/null 2>&1 && ls "$work/fig5"/classes_*.png >/dev/null 2>&1' "PNGs written periodically"
+check 'grep -Eq "^frame [0-9]+: .* [1-9][0-9]* moving objects" "$work/out.txt"' "the moving objects are tracked"
+
+if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/pcl_grabber_sequence" ]; then
+  run 0 "headless replay of the real grabber sequence (levelled)" "$viewer" --replay "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --rate 4 --headless --out "$work/real"
+  check 'grep -q "^done: 3 frames processed" "$work/out.txt"' "its 3 frames processed"
+else
+  echo "skip: PREDMAP_REAL_DATA/pcl_grabber_sequence absent"
+fi
+
+# No camera here (or one: then it runs a frame and stops). Never hangs.
+timeout 60 "$viewer" --headless --frames 1 --timeout 10 --out "$work/live" >"$work/out.txt" 2>&1; got=$?
+if [ "$got" = 2 ]; then
+  check '[ "$(wc -l < "$work/out.txt")" = 1 ] && grep -q -- "--replay" "$work/out.txt"' "no device: one line that suggests --replay"
+elif [ "$got" = 0 ]; then
+  echo "ok: a device is connected; it ran"
+else
+  echo "FAIL: live source ended with $got"; cat "$work/out.txt"; fail=1
+fi
+
+run 2 "bad rate" "$viewer" --replay "$pcd" --rate 0 --headless
+check 'grep -q -- "--rate" "$work/out.txt"' "the error names --rate"
+run 2 "missing replay directory" "$viewer" --replay "$work/none" --headless
+run 2 "unknown argument" "$viewer" --bogus
+run 0 "--help" "$viewer" --help
+
+if command -v xvfb-run >/dev/null; then
+  run 0 "window under Xvfb with a screenshot" xvfb-run -a -s "-screen 0 1280x1024x24" "$viewer" --replay "$pcd" --screenshot "$work/shot.png"
+  if command -v python3 >/dev/null; then
+    check 'python3 - "$work/shot.png" <<"PY"
+import struct, sys, zlib
+data = open(sys.argv[1], "rb").read()
+assert data[:8] == b"\x89PNG\r\n\x1a\n"
+pos, idat, width = 8, b"", 0
+while pos < len(data):
+    n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+    if kind == b"IHDR": width = struct.unpack(">I", data[pos + 8:pos + 12])[0]
+    if kind == b"IDAT": idat += data[pos + 8:pos + 8 + n]
+    pos += 12 + n
+raw = zlib.decompress(idat)
+# A blank window is one colour: its filtered rows hold almost no distinct byte values.
+assert width > 100 and len(set(raw)) > 64, len(set(raw))
+PY' "the screenshot is not blank"
+  else
+    check '[ "$(stat -c %s "$work/shot.png")" -gt 20000 ]' "the screenshot is not blank (by size)"
+  fi
+else
+  echo "skip: xvfb-run is not installed"
+fi
+exit $fail
