@@ -181,7 +181,8 @@ void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& 
 }
 
 // The map as coloured points at the cell centres (planar green, non-planar red, darker
-// near edges), and each predicted object as spheres along its path, red now to blue.
+// near edges), and each predicted object as spheres along its path, red now to blue at the
+// horizon, their radius growing with the prediction's uncertainty (half the growth radius).
 void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMapSet& set) {
   const predmap::GridGeometry& g = set.geometry();
   const predmap::RgbImage edges = predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(),
@@ -207,7 +208,7 @@ void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMa
       const auto& pl = set.placement(o, k);
       const double t = static_cast<double>(k) / last;
       pcl::PointXYZ c(pl.position.x(), pl.position.y(), o.top);
-      viewer.addSphere(c, 0.05 + pl.growth, 1.0 - t, 0.3, t, "obj" + std::to_string(o.track_id) + "_" + std::to_string(k));
+      viewer.addSphere(c, 0.04 + 0.5 * pl.growth, 1.0 - t, 0.3, t, "obj" + std::to_string(o.track_id) + "_" + std::to_string(k));
     }
     pcl::PointXYZ label(o.centroid.x(), o.centroid.y(), o.top + 0.15f);
     viewer.addText3D("#" + std::to_string(o.track_id), label, 0.08, 1, 1, 1, "id" + std::to_string(o.track_id));
@@ -274,8 +275,9 @@ int main(int argc, char** argv) {
                       processed, fps, cycle, mailbox.dropped(), set->objects().size());
         if (viewer) {
           draw(*viewer, *set);
-          viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status");
-          if (!o.screenshot.empty() && processed >= 3) {
+          // draw() removed every shape, the status text too.
+          if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status")) viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
+          if (!o.screenshot.empty() && processed >= 8) {
             viewer->spinOnce(100);
             viewer->saveScreenshot(o.screenshot);
             done = true;
