@@ -44,7 +44,7 @@ std::vector<FootstepPlanner::Action> FootstepPlanner::defaultActions(const Param
   std::vector<Action> a;
   const float L = p.max_step_length;
   for (const float dx : {-0.1f, 0.f, 0.35f * L, 0.7f * L, 0.85f * L, L})
-    for (const float dy : {0.f, 0.1f})
+    for (const float dy : {-0.05f, 0.f, 0.1f, 0.2f})
       for (const float dyaw : {0.f, 0.3f, -0.15f}) {
         float cost = 1.f + 0.5f * std::abs(dyaw) + (dx < 0.f ? 0.3f : 0.f) + (dy > 0.f ? 0.05f : 0.f);
         if (dx == 0.f && dy == 0.f && dyaw == 0.f) cost = 1.1f;  // waiting
@@ -150,6 +150,44 @@ void FootstepPlanner::buildHeuristic(const PredictionMapSet& maps, const RobotPo
     heuristic_[i] = dist[i] == std::numeric_limits<int>::max() ? std::numeric_limits<float>::infinity() : dist[i] * unit;
 }
 
+void FootstepPlanner::AreaCount::build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag) {
+  cols = g.cols() + 1;
+  sum.assign(static_cast<std::size_t>(g.rows() + 1) * cols, 0);
+  for (int r = 0; r < g.rows(); ++r)
+    for (int c = 0; c < g.cols(); ++c)
+      sum[(r + 1) * cols + c + 1] = flag(static_cast<std::size_t>(r) * g.cols() + c) + sum[r * cols + c + 1] +
+                                    sum[(r + 1) * cols + c] - sum[r * cols + c];
+}
+
+int FootstepPlanner::AreaCount::count(int r0, int c0, int r1, int c1) const {
+  return sum[(r1 + 1) * cols + c1 + 1] - sum[r0 * cols + c1 + 1] - sum[(r1 + 1) * cols + c0] + sum[r0 * cols + c0];
+}
+
+void FootstepPlanner::buildAreaCounts(const PredictionMapSet& maps) {
+  const GridGeometry& g = maps.geometry();
+  const float* h = maps.baseHeights().data().data();
+  float lowest = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (std::isfinite(h[i])) lowest = std::min(lowest, h[i]);
+  // A swing's clearance is at least the lowest height plus max_step_height: cells below
+  // that never block one.
+  const float low = lowest + params_.max_step_height;
+  tall_.build(g, [&](std::size_t i) { return std::isfinite(h[i]) && h[i] > low; });
+  const std::uint64_t bits = params_.mode == Mode::Static ? 1u : ~std::uint64_t{0};
+  occupied_.build(g, [&](std::size_t i) {
+    return (maps.occupancy(Index(static_cast<int>(i / g.cols()), static_cast<int>(i % g.cols()))) & bits) != 0;
+  });
+}
+
+bool FootstepPlanner::boxHas(const AreaCount& a, const GridGeometry& g, Eigen::Vector2f lo, Eigen::Vector2f hi) const {
+  const float res = g.resolution();
+  const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - g.origin().x()) / res)));
+  const int r0 = std::max(0, static_cast<int>(std::floor((lo.y() - g.origin().y()) / res)));
+  const int c1 = std::min(g.cols() - 1, static_cast<int>(std::floor((hi.x() - g.origin().x()) / res)));
+  const int r1 = std::min(g.rows() - 1, static_cast<int>(std::floor((hi.y() - g.origin().y()) / res)));
+  return r0 <= r1 && c0 <= c1 && a.count(r0, c0, r1, c1) > 0;
+}
+
 bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to,
                                  float stance_z, double t_lift, double t_land) const {
   const GridGeometry& g = maps.geometry();
@@ -159,6 +197,12 @@ bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& f
   const std::uint64_t mask =
       params_.mode == Mode::Prediction ? maps.mapMask(t_lift, t_land) : std::uint64_t{1};
   const Eigen::Vector2f a(from.x, from.y), b(to.x, to.y);
+  // Nothing tall and nothing predicted anywhere near the swept area: clear.
+  {
+    const float reach = 0.5f * std::hypot(params_.foot_length, params_.foot_width) + params_.edge_margin + g.resolution();
+    const Eigen::Vector2f lo = a.cwiseMin(b).array() - reach, hi = a.cwiseMax(b).array() + reach;
+    if (!boxHas(tall_, g, lo, hi) && !boxHas(occupied_, g, lo, hi)) return true;
+  }
   const int samples = std::max(2, static_cast<int>(std::ceil((b - a).norm() / (2.f * g.resolution()))) + 1);
   // The sole grown by edge_margin: the map is a grid, and an obstacle's outline is only
   // known to a cell.
@@ -199,8 +243,11 @@ bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& f
 bool FootstepPlanner::standClear(const PredictionMapSet& maps, const Footstep& foot, double t_land,
                                  double t_lift) const {
   if (params_.mode != Mode::Prediction) return true;  // the current map's check suffices
-  const std::uint64_t mask = maps.mapMask(t_land, t_lift);
   const GridGeometry& g = maps.geometry();
+  const float reach = 0.5f * std::hypot(params_.foot_length, params_.foot_width) + g.resolution();
+  const Eigen::Vector2f c(foot.x, foot.y);
+  if (!boxHas(occupied_, g, c.array() - reach, c.array() + reach)) return true;
+  const std::uint64_t mask = maps.mapMask(t_land, t_lift);
   const Eigen::Vector2f ax(std::cos(foot.yaw), std::sin(foot.yaw)), ay(-ax.y(), ax.x());
   const float hl = 0.5f * params_.foot_length, hw = 0.5f * params_.foot_width;
   for (float u = -hl; u <= hl + 1e-4f; u += g.resolution())
@@ -265,6 +312,7 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const Rob
     }
   }
   buildHeuristic(maps, goal);
+  buildAreaCounts(maps);
 
   float reach = 0.f;  // the farthest a step moves the stance foot
   for (const Action& a : actions_) reach = std::max(reach, std::hypot(a.dx, params_.stance_width + a.dy));

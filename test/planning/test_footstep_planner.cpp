@@ -73,17 +73,19 @@ TEST(FootstepPlanner, OpenFloorWalksStraightToTheGoal) {
 }
 
 TEST(FootstepPlanner, ExecutionCheckSeesACollision) {
-  // Walking straight through fig5's rolling ball: the plan of an empty scene, played
-  // against the real one, meets it.
-  sim::Scenario empty = sim::oncomingScenario();
+  // The oncoming ball alone (its flat box removed); the plan of the empty floor, played
+  // against it, meets the ball.
+  sim::Scenario ball = sim::oncomingScenario();
+  ball.scene.objects.erase(ball.scene.objects.begin());
+  sim::Scenario empty = ball;
   empty.scene.objects.clear();
   const auto set = observe(empty, 0.2);
   FootstepPlanner planner;
   const Plan plan = planner.plan(set, taskStart(), taskGoal(), 1.0);
   ASSERT_TRUE(plan.found());
-  const auto exec = sim::executePlan(sim::oncomingScenario().scene, plan.footsteps, planner.getParameters());
+  const auto exec = sim::executePlan(ball.scene, plan.footsteps, planner.getParameters());
   EXPECT_TRUE(exec.collided);
-  EXPECT_NE(exec.what.find("moving object 1"), std::string::npos) << exec.what;
+  EXPECT_NE(exec.what.find("moving object 0"), std::string::npos) << exec.what;
   EXPECT_FALSE(sim::executePlan(empty.scene, plan.footsteps, planner.getParameters()).collided);
 }
 

@@ -5,6 +5,7 @@
 #include <predmap/planning/footstep.h>
 #include <predmap/prediction/prediction_map_set.h>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -97,7 +98,19 @@ private:
 
   Parameters params_;
   std::vector<Action> actions_;
+  // Summed-area tables over the map, (rows + 1) x (cols + 1), for O(1) "is there anything
+  // in this box" tests that let most swing and stance checks skip their sampling.
+  struct AreaCount {
+    std::vector<int> sum;
+    int cols = 0;
+    void build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag);
+    int count(int r0, int c0, int r1, int c1) const;  // inclusive, clipped by the caller
+  };
+  void buildAreaCounts(const PredictionMapSet& maps);
+  bool boxHas(const AreaCount& a, const GridGeometry& g, Eigen::Vector2f lo, Eigen::Vector2f hi) const;
   std::vector<float> heuristic_;  // metres to the goal per cell (inf: cannot reach it)
+  AreaCount tall_;      // cells higher than the lowest one plus max_step_height
+  AreaCount occupied_;  // cells a predicted object covers in some map (Static: in the current one)
 };
 
 }  // namespace predmap
