@@ -134,12 +134,29 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
     sum += s.height;
     ++count;
   };
-  for (int r = ilo.x(); r <= ihi.x(); ++r)
-    for (int c = ilo.y(); c <= ihi.y(); ++c) {
-      const Eigen::Vector2f d = g.cellCentre(Index(r, c)) - foot.centre;
-      if (std::abs(d.dot(ax)) > hl || std::abs(d.dot(ay)) > hw) continue;
-      test(Index(r, c));
-    }
+  // Per row, the columns whose centres lie in the rectangle: |d.ax| <= hl and |d.ay| <= hw
+  // are linear in x for the row's y, so each gives an x interval.
+  const float res = g.resolution();
+  for (int r = ilo.x(); r <= ihi.x(); ++r) {
+    const float dy = g.origin().y() + (r + 0.5f) * res - foot.centre.y();
+    float x_lo = -INFINITY, x_hi = INFINITY;
+    const auto clip = [&](float a, float b, float half) {  // |a dx + b dy| <= half
+      if (std::abs(a) < 1e-6f) {
+        if (std::abs(b * dy) > half) x_lo = INFINITY;
+        return;
+      }
+      float lo = (-half - b * dy) / a, hi = (half - b * dy) / a;
+      if (lo > hi) std::swap(lo, hi);
+      x_lo = std::max(x_lo, lo), x_hi = std::min(x_hi, hi);
+    };
+    clip(ax.x(), ax.y(), hl);
+    clip(ay.x(), ay.y(), hw);
+    if (!(x_lo <= x_hi)) continue;
+    const float fx = foot.centre.x() - g.origin().x();
+    const int c0 = std::max(ilo.y(), static_cast<int>(std::ceil((fx + x_lo) / res - 0.5f)));
+    const int c1 = std::min(ihi.y(), static_cast<int>(std::floor((fx + x_hi) / res - 0.5f)));
+    for (int c = c0; c <= c1; ++c) test(Index(r, c));
+  }
   if (count == 0) {  // a foot smaller than a cell: its centre cell decides
     Index i;
     g.index(foot.centre, i);

@@ -28,9 +28,10 @@ public:
   SnapshotPool(const SnapshotPool&) = delete;
   SnapshotPool& operator=(const SnapshotPool&) = delete;
   ~SnapshotPool() {
-    // Free slots die now; held ones are orphaned and die with their last owner.
+    // Free slots, and one acquired but never published, die now; held ones are orphaned
+    // and die with their last owner.
     for (Slot* s : slots_)
-      if (s->state.exchange(kOrphan, std::memory_order_acq_rel) == kFree) delete s;
+      if (s == pending_ || s->state.exchange(kOrphan, std::memory_order_acq_rel) == kFree) delete s;
   }
 
   /// A free slot for writing (its previous content is kept, so storage is reused). Until

@@ -26,10 +26,13 @@ namespace predmap {
 ///   the sole (grown by edge_margin, as the map knows outlines only to a cell) is at most max_step_height above the higher
 ///   placement (it can step over low obstacles), and no predicted dynamic object covers it
 ///   in the maps bracketing the swing.
-/// Heuristic: a 2D Dijkstra from the goal over the cells a foot can stand on or pass over
-/// (planar, or low enough to step over), in metres divided by the longest reach of a step
-/// and by the octile metric's worst excess over the Euclidean distance (1.0824): admissible,
-/// and dead ends (cells that cannot reach the goal) are pruned at once.
+/// Heuristic: a 2D shortest-path distance from the goal (Dial's algorithm on a 5-7
+/// chamfer metric) over the cells a foot can stand on or pass over, in metres divided by
+/// the longest reach of a step and by the metric's worst excess over the Euclidean
+/// distance; cells that cannot reach the goal are pruned at once. Walls: the rims of
+/// obstacles taller than max_step_height, and the dynamic objects of the current map
+/// (Static mode) or of the last map (Prediction mode: objects predicted to come to rest).
+/// The search is weighted anyway, so the latter trades admissibility for guidance.
 /// Closed set: (side, cell, yaw bin, step index), the step index capped at the first step
 /// past the horizon (after it every map is the last one); in Static mode the step index is
 /// left out (every step sees the same map).
