@@ -117,7 +117,7 @@ BENCHMARK(BM_FullCycleFromCloud)->UseManualTime()->Unit(benchmark::kMillisecond)
 
 // The footstep search only (the snapshot is prepared outside the loop): the 3 m walk of
 // the gap and crossing scenarios after observing them for 1 s, with the default (anytime)
-// parameters but a single greedy pass (w = 4), as the tests and the statistics use it.
+// parameters but a single greedy pass (w = 6), as the tests and the statistics use it.
 #include <predmap/planning/footstep_planner.h>
 
 #include "planning/planning_helpers.h"
@@ -128,7 +128,7 @@ void BM_FootstepPlan(benchmark::State& state, predmap::sim::Scenario (*make)()) 
   const predmap::sim::Scenario sc = make();
   const auto set = predmap_test::observe(sc, 1.0);
   predmap::FootstepPlanner::Parameters p;
-  p.initial_weight = p.heuristic_weight = 4.f;
+  p.initial_weight = p.heuristic_weight = 6.f;
   p.time_budget_ms = 1e6;
   p.max_expansions = 60000;
   predmap::FootstepPlanner planner(p);

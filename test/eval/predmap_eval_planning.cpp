@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     for (int m = 0; m < 2; ++m) {
       FootstepPlanner::Parameters p;
       p.mode = m == 0 ? FootstepPlanner::Mode::Static : FootstepPlanner::Mode::Prediction;
-      p.initial_weight = p.heuristic_weight = 4.f;  // one greedy pass, bounded by expansions
+      p.initial_weight = p.heuristic_weight = 6.f;  // one greedy pass, bounded by expansions
       p.time_budget_ms = 1e6;
       p.max_expansions = 30000;
       const Plan plan = FootstepPlanner(p).plan(set, predmap_test::taskStart(), predmap_test::taskGoal());

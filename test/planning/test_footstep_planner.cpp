@@ -21,12 +21,12 @@ struct Outcome {
   sim::ExecutionResult exec;
 };
 
-// One greedy pass (w = 4) bounded by expansions, not time: deterministic, and sanitizer
+// One greedy pass (w = 6) bounded by expansions, not time: deterministic, and sanitizer
 // builds get the same plans.
 FootstepPlanner::Parameters testParameters(FootstepPlanner::Mode mode) {
   FootstepPlanner::Parameters p;
   p.mode = mode;
-  p.initial_weight = p.heuristic_weight = 4.f;
+  p.initial_weight = p.heuristic_weight = 6.f;
   p.time_budget_ms = 1e6;
   p.max_expansions = 60000;
   return p;

@@ -61,7 +61,7 @@ public:
     /// Anytime weighted A* (f = g + w h): a first search with w = initial_weight finds a
     /// plan fast; searches with w halved, down to heuristic_weight, improve it while the
     /// budget lasts (each plan costs at most w times the optimum; w = 1 is plain A*).
-    float initial_weight = 4.f;
+    float initial_weight = 6.f;
     float heuristic_weight = 1.5f;
     long max_expansions = 200000;
     Mode mode = Mode::Prediction;
