@@ -224,36 +224,65 @@ void writePngs(const Options& o, const predmap::PredictionMapSet& set, long fram
   predmap::savePng((fs::path(o.out) / name).string(), predmap::renderClasses(set.baseClasses()));
 }
 
-}  // namespace
+// Stops the grabber and joins the pipeline thread however the display loop ends (an
+// exception included: a joinable thread must not be destroyed).
+struct Worker {
+  Worker(pcl::Grabber& g, predmap_apps::FrameMailbox& m) : grabber(g), mailbox(m) {}
+  pcl::Grabber& grabber;
+  predmap_apps::FrameMailbox& mailbox;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  ~Worker() {
+    grabber.stop();
+    stop = true;
+    mailbox.close();
+    if (thread.joinable()) thread.join();
+  }
+};
 
-int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
-    if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
-      printHelp(argv[0]);
-      return 0;
-    }
-  try {
-    const Options o = parse(argc, argv);
-    std::size_t replay_frames = 0;
-    const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o, replay_frames);
-    predmap_apps::FrameMailbox mailbox;
-    std::function<void(const Cloud::ConstPtr&)> callback = [&mailbox](const Cloud::ConstPtr& c) { mailbox.post(c); };
-    grabber->registerCallback(callback);
-    Shared shared;
-    std::atomic<bool> stop{false};
-    std::thread worker(runPipeline, std::cref(o), std::ref(mailbox), std::ref(shared), std::ref(stop));
-    std::unique_ptr<pcl::visualization::PCLVisualizer> viewer;
-    if (!o.headless) {
-      viewer = std::make_unique<pcl::visualization::PCLVisualizer>("predmap");
-      viewer->setBackgroundColor(0.05, 0.05, 0.1);
-      viewer->setCameraPosition(-1.5, 0, 3.0, 2.5, 0, 0, 0, 0, 1);
-      viewer->addText("waiting for frames", 10, 40, 14, 1, 1, 1, "status");
-    }
+// Shows a new cycle: redraws the window, or prints the status line and writes PNGs.
+// Returns true when the run is complete (the screenshot taken).
+bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer, const predmap::PredictionMapSet& set,
+          long processed, double fps, double cycle, long dropped) {
+  char status[160];
+  std::snprintf(status, sizeof status, "frame %ld: %.1f fps, cycle %.2f ms, dropped %ld, %zu moving objects",
+                processed, fps, cycle, dropped, set.objects().size());
+  if (!viewer) {
+    std::printf("%s\n", status);
+    std::fflush(stdout);
+    if (processed % o.png_every == 1 || o.png_every == 1) writePngs(o, set, processed);
+    return false;
+  }
+  draw(*viewer, set);
+  // draw() removed every shape, the status text too.
+  if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status")) viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
+  if (o.screenshot.empty() || processed < 8) return false;
+  viewer->spinOnce(100);
+  viewer->saveScreenshot(o.screenshot);
+  return true;
+}
+
+int run(const Options& o) {
+  std::size_t replay_frames = 0;
+  const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o, replay_frames);
+  predmap_apps::FrameMailbox mailbox;
+  std::function<void(const Cloud::ConstPtr&)> callback = [&mailbox](const Cloud::ConstPtr& c) { mailbox.post(c); };
+  grabber->registerCallback(callback);
+  Shared shared;
+  std::unique_ptr<pcl::visualization::PCLVisualizer> viewer;
+  if (!o.headless) {
+    viewer = std::make_unique<pcl::visualization::PCLVisualizer>("predmap");
+    viewer->setBackgroundColor(0.05, 0.05, 0.1);
+    viewer->setCameraPosition(-1.5, 0, 3.0, 2.5, 0, 0, 0, 0, 1);
+    viewer->addText("waiting for frames", 10, 40, 14, 1, 1, 1, "status");
+  }
+  {
+    Worker worker(*grabber, mailbox);
+    worker.thread = std::thread(runPipeline, std::cref(o), std::ref(mailbox), std::ref(shared), std::ref(worker.stop));
     grabber->start();
     const auto start = Clock::now();
     long shown = 0;
-    bool done = false;
-    while (!done) {
+    for (bool done = false; !done;) {
       if (viewer) {
         viewer->spinOnce(30);
         done = viewer->wasStopped();
@@ -267,47 +296,39 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> lock(shared.mutex);
         set = shared.set, processed = shared.processed, errors = shared.errors, fps = shared.fps, cycle = shared.cycle_ms;
       }
-      const long consumed = processed + errors + mailbox.dropped();
       if (set && processed != shown) {
         shown = processed;
-        char status[160];
-        std::snprintf(status, sizeof status, "frame %ld: %.1f fps, cycle %.2f ms, dropped %ld, %zu moving objects",
-                      processed, fps, cycle, mailbox.dropped(), set->objects().size());
-        if (viewer) {
-          draw(*viewer, *set);
-          // draw() removed every shape, the status text too.
-          if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status")) viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
-          if (!o.screenshot.empty() && processed >= 8) {
-            viewer->spinOnce(100);
-            viewer->saveScreenshot(o.screenshot);
-            done = true;
-          }
-        } else {
-          std::printf("%s\n", status);
-          std::fflush(stdout);
-          if (processed % o.png_every == 1 || o.png_every == 1) writePngs(o, *set, processed);
-        }
+        done = show(o, viewer.get(), *set, processed, fps, cycle, mailbox.dropped()) || done;
       }
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       if (o.max_frames > 0 && processed >= o.max_frames) done = true;
       if (o.timeout > 0 && elapsed > o.timeout) done = true;
       // A replay without --loop ends when every frame was processed, dropped or skipped.
+      const long consumed = processed + errors + mailbox.dropped();
       if (replay_frames > 0 && !o.loop && consumed >= static_cast<long>(replay_frames) &&
           static_cast<std::size_t>(mailbox.received()) >= replay_frames)
         done = true;
       if (o.source == Options::Source::Oni && !o.loop && !grabber->isRunning() && elapsed > 1.0) done = true;
     }
-    grabber->stop();
-    stop = true;
-    mailbox.close();
-    worker.join();
-    if (o.headless) {
-      std::lock_guard<std::mutex> lock(shared.mutex);
-      if (shared.set) writePngs(o, *shared.set, shared.processed);
-      std::printf("done: %ld frames processed, %ld dropped, %ld skipped\n", shared.processed, mailbox.dropped(),
-                  shared.errors);
+  }  // the worker stops and joins here
+  if (o.headless) {
+    if (shared.set) writePngs(o, *shared.set, shared.processed);
+    std::printf("done: %ld frames processed, %ld dropped, %ld skipped\n", shared.processed, mailbox.dropped(),
+                shared.errors);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
+      printHelp(argv[0]);
+      return 0;
     }
-    return 0;
+  try {
+    return run(parse(argc, argv));
   } catch (const std::exception& e) {
     std::cerr << "predmap_openni_viewer: error: " << e.what() << "\n";
     return 2;
