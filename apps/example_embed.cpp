@@ -19,9 +19,7 @@ int main(int argc, char** argv) {
   try {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     predmap::loadPcd(argv[1], *cloud);
-    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();  // the sensor in the map frame
-    pose.linear() = cloud->sensor_orientation_.toRotationMatrix();
-    pose.translation() = cloud->sensor_origin_.head<3>();
+    const Eigen::Isometry3f pose = predmap::viewpointPose(*cloud);  // the sensor in the map frame
 
     // 1. A filter, as in any PCL pipeline.
     predmap::HeightGridProjection<pcl::PointXYZ> projection;

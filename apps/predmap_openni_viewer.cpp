@@ -6,6 +6,7 @@
 
 #include <predmap/common/error.h>
 #include <predmap/io/map_images.h>
+#include <predmap/io/pcd_file.h>
 #include <predmap/mapping/level_pose.h>
 #include <predmap/pipeline/pipeline.h>
 #include <predmap/sim/depth_camera.h>
@@ -156,9 +157,8 @@ void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& 
     try {
       if (o.fixed_pose) {
         pose = fixedPose(o);
-      } else if (!o.level && !(cloud->sensor_origin_.head<3>().isZero() && cloud->sensor_orientation_.isApprox(Eigen::Quaternionf::Identity()))) {
-        pose.linear() = cloud->sensor_orientation_.normalized().toRotationMatrix();
-        pose.translation() = cloud->sensor_origin_.head<3>();
+      } else if (!o.level && predmap::hasViewpoint(*cloud)) {
+        pose = predmap::viewpointPose(*cloud);
       } else if (!have_pose) {
         pose = predmap::estimateLevelPose(*cloud).pose;  // once: the floor does not move
         have_pose = true;

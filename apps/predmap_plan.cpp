@@ -117,10 +117,7 @@ PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps) {
   for (std::size_t i = 0; i < files.size(); ++i) {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     loadPcd(files[i].string(), *cloud);
-    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
-    pose.linear() = cloud->sensor_orientation_.normalized().toRotationMatrix();
-    pose.translation() = cloud->sensor_origin_.head<3>();
-    set = pipeline.update<pcl::PointXYZ>(cloud, pose, i / fps);
+    set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
   }
   return set;
 }

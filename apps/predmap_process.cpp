@@ -21,21 +21,14 @@ using predmap_apps::Options;
 
 namespace {
 
-Eigen::Isometry3f viewpointPose(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
-  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
-  T.linear() = cloud.sensor_orientation_.normalized().toRotationMatrix();
-  T.translation() = cloud.sensor_origin_.head<3>();
-  return T;
-}
-
 // The sensor pose of frame i by the option that chose it.
 Eigen::Isometry3f framePose(const Options& o, std::size_t i, const pcl::PointCloud<pcl::PointXYZ>& cloud,
                             const fs::path& file) {
   if (!o.poses.empty()) return o.poses[i].pose;
   if (o.has_pose) return o.pose;
   if (o.level) return predmap::estimateLevelPose(cloud).pose;
-  const Eigen::Isometry3f pose = viewpointPose(cloud);
-  if (pose.isApprox(Eigen::Isometry3f::Identity()))
+  const Eigen::Isometry3f pose = predmap::viewpointPose(cloud);
+  if (!predmap::hasViewpoint(cloud))
     std::cerr << "warning: " << file.string()
               << " has an identity VIEWPOINT: heights are in the sensor frame; pass --pose or --level\n";
   return pose;

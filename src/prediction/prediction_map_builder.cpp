@@ -29,11 +29,11 @@ namespace {
 
 bool predicted(const Track& t, int max_unseen) { return t.model.dynamic() && t.unseen <= max_unseen; }
 
-const Segment* largestPlanar(const SegmentationResult& seg) {
-  const Segment* support = nullptr;
-  for (const Segment& s : seg.segments)
-    if (s.cls == CellClass::Planar && (!support || s.cell_count > support->cell_count)) support = &s;
-  return support;
+// The support plane's height at p, or NaN without a usable plane (no support, or a
+// vertical or undefined plane).
+float supportHeight(const Segment* support, const Position& p) {
+  if (!support || !(support->plane[2] > 0.f)) return HeightGrid::kUnknown;
+  return -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) / support->plane[2];
 }
 
 }  // namespace
@@ -55,7 +55,7 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
   out.base_height_ = grid;
   out.base_label_ = seg.labels;
   out.base_class_ = seg.classes;
-  const Segment* support = largestPlanar(seg);
+  const Segment* support = seg.largestPlanar();
   for (const Track& t : tracks)
     if (predicted(t, params_.max_unseen) && t.unseen == 0) removeObject(t.last, raster, support, out);
   edt_.compute(out.base_label_, params_.inflation_radius, out.base_edge_);
@@ -71,21 +71,17 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
 void PredictionMapBuilder::removeObject(const Object& o, const HeightGrid* raster,
                                         const Segment* support, PredictionMapSet& out) const {
   const GridGeometry& g = out.geometry();
-  const bool plane_ok = support && std::isfinite(support->plane[2]) && support->plane[2] > 0.f;
   for (const Object::Cell& cell : o.cells) {
     const Index i = o.cell + Index(cell.dr, cell.dc);
     if (!g.contains(i)) continue;
-    const Position p = g.cellCentre(i);
-    const float on_support =
-        plane_ok ? -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) / support->plane[2]
-                 : HeightGrid::kUnknown;
+    const float on_support = supportHeight(support, g.cellCentre(i));
     float h = raster ? (*raster)(i) : HeightGrid::kUnknown;
     if (!std::isfinite(h) && params_.fill_from_support) h = on_support;
     out.base_height_(i) = h;
     if (!std::isfinite(h)) {
       out.base_label_(i) = 0;
       out.base_class_(i) = CellClass::Unknown;
-    } else if (plane_ok && std::abs(h - on_support) <= params_.attach_tolerance) {
+    } else if (std::abs(h - on_support) <= params_.attach_tolerance) {  // false without a plane (NaN)
       out.base_label_(i) = support->id;
       out.base_class_(i) = CellClass::Planar;
     } else {
@@ -93,12 +89,6 @@ void PredictionMapBuilder::removeObject(const Object& o, const HeightGrid* raste
       out.base_class_(i) = CellClass::NonPlanar;
     }
   }
-}
-
-// The support plane's height at p, or -inf without a usable plane.
-static float supportHeight(const Segment* support, const Position& p) {
-  if (!support || !(support->plane[2] > 0.f)) return -INFINITY;
-  return -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) / support->plane[2];
 }
 
 void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, double stamp,
@@ -113,7 +103,8 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   footprint_.clear();
   for (const Object::Cell& c : o.cells) {
     const Position p = g.cellCentre(o.cell + Index(c.dr, c.dc));
-    if (c.h - supportHeight(support, p) > params_.attach_tolerance) footprint_.push_back(c);
+    // Without a plane every cell counts (NaN compares false, so test the negation).
+    if (!(c.h - supportHeight(support, p) <= params_.attach_tolerance)) footprint_.push_back(c);
   }
   if (footprint_.empty()) return;
   // Placements first: the largest growth sets the template's margin.

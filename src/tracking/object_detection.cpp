@@ -30,10 +30,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     objects.clear();
     throw Error("ObjectDetection::detect: the segmentation's grid is not the height grid's");
   }
-  // The support: the largest planar segment.
-  const Segment* support = nullptr;
-  for (const Segment& s : seg.segments)
-    if (s.cls == CellClass::Planar && (!support || s.cell_count > support->cell_count)) support = &s;
+  const Segment* support = seg.largestPlanar();
   auto candidate = [&](std::uint32_t id) {
     return id != 0 && (!support || id != support->id) && seg.segments[id - 1].area < params_.max_area;
   };

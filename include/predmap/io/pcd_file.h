@@ -44,4 +44,19 @@ void savePcd(const std::string& path, const pcl::PointCloud<PointT>& cloud) {
   detail::writePcdBlob(path, blob, cloud.sensor_origin_, cloud.sensor_orientation_);
 }
 
+/// The sensor pose a cloud carries in its VIEWPOINT (sensor_origin_, sensor_orientation_).
+template <typename PointT>
+Eigen::Isometry3f viewpointPose(const pcl::PointCloud<PointT>& cloud) {
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
+  T.linear() = cloud.sensor_orientation_.normalized().toRotationMatrix();
+  T.translation() = cloud.sensor_origin_.template head<3>();
+  return T;
+}
+
+/// Whether the VIEWPOINT holds a pose at all (PCL's default is the identity).
+template <typename PointT>
+bool hasViewpoint(const pcl::PointCloud<PointT>& cloud) {
+  return !viewpointPose(cloud).isApprox(Eigen::Isometry3f::Identity());
+}
+
 }  // namespace predmap

@@ -42,6 +42,13 @@ struct SegmentationResult {
   const std::uint32_t* cellsEnd(const Segment& s) const {
     return cells.data() + s.first_cell + s.cell_count;
   }
+  /// The supporting surface: the planar segment with the most cells (nullptr if none).
+  const Segment* largestPlanar() const {
+    const Segment* best = nullptr;
+    for (const Segment& s : segments)
+      if (s.cls == CellClass::Planar && (!best || s.cell_count > best->cell_count)) best = &s;
+    return best;
+  }
 };
 
 }  // namespace predmap
