@@ -14,6 +14,7 @@ option(PREDMAP_BUILD_BENCHMARKS "Build predmap_bench (Google Benchmark)" ON)
 option(PREDMAP_BUILD_APPS "Build the command-line programs" ON)
 option(PREDMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PREDMAP_SANITIZE_THREAD "Build with ThreadSanitizer (for the snapshot threading test)" OFF)
+option(PREDMAP_BUILD_FUZZERS "Build the libFuzzer targets of test/fuzz (needs clang; scripts/fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PredmapCompilerOptions)
@@ -26,8 +27,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(octomap REQUIRED)
 
 add_subdirectory(src)
-if(PREDMAP_BUILD_APPS)
-  add_subdirectory(apps)
+if(PREDMAP_BUILD_APPS OR PREDMAP_BUILD_FUZZERS)
+  add_subdirectory(apps)  # the fuzzers need only its option parsers
 endif()
 if(PREDMAP_BUILD_TESTS)
   enable_testing()
@@ -35,6 +36,9 @@ if(PREDMAP_BUILD_TESTS)
 endif()
 if(PREDMAP_BUILD_BENCHMARKS AND NOT PREDMAP_SANITIZE)
   add_subdirectory(test/benchmark)
+endif()
+if(PREDMAP_BUILD_FUZZERS)
+  add_subdirectory(test/fuzz)
 endif()
 
 # Install and export: find_package(predmap) + target_link_libraries(app predmap::predmap).

@@ -1,8 +1,20 @@
-add_executable(predmap_process predmap_process.cpp process_options.cpp)
+# The programs' shared command-line code (cli.h: one strict argument reader and the main()
+# wrapper) and each program's option parser, in one library so that the fuzzers
+# (test/fuzz) reach exactly the code the programs run.
+add_library(predmap_app_options STATIC cli.cpp output_files.cpp process_options.cpp sim_options.cpp
+                                       plan_options.cpp viewer_options.cpp)
+target_include_directories(predmap_app_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(predmap_app_options PUBLIC predmap)
+predmap_target_options(predmap_app_options)
+if(NOT PREDMAP_BUILD_APPS)
+  return()  # a fuzzing build: the option parsers only
+endif()
+
+add_executable(predmap_process predmap_process.cpp)
 add_executable(predmap_sim predmap_sim.cpp)
 add_executable(predmap_plan predmap_plan.cpp)
 foreach(app predmap_process predmap_sim predmap_plan)
-  target_link_libraries(${app} PRIVATE predmap)
+  target_link_libraries(${app} PRIVATE predmap_app_options)
   predmap_target_options(${app})
   install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
@@ -16,8 +28,8 @@ predmap_target_options(example_embed)
 # The live demo: PCL's grabbers and visualizer (VTK), linked only here, never into the
 # library.
 find_package(PCL 1.13 REQUIRED COMPONENTS visualization)
-add_executable(predmap_openni_viewer predmap_openni_viewer.cpp)
-target_link_libraries(predmap_openni_viewer PRIVATE predmap pcl_visualization)
+add_executable(predmap_openni_viewer predmap_openni_viewer.cpp pcd_replay_grabber.cpp)
+target_link_libraries(predmap_openni_viewer PRIVATE predmap_app_options pcl_visualization)
 target_include_directories(predmap_openni_viewer PRIVATE ${PCL_INCLUDE_DIRS})
 predmap_target_options(predmap_openni_viewer)
 if(PREDMAP_SANITIZE)

@@ -21,14 +21,17 @@ public:
       std::lock_guard<std::mutex> lock(mutex_);
       if (pending_) ++dropped_;
       pending_ = cloud;
+      posted_ = std::chrono::steady_clock::now();
       ++received_;
     }
     ready_.notify_one();
   }
-  /// From the pipeline's thread: the newest cloud, or nullptr after the timeout or close().
-  Cloud::ConstPtr take(std::chrono::milliseconds timeout) {
+  /// From the pipeline's thread: the newest cloud, or nullptr after the timeout or close();
+  /// posted is when it was posted (for latency).
+  Cloud::ConstPtr take(std::chrono::milliseconds timeout, std::chrono::steady_clock::time_point& posted) {
     std::unique_lock<std::mutex> lock(mutex_);
     ready_.wait_for(lock, timeout, [&] { return pending_ || closed_; });
+    posted = posted_;
     Cloud::ConstPtr c = std::move(pending_);
     pending_.reset();
     return c;
@@ -53,6 +56,7 @@ private:
   mutable std::mutex mutex_;
   std::condition_variable ready_;
   Cloud::ConstPtr pending_;
+  std::chrono::steady_clock::time_point posted_;
   long dropped_ = 0, received_ = 0;
   bool closed_ = false;
 };

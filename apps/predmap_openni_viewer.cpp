@@ -2,7 +2,10 @@
 // or an .oni recording (all through pcl::Grabber) go to the pipeline on its own thread;
 // a PCLVisualizer shows the segmented height map, the tracked objects and their predicted
 // positions, or, with --headless, status lines and PNGs are written instead.
+#include "cli.h"
 #include "frame_mailbox.h"
+#include "pcd_replay_grabber.h"
+#include "viewer_options.h"
 
 #include <predmap/common/error.h>
 #include <predmap/io/map_images.h>
@@ -13,7 +16,6 @@
 
 #include <pcl/io/oni_grabber.h>
 #include <pcl/io/openni2_grabber.h>
-#include <pcl/io/pcd_grabber.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
 #include <algorithm>
@@ -37,8 +39,10 @@ void printHelp(const char* argv0) {
       "The live demo: clouds through the whole predmap cycle, shown as they come.\n"
       "Source (one):\n"
       "  (none)               a live OpenNI2 device (Asus Xtion, PrimeSense, Kinect v1)\n"
-      "  --replay DIR         the PCDs of DIR in name order (pcl::PCDGrabber)\n"
-      "  --rate HZ            replay rate (default 15)\n"
+      "  --replay DIR         the PCDs of DIR in name order, read by predmap's checked loader:\n"
+      "                       a bad file is skipped with a message and counted\n"
+      "  --stop-on-bad-frame  (replay) stop at the first bad file instead, exit 2\n"
+      "  --rate HZ            replay rate (default 15, at most 1000)\n"
       "  --loop               replay (or .oni) again and again\n"
       "  --oni FILE           an OpenNI recording (pcl::ONIGrabber)\n"
       "Camera pose (map frame: z up, floor at 0, robot at the origin looking along +x):\n"
@@ -50,62 +54,18 @@ void printHelp(const char* argv0) {
       "  --out DIR            where --headless writes PNGs (default viewer_out)\n"
       "  --png-every N        frames between PNGs (default 10)\n"
       "  --screenshot FILE    (window mode) save a screenshot after the first frames and exit\n"
+      "                       (window mode needs a display: DISPLAY set, or xvfb-run)\n"
       "  --frames N           stop after N processed frames\n"
       "  --timeout S          stop after S seconds\n"
-      "Status: fps processed, cycle ms, frames dropped because the pipeline was busy.\n"
+      "Status: fps processed, cycle ms, latency (frame read to its maps published, ms),\n"
+      "frames dropped because the pipeline was busy; at the end the largest latency.\n"
       "Exit 0, or 2 on bad arguments or when no device is found (one line, names --replay).\n",
       argv0);
 }
 
-struct Options {
-  enum class Source { Device, Replay, Oni } source = Source::Device;
-  std::string path, out = "viewer_out", screenshot;
-  float rate = 15.f;
-  bool loop = false, headless = false, level = false, fixed_pose = false;
-  float height = 1.65f, pitch_deg = 45.f, roll_deg = 0.f;
-  int png_every = 10, max_frames = 0;
-  double timeout = 0.0;
-};
+using Options = predmap_apps::ViewerOptions;
 
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw predmap::Error(a + " needs a value");
-      return argv[++i];
-    };
-    const auto number = [&]() {
-      const std::string v = value();
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end || !std::isfinite(x)) throw predmap::Error(a + " = '" + v + "' is not a finite number");
-      return x;
-    };
-    if (a == "--replay") o.source = Options::Source::Replay, o.path = value();
-    else if (a == "--oni") o.source = Options::Source::Oni, o.path = value();
-    else if (a == "--rate") o.rate = number();
-    else if (a == "--loop") o.loop = true;
-    else if (a == "--height") o.height = number(), o.fixed_pose = true;
-    else if (a == "--pitch") o.pitch_deg = number(), o.fixed_pose = true;
-    else if (a == "--roll") o.roll_deg = number(), o.fixed_pose = true;
-    else if (a == "--level") o.level = true;
-    else if (a == "--headless") o.headless = true;
-    else if (a == "--out") o.out = value();
-    else if (a == "--png-every") o.png_every = static_cast<int>(number());
-    else if (a == "--screenshot") o.screenshot = value();
-    else if (a == "--frames") o.max_frames = static_cast<int>(number());
-    else if (a == "--timeout") o.timeout = number();
-    else throw predmap::Error("unknown argument '" + a + "'; see --help");
-  }
-  if (!(o.rate > 0.f)) throw predmap::Error("--rate must be > 0");
-  if (o.png_every <= 0) throw predmap::Error("--png-every must be > 0");
-  if (o.fixed_pose && o.level) throw predmap::Error("choose --height/--pitch/--roll or --level, not both");
-  return o;
-}
-
-std::shared_ptr<pcl::Grabber> makeGrabber(const Options& o, std::size_t& frame_count) {
-  frame_count = 0;
+std::shared_ptr<pcl::Grabber> makeGrabber(const Options& o) {
   if (o.source == Options::Source::Replay) {
     std::vector<std::string> files;
     if (!fs::is_directory(o.path)) throw predmap::Error("--replay '" + o.path + "' is not a directory");
@@ -113,8 +73,7 @@ std::shared_ptr<pcl::Grabber> makeGrabber(const Options& o, std::size_t& frame_c
       if (e.path().extension() == ".pcd") files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
     if (files.empty()) throw predmap::Error("--replay '" + o.path + "' holds no .pcd files");
-    frame_count = files.size();
-    return std::make_shared<pcl::PCDGrabber<pcl::PointXYZ>>(files, o.rate, o.loop);
+    return std::make_shared<predmap_apps::PcdReplayGrabber>(files, o.rate, o.loop, o.stop_on_bad_frame);
   }
   if (o.source == Options::Source::Oni) {
     if (!fs::is_regular_file(o.path)) throw predmap::Error("--oni '" + o.path + "' is not a file");
@@ -142,6 +101,7 @@ struct Shared {
   predmap::PredictionMapSet::ConstPtr set;
   long processed = 0, errors = 0;
   double cycle_ms = 0.0, fps = 0.0;
+  double latency_ms = 0.0, max_latency_ms = 0.0;  // frame posted -> its maps published
 };
 
 // The pipeline thread: takes the newest cloud, runs the cycle, publishes.
@@ -152,7 +112,8 @@ void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& 
   const auto start = Clock::now();
   auto last = start;
   while (!stop) {
-    const Cloud::ConstPtr cloud = mailbox.take(std::chrono::milliseconds(100));
+    Clock::time_point posted;
+    const Cloud::ConstPtr cloud = mailbox.take(std::chrono::milliseconds(100), posted);
     if (!cloud) continue;
     try {
       if (o.fixed_pose) {
@@ -169,6 +130,8 @@ void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& 
       shared.set = set;
       ++shared.processed;
       shared.cycle_ms = pipeline.timings().total;
+      shared.latency_ms = std::chrono::duration<double, std::milli>(Clock::now() - posted).count();
+      shared.max_latency_ms = std::max(shared.max_latency_ms, shared.latency_ms);
       const double dt = std::chrono::duration<double>(now - last).count();
       if (shared.processed > 1 && dt > 0) shared.fps = shared.fps == 0 ? 1.0 / dt : 0.8 * shared.fps + 0.2 / dt;
       last = now;
@@ -243,10 +206,11 @@ struct Worker {
 // Shows a new cycle: redraws the window, or prints the status line and writes PNGs.
 // Returns true when the run is complete (the screenshot taken).
 bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer, const predmap::PredictionMapSet& set,
-          long processed, double fps, double cycle, long dropped) {
-  char status[160];
-  std::snprintf(status, sizeof status, "frame %ld: %.1f fps, cycle %.2f ms, dropped %ld, %zu moving objects",
-                processed, fps, cycle, dropped, set.objects().size());
+          long processed, double fps, double cycle, double latency, long dropped) {
+  char status[200];
+  std::snprintf(status, sizeof status,
+                "frame %ld: %.1f fps, cycle %.2f ms, latency %.1f ms, dropped %ld, %zu moving objects", processed, fps,
+                cycle, latency, dropped, set.objects().size());
   if (!viewer) {
     std::printf("%s\n", status);
     std::fflush(stdout);
@@ -263,8 +227,13 @@ bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer, const pre
 }
 
 int run(const Options& o) {
-  std::size_t replay_frames = 0;
-  const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o, replay_frames);
+  // VTK aborts the process when it cannot open a window: say so in one line instead.
+  const char* display = std::getenv("DISPLAY");
+  if (!o.headless && (!display || !*display))
+    throw predmap::Error("window mode needs a display and DISPLAY is not set: use --headless, or run under "
+                         "xvfb-run");
+  const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o);
+  const auto* replay = dynamic_cast<const predmap_apps::PcdReplayGrabber*>(grabber.get());
   predmap_apps::FrameMailbox mailbox;
   std::function<void(const Cloud::ConstPtr&)> callback = [&mailbox](const Cloud::ConstPtr& c) { mailbox.post(c); };
   grabber->registerCallback(callback);
@@ -291,46 +260,42 @@ int run(const Options& o) {
       }
       predmap::PredictionMapSet::ConstPtr set;
       long processed, errors;
-      double fps, cycle;
+      double fps, cycle, latency;
       {
         std::lock_guard<std::mutex> lock(shared.mutex);
         set = shared.set, processed = shared.processed, errors = shared.errors, fps = shared.fps, cycle = shared.cycle_ms;
+        latency = shared.latency_ms;
       }
       if (set && processed != shown) {
         shown = processed;
-        done = show(o, viewer.get(), *set, processed, fps, cycle, mailbox.dropped()) || done;
+        done = show(o, viewer.get(), *set, processed, fps, cycle, latency, mailbox.dropped()) || done;
       }
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       if (o.max_frames > 0 && processed >= o.max_frames) done = true;
       if (o.timeout > 0 && elapsed > o.timeout) done = true;
-      // A replay without --loop ends when every frame was processed, dropped or skipped.
-      const long consumed = processed + errors + mailbox.dropped();
-      if (replay_frames > 0 && !o.loop && consumed >= static_cast<long>(replay_frames) &&
-          static_cast<std::size_t>(mailbox.received()) >= replay_frames)
-        done = true;
+      // A replay ends when its grabber has gone through the files and every posted frame
+      // was processed, dropped or skipped.
+      if (replay && replay->finished() && processed + errors + mailbox.dropped() >= mailbox.received()) done = true;
       if (o.source == Options::Source::Oni && !o.loop && !grabber->isRunning() && elapsed > 1.0) done = true;
     }
   }  // the worker stops and joins here
+  const long bad_files = replay ? replay->badFrames() : 0;
   if (o.headless) {
     if (shared.set) writePngs(o, *shared.set, shared.processed);
-    std::printf("done: %ld frames processed, %ld dropped, %ld skipped\n", shared.processed, mailbox.dropped(),
-                shared.errors);
+    std::printf("done: %ld frames processed, %ld dropped, %ld skipped, %ld unreadable, max latency %.1f ms\n",
+                shared.processed, mailbox.dropped(), shared.errors, bad_files, shared.max_latency_ms);
   }
+  if (replay && !replay->failure().empty()) throw predmap::Error(replay->failure());
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
-    if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
-      printHelp(argv[0]);
-      return 0;
-    }
-  try {
-    return run(parse(argc, argv));
-  } catch (const std::exception& e) {
-    std::cerr << "predmap_openni_viewer: error: " << e.what() << "\n";
-    return 2;
+  if (predmap_apps::wantsHelp(argc, argv)) {
+    printHelp(argv[0]);
+    return 0;
   }
+  return predmap_apps::runMain("predmap_openni_viewer",
+                               [&] { return run(predmap_apps::parseViewerOptions(argc, argv)); });
 }

@@ -1,6 +1,9 @@
 // predmap_plan: plans a footstep path over the prediction maps of a simulated scenario or
 // of a PCD sequence, prints it, and writes a JSON of the footsteps and a PNG of the plan
 // over the predicted footprints (like the paper's Figs. 11 and 12).
+#include "cli.h"
+#include "plan_options.h"
+
 #include <predmap/common/error.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/io/plan_image.h>
@@ -48,51 +51,7 @@ void printHelp(const char* argv0) {
       argv0);
 }
 
-double number(const std::string& option, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (!text[0] || *end || !std::isfinite(v)) throw Error(option + " = '" + text + "' is not a finite number");
-  return v;
-}
-
-struct Options {
-  std::string scenario, pcd, out;
-  std::uint32_t seed = 1;
-  double observe = 1.0, fps = 30.0;
-  RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
-  FootstepPlanner::Parameters planner;
-};
-
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto need = [&](int n) {
-      if (i + n >= argc) throw Error(a + " needs " + std::to_string(n) + " value(s)");
-    };
-    if (a == "--scenario") need(1), o.scenario = argv[++i];
-    else if (a == "--pcd") need(1), o.pcd = argv[++i];
-    else if (a == "--out") need(1), o.out = argv[++i];
-    else if (a == "--seed") need(1), o.seed = static_cast<std::uint32_t>(number(a, argv[++i]));
-    else if (a == "--observe") need(1), o.observe = number(a, argv[++i]);
-    else if (a == "--fps") need(1), o.fps = number(a, argv[++i]);
-    else if (a == "--budget") need(1), o.planner.time_budget_ms = number(a, argv[++i]);
-    else if (a == "--static") o.planner.mode = FootstepPlanner::Mode::Static;
-    else if (a == "--start" || a == "--goal") {
-      need(3);
-      RobotPose& p = a == "--start" ? o.start : o.goal;
-      p.x = number(a, argv[++i]), p.y = number(a, argv[++i]), p.yaw = number(a, argv[++i]);
-    } else {
-      throw Error("unknown argument '" + a + "'; see --help");
-    }
-  }
-  if (o.scenario.empty() == o.pcd.empty()) throw Error("give one of --scenario and --pcd");
-  if (o.out.empty()) throw Error("no --out DIR given");
-  if (!(o.observe >= 0.0)) throw Error("--observe must be >= 0");
-  if (!(o.fps > 0.0)) throw Error("--fps must be > 0");
-  FootstepPlanner check(o.planner);  // validates the budget
-  return o;
-}
+using Options = predmap_apps::PlanOptions;
 
 PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double seconds) {
   PipelineConfig c;
@@ -153,13 +112,12 @@ void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResul
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
-    if (!std::strcmp(argv[i], "-h") || !std::strcmp(argv[i], "--help")) {
-      printHelp(argv[0]);
-      return 0;
-    }
-  try {
-    const Options o = parse(argc, argv);
+  if (predmap_apps::wantsHelp(argc, argv)) {
+    printHelp(argv[0]);
+    return 0;
+  }
+  return predmap_apps::runMain("predmap_plan", [&] {
+    const Options o = predmap_apps::parsePlanOptions(argc, argv);
     sim::Scenario sc;
     PredictionMapSet::ConstPtr set;
     if (!o.scenario.empty()) {
@@ -186,8 +144,5 @@ int main(int argc, char** argv) {
       std::printf("execution against the simulator: %s\n", exec.collided ? ("collision: " + exec.what).c_str() : "no collision");
     std::printf("wrote %s/plan.json and %s/plan.png\n", o.out.c_str(), o.out.c_str());
     return plan.found() ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::cerr << "predmap_plan: error: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

@@ -2,6 +2,8 @@
 // normals, segmentation, tracking, prediction maps) on a PCD file or a directory of PCDs
 // taken as a sequence, and writes per frame the labelled grid, a JSON description and
 // images like the paper's Figs. 4 and 5. PCL tools style: help, load, compute, save.
+#include "cli.h"
+#include "output_files.h"
 #include "process_options.h"
 
 #include <predmap/common/error.h>
@@ -13,7 +15,7 @@
 #include <predmap/pipeline/pipeline.h>
 
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 #include <iostream>
 
 namespace fs = std::filesystem;
@@ -35,18 +37,22 @@ Eigen::Isometry3f framePose(const Options& o, std::size_t i, const pcl::PointClo
 }
 
 void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::PredictionMapSet& set) {
+  using predmap_apps::writeAtomically;
   fs::create_directories(dir);
-  predmap::saveLabelledGridPCD((dir / "grid.pcd").string(), p.heights(), p.segmentation().labels);
-  std::ofstream json(dir / "segments.json");
+  const auto file = [&](const char* name) { return (dir / name).string(); };
+  writeAtomically(file("grid.pcd"), [&](const std::string& tmp) {
+    predmap::saveLabelledGridPCD(tmp, p.heights(), p.segmentation().labels);
+  });
+  std::ostringstream json;
   predmap::writeFrameJson(json, p.segmentation(), p.objects(), p.tracker(), set);
-  json.close();
-  if (!json) throw predmap::Error("cannot write '" + (dir / "segments.json").string() + "'");
-  predmap::savePng((dir / "height.png").string(), predmap::renderHeights(p.heights()));
-  predmap::savePng((dir / "classes.png").string(), predmap::renderClasses(p.segmentation().classes));
-  predmap::savePng((dir / "edges.png").string(),
-                   predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(),
-                                        std::max(set.inflationRadius(), 1e-3f)));
-  predmap::savePng((dir / "predictions.png").string(), predmap::renderPredictions(set));
+  predmap_apps::writeTextAtomically(file("segments.json"), json.str());
+  const auto png = [&](const char* name, const predmap::RgbImage& image) {
+    writeAtomically(file(name), [&](const std::string& tmp) { predmap::savePng(tmp, image); });
+  };
+  png("height.png", predmap::renderHeights(p.heights()));
+  png("classes.png", predmap::renderClasses(p.segmentation().classes));
+  png("edges.png", predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(), std::max(set.inflationRadius(), 1e-3f)));
+  png("predictions.png", predmap::renderPredictions(set));
 }
 
 void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
@@ -56,51 +62,110 @@ void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
     << ", \"tracking\": " << t.tracking << ", \"prediction\": " << t.prediction << ", \"total\": " << t.total;
 }
 
+// summary.json: the processed frames with their stage times, the skipped ones with the
+// reason, and whether the run completed. Written atomically at the end and when a run
+// fails, so it is always valid JSON.
+class Summary {
+public:
+  explicit Summary(fs::path path) : path_(std::move(path)) {}
+  void addFrame(std::size_t i, const fs::path& file, double stamp, const predmap::Pipeline& p,
+                const predmap::PredictionMapSet& set) {
+    std::ostringstream s;
+    s << "    {\"frame\": " << i << ", \"file\": " << predmap_apps::jsonString(file.filename().string())
+      << ", \"stamp\": " << stamp << ", \"segments\": " << p.segmentation().segments.size()
+      << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.objects().size() << ", \"ms\": {";
+    writeTimes(s, p.timings());
+    s << "}}";
+    frames_.push_back(s.str());
+  }
+  void addSkipped(std::size_t i, const fs::path& file, const std::string& why) {
+    skipped_.push_back("    {\"frame\": " + std::to_string(i) + ", \"file\": " +
+                       predmap_apps::jsonString(file.filename().string()) + ", \"error\": " +
+                       predmap_apps::jsonString(why) + "}");
+  }
+  std::size_t processed() const { return frames_.size(); }
+  std::size_t skipped() const { return skipped_.size(); }
+  void write(const std::string& error) const {
+    std::string s = "{\n  \"complete\": " + std::string(error.empty() ? "true" : "false");
+    if (!error.empty()) s += ",\n  \"error\": " + predmap_apps::jsonString(error);
+    s += ",\n  \"frames\": [" + join(frames_) + "],\n  \"skipped\": [" + join(skipped_) + "]\n}\n";
+    predmap_apps::writeTextAtomically(path_.string(), s);
+  }
+
+private:
+  static std::string join(const std::vector<std::string>& items) {
+    std::string s;
+    for (std::size_t k = 0; k < items.size(); ++k) s += (k ? ",\n" : "\n") + items[k];
+    return items.empty() ? s : s + "\n  ";
+  }
+  fs::path path_;
+  std::vector<std::string> frames_, skipped_;
+};
+
+// Loads frame i and runs one cycle; false (with the reason) for a frame that is bad input:
+// an unreadable PCD, a cloud without finite points, a floor that cannot be found.
+bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, double& stamp,
+                  predmap::PredictionMapSet::ConstPtr& set, std::string& why) {
+  try {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    predmap::loadPcd(o.files[i].string(), *cloud);
+    stamp = o.poses.empty() ? static_cast<double>(i) / o.fps : o.poses[i].stamp;
+    set = pipeline.update<pcl::PointXYZ>(cloud, framePose(o, i, *cloud, o.files[i]), stamp);
+    return true;
+  } catch (const predmap::Error& e) {
+    why = e.what();
+    return false;
+  }
+}
+
 int run(const Options& o) {
   predmap::Pipeline pipeline(o.config);
   if (!o.global_map.empty())
     pipeline.setGlobalMap(std::make_shared<predmap::GlobalMap>(predmap::GlobalMap::load(o.global_map)));
   fs::create_directories(o.out);
-  std::ofstream summary(fs::path(o.out) / "summary.json");
-  summary << "{\n  \"frames\": [";
-  for (std::size_t i = 0; i < o.files.size(); ++i) {
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    predmap::loadPcd(o.files[i].string(), *cloud);
-    const double stamp = o.poses.empty() ? static_cast<double>(i) / o.fps : o.poses[i].stamp;
-    const auto set = pipeline.update<pcl::PointXYZ>(cloud, framePose(o, i, *cloud, o.files[i]), stamp);
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04zu", i);
-    writeFrame(fs::path(o.out) / name, pipeline, *set);
-    const predmap::StageTimes& t = pipeline.timings();
-    summary << (i ? ",\n" : "\n") << "    {\"frame\": " << i << ", \"file\": \"" << o.files[i].filename().string()
-            << "\", \"stamp\": " << stamp << ", \"segments\": " << pipeline.segmentation().segments.size()
-            << ", \"objects\": " << pipeline.objects().size() << ", \"dynamic\": " << set->objects().size()
-            << ", \"ms\": {";
-    writeTimes(summary, t);
-    summary << "}}";
-    std::cerr << "[" << i + 1 << "/" << o.files.size() << "] " << o.files[i].filename().string() << ": "
-              << pipeline.heights().countKnown() << " known cells, " << pipeline.segmentation().segments.size()
-              << " segments, " << pipeline.objects().size() << " objects (" << set->objects().size()
-              << " dynamic), cycle " << t.total << " ms -> " << (fs::path(o.out) / name).string() << "\n";
+  Summary summary(fs::path(o.out) / "summary.json");
+  try {
+    for (std::size_t i = 0; i < o.files.size(); ++i) {
+      double stamp = 0.0;
+      predmap::PredictionMapSet::ConstPtr set;
+      std::string why;
+      const std::string progress = "[" + std::to_string(i + 1) + "/" + std::to_string(o.files.size()) + "] " +
+                                   o.files[i].filename().string() + ": ";
+      if (!processFrame(o, i, pipeline, stamp, set, why)) {
+        if (o.stop_on_bad_frame) throw predmap::Error(why);
+        std::cerr << progress << "skipped: " << why << "\n";
+        summary.addSkipped(i, o.files[i], why);
+        continue;
+      }
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%04zu", i);
+      writeFrame(fs::path(o.out) / name, pipeline, *set);
+      summary.addFrame(i, o.files[i], stamp, pipeline, *set);
+      std::cerr << progress << pipeline.heights().countKnown() << " known cells, "
+                << pipeline.segmentation().segments.size() << " segments, " << pipeline.objects().size()
+                << " objects (" << set->objects().size() << " dynamic), cycle " << pipeline.timings().total
+                << " ms -> " << (fs::path(o.out) / name).string() << "\n";
+    }
+    if (summary.processed() == 0) throw predmap::Error("no frame could be processed (all skipped)");
+  } catch (const std::exception& e) {
+    summary.write(e.what());  // what was processed stays described
+    throw;
   }
-  summary << "\n  ]\n}\n";
-  summary.close();
-  if (!summary) throw predmap::Error("cannot write '" + (fs::path(o.out) / "summary.json").string() + "'");
+  summary.write("");
+  if (summary.skipped() > 0)
+    std::cerr << "predmap_process: " << summary.skipped() << " of " << o.files.size() << " frames skipped\n";
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return predmap_apps::runMain("predmap_process", [&] {
     Options o;
     if (!predmap_apps::parseProcessOptions(argc, argv, o)) {
       predmap_apps::printProcessHelp(argv[0]);
       return 0;
     }
     return run(o);
-  } catch (const std::exception& e) {
-    std::cerr << "predmap_process: error: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

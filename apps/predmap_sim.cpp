@@ -7,7 +7,8 @@
 #include <predmap/sim/simulation.h>
 #include <predmap/sim/top_view.h>
 
-#include <pcl/console/parse.h>
+#include "cli.h"
+#include "sim_options.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -48,34 +49,7 @@ void printHelp(const char* argv0) {
       argv0);
 }
 
-struct Options {
-  std::string scenario, out;
-  int frames = 0;
-  float fps = 30.f, noise = 0.f, dropout = 0.f, quantize = 0.f;
-  int seed = 1;
-  bool qvga = false;
-};
-
-Options parse(int argc, char** argv) {
-  Options o;
-  pcl::console::parse_argument(argc, argv, "--scenario", o.scenario);
-  pcl::console::parse_argument(argc, argv, "--out", o.out);
-  pcl::console::parse_argument(argc, argv, "--frames", o.frames);
-  pcl::console::parse_argument(argc, argv, "--fps", o.fps);
-  pcl::console::parse_argument(argc, argv, "--noise", o.noise);
-  pcl::console::parse_argument(argc, argv, "--dropout", o.dropout);
-  pcl::console::parse_argument(argc, argv, "--seed", o.seed);
-  pcl::console::parse_argument(argc, argv, "--quantize", o.quantize);
-  if (!(o.quantize >= 0.f) || !std::isfinite(o.quantize)) detail::throwInvalid("predmap_sim", "--quantize", o.quantize, "must be >= 0");
-  o.qvga = pcl::console::find_switch(argc, argv, "--qvga");
-  if (o.scenario.empty()) throw Error("no --scenario given");
-  if (o.out.empty()) throw Error("no --out DIR given");
-  if (o.frames <= 0) detail::throwInvalid("predmap_sim", "--frames", o.frames, "must be > 0");
-  if (!(o.fps > 0.f) || !std::isfinite(o.fps)) detail::throwInvalid("predmap_sim", "--fps", o.fps, "must be > 0");
-  if (!(o.noise >= 0.f) || !std::isfinite(o.noise)) detail::throwInvalid("predmap_sim", "--noise", o.noise, "must be >= 0");
-  if (!(o.dropout >= 0.f && o.dropout < 1.f)) detail::throwInvalid("predmap_sim", "--dropout", o.dropout, "must be in [0, 1)");
-  return o;
-}
+using Options = predmap_apps::SimOptions;
 
 std::string vec(std::initializer_list<float> v) {
   std::ostringstream s;
@@ -156,7 +130,7 @@ void writeHeader(std::ostream& j, const sim::Scenario& sc, const Options& o) {
 }
 
 void run(const Options& o) {
-  const sim::Scenario sc = sim::scenarioByName(o.scenario, static_cast<std::uint32_t>(o.seed));
+  const sim::Scenario sc = sim::scenarioByName(o.scenario, o.seed);
   const fs::path out(o.out);
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
     throw Error("--out '" + o.out + "' exists and is not an empty directory");
@@ -183,7 +157,7 @@ void run(const Options& o) {
       noise.sigma_quadratic = o.noise;
       noise.dropout = o.dropout;
       noise.quantization = o.quantize;
-      noise.seed = static_cast<std::uint32_t>(o.seed) * 7919u + static_cast<std::uint32_t>(f);
+      noise.seed = o.seed * 7919u + static_cast<std::uint32_t>(f);
       camera.setNoise(noise);
       camera.render(scene, sc.camera_pose, cloud);
       char name[64];
@@ -238,16 +212,12 @@ void run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || pcl::console::find_switch(argc, argv, "-h") ||
-      pcl::console::find_switch(argc, argv, "--help")) {
+  if (argc < 2 || predmap_apps::wantsHelp(argc, argv)) {
     printHelp(argv[0]);
     return argc < 2 ? 2 : 0;
   }
-  try {
-    run(parse(argc, argv));
-  } catch (const std::exception& e) {
-    std::cerr << "predmap_sim: error: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  return predmap_apps::runMain("predmap_sim", [&] {
+    run(predmap_apps::parseSimOptions(argc, argv));
+    return 0;
+  });
 }

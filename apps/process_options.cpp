@@ -1,5 +1,7 @@
 #include "process_options.h"
 
+#include "cli.h"
+
 #include <predmap/common/error.h>
 #include <predmap/pipeline/pipeline.h>
 
@@ -53,6 +55,9 @@ void printProcessHelp(const char* argv0) {
       "  --inflation M          edge distances are capped here (default 0.15)\n"
       "  --uncertainty-scale F  footprint growth per unit of motion uncertainty (default 1;\n"
       "                         0 = the paper's footprints)\n"
+      "Input errors:\n"
+      "  --stop-on-bad-frame    stop at the first unreadable frame (default: skip it, say why\n"
+      "                         on stderr, and list it under \"skipped\" in summary.json)\n"
       "  -h, --help             this text\n\n"
       "Writes per frame DIR/frame_NNNN/:\n"
       "  grid.pcd         organized PointXYZL: x, y the cell centre, z the height (NaN\n"
@@ -64,41 +69,14 @@ void printProcessHelp(const char* argv0) {
       "  classes.png      planar green, non-planar red, unknown black\n"
       "  edges.png        the classes darkened towards segment edges (inflation radius)\n"
       "  predictions.png  predicted footprints over the horizon: red now to blue at the end\n"
-      "and DIR/summary.json with every frame's stage times (ms). Progress goes to stderr.\n"
+      "and DIR/summary.json: \"complete\", every frame's stage times (ms), the skipped frames\n"
+      "with the reason, and \"error\" if the run failed. Every file is written under a\n"
+      "temporary name and renamed, so none is ever left half-written. Progress goes to stderr.\n"
       "Exit status: 0 on success, 2 on bad arguments or unreadable input (one-line error).\n",
       argv0);
 }
 
 namespace {
-
-double toNumber(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(v))
-    throw predmap::Error(option + " = '" + text + "' is not a finite number");
-  return v;
-}
-
-// The n values of an option: either n separate arguments or one comma-separated argument.
-std::vector<double> values(const std::string& option, int n, int argc, char** argv, int& i) {
-  std::vector<std::string> parts;
-  if (i + 1 < argc && std::string(argv[i + 1]).find(',') != std::string::npos) {
-    std::stringstream s(argv[++i]);
-    for (std::string p; std::getline(s, p, ',');) parts.push_back(p);
-  } else {
-    for (int k = 0; k < n && i + 1 < argc; ++k) parts.push_back(argv[++i]);
-  }
-  if (static_cast<int>(parts.size()) != n)
-    throw predmap::Error(option + " needs " + std::to_string(n) + " values");
-  std::vector<double> v;
-  for (const auto& p : parts) v.push_back(toNumber(option, p));
-  return v;
-}
 
 Eigen::Isometry3f poseFromXyzRpy(const std::vector<double>& v) {
   Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
@@ -124,14 +102,10 @@ std::vector<fs::path> inputFiles(const std::string& input) {
   return files;
 }
 
-int toCount(const std::string& option, double v) {
-  if (v != std::floor(v) || std::abs(v) > 1e9) throw predmap::Error(option + " must be a whole number");
-  return static_cast<int>(v);
-}
-
 }  // namespace
 
 std::vector<StampedPose> readPosesFile(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw predmap::Error("the poses file '" + path + "' is not a regular file");
   std::ifstream in(path);
   if (!in) throw predmap::Error("cannot read the poses file '" + path + "'");
   std::vector<StampedPose> poses;
@@ -168,56 +142,67 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
   double resolution = 0.02;
   Eigen::Vector2f origin(0.5f, -2.f);
   predmap::PipelineConfig& c = o.config;
-  using Setter = std::function<void(double)>;
-  const std::map<std::string, Setter> scalars = {
-      {"--fps", [&](double v) { o.fps = v; }},
-      {"--rows", [&](double v) { rows = toCount("--rows", v); }},
-      {"--cols", [&](double v) { cols = toCount("--cols", v); }},
-      {"--resolution", [&](double v) { resolution = v; }},
-      {"--seed-angle", [&](double v) { c.segmentation.seed_angle_deg = v; }},
-      {"--grow-angle", [&](double v) { c.segmentation.grow_angle_deg = v; }},
-      {"--max-slope", [&](double v) { c.segmentation.max_slope_deg = v; }},
-      {"--max-deviation", [&](double v) { c.segmentation.max_deviation = v; }},
-      {"--min-planar-cells", [&](double v) { c.segmentation.min_planar_cells = toCount("--min-planar-cells", v); }},
-      {"--min-area", [&](double v) { c.detection.min_area = v; }},
-      {"--max-area", [&](double v) { c.detection.max_area = v; }},
-      {"--min-height", [&](double v) { c.detection.min_height = v; }},
-      {"--static-distance", [&](double v) { c.motion.static_distance = v; }},
-      {"--maps", [&](double v) { c.prediction.maps = toCount("--maps", v); }},
-      {"--time-step", [&](double v) { c.prediction.time_step = v; }},
-      {"--inflation", [&](double v) { c.prediction.inflation_radius = v; }},
-      {"--uncertainty-scale", [&](double v) { c.prediction.uncertainty_scale = v; }},
+  // Every number has a range that keeps a run finite and every stage's work bounded.
+  struct Scalar {
+    double min, max;
+    std::function<void(double)> set;
   };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto needValue = [&]() -> std::string {
-      if (i + 1 >= argc) throw predmap::Error(a + " needs a value");
-      return argv[++i];
-    };
+  const std::map<std::string, Scalar> scalars = {
+      {"--fps", {0.01, 1000, [&](double v) { o.fps = v; }}},
+      {"--resolution", {0.001, 1.0, [&](double v) { resolution = v; }}},
+      {"--seed-angle", {0, 90, [&](double v) { c.segmentation.seed_angle_deg = v; }}},
+      {"--grow-angle", {0, 90, [&](double v) { c.segmentation.grow_angle_deg = v; }}},
+      {"--max-slope", {0, 90, [&](double v) { c.segmentation.max_slope_deg = v; }}},
+      {"--max-deviation", {0, 1, [&](double v) { c.segmentation.max_deviation = v; }}},
+      {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
+      {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},
+      {"--min-height", {0, 10, [&](double v) { c.detection.min_height = v; }}},
+      {"--static-distance", {0, 100, [&](double v) { c.motion.static_distance = v; }}},
+      {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
+      {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},
+      {"--uncertainty-scale", {0, 100, [&](double v) { c.prediction.uncertainty_scale = v; }}},
+  };
+  struct Count {
+    long long min, max;
+    std::function<void(long long)> set;
+  };
+  const std::map<std::string, Count> counts = {
+      {"--rows", {1, 10000, [&](long long v) { rows = static_cast<int>(v); }}},
+      {"--cols", {1, 10000, [&](long long v) { cols = static_cast<int>(v); }}},
+      {"--min-planar-cells", {1, 10000000, [&](long long v) { c.segmentation.min_planar_cells = static_cast<int>(v); }}},
+      {"--maps", {0, predmap::PredictionMapSet::kMaxMaps - 1, [&](long long v) { c.prediction.maps = static_cast<int>(v); }}},
+  };
+  constexpr double kFar = 1e6;  // metres: any real map lies inside
+  for (ArgReader args(argc, argv); !args.done();) {
+    const std::string a = args.next();
     if (a == "-h" || a == "--help") return false;
     if (auto it = scalars.find(a); it != scalars.end()) {
-      it->second(toNumber(a, needValue()));
+      it->second.set(args.number(a, it->second.min, it->second.max));
+    } else if (auto ct = counts.find(a); ct != counts.end()) {
+      ct->second.set(args.integer(a, ct->second.min, ct->second.max));
     } else if (a == "--out") {
-      o.out = needValue();
+      o.out = args.value(a);
     } else if (a == "--poses") {
-      poses_file = needValue();
+      poses_file = args.value(a);
     } else if (a == "--global-map") {
-      o.global_map = needValue();
+      o.global_map = args.value(a);
     } else if (a == "--pose") {
-      o.pose = poseFromXyzRpy(values(a, 6, argc, argv, i));
+      o.pose = poseFromXyzRpy(args.numbers(a, 6, -kFar, kFar));
       o.has_pose = true;
     } else if (a == "--origin") {
-      const auto v = values(a, 2, argc, argv, i);
+      const auto v = args.numbers(a, 2, -kFar, kFar);
       origin = Eigen::Vector2f(v[0], v[1]);
     } else if (a == "--band") {
-      const auto v = values(a, 2, argc, argv, i);
+      const auto v = args.numbers(a, 2, -1000, 1000);
       c.min_height = v[0], c.max_height = v[1];
     } else if (a == "--level") {
       o.level = true;
+    } else if (a == "--stop-on-bad-frame") {
+      o.stop_on_bad_frame = true;
     } else if (a == "--no-median") {
       c.median_filter = false;
     } else if (!a.empty() && a[0] == '-') {
-      throw predmap::Error("unknown option '" + a + "'; see --help");
+      throw predmap::Error("unknown option '" + a.substr(0, 40) + "'; see --help");
     } else if (input.empty()) {
       input = a;
     } else {
@@ -226,7 +211,6 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
   }
   if (input.empty()) throw predmap::Error("no INPUT given (a PCD file or a directory)");
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
-  if (!(o.fps > 0.0)) predmap::detail::throwInvalid("predmap_process", "--fps", o.fps, "must be > 0");
   if (o.has_pose + o.level + !poses_file.empty() > 1)
     throw predmap::Error("choose one of --poses, --pose and --level");
   c.grid = predmap::GridGeometry(origin, static_cast<float>(resolution), rows, cols);  // validates

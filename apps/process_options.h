@@ -19,6 +19,7 @@ struct Options {
   std::vector<std::filesystem::path> files;  // the input PCDs in name order
   std::string out;
   bool has_pose = false, level = false;
+  bool stop_on_bad_frame = false;  // else a bad frame is skipped and counted
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   std::vector<StampedPose> poses;  // from --poses, one per file
   double fps = 30.0;

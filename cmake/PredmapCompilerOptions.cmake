@@ -14,6 +14,14 @@ function(predmap_target_options target)
     # allocated in PCL and freed in our code would corrupt the heap. Keep Eigen's ABI.
     target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
+  if(PREDMAP_BUILD_FUZZERS)
+    # Coverage for libFuzzer plus ASan and UBSan in every predmap target; the fuzz targets
+    # themselves link -fsanitize=fuzzer (test/fuzz).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                                             -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
   if(PREDMAP_SANITIZE_THREAD)
     # PCL and octomap stay uninstrumented; the state shared between threads (snapshots,
     # their reference counts, the pool's flags) is all in predmap's own code and headers.

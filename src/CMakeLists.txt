@@ -27,6 +27,7 @@ add_library(predmap
   io/grid_png.cpp
   io/grid_pcd.cpp
   io/pcd_file.cpp
+  io/pcd_reader.cpp
   io/map_images.cpp
   io/frame_json.cpp
   io/plan_image.cpp

@@ -22,6 +22,7 @@ add_executable(predmap_tests
   mapping/test_global_map.cpp
   mapping/test_level_pose.cpp
   io/test_pcd_file.cpp
+  io/test_pcd_reader.cpp
   real/test_real_recordings.cpp
   real/test_real_segmentation.cpp
   prediction/test_edge_distance.cpp
@@ -30,6 +31,7 @@ add_executable(predmap_tests
   planning/test_footstep_planner.cpp
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(predmap_tests PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(predmap_tests PRIVATE predmap GTest::gtest_main)
 predmap_target_options(predmap_tests)
 gtest_discover_tests(predmap_tests DISCOVERY_TIMEOUT 60)

@@ -1,50 +1,33 @@
 #include <predmap/common/error.h>
 #include <predmap/io/pcd_file.h>
+#include <predmap/io/pcd_reader.h>
 
 #include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 
-#include <algorithm>
 #include <filesystem>
+#include <fstream>
 
 namespace predmap {
 namespace detail {
 
-namespace {
-bool hasField(const pcl::PCLPointCloud2& blob, const std::string& name) {
-  return std::any_of(blob.fields.begin(), blob.fields.end(),
-                     [&](const pcl::PCLPointField& f) { return f.name == name; });
-}
-}  // namespace
-
 void readPcdBlob(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vector4f& origin,
                  Eigen::Quaternionf& orientation) {
   const std::string what = "cannot read '" + path + "' as a PCD file: ";
-  // PCL's header parser loops forever on a directory (its stream never reaches eof), so
-  // only regular, non-empty files go to it.
+  // Only regular files: a directory or a FIFO named *.pcd would block or loop a reader.
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw Error(what + "no such regular file");
-  if (std::filesystem::file_size(path, ec) == 0 || ec) throw Error(what + "the file is empty");
-  pcl::PCDReader reader;
-  try {
-    // Validate the header before reading: PCL's reader can crash on headers without points.
-    pcl::PCLPointCloud2 header;
-    int version = 0, type = 0;
-    unsigned int offset = 0;
-    if (reader.readHeader(path, header, origin, orientation, version, type, offset) != 0)
-      throw Error(what + "missing file or bad header");
-    if (header.width == 0 || header.height == 0)
-      throw Error(what + "the header declares no points");
-    if (!hasField(header, "x") || !hasField(header, "y") || !hasField(header, "z"))
-      throw Error(what + "it has no x y z fields");
-    if (reader.read(path, blob, origin, orientation, version) != 0)
-      throw Error(what + "corrupt or truncated data");
-  } catch (const pcl::PCLException& e) {
-    throw Error(what + e.what());
-  }
-  if (static_cast<std::size_t>(blob.width) * blob.height * blob.point_step != blob.data.size())
-    throw Error(what + "its data does not match its WIDTH x HEIGHT");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(what + "no such regular file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw Error(what + "its size cannot be read (" + ec.message() + ")");
+  if (size == 0) throw Error(what + "the file is empty");
+  const PcdLimits limits;
+  if (size > limits.max_file_bytes)
+    throw Error(what + "the file is larger than " + std::to_string(limits.max_file_bytes >> 20) + " MiB");
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  std::ifstream in(path, std::ios::binary);
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size())))
+    throw Error(what + "reading it failed");
+  parsePcd(bytes, path, blob, origin, orientation, limits);
 }
 
 void writePcdBlob(const std::string& path, const pcl::PCLPointCloud2& blob,

@@ -18,6 +18,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
   detection_.setParameters(config.detection);
   tracker_ = ObjectTracker(config.tracker, config.motion);
   builder_.setParameters(config.prediction);
+  PredictionMapBuilder::checkGrid(config.prediction, config.grid);
 }
 
 void Pipeline::checkStamp(double stamp) const {

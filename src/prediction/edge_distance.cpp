@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace predmap {
 
@@ -167,7 +168,14 @@ void EdgeDistance::compute(const LabelGrid& labels, float radius, DistanceGrid& 
   const float res = labels.geometry().resolution();
   edges(labels, edges_);
   if (out.geometry() != labels.geometry() || out.size() != labels.size()) out.reset(labels.geometry(), 0.f);
-  const int cap = static_cast<int>(std::ceil(radius / res));
+  const double cap_cells = std::ceil(static_cast<double>(radius) / res);
+  if (cap_cells > kMaxCapCells) {  // also keeps the cast below defined
+    std::ostringstream s;
+    s << "EdgeDistance::compute: radius = " << radius << " m is " << cap_cells << " cells at resolution " << res
+      << " m; at most " << kMaxCapCells;
+    throw Error(s.str());
+  }
+  const int cap = static_cast<int>(cap_cells);
   computeScaled(edges_.data().data(), labels.rows(), labels.cols(), cap, res, radius, out.data().data());
 }
 

@@ -25,6 +25,18 @@ void PredictionMapBuilder::setParameters(const Parameters& p) {
   params_ = p;
 }
 
+void PredictionMapBuilder::checkGrid(const Parameters& p, const GridGeometry& g) {
+  // The edge transform and the footprint windows cost O(radius in cells) per cell: bound
+  // them so that no resolution makes one cycle take minutes.
+  const double res = g.resolution();
+  if (p.inflation_radius / res > kMaxRadiusCells || p.max_growth / res > kMaxRadiusCells) {
+    std::ostringstream s;
+    s << "PredictionMapBuilder: inflation_radius = " << p.inflation_radius << " m and max_growth = " << p.max_growth
+      << " m must each span at most " << kMaxRadiusCells << " cells of the grid's resolution " << res << " m";
+    throw Error(s.str());
+  }
+}
+
 namespace {
 
 bool predicted(const Track& t, int max_unseen) { return t.model.dynamic() && t.unseen <= max_unseen; }
@@ -47,6 +59,7 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
   if (raster && raster->geometry() != g)
     throw Error("PredictionMapBuilder::build: the global map raster's grid is not the height grid's");
   if (!std::isfinite(stamp)) detail::throwInvalid("PredictionMapBuilder::build", "stamp", stamp, "must be finite");
+  checkGrid(params_, g);
   out.t0_ = stamp;
   out.dt_ = params_.time_step;
   out.maps_ = params_.maps + 1;

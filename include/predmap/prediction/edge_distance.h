@@ -29,7 +29,10 @@ public:
   /// cap_cells). out has rows * cols values. Throws predmap::Error for a negative cap.
   void compute(const std::uint8_t* seeds, int rows, int cols, int cap_cells, float* out);
 
-  /// Distance in metres to the nearest edge of labels, capped at radius (metres).
+  /// Largest cap of compute(labels, radius, out), in cells: the work is O(cap) per cell.
+  static constexpr int kMaxCapCells = 4096;
+  /// Distance in metres to the nearest edge of labels, capped at radius (metres). Throws
+  /// predmap::Error if the radius spans more than kMaxCapCells cells.
   void compute(const LabelGrid& labels, float radius, DistanceGrid& out);
 
 private:

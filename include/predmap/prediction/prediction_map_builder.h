@@ -52,6 +52,10 @@ public:
   /// Throws predmap::Error naming a parameter out of range (maps must be in
   /// [0, PredictionMapSet::kMaxMaps - 1]).
   void setParameters(const Parameters& p);
+  /// Largest inflation radius and footprint growth, in cells of the grid.
+  static constexpr int kMaxRadiusCells = 256;
+  /// Throws predmap::Error if p's radii span more than kMaxRadiusCells cells of g.
+  static void checkGrid(const Parameters& p, const GridGeometry& g);
   const Parameters& getParameters() const { return params_; }
 
   /// Builds the set of one cycle into out (whose storage is reused). grid and seg are the

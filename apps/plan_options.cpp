@@ -1,0 +1,34 @@
+#include "plan_options.h"
+
+#include "cli.h"
+
+namespace predmap_apps {
+
+PlanOptions parsePlanOptions(int argc, char** argv) {
+  PlanOptions o;
+  constexpr double kFar = 1e6;  // metres or radians: finite, beyond any real map
+  for (ArgReader args(argc, argv); !args.done();) {
+    const std::string a = args.next();
+    if (a == "--scenario") o.scenario = args.value(a);
+    else if (a == "--pcd") o.pcd = args.value(a);
+    else if (a == "--out") o.out = args.value(a);
+    else if (a == "--seed") o.seed = static_cast<std::uint32_t>(args.integer(a, 0, 4294967295LL));
+    else if (a == "--observe") o.observe = args.number(a, 0, 600);
+    else if (a == "--fps") o.fps = args.number(a, 0.01, 1000);
+    else if (a == "--budget") o.planner.time_budget_ms = args.number(a, 1, 600000);
+    else if (a == "--static") o.planner.mode = predmap::FootstepPlanner::Mode::Static;
+    else if (a == "--start" || a == "--goal") {
+      const auto v = args.numbers(a, 3, -kFar, kFar);
+      predmap::RobotPose& p = a == "--start" ? o.start : o.goal;
+      p.x = static_cast<float>(v[0]), p.y = static_cast<float>(v[1]), p.yaw = static_cast<float>(v[2]);
+    } else {
+      throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
+    }
+  }
+  if (o.scenario.empty() == o.pcd.empty()) throw predmap::Error("give one of --scenario and --pcd");
+  if (o.out.empty()) throw predmap::Error("no --out DIR given");
+  predmap::FootstepPlanner check(o.planner);  // validates the budget
+  return o;
+}
+
+}  // namespace predmap_apps

@@ -1,0 +1,21 @@
+#pragma once
+// predmap_plan's command line.
+#include <predmap/planning/footstep_planner.h>
+
+#include <cstdint>
+#include <string>
+
+namespace predmap_apps {
+
+struct PlanOptions {
+  std::string scenario, pcd, out;
+  std::uint32_t seed = 1;
+  double observe = 1.0, fps = 30.0;
+  predmap::RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
+  predmap::FootstepPlanner::Parameters planner;
+};
+
+/// Parses argv (help is handled before). Throws predmap::Error naming the option.
+PlanOptions parsePlanOptions(int argc, char** argv);
+
+}  // namespace predmap_apps

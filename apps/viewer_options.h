@@ -1,0 +1,22 @@
+#pragma once
+// predmap_openni_viewer's command line.
+#include <string>
+
+namespace predmap_apps {
+
+struct ViewerOptions {
+  enum class Source { Device, Replay, Oni } source = Source::Device;
+  std::string path, out = "viewer_out", screenshot;
+  float rate = 15.f;
+  bool loop = false, headless = false, level = false, fixed_pose = false;
+  bool stop_on_bad_frame = false;
+  float height = 1.65f, pitch_deg = 45.f, roll_deg = 0.f;
+  int png_every = 10;
+  long max_frames = 0;
+  double timeout = 0.0;
+};
+
+/// Parses argv (help is handled before). Throws predmap::Error naming the option.
+ViewerOptions parseViewerOptions(int argc, char** argv);
+
+}  // namespace predmap_apps
