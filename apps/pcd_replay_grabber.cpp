@@ -44,19 +44,30 @@ std::string PcdReplayGrabber::failure() const {
   return failure_;
 }
 
-// Loads and publishes one file; false if it was bad (the message printed and counted).
-bool PcdReplayGrabber::publishFile(const std::string& file) {
-  auto cloud = std::make_shared<Cloud>();
-  try {
-    predmap::loadPcd(file, *cloud);
-  } catch (const predmap::Error& e) {
-    ++bad_;
-    std::cerr << "predmap_openni_viewer: frame skipped: " << e.what() << "\n";
-    if (stop_on_bad_frame_) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      failure_ = e.what();
+// Loads (or takes from the cache) and publishes one file; false if it was bad (the message
+// printed and counted).
+bool PcdReplayGrabber::publishFile(std::size_t index) {
+  Cloud::ConstPtr cloud = index < cache_.size() ? cache_[index] : nullptr;
+  if (!cloud) {
+    auto loaded = std::make_shared<Cloud>();
+    try {
+      predmap::loadPcd(files_[index], *loaded);
+    } catch (const predmap::Error& e) {
+      ++bad_;
+      std::cerr << "predmap_openni_viewer: frame skipped: " << e.what() << "\n";
+      if (stop_on_bad_frame_) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        failure_ = e.what();
+      }
+      return false;
     }
-    return false;
+    const std::size_t bytes = loaded->size() * sizeof(pcl::PointXYZ);
+    if (loop_ && cache_bytes_ + bytes <= kCacheBytes) {
+      cache_.resize(files_.size());
+      cache_[index] = loaded;
+      cache_bytes_ += bytes;
+    }
+    cloud = loaded;
   }
   if (signal_->num_slots() > 0) (*signal_)(cloud);
   ++published_;
@@ -68,14 +79,14 @@ void PcdReplayGrabber::replay() {
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_));
   auto next = Clock::now();
   do {
-    for (const std::string& file : files_) {
+    for (std::size_t i = 0; i < files_.size(); ++i) {
       {
         // Waits for the frame's time slot; a stop() wakes it at once.
         std::unique_lock<std::mutex> lock(mutex_);
         if (wake_.wait_until(lock, next, [&] { return quit_.load(); })) return;
       }
       next += period;
-      if (!publishFile(file) && stop_on_bad_frame_) {
+      if (!publishFile(i) && stop_on_bad_frame_) {
         finished_ = true;
         running_ = false;
         return;

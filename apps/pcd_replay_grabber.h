@@ -3,7 +3,9 @@
 // checked loader (predmap::loadPcd), at a fixed rate, once or in a loop. Unlike
 // pcl::PCDGrabber, a file that cannot be read (truncated, corrupt header, a FIFO or
 // directory named *.pcd) never crashes or stalls the replay: it is skipped with a message
-// and counted, or, with stop_on_bad_frame, ends the replay with that error.
+// and counted, or, with stop_on_bad_frame, ends the replay with that error. A looped replay
+// keeps the clouds it read (up to kCacheBytes) and replays them from memory on later passes,
+// so --rate is the rate even when reading a file takes longer than a frame period.
 #include <pcl/io/grabber.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -40,7 +42,8 @@ public:
 
 private:
   void replay();
-  bool publishFile(const std::string& file);
+  bool publishFile(std::size_t index);
+  static constexpr std::size_t kCacheBytes = std::size_t{256} << 20;
 
   std::vector<std::string> files_;
   float rate_;
@@ -52,6 +55,8 @@ private:
   std::atomic<bool> running_{false}, quit_{false}, finished_{false};
   std::atomic<long> published_{0}, bad_{0};
   std::string failure_;
+  std::vector<Cloud::ConstPtr> cache_;  // by file index, for loops; empty entries not cached
+  std::size_t cache_bytes_ = 0;
 };
 
 }  // namespace predmap_apps

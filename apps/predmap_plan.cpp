@@ -2,6 +2,7 @@
 // of a PCD sequence, prints it, and writes a JSON of the footsteps and a PNG of the plan
 // over the predicted footprints (like the paper's Figs. 11 and 12).
 #include "cli.h"
+#include "output_files.h"
 #include "plan_options.h"
 
 #include <predmap/common/error.h>
@@ -18,7 +19,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -64,6 +65,8 @@ PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double secon
   return set;
 }
 
+// Runs the pipeline over the PCDs of dir; a bad file is skipped with a message (a
+// directory without one good file is an error).
 PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps) {
   std::vector<fs::path> files;
   if (!fs::is_directory(dir)) throw Error("--pcd '" + dir + "' is not a directory");
@@ -73,11 +76,19 @@ PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps) {
   if (files.empty()) throw Error("directory '" + dir + "' holds no .pcd files");
   Pipeline pipeline;
   PredictionMapSet::ConstPtr set;
+  std::size_t skipped = 0;
   for (std::size_t i = 0; i < files.size(); ++i) {
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    loadPcd(files[i].string(), *cloud);
-    set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
+    try {
+      auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+      loadPcd(files[i].string(), *cloud);
+      set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
+    } catch (const Error& e) {
+      std::cerr << "predmap_plan: frame skipped: " << e.what() << "\n";
+      ++skipped;
+    }
   }
+  if (!set) throw Error("no frame of '" + dir + "' could be processed (" + std::to_string(skipped) + " skipped)");
+  if (skipped) std::cerr << "predmap_plan: " << skipped << " of " << files.size() << " frames skipped\n";
   return set;
 }
 
@@ -92,13 +103,13 @@ const char* statusName(Plan::Status s) {
 }
 
 void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResult* exec) {
-  std::ofstream o(path);
-  o << "{\n  \"status\": \"" << statusName(plan.status) << "\", \"reason\": \"" << plan.reason
-    << "\",\n  \"cost\": " << plan.cost << ", \"expansions\": " << plan.expansions
+  std::ostringstream o;
+  o << "{\n  \"status\": \"" << statusName(plan.status) << "\", \"reason\": " << predmap_apps::jsonString(plan.reason)
+    << ",\n  \"cost\": " << plan.cost << ", \"expansions\": " << plan.expansions
     << ", \"planning_ms\": " << plan.planning_ms;
   if (exec)
-    o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false") << ", \"what\": \""
-      << exec->what << "\", \"time\": " << exec->time << "}";
+    o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false") << ", \"what\": "
+      << predmap_apps::jsonString(exec->what) << ", \"time\": " << exec->time << "}";
   o << ",\n  \"footsteps\": [";
   for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
     const Footstep& f = plan.footsteps[k];
@@ -106,7 +117,7 @@ void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResul
       << ", \"y\": " << f.y << ", \"z\": " << f.z << ", \"yaw\": " << f.yaw << ", \"time\": " << f.time << "}";
   }
   o << "\n  ]\n}\n";
-  if (!o) throw Error("cannot write '" + path.string() + "'");
+  predmap_apps::writeTextAtomically(path.string(), o.str());
 }
 
 }  // namespace
@@ -132,7 +143,9 @@ int main(int argc, char** argv) {
     if (plan.found() && !o.scenario.empty()) exec = sim::executePlan(sc.scene, plan.footsteps, o.planner);
     fs::create_directories(o.out);
     writeJson(fs::path(o.out) / "plan.json", plan, o.scenario.empty() || !plan.found() ? nullptr : &exec);
-    savePng((fs::path(o.out) / "plan.png").string(), renderPlan(*set, plan, o.planner.foot_length, o.planner.foot_width));
+    const RgbImage image = renderPlan(*set, plan, o.planner.foot_length, o.planner.foot_width);
+    predmap_apps::writeAtomically((fs::path(o.out) / "plan.png").string(),
+                                  [&](const std::string& tmp) { savePng(tmp, image); });
     std::printf("%s: %s, %zu footsteps, cost %.2f, %ld expansions, %.1f ms\n",
                 o.planner.mode == FootstepPlanner::Mode::Static ? "static" : "prediction",
                 plan.found() ? "found" : plan.reason.c_str(), plan.footsteps.size(), plan.cost, plan.expansions,

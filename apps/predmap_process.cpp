@@ -132,7 +132,8 @@ int run(const Options& o) {
       const std::string progress = "[" + std::to_string(i + 1) + "/" + std::to_string(o.files.size()) + "] " +
                                    o.files[i].filename().string() + ": ";
       if (!processFrame(o, i, pipeline, stamp, set, why)) {
-        if (o.stop_on_bad_frame) throw predmap::Error(why);
+        // A single input file that is bad is the run's error, in one line.
+        if (o.stop_on_bad_frame || o.files.size() == 1) throw predmap::Error(why);
         std::cerr << progress << "skipped: " << why << "\n";
         summary.addSkipped(i, o.files[i], why);
         continue;

@@ -66,13 +66,26 @@ if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
 endif()
 
 if(PREDMAP_BUILD_APPS)
+  # The programs' option parsing and output files (apps/ library predmap_app_options).
+  add_executable(predmap_tests_cli apps/test_cli.cpp)
+  target_link_libraries(predmap_tests_cli PRIVATE predmap_app_options GTest::gtest_main)
+  target_compile_definitions(predmap_tests_cli PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  predmap_target_options(predmap_tests_cli)
+  gtest_discover_tests(predmap_tests_cli DISCOVERY_TIMEOUT 60)
+
   add_test(NAME apps.example_embed
            COMMAND $<TARGET_FILE:example_embed> ${PROJECT_SOURCE_DIR}/pcd/fig5/cloud_0000.pcd)
   set_tests_properties(apps.example_embed PROPERTIES PASS_REGULAR_EXPRESSION "foothold at")
   add_test(NAME apps.openni_viewer
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_viewer.sh
-                   $<TARGET_FILE:predmap_openni_viewer> ${PROJECT_SOURCE_DIR}/pcd/fig5)
+                   $<TARGET_FILE:predmap_openni_viewer> ${PROJECT_SOURCE_DIR}/pcd/fig5
+                   $<$<BOOL:${PREDMAP_SANITIZE}>:sanitized>)
   set_tests_properties(apps.openni_viewer PROPERTIES TIMEOUT 600)
+  add_test(NAME apps.bad_input
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_bad_input.sh
+                   $<TARGET_FILE:predmap_process> $<TARGET_FILE:predmap_plan> $<TARGET_FILE:predmap_sim>
+                   $<TARGET_FILE:predmap_openni_viewer> ${PROJECT_SOURCE_DIR}/pcd/fig5)
+  set_tests_properties(apps.bad_input PROPERTIES TIMEOUT 900)
   add_test(NAME apps.predmap_sim_and_process
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_apps.sh
                    $<TARGET_FILE:predmap_sim> $<TARGET_FILE:predmap_process>
@@ -109,3 +122,14 @@ predmap_target_options(predmap_eval_planning)
 add_executable(predmap_eval_prediction eval/predmap_eval_prediction.cpp)
 target_link_libraries(predmap_eval_prediction PRIVATE predmap)
 predmap_target_options(predmap_eval_prediction)
+
+# Soak: many cycles over the looped bundled sequence; memory must stay flat. The test is a
+# short version (the full 10^5 cycles: build/test/predmap_soak pcd/fig5 pcd/fig5/poses.txt).
+# Not under sanitizers, whose allocators hold freed memory back on purpose.
+add_executable(predmap_soak eval/predmap_soak.cpp)
+target_link_libraries(predmap_soak PRIVATE predmap)
+predmap_target_options(predmap_soak)
+if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
+  add_test(NAME soak.short COMMAND predmap_soak ${PROJECT_SOURCE_DIR}/pcd/fig5 ${PROJECT_SOURCE_DIR}/pcd/fig5/poses.txt 5000)
+  set_tests_properties(soak.short PROPERTIES TIMEOUT 300)
+endif()

@@ -5,8 +5,13 @@
 #include <pcl/exceptions.h>
 #include <pcl/io/pcd_io.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 namespace predmap {
 namespace detail {
@@ -23,10 +28,18 @@ void readPcdBlob(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vect
   const PcdLimits limits;
   if (size > limits.max_file_bytes)
     throw Error(what + "the file is larger than " + std::to_string(limits.max_file_bytes >> 20) + " MiB");
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  std::ifstream in(path, std::ios::binary);
-  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size())))
-    throw Error(what + "reading it failed");
+  // Mapped, not copied: the page cache's pages are shared, so a frame costs few page faults.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(what + "it cannot be opened (" + std::strerror(errno) + ")");
+  void* map = ::mmap(nullptr, static_cast<std::size_t>(size), PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (map == MAP_FAILED) throw Error(what + "it cannot be mapped (" + std::strerror(errno) + ")");
+  struct Unmap {
+    void* p;
+    std::size_t n;
+    ~Unmap() { ::munmap(p, n); }
+  } unmap{map, static_cast<std::size_t>(size)};
+  const std::string_view bytes(static_cast<const char*>(map), static_cast<std::size_t>(size));
   parsePcd(bytes, path, blob, origin, orientation, limits);
 }
 

@@ -328,7 +328,11 @@ void readCompressed(std::string_view body, const std::vector<Column>& cols, pcl:
   // An LZF token of at most 3 bytes yields at most 264 bytes: more than that cannot be in it.
   if (expected / 88 > compressed + 3)
     fail("binary_compressed: " + std::to_string(compressed) + " compressed bytes cannot hold " + std::to_string(expected));
-  std::vector<std::uint8_t> packed(expected);
+  // Reused between calls: a fresh megabyte per frame costs more in page faults than the
+  // decompression itself.
+  thread_local std::vector<std::uint8_t> packed;
+  if (packed.size() < expected) packed.resize(expected);
+  if (packed.capacity() > 4 * expected + (std::size_t{1} << 24)) std::vector<std::uint8_t>(expected).swap(packed);
   const unsigned got = pcl::lzfDecompress(body.data() + 8, compressed, packed.data(), static_cast<unsigned>(expected));
   if (got != expected) fail("binary_compressed data is corrupt (LZF decompression failed)");
   blob.data.assign(points * blob.point_step, 0);

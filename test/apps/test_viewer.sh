@@ -2,9 +2,10 @@
 # predmap_openni_viewer without a camera: headless replays of the bundled sequence and of
 # the real grabber recording, the no-device message, bad arguments, and a screenshot
 # under Xvfb (where xvfb-run is installed) that must not be blank.
-# Usage: test_viewer.sh PREDMAP_OPENNI_VIEWER PCD_DIR   (real data from PREDMAP_REAL_DATA)
+# Usage: test_viewer.sh PREDMAP_OPENNI_VIEWER PCD_DIR [sanitized]   (real data from
+# PREDMAP_REAL_DATA; "sanitized" skips the memory check, sanitizers hold freed memory back)
 set -u
-viewer=$1 pcd=$2
+viewer=$1 pcd=$2 sanitized=${3:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # Third-party libraries (OpenNI2, VTK, Mesa) leak at exit; that is not ours to report.
@@ -39,6 +40,25 @@ elif [ "$got" = 0 ]; then
   echo "ok: a device is connected; it ran"
 else
   echo "FAIL: live source ended with $got"; cat "$work/out.txt"; fail=1
+fi
+
+# Load: a looped replay far faster than the pipeline. The mailbox keeps one frame, so the
+# latency stays bounded, the extra frames are counted as dropped, and memory stays flat.
+"$viewer" --replay "$pcd" --rate 1000 --loop --headless --timeout 8 --png-every 1000000 --out "$work/load" \
+  >"$work/load.txt" 2>&1 &
+pid=$!
+sleep 3; rss1=$(awk '/VmRSS/ {print $2}' /proc/$pid/status 2>/dev/null || echo 0)
+sleep 4; rss2=$(awk '/VmRSS/ {print $2}' /proc/$pid/status 2>/dev/null || echo 0)
+wait $pid; got=$?
+check '[ "$got" = 0 ]' "overloaded replay ends cleanly (exit $got)"
+done_line=$(grep "^done:" "$work/load.txt")
+echo "  $done_line; RSS $rss1 -> $rss2 KiB"
+dropped=$(echo "$done_line" | sed -n 's/.* \([0-9]*\) dropped.*/\1/p')
+latency=$(echo "$done_line" | sed -n 's/.*max latency \([0-9.]*\) ms.*/\1/p')
+check '[ "${dropped:-0}" -gt 0 ]' "frames the pipeline cannot take are dropped and counted"
+check 'awk -v l="${latency:-1e9}" "BEGIN { exit !(l < 1000) }"' "latency stays bounded (max ${latency:-?} ms < 1000)"
+if [ -z "$sanitized" ]; then
+  check '[ "$rss1" -gt 0 ] && [ $((rss2 - rss1)) -lt 10240 ]' "memory flat under load (grew $((rss2 - rss1)) KiB in 4 s)"
 fi
 
 run 2 "bad rate" "$viewer" --replay "$pcd" --rate 0 --headless

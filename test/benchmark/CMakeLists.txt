@@ -6,7 +6,9 @@ add_executable(predmap_bench
   bench_segmentation.cpp
   bench_tracking.cpp
   bench_pipeline.cpp
+  bench_io.cpp
 )
 target_link_libraries(predmap_bench PRIVATE predmap benchmark::benchmark)
 target_include_directories(predmap_bench PRIVATE ${PROJECT_SOURCE_DIR}/test)
+target_compile_definitions(predmap_bench PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 predmap_target_options(predmap_bench)

@@ -21,7 +21,7 @@ void writeBytes(const fs::path& path, const std::string& bytes) {
 }
 
 void pcdSeeds(const std::string& frame, const fs::path& dir) {
-  pcl::PointCloud<pcl::PointXYZ> full, small(32, 24);
+  pcl::PointCloud<pcl::PointXYZ> full, small(16, 12);
   predmap::loadPcd(frame, full);
   for (std::uint32_t r = 0; r < small.height; ++r)
     for (std::uint32_t c = 0; c < small.width; ++c)

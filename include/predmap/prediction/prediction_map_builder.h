@@ -53,7 +53,7 @@ public:
   /// [0, PredictionMapSet::kMaxMaps - 1]).
   void setParameters(const Parameters& p);
   /// Largest inflation radius and footprint growth, in cells of the grid.
-  static constexpr int kMaxRadiusCells = 256;
+  static constexpr int kMaxRadiusCells = 512;
   /// Throws predmap::Error if p's radii span more than kMaxRadiusCells cells of g.
   static void checkGrid(const Parameters& p, const GridGeometry& g);
   const Parameters& getParameters() const { return params_; }

@@ -1,0 +1,119 @@
+// The programs' option parsing (apps/cli.h and each program's parser): numbers that do not
+// parse, trail junk, are not finite or are out of range, and unknown options are errors
+// that name the option.
+#include "cli.h"
+#include "output_files.h"
+#include "plan_options.h"
+#include "process_options.h"
+#include "sim_options.h"
+#include "viewer_options.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+using namespace predmap_apps;
+
+namespace {
+
+// Runs parse on {"prog", args...}; returns the error message ("" if it parsed).
+std::string errorOf(const std::function<void(int, char**)>& parse, std::vector<std::string> args) {
+  args.insert(args.begin(), "prog");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  try {
+    parse(static_cast<int>(args.size()), argv.data());
+  } catch (const predmap::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expectError(const std::function<void(int, char**)>& parse, const std::vector<std::string>& args,
+                 const std::string& names) {
+  const std::string m = errorOf(parse, args);
+  ASSERT_FALSE(m.empty()) << "accepted: " << ::testing::PrintToString(args);
+  EXPECT_NE(m.find(names), std::string::npos) << m;
+}
+
+TEST(Cli, NumbersParseCompletelyFiniteAndInRange) {
+  EXPECT_EQ(parseNumber("--x", "1.5", 0, 2), 1.5);
+  EXPECT_EQ(parseNumber("--x", "-1e-3", -1, 1), -1e-3);
+  for (const char* bad : {"", " 1", "1 ", "1x", "x", "nan", "inf", "-inf", "1e400", "0x", "1,5"})
+    EXPECT_THROW(parseNumber("--x", bad, -10, 10), predmap::Error) << "'" << bad << "'";
+  EXPECT_THROW(parseNumber("--x", "3", 0, 2), predmap::Error);
+  EXPECT_EQ(parseInteger("--n", "42", 0, 100), 42);
+  EXPECT_EQ(parseInteger("--n", "1e2", 0, 100), 100);
+  for (const char* bad : {"1.5", "-1", "1e20", "4294967296", "abc"})
+    EXPECT_THROW(parseInteger("--n", bad, 0, 4294967295LL), predmap::Error) << bad;
+  try {
+    parseNumber("--rate", "1e-30", 0.1, 1000);
+    FAIL();
+  } catch (const predmap::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--rate = '1e-30' is outside [0.1, 1000]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Cli, ProcessOptions) {
+  const auto parse = [](int argc, char** argv) {
+    Options o;
+    parseProcessOptions(argc, argv, o);
+  };
+  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
+  EXPECT_EQ(errorOf(parse, {pcd, "--out", "o", "--fps", "15", "--pose", "0,0,1.65,0,0.7,0"}), "");
+  expectError(parse, {pcd, "--out", "o", "--resolution", "1e-7"}, "--resolution");
+  expectError(parse, {pcd, "--out", "o", "--rows", "2.5"}, "--rows");
+  expectError(parse, {pcd, "--out", "o", "--maps", "64"}, "--maps");
+  expectError(parse, {pcd, "--out", "o", "--fps"}, "--fps needs a value");
+  expectError(parse, {pcd, "--out", "o", "--pose", "1", "2"}, "--pose");
+  expectError(parse, {pcd, "--out", "o", "--bogus"}, "--bogus");
+  expectError(parse, {pcd, "--out", "o", "--poses", pcd}, "not a regular file");
+  expectError(parse, {pcd, "--out", "o", "--resolution", "0.001", "--inflation", "1"}, "cells");
+}
+
+TEST(Cli, SimPlanViewerOptions) {
+  EXPECT_EQ(errorOf(parseSimOptions, {"--scenario", "gap", "--frames", "3", "--out", "o", "--seed", "4294967295"}), "");
+  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "abc", "--out", "o"}, "--frames");
+  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "1", "--out", "o", "--seed", "x"}, "--seed");
+  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "1", "--out", "o", "--nope"}, "--nope");
+  expectError(parseSimOptions, {"--scenario", "gap", "--out", "o"}, "--frames");
+  EXPECT_EQ(errorOf(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--goal", "3,0,0"}), "");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--observe", "1e9"}, "--observe");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--seed", "-1"}, "--seed");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--seed", "1e30"}, "--seed");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--pcd", "d", "--out", "o"}, "one of");
+  EXPECT_EQ(errorOf(parseViewerOptions, {"--replay", "d", "--rate", "60", "--loop"}), "");
+  expectError(parseViewerOptions, {"--rate", "1e-30"}, "--rate");
+  expectError(parseViewerOptions, {"--frames", "1e20"}, "--frames");
+  expectError(parseViewerOptions, {"--png-every", "1e20"}, "--png-every");
+  expectError(parseViewerOptions, {"--stop-on-bad-frame"}, "--replay");
+}
+
+TEST(OutputFiles, WrittenAtomicallyOrNotAtAll) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "predmap_test_output_files";
+  fs::create_directories(dir);
+  const std::string path = (dir / "a.json").string();
+  writeTextAtomically(path, "{\"v\": 1}\n");
+  EXPECT_THROW(writeAtomically(path,
+                               [](const std::string& tmp) {
+                                 std::ofstream(tmp) << "{\"v\": ";  // half-written, then fails
+                                 throw predmap::Error("disk full");
+                               }),
+               predmap::Error);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "{\"v\": 1}\n");  // the old file, complete
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);  // no temporary left behind
+  EXPECT_EQ(jsonString("a\"b\\c\n"), "\"a\\\"b\\\\c\\u000a\"");
+  fs::remove_all(dir);
+}
+
+}  // namespace
