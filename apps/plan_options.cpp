@@ -16,6 +16,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     else if (a == "--observe") o.observe = args.number(a, 0, 600);
     else if (a == "--fps") o.fps = args.number(a, 0.01, 1000);
     else if (a == "--budget") o.planner.time_budget_ms = args.number(a, 1, 600000);
+    else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
     else if (a == "--static") o.planner.mode = predmap::FootstepPlanner::Mode::Static;
     else if (a == "--start" || a == "--goal") {
       const auto v = args.numbers(a, 3, -kFar, kFar);

@@ -11,6 +11,7 @@ struct PlanOptions {
   std::string scenario, pcd, out;
   std::uint32_t seed = 1;
   double observe = 1.0, fps = 30.0;
+  bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted
   predmap::RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
   predmap::FootstepPlanner::Parameters planner;
 };

@@ -39,7 +39,9 @@ void printHelp(const char* argv0) {
       "                     simulator's truth and any collision reported\n"
       "  --seed S           the random scenario's seed (default 1)\n"
       "  --observe T        seconds of observation before planning (default 1)\n"
-      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default 30)\n"
+      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default 30);\n"
+      "                     an unreadable file is skipped with a message and counted\n"
+      "  --stop-on-bad-frame  stop at the first unreadable file instead (exit 2)\n"
       "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0)\n"
       "  --goal x y yaw     goal (default 3.65 0 0)\n"
       "  --static           ignore prediction: check every step in the current map\n"
@@ -67,7 +69,7 @@ PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double secon
 
 // Runs the pipeline over the PCDs of dir; a bad file is skipped with a message (a
 // directory without one good file is an error).
-PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps) {
+PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps, bool stop_on_bad_frame) {
   std::vector<fs::path> files;
   if (!fs::is_directory(dir)) throw Error("--pcd '" + dir + "' is not a directory");
   for (const auto& e : fs::directory_iterator(dir))
@@ -83,6 +85,7 @@ PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps) {
       loadPcd(files[i].string(), *cloud);
       set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
     } catch (const Error& e) {
+      if (stop_on_bad_frame) throw;
       std::cerr << "predmap_plan: frame skipped: " << e.what() << "\n";
       ++skipped;
     }
@@ -135,7 +138,7 @@ int main(int argc, char** argv) {
       sc = sim::scenarioByName(o.scenario, o.seed);
       set = observeScenario(sc, o.observe);
     } else {
-      set = observePcds(o.pcd, o.fps);
+      set = observePcds(o.pcd, o.fps, o.stop_on_bad_frame);
     }
     FootstepPlanner planner(o.planner);
     const Plan plan = planner.plan(set, o.start, o.goal);

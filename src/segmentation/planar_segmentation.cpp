@@ -185,14 +185,15 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
   seg.first_cell = static_cast<std::uint32_t>(cursor_);
   // queued holds each taken cell's packed (row, col), so no cell index is ever divided;
-  // end is the local copy of cursor_, so the loop keeps it in a register.
-  std::uint32_t* queued = rc_.data() - seg.first_cell;
+  // end is the local copy of cursor_, so the loop keeps it in a register. queued[k] is the
+  // k-th cell of this segment (never a pointer before rc_'s start: that is undefined).
+  std::uint32_t* queued = rc_.data();
   std::size_t end = cursor_;
   auto take = [&](std::uint32_t i, int r, int c, std::uint32_t mark) {
     label[i] = seg.id;
     // Plain stores into storage sized for the whole grid: no capacity checks per cell.
     cells[end] = i;
-    queued[end] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
+    queued[end - seg.first_cell] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
     ++end;
   };
   take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols, 0u);
@@ -205,7 +206,7 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
     // object's side in small steps.
     const std::uint8_t fi = f[i];
     const bool leaf = !(fi & kHasNormal);
-    const std::uint32_t rc = queued[k];
+    const std::uint32_t rc = queued[k - seg.first_cell];
     const bool outer_leaf = rc & kOuterLeafBit;
     const int r = rowOf(rc), c = colOf(rc);
     const std::uint32_t mark = leaf ? kOuterLeafBit : 0u;

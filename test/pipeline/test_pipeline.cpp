@@ -87,6 +87,7 @@ TEST(Pipeline, RejectsBadInputAndKeepsItsState) {
   Pipeline pipeline(configFor(sc));
   const Cloud::ConstPtr cloud = render(sc, 0.0);
   const auto good = pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 1.0);
+  const HeightGrid raw_before = pipeline.rawHeights();
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 1.0), Error);  // same stamp
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 0.5), Error);  // backwards
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, NAN), Error);
@@ -105,6 +106,11 @@ TEST(Pipeline, RejectsBadInputAndKeepsItsState) {
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, bad, 2.0), Error);
   EXPECT_THROW(pipeline.update(HeightGrid(GridGeometry(Position(0.f, 0.f), 0.02f, 10, 10)), 2.0), Error);
   EXPECT_EQ(pipeline.latest(), good);
+  // Nothing of the rejected frames reached the pipeline's state (the NaN-only cloud once
+  // overwrote the raw heights before it was rejected).
+  const HeightGrid& raw_after = pipeline.rawHeights();
+  EXPECT_TRUE(((raw_before.data() == raw_after.data()) || (raw_before.data().isNaN() && raw_after.data().isNaN())).all());
+  EXPECT_EQ(raw_after.countKnown(), raw_before.countKnown());
   EXPECT_NO_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 2.0));
   PipelineConfig c = configFor(sc);
   c.min_height = 3.f;

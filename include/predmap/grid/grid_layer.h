@@ -7,6 +7,7 @@
 #include <predmap/grid/types.h>
 
 #include <limits>
+#include <utility>
 
 namespace predmap {
 
@@ -39,6 +40,12 @@ public:
 
   Layer<T>& data() { return data_; }
   const Layer<T>& data() const { return data_; }
+
+  /// Exchanges geometry and storage with other (no copy, no allocation).
+  void swap(GridLayer& other) noexcept {
+    std::swap(geometry_, other.geometry_);
+    data_.swap(other.data_);
+  }
 
   T& operator()(int row, int col) { return data_(row, col); }
   const T& operator()(int row, int col) const { return data_(row, col); }

@@ -87,6 +87,7 @@ private:
   PredictionMapBuilder builder_;
   SnapshotPool<PredictionMapSet> pool_;
   HeightGrid raw_, filtered_;
+  HeightGrid projected_;  // a cloud's projection, swapped into raw_ only once it is accepted
   MaskGrid filled_;
   NormalGrid n_;
   SegmentationResult seg_;

@@ -30,8 +30,9 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   }
   p->projection.setSensorPose(sensor_pose);  // throws for a non-finite pose
   p->projection.setInputCloud(cloud);
-  p->projection.filter(raw_);
-  if (raw_.countKnown() == 0) {
+  // Into a scratch grid: a rejected cloud must leave the pipeline's state (raw_) unchanged.
+  p->projection.filter(projected_);
+  if (projected_.countKnown() == 0) {
     bool any_finite = false;
     for (const PointT& q : *cloud)
       if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) {
@@ -40,6 +41,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
       }
     if (!any_finite) throw Error("Pipeline::update: the cloud has no finite point (NaN only)");
   }
+  raw_.swap(projected_);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return runFromRaw(stamp, ms);
 }
