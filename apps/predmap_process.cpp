@@ -57,7 +57,8 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::
 
 void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
   o << "\"projection\": " << t.projection << ", \"median\": " << t.median
-    << ", \"shadow_filling\": " << t.shadow_filling << ", \"normals\": " << t.normals
+    << ", \"shadow_filling\": " << t.shadow_filling << ", \"hole_filling\": " << t.hole_filling
+    << ", \"normals\": " << t.normals
     << ", \"segmentation\": " << t.segmentation << ", \"detection\": " << t.detection
     << ", \"tracking\": " << t.tracking << ", \"prediction\": " << t.prediction << ", \"total\": " << t.total;
 }

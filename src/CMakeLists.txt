@@ -4,6 +4,7 @@ add_library(predmap
   filters/height_grid_projection.cpp
   filters/median_filter_3x3.cpp
   filters/shadow_filling.cpp
+  filters/hole_filling.cpp
   mapping/global_map.cpp
   mapping/level_pose.cpp
   segmentation/grid_normals.cpp

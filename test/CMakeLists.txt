@@ -8,6 +8,7 @@ add_executable(predmap_tests
   filters/test_grid_cloud.cpp
   filters/test_height_grid_projection.cpp
   filters/test_median_filter_3x3.cpp
+  filters/test_hole_filling.cpp
   segmentation/test_grid_normals.cpp
   segmentation/test_planar_segmentation.cpp
   tracking/test_assignment.cpp
@@ -133,3 +134,11 @@ if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
   add_test(NAME soak.short COMMAND predmap_soak ${PROJECT_SOURCE_DIR}/pcd/fig5 ${PROJECT_SOURCE_DIR}/pcd/fig5/poses.txt 5000)
   set_tests_properties(soak.short PROPERTIES TIMEOUT 300)
 endif()
+
+# The camera path's floor segmentation on a simulated sequence with ground truth, and as a
+# test on the bundled demo data: a floor of today's figures (docs/results.md).
+add_executable(predmap_eval_camera eval/predmap_eval_camera.cpp)
+target_link_libraries(predmap_eval_camera PRIVATE predmap)
+predmap_target_options(predmap_eval_camera)
+add_test(NAME camera.fig5_floor
+         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 80 --max-segments 120)

@@ -18,6 +18,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
   detection_.setParameters(config.detection);
   tracker_ = ObjectTracker(config.tracker, config.motion);
   builder_.setParameters(config.prediction);
+  holes_.setParameters(config.hole_filling);
   PredictionMapBuilder::checkGrid(config.prediction, config.grid);
 }
 
@@ -62,6 +63,8 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
     filled_.reset(config_.grid, 0);
   }
   times_.shadow_filling = lap();
+  holes_.fill(filtered_);
+  times_.hole_filling = lap();
   normals_.compute(filtered_, n_);
   times_.normals = lap();
   segmentation_.segment(filtered_, n_, seg_);
@@ -84,7 +87,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
     latest_ = snapshot;
   }
   times_.prediction = lap();
-  times_.total = times_.projection + times_.median + times_.shadow_filling + times_.normals +
+  times_.total = times_.projection + times_.median + times_.shadow_filling + times_.hole_filling + times_.normals +
                  times_.segmentation + times_.detection + times_.tracking + times_.prediction;
   return snapshot;
 }

@@ -184,29 +184,29 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
   Segment seg;
   seg.id = static_cast<std::uint32_t>(out.segments.size() + 1);
   seg.first_cell = static_cast<std::uint32_t>(cursor_);
-  // queued holds each taken cell's packed (row, col), so no cell index is ever divided;
-  // end is the local copy of cursor_, so the loop keeps it in a register. queued[k] is the
-  // k-th cell of this segment (never a pointer before rc_'s start: that is undefined).
+  // The segment's cells are counted from 0 in both arrays: seg_cells (its part of out.cells,
+  // which doubles as the breadth-first queue) and queued (each cell's packed (row, col), so
+  // no cell index is ever divided). n, a local, stays in a register.
+  std::uint32_t* seg_cells = cells + seg.first_cell;
   std::uint32_t* queued = rc_.data();
-  std::size_t end = cursor_;
+  std::size_t n = 0;
   auto take = [&](std::uint32_t i, int r, int c, std::uint32_t mark) {
     label[i] = seg.id;
     // Plain stores into storage sized for the whole grid: no capacity checks per cell.
-    cells[end] = i;
-    queued[end - seg.first_cell] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
-    ++end;
+    seg_cells[n] = i;
+    queued[n] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
+    ++n;
   };
   take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols, 0u);
-  // out.cells doubles as the breadth-first queue of this segment.
-  for (std::size_t k = seg.first_cell; k < end; ++k) {
-    const std::uint32_t i = cells[k];
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = seg_cells[k];
     // A cell without a normal is attached by height as a leaf. A leaf attached from a
     // surface cell may attach one more leaf (the grid's corners touch only border leaves),
     // which attaches nothing: chains of leaves along a shadow's rim cannot climb an
     // object's side in small steps.
     const std::uint8_t fi = f[i];
     const bool leaf = !(fi & kHasNormal);
-    const std::uint32_t rc = queued[k - seg.first_cell];
+    const std::uint32_t rc = queued[k];
     const bool outer_leaf = rc & kOuterLeafBit;
     const int r = rowOf(rc), c = colOf(rc);
     const std::uint32_t mark = leaf ? kOuterLeafBit : 0u;
@@ -225,7 +225,7 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
     if (r > 0) visit(i - cols, r - 1, c, f[i - cols] & kGrowDown);
     if (r + 1 < rows) visit(i + cols, r + 1, c, fi & kGrowDown);
   }
-  cursor_ = end;
+  cursor_ += n;
   finishSegment(grid, seg, true, out);
   out.segments.push_back(seg);
 }

@@ -41,6 +41,7 @@ void addStageCounters(benchmark::State& state, const predmap::StageTimes& sum, d
   state.counters["projection_ms"] = avg(sum.projection);
   state.counters["median_ms"] = avg(sum.median);
   state.counters["shadow_ms"] = avg(sum.shadow_filling);
+  state.counters["holes_ms"] = avg(sum.hole_filling);
   state.counters["normals_ms"] = avg(sum.normals);
   state.counters["segmentation_ms"] = avg(sum.segmentation);
   state.counters["detection_ms"] = avg(sum.detection);
@@ -52,6 +53,7 @@ void addStageCounters(benchmark::State& state, const predmap::StageTimes& sum, d
 
 void accumulate(predmap::StageTimes& sum, const predmap::StageTimes& t) {
   sum.projection += t.projection, sum.median += t.median, sum.shadow_filling += t.shadow_filling;
+  sum.hole_filling += t.hole_filling;
   sum.normals += t.normals, sum.segmentation += t.segmentation, sum.detection += t.detection;
   sum.tracking += t.tracking, sum.prediction += t.prediction, sum.total += t.total;
 }

@@ -4,6 +4,7 @@
 // segmentation; then compare with the recording's labels. Shared by the unit test and
 // predmap_eval_real.
 #include <predmap/filters/height_grid_projection.h>
+#include <predmap/filters/hole_filling.h>
 #include <predmap/filters/median_filter_3x3.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/mapping/level_pose.h>
@@ -53,6 +54,7 @@ RealSegmentation segmentRecording(const pcl::PointCloud<PointT>& cloud, float re
   predmap::HeightGrid raw;
   proj.filter(raw);
   predmap::MedianFilter3x3().filter(raw, out.heights);
+  predmap::HoleFilling().fill(out.heights);  // as the Pipeline does
   predmap::NormalGrid n;
   predmap::GridNormals().compute(out.heights, n);
   predmap::PlanarSegmentation().segment(out.heights, n, out.result);

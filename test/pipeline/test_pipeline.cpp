@@ -46,11 +46,11 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
   // The tall box's shadow was filled from the global map.
   EXPECT_GT((pipeline.filledCells().data() != 0).count(), 100);
   const StageTimes& t = pipeline.timings();
-  for (const double ms : {t.projection, t.median, t.shadow_filling, t.normals, t.segmentation, t.detection,
-                          t.tracking, t.prediction})
+  for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals, t.segmentation,
+                          t.detection, t.tracking, t.prediction})
     EXPECT_GE(ms, 0.0);
   EXPECT_GT(t.projection, 0.0);
-  EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.normals + t.segmentation + t.detection +
+  EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.hole_filling + t.normals + t.segmentation + t.detection +
                            t.tracking + t.prediction, 1e-9);
 }
 

@@ -80,6 +80,7 @@ private:
   std::unique_ptr<ProjectorBase> projector_;  // the projection of the last point type
   MedianFilter3x3 median_;
   ShadowFilling shadow_;
+  HoleFilling holes_;
   GridNormals normals_;
   PlanarSegmentation segmentation_;
   ObjectDetection detection_;

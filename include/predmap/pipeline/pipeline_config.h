@@ -2,6 +2,7 @@
 /// \file pipeline_config.h
 /// \brief PipelineConfig: every stage's parameters, with defaults, in one struct; and the
 /// per-stage times of a cycle.
+#include <predmap/filters/hole_filling.h>
 #include <predmap/grid/grid_geometry.h>
 #include <predmap/prediction/prediction_map_builder.h>
 #include <predmap/segmentation/planar_segmentation.h>
@@ -21,6 +22,9 @@ struct PipelineConfig {
   /// Fill unknown cells from the global map (when one is set) and use its raster for the
   /// cells that removed dynamic objects uncover.
   bool shadow_filling = true;
+  /// Bridge short gaps of unknown cells within a surface (sparse far rays) before normals;
+  /// max_gap = 0 turns it off.
+  HoleFilling::Parameters hole_filling;
   PlanarSegmentation::Parameters segmentation;
   ObjectDetection::Parameters detection;
   ObjectTracker::Parameters tracker;
@@ -30,8 +34,8 @@ struct PipelineConfig {
 
 /// Wall-clock time of each stage of one cycle, milliseconds.
 struct StageTimes {
-  double projection = 0, median = 0, shadow_filling = 0, normals = 0, segmentation = 0,
-         detection = 0, tracking = 0, prediction = 0, total = 0;
+  double projection = 0, median = 0, shadow_filling = 0, hole_filling = 0, normals = 0,
+         segmentation = 0, detection = 0, tracking = 0, prediction = 0, total = 0;
 };
 
 }  // namespace predmap
