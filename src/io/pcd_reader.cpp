@@ -42,7 +42,13 @@ std::string_view nextLine(std::string_view text, std::size_t& pos) {
 class Complaint {
 public:
   explicit Complaint(const std::string& name) : prefix_("cannot read '" + name + "' as a PCD file: ") {}
-  [[noreturn]] void operator()(const std::string& what) const { throw Error(prefix_ + what); }
+  [[noreturn]] void operator()(const std::string& what) const {
+    // A hostile file's bytes end up in the message: keep it one printable, short line.
+    std::string text = what.substr(0, 300);
+    for (char& ch : text)
+      if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) == 0x7f) ch = '?';
+    throw Error(prefix_ + text);
+  }
 
 private:
   std::string prefix_;

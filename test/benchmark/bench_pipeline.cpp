@@ -86,12 +86,14 @@ void BM_FullCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_FullCycle)->Arg(100)->Arg(200)->Arg(300)->Arg(400)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-// The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid.
+// The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid;
+// the argument: 1 with hole filling (the default), 0 without.
 void BM_FullCycleFromCloud(benchmark::State& state) {
   const auto sc = predmap::sim::fig5Scenario();
   const predmap::sim::Simulation sim(sc.scene);
   predmap::PipelineConfig config;
   config.grid = sc.grid;
+  if (state.range(0) == 0) config.hole_filling.max_gap = 0;
   std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
   for (int f = 0; f <= kWarmup; ++f) {
     auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
@@ -113,7 +115,7 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   }
   addStageCounters(state, sum, cycles, *set);
 }
-BENCHMARK(BM_FullCycleFromCloud)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullCycleFromCloud)->Arg(1)->Arg(0)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
