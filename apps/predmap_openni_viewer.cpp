@@ -4,6 +4,7 @@
 // positions, or, with --headless, status lines and PNGs are written instead.
 #include "cli.h"
 #include "frame_mailbox.h"
+#include "input_files.h"
 #include "pcd_replay_grabber.h"
 #include "viewer_options.h"
 
@@ -68,15 +69,11 @@ using Options = predmap_apps::ViewerOptions;
 std::shared_ptr<pcl::Grabber> makeGrabber(const Options& o) {
   if (o.source == Options::Source::Replay) {
     std::vector<std::string> files;
-    if (!fs::is_directory(o.path)) throw predmap::Error("--replay '" + o.path + "' is not a directory");
-    for (const auto& e : fs::directory_iterator(o.path))
-      if (e.path().extension() == ".pcd") files.push_back(e.path().string());
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw predmap::Error("--replay '" + o.path + "' holds no .pcd files");
+    for (const auto& f : predmap_apps::pcdFilesIn(o.path, "--replay")) files.push_back(f.string());
     return std::make_shared<predmap_apps::PcdReplayGrabber>(files, o.rate, o.loop, o.stop_on_bad_frame);
   }
   if (o.source == Options::Source::Oni) {
-    if (!fs::is_regular_file(o.path)) throw predmap::Error("--oni '" + o.path + "' is not a file");
+    if (!predmap_apps::isRegularFile(o.path)) throw predmap::Error("--oni '" + o.path + "' is not a file");
     return std::make_shared<pcl::ONIGrabber>(o.path, o.loop, true);
   }
   try {

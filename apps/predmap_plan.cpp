@@ -2,6 +2,7 @@
 // of a PCD sequence, prints it, and writes a JSON of the footsteps and a PNG of the plan
 // over the predicted footprints (like the paper's Figs. 11 and 12).
 #include "cli.h"
+#include "input_files.h"
 #include "output_files.h"
 #include "plan_options.h"
 
@@ -70,12 +71,7 @@ PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double secon
 // Runs the pipeline over the PCDs of dir; a bad file is skipped with a message (a
 // directory without one good file is an error).
 PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps, bool stop_on_bad_frame) {
-  std::vector<fs::path> files;
-  if (!fs::is_directory(dir)) throw Error("--pcd '" + dir + "' is not a directory");
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".pcd") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw Error("directory '" + dir + "' holds no .pcd files");
+  const std::vector<fs::path> files = predmap_apps::pcdFilesIn(dir, "--pcd");
   Pipeline pipeline;
   PredictionMapSet::ConstPtr set;
   std::size_t skipped = 0;

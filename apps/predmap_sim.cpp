@@ -132,7 +132,8 @@ void writeHeader(std::ostream& j, const sim::Scenario& sc, const Options& o) {
 void run(const Options& o) {
   const sim::Scenario sc = sim::scenarioByName(o.scenario, o.seed);
   const fs::path out(o.out);
-  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
+  std::error_code exists_ec, empty_ec;
+  if (fs::exists(out, exists_ec) && !(fs::is_directory(out, exists_ec) && fs::is_empty(out, empty_ec) && !empty_ec))
     throw Error("--out '" + o.out + "' exists and is not an empty directory");
   const fs::path tmp = out.string() + ".partial";
   std::error_code ec;

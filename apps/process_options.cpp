@@ -1,6 +1,7 @@
 #include "process_options.h"
 
 #include "cli.h"
+#include "input_files.h"
 
 #include <predmap/common/error.h>
 #include <predmap/pipeline/pipeline.h>
@@ -88,24 +89,16 @@ Eigen::Isometry3f poseFromXyzRpy(const std::vector<double>& v) {
 }
 
 std::vector<fs::path> inputFiles(const std::string& input) {
-  std::vector<fs::path> files;
-  if (fs::is_directory(input)) {
-    for (const auto& e : fs::directory_iterator(input))
-      if (e.is_regular_file() && e.path().extension() == ".pcd") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw predmap::Error("directory '" + input + "' holds no .pcd files");
-  } else if (fs::is_regular_file(input)) {
-    files.emplace_back(input);
-  } else {
-    throw predmap::Error("INPUT '" + input + "' is neither a file nor a directory");
-  }
-  return files;
+  if (isDirectory(input)) return pcdFilesIn(input, "INPUT directory");
+  if (isRegularFile(input)) return {fs::path(input)};
+  throw predmap::Error("INPUT '" + input.substr(0, 200) + "' is neither a file nor a directory");
 }
 
 }  // namespace
 
 std::vector<StampedPose> readPosesFile(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw predmap::Error("the poses file '" + path + "' is not a regular file");
+  if (!isRegularFile(path))
+    throw predmap::Error("the poses file '" + path.substr(0, 200) + "' is not a regular file");
   std::ifstream in(path);
   if (!in) throw predmap::Error("cannot read the poses file '" + path + "'");
   std::vector<StampedPose> poses;

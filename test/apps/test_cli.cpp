@@ -74,6 +74,10 @@ TEST(Cli, ProcessOptions) {
   expectError(parse, {pcd, "--out", "o", "--bogus"}, "--bogus");
   expectError(parse, {pcd, "--out", "o", "--poses", pcd}, "not a regular file");
   expectError(parse, {pcd, "--out", "o", "--resolution", "0.001", "--inflation", "1"}, "cells");
+  // Found by the options fuzzer: a path too long for the OS threw std::filesystem_error.
+  const std::string long_path(5000, 'a');
+  expectError(parse, {long_path, "--out", "o"}, "neither a file nor a directory");
+  expectError(parse, {pcd, "--out", "o", "--poses", long_path}, "not a regular file");
 }
 
 TEST(Cli, SimPlanViewerOptions) {
