@@ -101,8 +101,8 @@ HeaderLines readHeaderLines(std::string_view file, std::size_t& pos, const Compl
   std::vector<std::string> seen;
   constexpr std::size_t kMaxHeaderBytes = 1 << 16;
   for (int line_no = 1; pos < file.size(); ++line_no) {
-    if (pos > kMaxHeaderBytes) fail("no DATA line in the first 64 KiB (not a PCD file?)");
     const std::string_view line = nextLine(file, pos);
+    if (pos > kMaxHeaderBytes) fail("no DATA line in the first 64 KiB (not a PCD file?)");
     const auto t = tokens(line);
     if (t.empty() || t[0].front() == '#') continue;
     const std::string key(t[0]);
