@@ -133,10 +133,19 @@ HeaderLines readHeaderLines(std::string_view file, std::size_t& pos, const Compl
   fail("the header has no DATA line (not a PCD file, or cut short)");
 }
 
-// Fields, offsets and point_step from FIELDS / SIZE / TYPE / COUNT; '_' (padding) fields
-// keep their bytes but are not listed.
+// One field's place in a point, in FIELDS order, '_' padding included: what the body
+// decoders need beyond the PCL layout (which leaves padding out).
+struct Column {
+  std::size_t offset, size, count;
+  std::uint8_t datatype;
+  bool padding;
+  std::size_t bytes() const { return size * count; }
+};
+
+// Fields, offsets and point_step from FIELDS / SIZE / TYPE / COUNT, and the columns; '_'
+// (padding) fields keep their bytes but are not listed in the layout.
 void buildLayout(const HeaderLines& h, const PcdLimits& limits, pcl::PCLPointCloud2& layout,
-                 const Complaint& fail) {
+                 std::vector<Column>& cols, const Complaint& fail) {
   const std::size_t n = h.fields.size();
   if (n == 0) fail("FIELDS is missing or empty");
   if (n > limits.max_fields) fail("FIELDS lists " + std::to_string(n) + " fields (at most " +
@@ -153,6 +162,7 @@ void buildLayout(const HeaderLines& h, const PcdLimits& limits, pcl::PCLPointClo
     if (count == 0 || count > limits.max_count)
       fail("COUNT " + std::to_string(count) + " of field '" + name + "' is outside 1.." + std::to_string(limits.max_count));
     const std::uint8_t datatype = datatypeOf(h.types[i], size, name, fail);
+    cols.push_back({offset, size, count, datatype, name == "_"});
     if (name != "_") {
       const bool duplicate = std::any_of(layout.fields.begin(), layout.fields.end(),
                                          [&](const Field& f) { return f.name == name; });
@@ -248,44 +258,21 @@ bool storeAscii(std::string_view token, std::uint8_t datatype, std::uint8_t* dst
   return true;
 }
 
-// The data bytes each field takes per point, '_' padding included, in FIELDS order.
-struct Column {
-  std::size_t offset, bytes;
-  bool padding;
-};
-
-std::vector<Column> columns(const HeaderLines& h, const Complaint& fail) {
-  std::vector<Column> cols;
-  std::size_t offset = 0;
-  for (std::size_t i = 0; i < h.fields.size(); ++i) {
-    const std::size_t bytes = toUnsigned(h.sizes[i], "SIZE", fail) *
-                              (h.has_counts ? toUnsigned(h.counts[i], "COUNT", fail) : 1);
-    cols.push_back({offset, bytes, h.fields[i] == "_"});
-    offset += bytes;
-  }
-  return cols;
-}
-
-void readAscii(std::string_view body, const HeaderLines& h, pcl::PCLPointCloud2& blob, const Complaint& fail) {
+void readAscii(std::string_view body, const std::vector<Column>& cols, pcl::PCLPointCloud2& blob,
+               const Complaint& fail) {
   const std::size_t points = static_cast<std::size_t>(blob.width) * blob.height;
-  std::size_t elements = 0;  // tokens per line, padding fields included (written as zeros)
-  for (std::size_t i = 0; i < h.fields.size(); ++i) elements += h.has_counts ? toUnsigned(h.counts[i], "COUNT", fail) : 1;
+  std::vector<std::uint8_t> types;  // per token: datatype, or 0 for padding (left zero)
+  std::vector<std::size_t> offsets;
+  for (const Column& c : cols)
+    for (std::size_t k = 0; k < c.count; ++k)
+      types.push_back(c.padding ? 0 : c.datatype), offsets.push_back(c.offset + k * c.size);
+  const std::size_t elements = types.size();  // tokens per line
   // Each value takes at least one byte: a short file cannot make us allocate for points it
   // does not hold.
   if (points > (body.size() + 1) / elements)
     fail("DATA ascii holds at most " + std::to_string(body.size()) + " bytes, too few for " + std::to_string(points) +
          " points (file truncated?)");
   blob.data.assign(points * blob.point_step, 0);
-  std::vector<std::uint8_t> types;  // per token: datatype, or 0 for padding
-  std::vector<std::size_t> offsets;
-  std::size_t offset = 0;
-  for (std::size_t i = 0; i < h.fields.size(); ++i) {
-    const std::uint64_t count = h.has_counts ? toUnsigned(h.counts[i], "COUNT", fail) : 1;
-    const std::uint64_t size = toUnsigned(h.sizes[i], "SIZE", fail);
-    const std::uint8_t dt = h.fields[i] == "_" ? 0 : datatypeOf(h.types[i], size, std::string(h.fields[i]), fail);
-    for (std::uint64_t k = 0; k < count; ++k) types.push_back(dt), offsets.push_back(offset + k * size);
-    offset += size * count;
-  }
   std::size_t pos = 0, point = 0;
   for (int line_no = 1; pos < body.size(); ++line_no) {
     const auto t = tokens(nextLine(body, pos));
@@ -319,7 +306,7 @@ void readCompressed(std::string_view body, const std::vector<Column>& cols, pcl:
                     const Complaint& fail) {
   const std::size_t points = static_cast<std::size_t>(blob.width) * blob.height;
   std::size_t packed_step = 0;
-  for (const Column& c : cols) packed_step += c.padding ? 0 : c.bytes;
+  for (const Column& c : cols) packed_step += c.padding ? 0 : c.bytes();
   if (body.size() < 8) fail("DATA binary_compressed has no size fields (file truncated?)");
   std::uint32_t compressed = 0, uncompressed = 0;
   std::memcpy(&compressed, body.data(), 4);
@@ -345,8 +332,8 @@ void readCompressed(std::string_view body, const std::vector<Column>& cols, pcl:
   const std::uint8_t* src = packed.data();
   for (const Column& c : cols) {
     if (c.padding) continue;
-    for (std::size_t i = 0; i < points; ++i, src += c.bytes)
-      std::memcpy(blob.data.data() + i * blob.point_step + c.offset, src, c.bytes);
+    for (std::size_t i = 0; i < points; ++i, src += c.bytes())
+      std::memcpy(blob.data.data() + i * blob.point_step + c.offset, src, c.bytes());
   }
 }
 
@@ -366,13 +353,16 @@ bool allXyzFinite(const pcl::PCLPointCloud2& blob) {
 
 }  // namespace
 
-PcdHeader parsePcdHeader(std::string_view file, const std::string& name, const PcdLimits& limits) {
-  const Complaint fail(name);
+namespace {
+
+// The validated header and the columns, from one pass over the header lines.
+PcdHeader parseHeader(std::string_view file, const PcdLimits& limits, std::vector<Column>& cols,
+                      const Complaint& fail) {
   if (file.empty()) fail("the file is empty");
   PcdHeader out;
   std::size_t pos = 0;
   const HeaderLines h = readHeaderLines(file, pos, fail);
-  buildLayout(h, limits, out.layout, fail);
+  buildLayout(h, limits, out.layout, cols, fail);
   readDimensions(h, limits, out.layout, fail);
   readViewpoint(h, out, fail);
   if (h.data == "ascii") out.data = PcdHeader::Data::Ascii;
@@ -383,19 +373,24 @@ PcdHeader parsePcdHeader(std::string_view file, const std::string& name, const P
   return out;
 }
 
+}  // namespace
+
+PcdHeader parsePcdHeader(std::string_view file, const std::string& name, const PcdLimits& limits) {
+  std::vector<Column> cols;
+  return parseHeader(file, limits, cols, Complaint(name));
+}
+
 void parsePcd(std::string_view file, const std::string& name, pcl::PCLPointCloud2& blob, Eigen::Vector4f& origin,
               Eigen::Quaternionf& orientation, const PcdLimits& limits) {
   const Complaint fail(name);
-  PcdHeader header = parsePcdHeader(file, name, limits);
-  // The header lines again, for the per-field sizes the body decoders need.
-  std::size_t pos = 0;
-  const HeaderLines h = readHeaderLines(file, pos, fail);
+  std::vector<Column> cols;
+  PcdHeader header = parseHeader(file, limits, cols, fail);
   const std::string_view body = file.substr(header.body_offset);
   pcl::PCLPointCloud2 out = std::move(header.layout);
   switch (header.data) {
-    case PcdHeader::Data::Ascii: readAscii(body, h, out, fail); break;
+    case PcdHeader::Data::Ascii: readAscii(body, cols, out, fail); break;
     case PcdHeader::Data::Binary: readBinary(body, out, fail); break;
-    case PcdHeader::Data::BinaryCompressed: readCompressed(body, columns(h, fail), out, fail); break;
+    case PcdHeader::Data::BinaryCompressed: readCompressed(body, cols, out, fail); break;
   }
   out.is_dense = allXyzFinite(out);
   blob = std::move(out);
