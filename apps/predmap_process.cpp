@@ -60,7 +60,8 @@ void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
     << ", \"shadow_filling\": " << t.shadow_filling << ", \"hole_filling\": " << t.hole_filling
     << ", \"normals\": " << t.normals
     << ", \"segmentation\": " << t.segmentation << ", \"detection\": " << t.detection
-    << ", \"tracking\": " << t.tracking << ", \"prediction\": " << t.prediction << ", \"total\": " << t.total;
+    << ", \"tracking\": " << t.tracking << ", \"prediction\": " << t.prediction << ", \"mapping\": " << t.mapping
+    << ", \"total\": " << t.total;
 }
 
 // summary.json: the processed frames with their stage times, the skipped ones with the

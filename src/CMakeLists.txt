@@ -6,6 +6,7 @@ add_library(predmap
   filters/shadow_filling.cpp
   filters/hole_filling.cpp
   mapping/global_map.cpp
+  mapping/global_map_integration.cpp
   mapping/level_pose.cpp
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp

@@ -21,6 +21,7 @@ add_executable(predmap_tests
   sim/test_scenarios.cpp
   io/test_grid_png.cpp
   mapping/test_global_map.cpp
+  mapping/test_global_map_online.cpp
   mapping/test_level_pose.cpp
   io/test_pcd_file.cpp
   io/test_pcd_reader.cpp

@@ -20,6 +20,47 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
   builder_.setParameters(config.prediction);
   holes_.setParameters(config.hole_filling);
   PredictionMapBuilder::checkGrid(config.prediction, config.grid);
+  const GlobalMapping& m = config.mapping;
+  if (m.enabled) {
+    if (!(m.resolution >= config.grid.resolution() / 4 && m.resolution <= 10 * config.grid.resolution()))
+      detail::throwInvalid("Pipeline", "config.mapping.resolution", m.resolution,
+                           "must be within [a quarter of a cell, 10 cells]");
+    if (m.every < 1 || m.every > 100000)
+      detail::throwInvalid("Pipeline", "config.mapping.every", m.every, "must be in [1, 100000]");
+    if (!(m.exclude_margin >= 0.f && m.exclude_margin <= 1.f))
+      detail::throwInvalid("Pipeline", "config.mapping.exclude_margin", m.exclude_margin, "must be in [0, 1] m");
+    if (!(m.max_jump > 0.f) || !(m.max_jump_deg > 0.f) || !std::isfinite(m.max_jump) || !std::isfinite(m.max_jump_deg))
+      throw Error("Pipeline: config.mapping.max_jump and max_jump_deg must be finite and > 0");
+    GlobalMap(m.resolution).setOccupancy(m.occupancy);  // throws for a bad model
+  }
+}
+
+void Pipeline::setGlobalMap(GlobalMap::Ptr map) {
+  if (map) {
+    const double cell = config_.grid.resolution();
+    if (!(map->resolution() >= cell / 4 && map->resolution() <= 10 * cell)) {
+      std::ostringstream s;
+      s << "Pipeline::setGlobalMap: the map's voxels (" << map->resolution() << " m) do not fit the grid's " << cell
+        << " m cells: they must be within [" << cell / 4 << ", " << 10 * cell << "] m";
+      throw Error(s.str());
+    }
+  }
+  map_ = std::move(map);
+}
+
+bool Pipeline::shouldIntegrate(const Eigen::Isometry3f& pose) {
+  if (!config_.mapping.enabled) return false;
+  const bool due = cloud_frames_++ % static_cast<std::size_t>(config_.mapping.every) == 0;
+  bool jumped = false;
+  if (has_last_pose_) {
+    const Eigen::Isometry3f delta = last_pose_.inverse() * pose;
+    const float angle = Eigen::AngleAxisf(delta.linear()).angle() * 180.f / static_cast<float>(M_PI);
+    jumped = delta.translation().norm() > config_.mapping.max_jump || angle > config_.mapping.max_jump_deg;
+  }
+  last_pose_ = pose;
+  has_last_pose_ = true;
+  if (jumped) ++jumped_frames_;
+  return due && !jumped;
 }
 
 void Pipeline::checkStamp(double stamp) const {
@@ -36,10 +77,11 @@ PredictionMapSet::ConstPtr Pipeline::update(const HeightGrid& raw, double stamp)
     throw Error("Pipeline::update: the grid's geometry is not the configured one");
   checkStamp(stamp);
   if (&raw != &raw_) raw_ = raw;
-  return runFromRaw(stamp, 0.0);
+  return runFromRaw(stamp, 0.0, nullptr);
 }
 
-PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_ms) {
+PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_ms,
+                                                const Eigen::Isometry3f* integrate_from) {
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   const auto lap = [&t]() {
@@ -54,6 +96,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
     median_.filter(raw_, filtered_);
   else
     filtered_ = raw_;
+  if (integrate_from) measured_ = filtered_;  // before the fills: only measurements are mapped
   times_.median = lap();
   const HeightGrid* raster = nullptr;
   if (map_ && config_.shadow_filling) {
@@ -87,9 +130,39 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
     latest_ = snapshot;
   }
   times_.prediction = lap();
+  if (integrate_from) {
+    integrate(integrate_from->translation());
+    times_.mapping = lap();
+  }
   times_.total = times_.projection + times_.median + times_.shadow_filling + times_.hole_filling + times_.normals +
-                 times_.segmentation + times_.detection + times_.tracking + times_.prediction;
+                 times_.segmentation + times_.detection + times_.tracking + times_.prediction + times_.mapping;
   return snapshot;
+}
+
+void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
+  const GlobalMapping& m = config_.mapping;
+  if (!map_) {
+    map_ = std::make_shared<GlobalMap>(m.resolution);
+    map_->setOccupancy(m.occupancy);
+  }
+  // Leave out every object whose track is not confirmed static, grown by the margin: the
+  // cells of a moving object must not become static obstacles.
+  const GridGeometry& g = config_.grid;
+  exclude_.reset(g, 0);
+  const int grow = static_cast<int>(std::ceil(m.exclude_margin / g.resolution()));
+  const std::vector<int>& assigned = tracker_.objectTracks();
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    const int t = i < assigned.size() ? assigned[i] : -1;
+    if (t >= 0 && tracker_.tracks()[static_cast<std::size_t>(t)].model.kind == MotionModel::Kind::Static) continue;
+    const Object& o = objects_[i];
+    for (const Object::Cell& c : o.cells) {
+      const int r0 = std::max(0, o.cell.x() + c.dr - grow), r1 = std::min(g.rows() - 1, o.cell.x() + c.dr + grow);
+      const int c0 = std::max(0, o.cell.y() + c.dc - grow), c1 = std::min(g.cols() - 1, o.cell.y() + c.dc + grow);
+      for (int r = r0; r <= r1; ++r) std::fill(exclude_.row(r) + c0, exclude_.row(r) + c1 + 1, std::uint8_t{1});
+    }
+  }
+  map_->integrateHeights(measured_, &exclude_, sensor_origin, config_.min_height, config_.max_height, m.integration);
+  ++integrated_frames_;
 }
 
 PredictionMapSet::ConstPtr Pipeline::latest() const {
@@ -99,6 +172,8 @@ PredictionMapSet::ConstPtr Pipeline::latest() const {
 
 void Pipeline::reset() {
   tracker_.reset();
+  cloud_frames_ = 0;
+  has_last_pose_ = false;
   last_stamp_ = -std::numeric_limits<double>::infinity();
   std::lock_guard<std::mutex> lock(latest_mutex_);
   latest_.reset();

@@ -7,6 +7,7 @@ add_executable(predmap_bench
   bench_tracking.cpp
   bench_pipeline.cpp
   bench_io.cpp
+  bench_mapping.cpp
 )
 target_link_libraries(predmap_bench PRIVATE predmap benchmark::benchmark)
 target_include_directories(predmap_bench PRIVATE ${PROJECT_SOURCE_DIR}/test)

@@ -6,6 +6,8 @@
 #include <predmap/sim/static_map.h>
 #include <predmap/sim/top_view.h>
 
+#include <octomap/OcTree.h>
+
 #include "test_helpers.h"
 
 #include <gtest/gtest.h>

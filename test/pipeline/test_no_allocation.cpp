@@ -53,37 +53,62 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) {
 
 using namespace predmap;
 
-TEST(PipelineAllocation, NoHeapAllocationPerCycleAfterTheFirst) {
+namespace {
+
+// Runs the fig5 clouds from frame 0; counts the heap allocations of each cycle from frame
+// `from` on. A reader holds one snapshot throughout and picks up a new one every third
+// cycle, as a planner would; so the pool needs three slots (published, held, being built).
+// The first cycles fill them and size every buffer to the scene.
+struct Allocations {
+  long cycles = 0, total = 0;
+};
+
+Allocations countAllocations(Pipeline& pipeline, int from, int to, bool expect_none) {
   const sim::Scenario sc = sim::fig5Scenario();
   const sim::Simulation sim(sc.scene);
-  std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
-  for (int f = 0; f < 30; ++f) {
-    auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *c);
-    clouds.push_back(c);
+  PredictionMapSet::ConstPtr held;
+  Allocations a;
+  for (int f = 0; f < to; ++f) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *cloud);
+    const long before = g_allocations.load();
+    auto set = pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, f / 30.0);
+    const long n = g_allocations.load() - before;
+    if (f % 3 == 0) held = set;  // the reader picks up a new snapshot now and then
+    if (f < from) continue;
+    a.cycles += n > 0;
+    a.total += n;
+    if (expect_none) {
+      EXPECT_EQ(n, 0) << "frame " << f << ": " << n << " heap allocations";
+    }
   }
+  return a;
+}
+
+}  // namespace
+
+// With a given global map and no online mapping: nothing allocates after the first cycles.
+TEST(PipelineAllocation, NoHeapAllocationPerCycleAfterTheFirst) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  PipelineConfig config;
+  config.grid = sc.grid;
+  config.mapping.enabled = false;
+  Pipeline pipeline(config);
+  pipeline.setGlobalMap(std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
+  EXPECT_EQ(countAllocations(pipeline, 10, 30, true).cycles, 0);
+  EXPECT_GT(g_allocations.load(), 0);  // the counter works: the set-up allocated
+}
+
+// Online mapping allocates only while the map grows (new voxels, the boxes that come to
+// rest joining it); once the scene is mapped, a rare new voxel (depth noise) is all: no
+// scratch buffer of the integration is allocated per frame (that would be 15 cycles here).
+TEST(PipelineAllocation, OnlineMappingStopsAllocatingOnceTheSceneIsMapped) {
+  const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig config;
   config.grid = sc.grid;
   Pipeline pipeline(config);
-  pipeline.setGlobalMap(std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
-  // A reader holds one snapshot throughout and picks up a new one every third cycle, as a
-  // planner would; so the pool needs three slots (published, held, being built). The first
-  // cycles fill them and size every buffer to the scene.
-  PredictionMapSet::ConstPtr held;
-  long cycles_with_allocation = 0;
-  for (int f = 0; f < 30; ++f) {
-    if (f < 10) {
-      auto set = pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
-      if (f % 3 == 0) held = set;
-      continue;
-    }
-    const long before = g_allocations.load();
-    auto set = pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
-    const long n = g_allocations.load() - before;
-    if (f % 3 == 0) held = set;  // the reader picks up a new snapshot now and then
-    cycles_with_allocation += n > 0;
-    EXPECT_EQ(n, 0) << "frame " << f << ": " << n << " heap allocations";
-  }
-  EXPECT_EQ(cycles_with_allocation, 0);
-  EXPECT_GT(g_allocations.load(), 0);  // the counter works: the set-up allocated
+  const Allocations a = countAllocations(pipeline, 60, 90, false);
+  EXPECT_LE(a.cycles, 2);
+  EXPECT_LE(a.total, 10);
+  EXPECT_EQ(pipeline.integratedFrames(), 45u) << "every second frame";
 }

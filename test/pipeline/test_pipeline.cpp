@@ -46,12 +46,12 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
   // The tall box's shadow was filled from the global map.
   EXPECT_GT((pipeline.filledCells().data() != 0).count(), 100);
   const StageTimes& t = pipeline.timings();
-  for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals, t.segmentation,
+  for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals, t.segmentation, t.mapping,
                           t.detection, t.tracking, t.prediction})
     EXPECT_GE(ms, 0.0);
   EXPECT_GT(t.projection, 0.0);
   EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.hole_filling + t.normals + t.segmentation + t.detection +
-                           t.tracking + t.prediction, 1e-9);
+                           t.tracking + t.prediction + t.mapping, 1e-9);
 }
 
 TEST(Pipeline, OtherPointTypesGoThroughTheSamePath) {

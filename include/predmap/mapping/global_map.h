@@ -1,11 +1,11 @@
 #pragma once
 /// \file global_map.h
-/// \brief GlobalMap: the static world as an OctoMap OcTree, built from clouds at a low
-/// rate, and the height raster that fills the local grid's unknown cells.
+/// \brief GlobalMap: the static world as an OctoMap OcTree, built from clouds or online from
+/// the pipeline's height grids, and the height raster that fills the local grid's unknown
+/// cells. OctoMap stays behind a pimpl: this header does not include it.
 
 #include <predmap/grid/grid_layer.h>
 
-#include <octomap/OcTree.h>
 #include <pcl/point_cloud.h>
 
 #include <Eigen/Geometry>
@@ -14,78 +14,125 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
+
+namespace octomap {
+class OcTree;
+}
 
 namespace predmap {
 
-/// An occupancy OcTree of the static environment. Mapping runs at a low rate (insert a
-/// cloud now and then); the per-cycle query is heightRaster(), cached per window.
+/// An occupancy OcTree of the static environment, with, per voxel that measurements ended
+/// in, the mean measured height (so the raster is as precise as the measurements, not
+/// quantized to voxel centres). The per-cycle query is heightRaster(), kept current
+/// incrementally: an integration updates only the columns it changed.
 class GlobalMap {
 public:
   using Ptr = std::shared_ptr<GlobalMap>;
   using ConstPtr = std::shared_ptr<const GlobalMap>;
+
+  /// Occupancy update model (probabilities, OctoMap's log-odds with clamping). The
+  /// defaults make a voxel that stops being measured free after 4 observations that see
+  /// through it (clamp_max 0.8 -> 1.39 log-odds, a miss -0.41), and a new surface occupied
+  /// at its first hit.
+  struct Occupancy {
+    double prob_hit = 0.7;
+    double prob_miss = 0.4;
+    double clamp_min = 0.12;
+    double clamp_max = 0.8;
+  };
+
+  /// Online integration of a height grid (integrateHeights).
+  struct Integration {
+    /// A voxel on a ray is seen through only if its bottom is this far above the ray's
+    /// end, metres: protects the surface the ray ends on from grazing rays (noise).
+    float clear_margin = 0.03f;
+    /// Cells farther than this from the sensor are not integrated (depth noise grows with
+    /// the square of the range), metres; <= 0: no limit.
+    double max_range = 4.5;
+  };
+
+  /// What one integrateHeights did.
+  struct IntegrationStats {
+    std::size_t columns = 0;  ///< voxel columns that received a measurement (rays cast)
+    std::size_t cleared = 0;  ///< occupied voxels that the rays saw through (misses)
+    std::size_t freed = 0;    ///< of those, the ones that became free
+  };
 
   /// An empty map with the given voxel size (metres). Throws predmap::Error if not > 0.
   explicit GlobalMap(double resolution = 0.05);
   /// Deep copies (the tree is copied); moves are cheap.
   GlobalMap(const GlobalMap& other);
   GlobalMap& operator=(const GlobalMap& other);
-  GlobalMap(GlobalMap&&) noexcept = default;
-  GlobalMap& operator=(GlobalMap&&) noexcept = default;
-  ~GlobalMap() = default;
+  GlobalMap(GlobalMap&&) noexcept;
+  GlobalMap& operator=(GlobalMap&&) noexcept;
+  ~GlobalMap();
 
   /// Loads a .bt (binary OcTree) or .ot (full OcTree) file. Throws predmap::Error naming
-  /// the file when it is missing, corrupt, or not an occupancy OcTree.
+  /// the file when it is missing, corrupt, or not an occupancy OcTree. A loaded map has no
+  /// measured heights: its raster holds voxel centres until the voxels are measured.
   static GlobalMap load(const std::string& path);
   /// Saves as .bt or .ot, chosen by the extension. Throws predmap::Error on failure.
   void save(const std::string& path) const;
 
+  /// Throws predmap::Error for probabilities outside (0, 1), a hit <= 0.5, a miss >= 0.5,
+  /// or clamp_min >= clamp_max.
+  void setOccupancy(const Occupancy& o);
+  Occupancy occupancy() const;
+
   /// Inserts a cloud given in the sensor frame, with the sensor's pose in the map frame:
   /// rays from the sensor origin free the space they cross and occupy their end points
-  /// (octomap::OcTree::insertPointCloud). Points beyond max_range (if > 0) and non-finite
-  /// points are skipped. Throws predmap::Error for a non-finite pose.
+  /// (octomap::OcTree::insertPointCloud, every voxel on every ray: thorough, ~50 ms per
+  /// QVGA frame at 5 cm; for offline map building). Points beyond max_range (if > 0) and
+  /// non-finite points are skipped. Throws predmap::Error for a non-finite pose.
   template <typename PointT>
   void insertCloud(const pcl::PointCloud<PointT>& cloud, const Eigen::Isometry3f& sensor_pose,
                    double max_range = -1.0);
+  /// The same for points already in the sensor frame.
+  void insertPoints(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3f& sensor_pose,
+                    double max_range = -1.0);
 
-  /// Per cell of the window, the height of the highest occupied voxel in the cell's column
-  /// (its centre, so within half a voxel of the surface) with min_z <= z <= max_z (to
-  /// leave out ceilings); NaN where the column holds no
-  /// occupied voxel or lies outside the map. The raster is cached and recomputed only when
-  /// the map, the window or the band changed; the reference stays valid until then.
+  /// Online update from a height grid (map frame; NaN unknown) measured from the sensor
+  /// origin: per voxel column of the grid, the highest measured cells give one end point
+  /// (hit, with their mean height), and the ray from the sensor to it clears the occupied
+  /// voxels it passes more than clear_margin above its end (the map's obstacles that
+  /// vanished: a moved box). Cells where exclude is non-zero (moving objects), outside
+  /// [min_z, max_z] or beyond max_range are left out. Only voxels that the raster says can
+  /// be occupied are looked up, so a cycle costs ~1 ms, not OctoMap's ~50 ms; the raster
+  /// of heights' window is updated over the changed columns only. Throws predmap::Error for
+  /// a non-finite origin, an invalid band, or an exclude mask of another geometry.
+  IntegrationStats integrateHeights(const HeightGrid& heights, const MaskGrid* exclude,
+                                    const Eigen::Vector3f& sensor_origin, float min_z, float max_z,
+                                    const Integration& params);
+
+  /// Per cell of the window, the height of the highest occupied voxel (with min_z <= its
+  /// centre <= max_z, to leave out ceilings) in the voxel column that holds the cell's
+  /// centre: the voxel's mean measured height, or its centre if it was never measured; NaN
+  /// where the column holds no occupied voxel. Cached: recomputed in full only when the
+  /// window or the band changes or after insertCloud; integrateHeights updates it in
+  /// place. The reference stays valid until the next call with another window.
   const HeightGrid& heightRaster(const GridGeometry& window,
                                  float min_z = -std::numeric_limits<float>::infinity(),
                                  float max_z = std::numeric_limits<float>::infinity());
 
-  octomap::OcTree& tree() { return *tree_; }
-  const octomap::OcTree& tree() const { return *tree_; }
-  double resolution() const { return tree_->getResolution(); }
+  /// Occupancy at a point: 1 occupied, 0 free, -1 unknown (never observed).
+  int occupancyAt(const Eigen::Vector3f& p) const;
+  /// The tree, read-only (include <octomap/OcTree.h> to use it).
+  const octomap::OcTree& tree() const;
+  double resolution() const;
+  /// Nodes in the tree.
+  std::size_t size() const;
   /// Increases with every change of the map.
-  std::uint64_t revision() const { return revision_; }
-  /// Marks the tree changed after direct edits through tree().
-  void touch() { ++revision_; }
+  std::uint64_t revision() const;
 
 private:
-  explicit GlobalMap(std::unique_ptr<octomap::OcTree> tree) : tree_(std::move(tree)) {}
-  void insertScan(const octomap::Pointcloud& scan, const Eigen::Isometry3f& sensor_pose,
-                  double max_range);
-  void computeRaster(const GridGeometry& window, float min_z, float max_z);
-
-  std::unique_ptr<octomap::OcTree> tree_;
-  std::uint64_t revision_ = 0;
-  // Cache of the last raster.
-  HeightGrid raster_;
-  std::uint64_t raster_revision_ = ~std::uint64_t{0};
-  float raster_min_z_ = 0.f, raster_max_z_ = 0.f;
+  struct Impl;
+  explicit GlobalMap(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
 };
 
-template <typename PointT>
-void GlobalMap::insertCloud(const pcl::PointCloud<PointT>& cloud,
-                            const Eigen::Isometry3f& sensor_pose, double max_range) {
-  octomap::Pointcloud scan;
-  scan.reserve(cloud.size());
-  for (const PointT& p : cloud)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) scan.push_back(p.x, p.y, p.z);
-  insertScan(scan, sensor_pose, max_range);
-}
-
 }  // namespace predmap
+
+#ifdef PCL_NO_PRECOMPILE
+#include <predmap/mapping/impl/global_map.hpp>
+#endif

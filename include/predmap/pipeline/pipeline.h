@@ -19,7 +19,8 @@
 namespace predmap {
 
 /// Runs projection, median filter, shadow filling, normals, segmentation, detection,
-/// tracking and prediction, and publishes the cycle's PredictionMapSet.
+/// tracking and prediction, publishes the cycle's PredictionMapSet, and (every
+/// config.mapping.every-th cloud) integrates the frame's static part into the global map.
 ///
 /// Threading: update() is called from one thread. The snapshot it returns, and latest()
 /// from any thread, is immutable; the next cycle builds into another slot of a pool, so a
@@ -33,10 +34,16 @@ public:
   explicit Pipeline(const PipelineConfig& config = PipelineConfig());
   const PipelineConfig& config() const { return config_; }
 
-  /// The static environment for shadow filling (nullptr: none). Shared, because a mapping
-  /// thread may own it; it must not change during update().
-  void setGlobalMap(GlobalMap::Ptr map) { map_ = std::move(map); }
+  /// The static environment for shadow filling (nullptr: none, or one the pipeline starts
+  /// itself when config.mapping is enabled). With online mapping the pipeline updates it
+  /// during update(); it must not be changed elsewhere meanwhile. Throws predmap::Error
+  /// for a map whose voxels do not fit the grid (smaller than a quarter of a cell or larger
+  /// than 10 cells); the map is then not set.
+  void setGlobalMap(GlobalMap::Ptr map);
   const GlobalMap::Ptr& globalMap() const { return map_; }
+  /// Cloud frames integrated into the global map, and those left out for a pose jump.
+  std::size_t integratedFrames() const { return integrated_frames_; }
+  std::size_t jumpedFrames() const { return jumped_frames_; }
 
   /// One cycle from a cloud in the sensor frame and the sensor's pose in the map frame.
   /// Throws predmap::Error, and changes nothing, for a null or empty cloud, a cloud
@@ -73,7 +80,11 @@ private:
   struct Projector;
 
   void checkStamp(double stamp) const;
-  PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms);
+  /// Whether this cloud frame is integrated: the rate, and no pose jump since the last one.
+  bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);
+  PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms, const Eigen::Isometry3f* integrate_from);
+  /// Integrates measured_ without the cells of objects not confirmed static.
+  void integrate(const Eigen::Vector3f& sensor_origin);
 
   PipelineConfig config_;
   GlobalMap::Ptr map_;
@@ -89,12 +100,17 @@ private:
   SnapshotPool<PredictionMapSet> pool_;
   HeightGrid raw_, filtered_;
   HeightGrid projected_;  // a cloud's projection, swapped into raw_ only once it is accepted
+  HeightGrid measured_;   // the median-filtered heights before any filling, for mapping
+  MaskGrid exclude_;      // cells left out of mapping (moving objects and their margin)
   MaskGrid filled_;
   NormalGrid n_;
   SegmentationResult seg_;
   std::vector<Object> objects_;
   StageTimes times_;
   double last_stamp_ = -std::numeric_limits<double>::infinity();
+  std::size_t cloud_frames_ = 0, integrated_frames_ = 0, jumped_frames_ = 0;
+  bool has_last_pose_ = false;
+  Eigen::Isometry3f last_pose_ = Eigen::Isometry3f::Identity();
   mutable std::mutex latest_mutex_;
   PredictionMapSet::ConstPtr latest_;
 };

@@ -4,12 +4,36 @@
 /// per-stage times of a cycle.
 #include <predmap/filters/hole_filling.h>
 #include <predmap/grid/grid_geometry.h>
+#include <predmap/mapping/global_map.h>
 #include <predmap/prediction/prediction_map_builder.h>
 #include <predmap/segmentation/planar_segmentation.h>
 #include <predmap/tracking/object_detection.h>
 #include <predmap/tracking/object_tracker.h>
 
 namespace predmap {
+
+/// The online global map (paper Sec. V): the static scene learned from the clouds, which
+/// fills the local grid's shadows and the cells that moving objects vacate.
+struct GlobalMapping {
+  /// Integrate the cloud updates' measured heights into the global map (one is created at
+  /// the first cloud if none was set). Top-view updates (update(grid, stamp)) have no
+  /// sensor origin and are never integrated.
+  bool enabled = true;
+  /// Voxel size of a map the pipeline creates, m.
+  double resolution = 0.05;
+  /// Integrate every N-th cloud frame (1 = every frame).
+  int every = 2;
+  /// Cells of detected objects whose track is not confirmed static (new or moving), grown
+  /// by this margin, are left out, m; so moving objects never enter the map.
+  float exclude_margin = 0.06f;
+  GlobalMap::Integration integration;
+  /// The occupancy model of a map the pipeline creates.
+  GlobalMap::Occupancy occupancy;
+  /// A frame whose sensor pose moved more than this from the previous frame's is not
+  /// integrated (a localization jump would smear the map), m and degrees.
+  float max_jump = 1.f;
+  float max_jump_deg = 30.f;
+};
 
 struct PipelineConfig {
   /// The local grid in the map frame: 200 x 200 cells of 2 cm (4 m x 4 m) in front of a
@@ -30,12 +54,13 @@ struct PipelineConfig {
   ObjectTracker::Parameters tracker;
   MotionPredictor::Parameters motion;
   PredictionMapBuilder::Parameters prediction;
+  GlobalMapping mapping;
 };
 
 /// Wall-clock time of each stage of one cycle, milliseconds.
 struct StageTimes {
   double projection = 0, median = 0, shadow_filling = 0, hole_filling = 0, normals = 0,
-         segmentation = 0, detection = 0, tracking = 0, prediction = 0, total = 0;
+         segmentation = 0, detection = 0, tracking = 0, prediction = 0, mapping = 0, total = 0;
 };
 
 }  // namespace predmap

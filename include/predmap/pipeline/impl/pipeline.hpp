@@ -42,8 +42,9 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
     if (!any_finite) throw Error("Pipeline::update: the cloud has no finite point (NaN only)");
   }
   raw_.swap(projected_);
+  const bool integrate = shouldIntegrate(sensor_pose);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return runFromRaw(stamp, ms);
+  return runFromRaw(stamp, ms, integrate ? &sensor_pose : nullptr);
 }
 
 }  // namespace predmap

@@ -1,0 +1,92 @@
+#pragma once
+// GlobalMap's private state, shared by global_map.cpp (files, offline insertion, the raster)
+// and global_map_integration.cpp (online integration of height grids).
+#include <predmap/mapping/global_map.h>
+
+#include <octomap/OcTree.h>
+
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <unordered_map>
+
+namespace predmap {
+
+struct GlobalMap::Impl {
+  explicit Impl(double resolution) : tree(resolution) {}
+
+  /// The mean measured height of the measurements that ended in a voxel.
+  struct Surface {
+    float z = 0.f;
+    int n = 0;  // samples in the mean, capped so that the mean follows slow changes
+  };
+  static constexpr int kMaxSurfaceSamples = 8;
+
+  octomap::OcTree tree;
+  std::unordered_map<octomap::OcTreeKey, Surface, octomap::OcTreeKey::KeyHash> surface;
+  std::uint64_t revision = 0;
+
+  // The raster cache: heights, and per cell the z key of its column's top voxel (-1: none).
+  HeightGrid raster;
+  std::vector<int> top_key;
+  bool raster_valid = false;
+  float raster_min_z = 0.f, raster_max_z = 0.f;
+
+  // Scratch of integrateHeights, kept to avoid allocations per call.
+  struct Column {
+    int top = -1;  // z key of the measured surface's voxel (of the mean below)
+    float max = -std::numeric_limits<float>::infinity();  // the highest cell in range
+    float sum = 0.f;  // the cells near max
+    int n = 0;
+    bool missed = false;  // one of its voxels took a miss
+  };
+  std::vector<Column> columns;
+  std::vector<octomap::OcTreeKey> misses;  // sorted and made unique after the rays
+  // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
+  // back, computed once per window so that every path (full raster, integration, column
+  // updates) agrees on cells whose centres lie on a voxel border.
+  /// Raster cells rows r0..r1, columns c0..c1.
+  struct CellRange {
+    int r0 = 0, r1 = -1, c0 = 0, c1 = -1;
+    bool empty() const { return r0 > r1 || c0 > c1; }
+  };
+  struct WindowKeys {
+    int key_x0 = 0, key_y0 = 0;           // the keys of cell column 0 and row 0
+    std::vector<int> col_key, row_key;    // per cell column (row): its x (y) key
+    std::vector<int> first_col, last_col;  // per x key - key_x0: its cell columns (first > last: none)
+    std::vector<int> first_row, last_row;
+    void build(const GridGeometry& g, const octomap::OcTree& tree);
+    int keysX() const { return static_cast<int>(first_col.size()); }
+    int keysY() const { return static_cast<int>(first_row.size()); }
+    /// The cells of the voxel columns with keys kx0..kx1, ky0..ky1 (clamped to the window).
+    CellRange cells(int kx0, int kx1, int ky0, int ky1) const;
+  };
+  WindowKeys keys;
+
+  void writeSurfaces(std::ostream& out) const;
+  /// Reads the measured heights that follow the tree, if any; throws predmap::Error
+  /// (prefixed by what) for a corrupt block.
+  void readSurfaces(std::istream& in, const std::string& what);
+  void addSurfaceSample(const octomap::OcTreeKey& key, float z);
+  /// The raster height of an occupied voxel: its measured mean, else its centre.
+  float surfaceHeight(const octomap::OcTreeKey& key) const;
+  bool rasterMatches(const GridGeometry& window, float min_z, float max_z) const;
+  void computeRaster(const GridGeometry& window, float min_z, float max_z);
+  /// Re-derives the top of one voxel column from the tree, searching down from its
+  /// previous top or hit_top (the z key of a new hit, -1 none), whichever is higher, and
+  /// writes it to the raster cells whose centres lie in the column.
+  void updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top);
+  /// Writes the top z key (-1 none) and its height to the raster cells of a voxel column.
+  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top);
+  /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
+  int windowTop(int kx, int ky) const;
+  /// Whether the ray from the sensor o through the voxel centre p ends on a surface that
+  /// heights measured behind p (the sensor saw through p); false where it leaves the grid
+  /// or crosses more than a few unknown cells first.
+  bool seenThrough(const HeightGrid& heights, const Eigen::Vector3d& o, const Eigen::Vector3d& p, double res);
+  /// The z keys of the band [raster_min_z, raster_max_z] (voxel centres inside it).
+  int bandTopKey() const;
+  int bandBottomKey() const;
+};
+
+}  // namespace predmap
