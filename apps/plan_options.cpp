@@ -18,6 +18,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     else if (a == "--budget") o.planner.time_budget_ms = args.number(a, 1, 600000);
     else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
     else if (a == "--static") o.planner.mode = predmap::FootstepPlanner::Mode::Static;
+    else if (parseMappingOption(a, args, o.mapping, o.mapping_config)) continue;
     else if (a == "--start" || a == "--goal") {
       const auto v = args.numbers(a, 3, -kFar, kFar);
       predmap::RobotPose& p = a == "--start" ? o.start : o.goal;
@@ -28,6 +29,8 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
   }
   if (o.scenario.empty() == o.pcd.empty()) throw predmap::Error("give one of --scenario and --pcd");
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
+  if (!o.scenario.empty() && (!o.mapping.load.empty() || !o.mapping.save.empty()))
+    throw predmap::Error("--global-map and --save-global-map need --pcd (a scenario is planned on top views)");
   predmap::FootstepPlanner check(o.planner);  // validates the budget
   return o;
 }

@@ -1,5 +1,8 @@
 #pragma once
 // predmap_plan's command line.
+#include "mapping_options.h"
+
+#include <predmap/pipeline/pipeline_config.h>
 #include <predmap/planning/footstep_planner.h>
 
 #include <cstdint>
@@ -14,6 +17,8 @@ struct PlanOptions {
   bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted
   predmap::RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
   predmap::FootstepPlanner::Parameters planner;
+  MappingOptions mapping;            // --pcd: the global map's file options
+  predmap::GlobalMapping mapping_config;
 };
 
 /// Parses argv (help is handled before). Throws predmap::Error naming the option.

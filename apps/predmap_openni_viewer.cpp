@@ -50,6 +50,7 @@ void printHelp(const char* argv0) {
       "  --height M --pitch DEG --roll DEG   a fixed head pose (defaults 1.65 m, 45 down, 0)\n"
       "  --level              estimate it from the dominant plane of the first frame\n"
       "  default              each cloud's VIEWPOINT if it has one, else --level\n"
+      "%s"
       "Display:\n"
       "  --headless           no window: a status line per frame, PNGs every --png-every\n"
       "  --out DIR            where --headless writes PNGs (default viewer_out)\n"
@@ -61,7 +62,7 @@ void printHelp(const char* argv0) {
       "Status: fps processed, cycle ms, latency (frame read to its maps published, ms),\n"
       "frames dropped because the pipeline was busy; at the end the largest latency.\n"
       "Exit 0, or 2 on bad arguments or when no device is found (one line, names --replay).\n",
-      argv0);
+      argv0, predmap_apps::kMappingHelp);
 }
 
 using Options = predmap_apps::ViewerOptions;
@@ -102,8 +103,10 @@ struct Shared {
 };
 
 // The pipeline thread: takes the newest cloud, runs the cycle, publishes.
-void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& shared, std::atomic<bool>& stop) {
-  predmap::Pipeline pipeline;
+// The pipeline is built by run() (so that a bad --global-map is the program's error) and
+// owned by this thread from then on.
+void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::FrameMailbox& mailbox, Shared& shared,
+                 std::atomic<bool>& stop) {
   bool have_pose = false;
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   const auto start = Clock::now();
@@ -137,6 +140,13 @@ void runPipeline(const Options& o, predmap_apps::FrameMailbox& mailbox, Shared& 
       std::lock_guard<std::mutex> lock(shared.mutex);
       ++shared.errors;
     }
+  }
+  try {
+    if (predmap_apps::saveGlobalMap(o.mapping, pipeline))
+      std::cerr << "predmap_openni_viewer: global map (" << pipeline.integratedFrames() << " frames integrated) saved to "
+                << o.mapping.save << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "predmap_openni_viewer: error: " << e.what() << "\n";
   }
 }
 
@@ -229,6 +239,10 @@ int run(const Options& o) {
   if (!o.headless && (!display || !*display))
     throw predmap::Error("window mode needs a display and DISPLAY is not set: use --headless, or run under "
                          "xvfb-run");
+  predmap::PipelineConfig config;
+  config.mapping = o.mapping_config;
+  predmap::Pipeline pipeline(config);
+  predmap_apps::loadGlobalMap(o.mapping, pipeline);
   const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o);
   const auto* replay = dynamic_cast<const predmap_apps::PcdReplayGrabber*>(grabber.get());
   predmap_apps::FrameMailbox mailbox;
@@ -244,7 +258,8 @@ int run(const Options& o) {
   }
   {
     Worker worker(*grabber, mailbox);
-    worker.thread = std::thread(runPipeline, std::cref(o), std::ref(mailbox), std::ref(shared), std::ref(worker.stop));
+    worker.thread =
+        std::thread(runPipeline, std::cref(o), std::ref(pipeline), std::ref(mailbox), std::ref(shared), std::ref(worker.stop));
     grabber->start();
     const auto start = Clock::now();
     long shown = 0;

@@ -43,6 +43,8 @@ void printHelp(const char* argv0) {
       "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default 30);\n"
       "                     an unreadable file is skipped with a message and counted\n"
       "  --stop-on-bad-frame  stop at the first unreadable file instead (exit 2)\n"
+      "  --global-map FILE, --save-global-map FILE, --no-online-map, --map-every N\n"
+      "                     with --pcd: the global map, as in predmap_process\n"
       "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0)\n"
       "  --goal x y yaw     goal (default 3.65 0 0)\n"
       "  --static           ignore prediction: check every step in the current map\n"
@@ -70,9 +72,15 @@ PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double secon
 
 // Runs the pipeline over the PCDs of dir; a bad file is skipped with a message (a
 // directory without one good file is an error).
-PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps, bool stop_on_bad_frame) {
+PredictionMapSet::ConstPtr observePcds(const Options& o) {
+  const std::string& dir = o.pcd;
   const std::vector<fs::path> files = predmap_apps::pcdFilesIn(dir, "--pcd");
-  Pipeline pipeline;
+  PipelineConfig config;
+  config.mapping = o.mapping_config;
+  Pipeline pipeline(config);
+  predmap_apps::loadGlobalMap(o.mapping, pipeline);
+  const double fps = o.fps;
+  const bool stop_on_bad_frame = o.stop_on_bad_frame;
   PredictionMapSet::ConstPtr set;
   std::size_t skipped = 0;
   for (std::size_t i = 0; i < files.size(); ++i) {
@@ -88,6 +96,7 @@ PredictionMapSet::ConstPtr observePcds(const std::string& dir, double fps, bool 
   }
   if (!set) throw Error("no frame of '" + dir + "' could be processed (" + std::to_string(skipped) + " skipped)");
   if (skipped) std::cerr << "predmap_plan: " << skipped << " of " << files.size() << " frames skipped\n";
+  predmap_apps::saveGlobalMap(o.mapping, pipeline);
   return set;
 }
 
@@ -134,7 +143,7 @@ int main(int argc, char** argv) {
       sc = sim::scenarioByName(o.scenario, o.seed);
       set = observeScenario(sc, o.observe);
     } else {
-      set = observePcds(o.pcd, o.fps, o.stop_on_bad_frame);
+      set = observePcds(o);
     }
     FootstepPlanner planner(o.planner);
     const Plan plan = planner.plan(set, o.start, o.goal);

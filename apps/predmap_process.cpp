@@ -85,11 +85,20 @@ public:
                        predmap_apps::jsonString(file.filename().string()) + ", \"error\": " +
                        predmap_apps::jsonString(why) + "}");
   }
+  /// The global map's part of the run: frames integrated, left out for pose jumps, voxels.
+  void setMapping(const predmap::Pipeline& p, const std::string& saved) {
+    std::ostringstream s;
+    s << "{\"integrated_frames\": " << p.integratedFrames() << ", \"jumped_frames\": " << p.jumpedFrames()
+      << ", \"nodes\": " << (p.globalMap() ? p.globalMap()->size() : 0)
+      << ", \"saved\": " << (saved.empty() ? "null" : predmap_apps::jsonString(saved)) << "}";
+    mapping_ = s.str();
+  }
   std::size_t processed() const { return frames_.size(); }
   std::size_t skipped() const { return skipped_.size(); }
   void write(const std::string& error) const {
     std::string s = "{\n  \"complete\": " + std::string(error.empty() ? "true" : "false");
     if (!error.empty()) s += ",\n  \"error\": " + predmap_apps::jsonString(error);
+    s += ",\n  \"global_map\": " + mapping_;
     s += ",\n  \"frames\": [" + join(frames_) + "],\n  \"skipped\": [" + join(skipped_) + "]\n}\n";
     predmap_apps::writeTextAtomically(path_.string(), s);
   }
@@ -102,6 +111,7 @@ private:
   }
   fs::path path_;
   std::vector<std::string> frames_, skipped_;
+  std::string mapping_ = "null";
 };
 
 // Loads frame i and runs one cycle; false (with the reason) for a frame that is bad input:
@@ -122,8 +132,7 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
 
 int run(const Options& o) {
   predmap::Pipeline pipeline(o.config);
-  if (!o.global_map.empty())
-    pipeline.setGlobalMap(std::make_shared<predmap::GlobalMap>(predmap::GlobalMap::load(o.global_map)));
+  predmap_apps::loadGlobalMap(o.mapping, pipeline);
   fs::create_directories(o.out);
   Summary summary(fs::path(o.out) / "summary.json");
   try {
@@ -150,7 +159,10 @@ int run(const Options& o) {
                 << " ms -> " << (fs::path(o.out) / name).string() << "\n";
     }
     if (summary.processed() == 0) throw predmap::Error("no frame could be processed (all skipped)");
+    const bool saved = predmap_apps::saveGlobalMap(o.mapping, pipeline);
+    summary.setMapping(pipeline, saved ? o.mapping.save : "");
   } catch (const std::exception& e) {
+    summary.setMapping(pipeline, "");
     summary.write(e.what());  // what was processed stays described
     throw;
   }

@@ -39,7 +39,7 @@ void printProcessHelp(const char* argv0) {
       "  --origin x y           map position of the grid's minimum corner (default 0.5 -2)\n"
       "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
       "  --no-median            skip the 3x3 median filter\n"
-      "  --global-map FILE      an OctoMap (.bt / .ot) of the static scene for shadow filling\n"
+      "%s"
       "Segmentation:\n"
       "  --seed-angle DEG       seed test angle (default 22)\n"
       "  --grow-angle DEG       growing test angle (default 28)\n"
@@ -74,7 +74,7 @@ void printProcessHelp(const char* argv0) {
       "with the reason, and \"error\" if the run failed. Every file is written under a\n"
       "temporary name and renamed, so none is ever left half-written. Progress goes to stderr.\n"
       "Exit status: 0 on success, 2 on bad arguments or unreadable input (one-line error).\n",
-      argv0);
+      argv0, kMappingHelp);
 }
 
 namespace {
@@ -177,8 +177,7 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
       o.out = args.value(a);
     } else if (a == "--poses") {
       poses_file = args.value(a);
-    } else if (a == "--global-map") {
-      o.global_map = args.value(a);
+    } else if (parseMappingOption(a, args, o.mapping, c.mapping)) {
     } else if (a == "--pose") {
       o.pose = poseFromXyzRpy(args.numbers(a, 6, -kFar, kFar));
       o.has_pose = true;

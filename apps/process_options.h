@@ -1,5 +1,7 @@
 #pragma once
 // predmap_process's command line: options, their parsing and validation, and --help.
+#include "mapping_options.h"
+
 #include <predmap/pipeline/pipeline_config.h>
 
 #include <Eigen/Geometry>
@@ -23,7 +25,7 @@ struct Options {
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   std::vector<StampedPose> poses;  // from --poses, one per file
   double fps = 30.0;
-  std::string global_map;
+  MappingOptions mapping;
   predmap::PipelineConfig config;
 };
 

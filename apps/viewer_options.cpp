@@ -24,6 +24,7 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
     else if (a == "--frames") o.max_frames = static_cast<long>(args.integer(a, 0, 1000000000));
     else if (a == "--timeout") o.timeout = args.number(a, 0, 86400);
     else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
+    else if (parseMappingOption(a, args, o.mapping, o.mapping_config)) continue;
     else throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
   }
   if (o.fixed_pose && o.level) throw predmap::Error("choose --height/--pitch/--roll or --level, not both");

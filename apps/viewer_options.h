@@ -1,5 +1,9 @@
 #pragma once
 // predmap_openni_viewer's command line.
+#include "mapping_options.h"
+
+#include <predmap/pipeline/pipeline_config.h>
+
 #include <string>
 
 namespace predmap_apps {
@@ -14,6 +18,8 @@ struct ViewerOptions {
   int png_every = 10;
   long max_frames = 0;
   double timeout = 0.0;
+  MappingOptions mapping;
+  predmap::GlobalMapping mapping_config;
 };
 
 /// Parses argv (help is handled before). Throws predmap::Error naming the option.

@@ -171,7 +171,12 @@ constexpr std::size_t kSurfaceRecord = 3 * sizeof(std::uint16_t) + sizeof(float)
 
 void GlobalMap::Impl::writeSurfaces(std::ostream& out) const {
   out << kSurfaceTag << " 1 " << surface.size() << "\n";
-  for (const auto& [key, s] : surface) {
+  // In key order, so that the same map always gives the same bytes.
+  std::vector<std::pair<octomap::OcTreeKey, Surface>> sorted(surface.begin(), surface.end());
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
+    return std::lexicographical_compare(&a.first.k[0], &a.first.k[0] + 3, &b.first.k[0], &b.first.k[0] + 3);
+  });
+  for (const auto& [key, s] : sorted) {
     char rec[kSurfaceRecord];
     const std::uint16_t k[3] = {key[0], key[1], key[2]};
     std::memcpy(rec, k, sizeof k);

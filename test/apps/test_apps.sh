@@ -80,6 +80,21 @@ check 'grep -q -- "--bogus" "$work/out.txt"' "error names the option"
 expect_exit 2 "bad threshold" "$process" "$work/seq" --maps 100 --out "$work/bad12"
 check 'grep -q "maps = .100. is outside" "$work/out.txt"' "error names the parameter"
 expect_exit 2 "pose with too few values" "$process" "$work/seq" --pose 1 2 --out "$work/bad13"
+# The online global map: saved at the end, seeded from the file in the next run.
+expect_exit 0 "predmap_process --save-global-map" "$process" "$pcd" --poses "$pcd/poses.txt" --out "$work/map1" --save-global-map "$work/map1.bt"
+check '[ -s "$work/map1.bt" ] && head -c 64 "$work/map1.bt" | grep -q "Octomap"' "the map is an OctoMap file"
+if command -v python3 >/dev/null; then
+  check 'python3 -c "
+import json,sys
+g=json.load(open(sys.argv[1]))[\"global_map\"]
+assert g[\"integrated_frames\"]==9 and g[\"jumped_frames\"]==0 and g[\"nodes\"]>1000 and g[\"saved\"].endswith(\"map1.bt\")
+" "$work/map1/summary.json"' "summary.json counts the integrated frames"
+fi
+expect_exit 0 "predmap_process --global-map (seeded) --no-online-map" "$process" "$pcd" --poses "$pcd/poses.txt" --out "$work/map2" --global-map "$work/map1.bt" --no-online-map --save-global-map "$work/map2.bt"
+check 'cmp -s "$work/map1.bt" "$work/map2.bt"' "without online mapping the seeded map is saved unchanged"
+expect_exit 2 "--save-global-map needs .bt or .ot" "$process" "$work/seq" --out "$work/bad14" --save-global-map "$work/map.png"
+check 'grep -q "save-global-map.*must end in .bt or .ot" "$work/out.txt"' "the error names the option"
+expect_exit 2 "--map-every 0" "$process" "$work/seq" --out "$work/bad15" --map-every 0
 expect_exit 0 "--help" "$process" --help
 check 'grep -q "segments.json" "$work/out.txt" && grep -q -- "--poses" "$work/out.txt"' "process help documents outputs and options"
 expect_exit 0 "predmap_sim --help" "$sim" --help
@@ -95,5 +110,8 @@ if [ -n "$plan" ]; then
   check 'grep -q "planar region" "$work/out.txt"' "the reason is printed"
   expect_exit 2 "predmap_plan zero budget" "$plan" --scenario gap --budget 0 --out "$work/plan5"
   expect_exit 0 "predmap_plan --help" "$plan" --help
+  expect_exit 0 "predmap_plan --pcd with a seeded global map" "$plan" --pcd "$pcd" --fps 15 --global-map "$work/map1.bt" --start 1.0 0 0 --goal 2.0 0 0 --out "$work/plan6" --save-global-map "$work/plan6.bt"
+  check '[ -s "$work/plan6.bt" ]' "predmap_plan saves the map it extended"
+  expect_exit 2 "predmap_plan --global-map needs --pcd" "$plan" --scenario gap --global-map "$work/map1.bt" --out "$work/plan7"
 fi
 exit $fail

@@ -19,11 +19,14 @@ run() {  # CODE DESCRIPTION COMMAND...: the exit status must be CODE (within 120
   else echo "ok: $what"; fi
 }
 
-run 0 "headless replay of the bundled sequence" "$viewer" --replay "$pcd" --rate 15 --headless --out "$work/fig5"
+run 0 "headless replay of the bundled sequence" "$viewer" --replay "$pcd" --rate 15 --headless --out "$work/fig5" --save-global-map "$work/fig5.bt"
 check 'grep -q "^frame 1: .*fps, cycle .* ms, dropped [0-9]*, [0-9]* moving objects" "$work/out.txt"' "status line per frame"
 check 'grep -q "^done: 18 frames processed" "$work/out.txt" || grep -Eq "^done: [0-9]+ frames processed, [1-9][0-9]* dropped" "$work/out.txt"' "every frame processed or counted as dropped"
 check 'ls "$work/fig5"/predictions_*.png >/dev/null 2>&1 && ls "$work/fig5"/classes_*.png >/dev/null 2>&1' "PNGs written periodically"
 check 'grep -Eq "^frame [0-9]+: .* [1-9][0-9]* moving objects" "$work/out.txt"' "the moving objects are tracked"
+check '[ -s "$work/fig5.bt" ] && grep -q "global map (.* frames integrated) saved" "$work/out.txt"' "the online global map is saved at the end"
+run 2 "a missing --global-map is the program's error" "$viewer" --replay "$pcd" --headless --global-map "$work/none.bt" --out "$work/nomap"
+check 'grep -q "none.bt" "$work/out.txt"' "the error names the file"
 
 if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/pcl_grabber_sequence" ]; then
   run 0 "headless replay of the real grabber sequence (levelled)" "$viewer" --replay "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --rate 4 --headless --out "$work/real"
