@@ -109,6 +109,7 @@ void GlobalMap::setOccupancy(const Occupancy& o) {
   if (!(o.clamp_min < o.clamp_max))
     detail::throwInvalid("GlobalMap::setOccupancy", "clamp_min", o.clamp_min, "must be below clamp_max");
   applyOccupancy(impl_->tree, o);
+  for (auto& entry : impl_->surface) entry.second.hits = 0;  // saturation depends on the model
 }
 
 GlobalMap::Occupancy GlobalMap::occupancy() const {
@@ -136,6 +137,7 @@ void GlobalMap::insertPoints(const std::vector<Eigen::Vector3f>& points, const E
     octomap::OcTreeKey key;
     if (impl_->tree.coordToKeyChecked(w.x(), w.y(), w.z(), key)) impl_->addSurfaceSample(key, w.z());
   }
+  for (auto& entry : impl_->surface) entry.second.hits = 0;  // OctoMap's rays may have missed any of them
   ++impl_->revision;
   impl_->raster_valid = false;
 }
@@ -219,10 +221,16 @@ void GlobalMap::Impl::readSurfaces(std::istream& in, const std::string& what) {
   }
 }
 
-void GlobalMap::Impl::addSurfaceSample(const octomap::OcTreeKey& key, float z) {
+GlobalMap::Impl::Surface& GlobalMap::Impl::addSurfaceSample(const octomap::OcTreeKey& key, float z) {
   Surface& s = surface[key];
   s.n = std::min(s.n + 1, kMaxSurfaceSamples);
   s.z += (z - s.z) / static_cast<float>(s.n);
+  return s;
+}
+
+int GlobalMap::Impl::saturatingHits() const {
+  const double range = octomap::logodds(tree.getClampingThresMax()) - octomap::logodds(tree.getClampingThresMin());
+  return static_cast<int>(std::ceil(range / octomap::logodds(tree.getProbHit())));
 }
 
 float GlobalMap::Impl::surfaceHeight(const octomap::OcTreeKey& key) const {
@@ -327,10 +335,11 @@ void GlobalMap::Impl::updateColumn(octomap::key_type kx, octomap::key_type ky, i
   writeColumn(kx, ky, top);
 }
 
-void GlobalMap::Impl::writeColumn(octomap::key_type kx, octomap::key_type ky, int top) {
+void GlobalMap::Impl::writeColumn(octomap::key_type kx, octomap::key_type ky, int top, float height) {
   const CellRange cells = keys.cells(kx, kx, ky, ky);
-  const float h =
-      top >= 0 ? surfaceHeight(octomap::OcTreeKey(kx, ky, static_cast<octomap::key_type>(top))) : HeightGrid::kUnknown;
+  const float h = top < 0                 ? HeightGrid::kUnknown
+                  : !std::isnan(height) ? height
+                                        : surfaceHeight(octomap::OcTreeKey(kx, ky, static_cast<octomap::key_type>(top)));
   for (int r = cells.r0; r <= cells.r1; ++r)
     for (int c = cells.c0; c <= cells.c1; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * raster.cols() + c;

@@ -19,6 +19,10 @@ struct GlobalMap::Impl {
   struct Surface {
     float z = 0.f;
     int n = 0;  // samples in the mean, capped so that the mean follows slow changes
+    // Hits since the voxel's last miss (or since offline insertion / loading): once they
+    // reach the clamping range, the voxel sits at clamp_max and a hit changes nothing, so
+    // integrateHeights skips the tree descent.
+    int hits = 0;
   };
   static constexpr int kMaxSurfaceSamples = 8;
 
@@ -67,7 +71,10 @@ struct GlobalMap::Impl {
   /// Reads the measured heights that follow the tree, if any; throws predmap::Error
   /// (prefixed by what) for a corrupt block.
   void readSurfaces(std::istream& in, const std::string& what);
-  void addSurfaceSample(const octomap::OcTreeKey& key, float z);
+  /// Adds a measured height to the voxel's mean; returns the entry.
+  Surface& addSurfaceSample(const octomap::OcTreeKey& key, float z);
+  /// Hits that take a voxel from clamp_min to clamp_max under the current model.
+  int saturatingHits() const;
   /// The raster height of an occupied voxel: its measured mean, else its centre.
   float surfaceHeight(const octomap::OcTreeKey& key) const;
   bool rasterMatches(const GridGeometry& window, float min_z, float max_z) const;
@@ -76,8 +83,9 @@ struct GlobalMap::Impl {
   /// previous top or hit_top (the z key of a new hit, -1 none), whichever is higher, and
   /// writes it to the raster cells whose centres lie in the column.
   void updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top);
-  /// Writes the top z key (-1 none) and its height to the raster cells of a voxel column.
-  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top);
+  /// Writes the top z key (-1 none) and its height (NaN: looked up) to the raster cells of
+  /// a voxel column.
+  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top, float height = HeightGrid::kUnknown);
   /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
   int windowTop(int kx, int ky) const;
   /// Whether the ray from the sensor o through the voxel centre p ends on a surface that

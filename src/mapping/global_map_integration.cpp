@@ -122,27 +122,36 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
     const octomap::OcTreeNode* node = tree.updateNode(key, false, true);
     ++stats.cleared;
     col.missed = true;
+    const auto s = m.surface.find(key);
     if (node && !tree.isNodeOccupied(node)) {
       ++stats.freed;
-      m.surface.erase(key);
+      if (s != m.surface.end()) m.surface.erase(s);
+    } else if (s != m.surface.end()) {
+      s->second.hits = 0;
     }
   }
 
   // 4. Hits, and the raster over these columns only: a column that took a miss is searched
   // again; otherwise its top can only rise to the hit or keep its voxel with a new mean.
+  const int saturating = m.saturatingHits();
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
       const Impl::Column& col = m.columns[static_cast<std::size_t>(y) * nx + x];
       if (col.n == 0) continue;
       const auto kx = static_cast<octomap::key_type>(k0[0] + x), ky = static_cast<octomap::key_type>(k0[1] + y);
       const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(col.top));
-      const octomap::OcTreeNode* node = tree.updateNode(key, true, true);
-      m.addSurfaceSample(key, col.sum / col.n);
+      Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n);
+      bool occupied = true;  // a saturated voxel: the hit changes nothing in the tree
+      if (s.hits < saturating) {
+        const octomap::OcTreeNode* node = tree.updateNode(key, true, true);
+        occupied = node && tree.isNodeOccupied(node);
+        ++s.hits;
+      }
       const int top = m.windowTop(kx, ky);
       if (col.missed)
         m.updateColumn(kx, ky, col.top);
-      else if (col.top == top || (col.top > top && node && tree.isNodeOccupied(node)))
-        m.writeColumn(kx, ky, col.top);
+      else if (col.top == top || (col.top > top && occupied))
+        m.writeColumn(kx, ky, col.top, s.z);
     }
   ++m.revision;
   return stats;

@@ -47,6 +47,7 @@ void addStageCounters(benchmark::State& state, const predmap::StageTimes& sum, d
   state.counters["detection_ms"] = avg(sum.detection);
   state.counters["tracking_ms"] = avg(sum.tracking);
   state.counters["prediction_ms"] = avg(sum.prediction);
+  state.counters["mapping_ms"] = avg(sum.mapping);
   state.counters["dynamic_objects"] = static_cast<double>(set.objects().size());
   state.counters["snapshot_KiB"] = set.memoryBytes() / 1024.0;
 }
@@ -55,7 +56,7 @@ void accumulate(predmap::StageTimes& sum, const predmap::StageTimes& t) {
   sum.projection += t.projection, sum.median += t.median, sum.shadow_filling += t.shadow_filling;
   sum.hole_filling += t.hole_filling;
   sum.normals += t.normals, sum.segmentation += t.segmentation, sum.detection += t.detection;
-  sum.tracking += t.tracking, sum.prediction += t.prediction, sum.total += t.total;
+  sum.tracking += t.tracking, sum.prediction += t.prediction, sum.mapping += t.mapping, sum.total += t.total;
 }
 
 // Height grids with 5 mm of Gaussian noise (about what survives projection), one per frame.
@@ -86,8 +87,10 @@ void BM_FullCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_FullCycle)->Arg(100)->Arg(200)->Arg(300)->Arg(400)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-// The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid;
-// the argument: 1 with hole filling (the default), 0 without.
+// The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid,
+// as a user runs it: the online global map built from the clouds (integrated every second
+// frame), so each iteration times frames 10 and 11 and reports their mean (the amortized
+// cycle, mapping included). The argument: 1 with hole filling (the default), 0 without.
 void BM_FullCycleFromCloud(benchmark::State& state) {
   const auto sc = predmap::sim::fig5Scenario();
   const predmap::sim::Simulation sim(sc.scene);
@@ -95,7 +98,7 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   config.grid = sc.grid;
   if (state.range(0) == 0) config.hole_filling.max_gap = 0;
   std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
-  for (int f = 0; f <= kWarmup; ++f) {
+  for (int f = 0; f <= kWarmup + 1; ++f) {
     auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     predmap::sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *c);
     clouds.push_back(c);
@@ -105,17 +108,57 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   double cycles = 0;
   for (auto _ : state) {
     predmap::Pipeline pipeline(config);
-    pipeline.setGlobalMap(staticMap());
     for (int f = 0; f < kWarmup; ++f) pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
-    const auto start = std::chrono::steady_clock::now();
-    set = pipeline.update<pcl::PointXYZ>(clouds[kWarmup], sc.camera_pose, kWarmup / 30.0);
-    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    accumulate(sum, pipeline.timings());
-    ++cycles;
+    double seconds = 0;
+    for (int f = kWarmup; f <= kWarmup + 1; ++f) {
+      const auto start = std::chrono::steady_clock::now();
+      set = pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      accumulate(sum, pipeline.timings());
+      ++cycles;
+    }
+    state.SetIterationTime(seconds / 2);
   }
   addStageCounters(state, sum, cycles, *set);
 }
 BENCHMARK(BM_FullCycleFromCloud)->Arg(1)->Arg(0)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+// The cycle must not grow with the map's age: after N frames (the first 30 frames of fig5
+// replayed in a loop at increasing stamps, so the map keeps being integrated and the
+// objects keep moving), the mean of the next 10 cycles.
+void BM_FullCycleAfterFrames(benchmark::State& state) {
+  const auto sc = predmap::sim::fig5Scenario();
+  const predmap::sim::Simulation sim(sc.scene);
+  predmap::PipelineConfig config;
+  config.grid = sc.grid;
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
+  for (int f = 0; f < 30; ++f) {
+    auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    predmap::sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *c);
+    clouds.push_back(c);
+  }
+  const long age = state.range(0);
+  predmap::StageTimes sum;
+  predmap::PredictionMapSet::ConstPtr set;
+  double cycles = 0;
+  for (auto _ : state) {
+    predmap::Pipeline pipeline(config);
+    long f = 0;
+    for (; f < age; ++f) pipeline.update<pcl::PointXYZ>(clouds[f % 30], sc.camera_pose, f / 30.0);
+    double seconds = 0;
+    for (const long end = f + 10; f < end; ++f) {
+      const auto start = std::chrono::steady_clock::now();
+      set = pipeline.update<pcl::PointXYZ>(clouds[f % 30], sc.camera_pose, f / 30.0);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      accumulate(sum, pipeline.timings());
+      ++cycles;
+    }
+    state.SetIterationTime(seconds / 10);
+    state.counters["map_nodes"] = static_cast<double>(pipeline.globalMap()->size());
+  }
+  addStageCounters(state, sum, cycles, *set);
+}
+BENCHMARK(BM_FullCycleAfterFrames)->Arg(10)->Arg(1000)->Arg(10000)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
