@@ -142,4 +142,4 @@ add_executable(predmap_eval_camera eval/predmap_eval_camera.cpp)
 target_link_libraries(predmap_eval_camera PRIVATE predmap)
 predmap_target_options(predmap_eval_camera)
 add_test(NAME camera.fig5_floor
-         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 80 --max-segments 120)
+         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 85 --min-known 88 --max-segments 40)

@@ -1,3 +1,4 @@
+#include <predmap/common/error.h>
 #include <predmap/common/simd.h>
 #include <predmap/segmentation/grid_normals.h>
 
@@ -35,6 +36,11 @@ void fillRow(GridLayer<float>& layer, int r, float v) {
 }
 }  // namespace
 
+void GridNormals::setMinKnown(int n) {
+  if (n < 3 || n > 9) detail::throwInvalid("GridNormals::setMinKnown", "min_known", n, "must be in [3, 9]");
+  min_known_ = n;
+}
+
 void GridNormals::compute(const HeightGrid& grid, NormalGrid& normals) const {
   const GridGeometry& g = grid.geometry();
   if (normals.geometry() != g || normals.nx.size() != g.size()) normals.reset(g);
@@ -52,6 +58,47 @@ void GridNormals::compute(const HeightGrid& grid, NormalGrid& normals) const {
     nx[0] = ny[0] = nz[0] = kNaN;
     normalsRow(grid.row(r - 1), grid.row(r), grid.row(r + 1), nx, ny, nz, cols, k);
     if (cols > 1) nx[cols - 1] = ny[cols - 1] = nz[cols - 1] = kNaN;
+  }
+  if (min_known_ < 9) fillPartialWindows(grid, normals);
+}
+
+// Least squares of z = a x + b y + h over the known cells of the window (x, y in cells):
+// the normal equations' 3x3 system, solved by Cramer's rule; the normal is (-a, -b, c)
+// with the slopes per metre. The known cells must span both axes (a non-zero determinant).
+void GridNormals::fillPartialWindows(const HeightGrid& grid, NormalGrid& normals) const {
+  const int rows = grid.rows(), cols = grid.cols();
+  const float inv_res = 1.f / grid.geometry().resolution();
+  for (int r = 1; r < rows - 1; ++r) {
+    const float* md = grid.row(r);
+    float* nx = normals.nx.row(r);
+    float* ny = normals.ny.row(r);
+    float* nz = normals.nz.row(r);
+    for (int c = 1; c < cols - 1; ++c) {
+      if (!std::isnan(nz[c]) || std::isnan(md[c])) continue;
+      double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sz = 0, sxz = 0, syz = 0;
+      for (int dr = -1; dr <= 1; ++dr) {
+        const float* row = grid.row(r + dr);
+        for (int dc = -1; dc <= 1; ++dc) {
+          const double z = row[c + dc] - md[c];  // relative to the centre: better conditioned
+          if (std::isnan(z)) continue;
+          n += 1, sx += dc, sy += dr, sxx += dc * dc, syy += dr * dr, sxy += dc * dr;
+          sz += z, sxz += dc * z, syz += dr * z;
+        }
+      }
+      if (n < min_known_) continue;
+      // | sxx sxy sx | |a|   |sxz|
+      // | sxy syy sy | |b| = |syz|
+      // | sx  sy  n  | |h|   |sz |
+      const double det = sxx * (syy * n - sy * sy) - sxy * (sxy * n - sy * sx) + sx * (sxy * sy - syy * sx);
+      if (!(std::abs(det) > 1e-6)) continue;  // all known cells on one line
+      const double a = (sxz * (syy * n - sy * sy) - sxy * (syz * n - sy * sz) + sx * (syz * sy - syy * sz)) / det;
+      const double b = (sxx * (syz * n - sz * sy) - sxz * (sxy * n - sy * sx) + sx * (sxy * sz - syz * sx)) / det;
+      const float gx = static_cast<float>(a) * inv_res, gy = static_cast<float>(b) * inv_res;
+      const float inv = 1.f / std::sqrt(gx * gx + gy * gy + 1.f);
+      nx[c] = -gx * inv;
+      ny[c] = -gy * inv;
+      nz[c] = inv;
+    }
   }
 }
 

@@ -1,7 +1,8 @@
 // predmap_eval_camera: how the camera path segments the floor on a simulated PCD sequence
 // with ground truth (predmap_sim's output, e.g. the bundled pcd/fig5).
-// Usage: predmap_eval_camera SEQ_DIR [--no-hole-filling] [--min-floor PERCENT]
-//        [--max-segments N]   (the bars make it a test: exit 1 when the means miss them)
+// Usage: predmap_eval_camera SEQ_DIR [--no-hole-filling] [--no-online-map] [--min-floor PERCENT]
+//        [--min-known PERCENT] [--max-segments N]   (the bars make it a test: exit 1 when
+//        the means miss them)
 // Per frame, over the ground-truth floor cells inside the camera's footprint (the cell
 // centre projects into the image at a range <= the camera's 4.5 m): the share that is
 // known (measured or filled), the share in the largest planar segment, and the number of
@@ -53,15 +54,17 @@ bool inFootprint(const Eigen::Vector3f& p, const Eigen::Isometry3f& camera, cons
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s SEQ_DIR [--no-hole-filling]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s SEQ_DIR [--no-hole-filling] [--no-online-map] [bars]\n", argv[0]);
     return 2;
   }
   try {
     const fs::path dir(argv[1]);
     PipelineConfig config;
-    double min_floor = 0.0, max_segments = 1e9;
+    double min_floor = 0.0, min_known = 0.0, max_segments = 1e9;
     for (int a = 2; a < argc; ++a) {
       if (!std::strcmp(argv[a], "--no-hole-filling")) config.hole_filling.max_gap = 0;
+      else if (!std::strcmp(argv[a], "--no-online-map")) config.mapping.enabled = false;
+      else if (!std::strcmp(argv[a], "--min-known") && a + 1 < argc) min_known = std::stod(argv[++a]);
       else if (!std::strcmp(argv[a], "--min-floor") && a + 1 < argc) min_floor = std::stod(argv[++a]);
       else if (!std::strcmp(argv[a], "--max-segments") && a + 1 < argc) max_segments = std::stod(argv[++a]);
       else throw Error(std::string("unknown argument '") + argv[a] + "'");
@@ -103,11 +106,11 @@ int main(int argc, char** argv) {
       if (i >= 3) sum_known += fk, sum_floor += fp, sum_segments += seg.segments.size(), ++frames;
     }
     if (!frames) throw Error("fewer than 4 frames");
-    const double floor = sum_floor / frames, segments = sum_segments / frames;
-    std::printf("frames 3..: mean known %.1f%%, floor planar %.1f%%, segments %.0f\n", sum_known / frames, floor,
-                segments);
-    if (floor < min_floor || segments > max_segments) {
-      std::printf("FAIL: below the bars (floor planar >= %.1f%%, segments <= %.0f)\n", min_floor, max_segments);
+    const double floor = sum_floor / frames, segments = sum_segments / frames, known = sum_known / frames;
+    std::printf("frames 3..: mean known %.1f%%, floor planar %.1f%%, segments %.0f\n", known, floor, segments);
+    if (floor < min_floor || known < min_known || segments > max_segments) {
+      std::printf("FAIL: below the bars (floor planar >= %.1f%%, known >= %.1f%%, segments <= %.0f)\n", min_floor,
+                  min_known, max_segments);
       return 1;
     }
     return 0;

@@ -1,4 +1,5 @@
 #include <predmap/filters/grid_cloud.h>
+#include <predmap/common/error.h>
 #include <predmap/segmentation/grid_normals.h>
 
 #include <pcl/features/normal_3d.h>
@@ -55,11 +56,13 @@ TEST(GridNormals, BorderCellsHaveNoNormal) {
   EXPECT_EQ(n.nz(1, 1), 1.f);
 }
 
-TEST(GridNormals, UnknownCellsRemoveTheNormalsOfTheirWindows) {
+TEST(GridNormals, FullWindowsOnlyWhenAskedFor) {
   HeightGrid g = surface([](float x, float) { return 0.3f * x; });
   g(10, 10) = HeightGrid::kUnknown;
   NormalGrid n;
-  GridNormals().compute(g, n);
+  GridNormals full;
+  full.setMinKnown(9);
+  full.compute(g, n);
   for (int dr = -1; dr <= 1; ++dr)
     for (int dc = -1; dc <= 1; ++dc) {
       EXPECT_TRUE(std::isnan(n.nx(10 + dr, 10 + dc)));
@@ -68,6 +71,40 @@ TEST(GridNormals, UnknownCellsRemoveTheNormalsOfTheirWindows) {
     }
   EXPECT_FALSE(std::isnan(n.nz(10, 12)));
   EXPECT_FALSE(std::isnan(n.nz(8, 10)));
+  EXPECT_THROW(full.setMinKnown(2), Error);
+  EXPECT_THROW(full.setMinKnown(10), Error);
+}
+
+// Sparse far rays leave holes in windows: the known cells' plane still gives the normal,
+// exactly for a plane; the unknown cell itself, and a window of too few or collinear known
+// cells, have none.
+TEST(GridNormals, PartialWindowsFitTheirKnownCells) {
+  HeightGrid g(GridGeometry(Position(-0.5f, 0.3f), 0.02f, 50, 50));
+  for (int r = 0; r < g.rows(); ++r)
+    for (int c = 0; c < g.cols(); ++c) {
+      const Position p = g.geometry().cellCentre(Index(r, c));
+      g(r, c) = 0.3f * p.x() - 0.2f * p.y() + 0.1f;
+    }
+  g(10, 10) = HeightGrid::kUnknown;
+  for (int c = 20; c < 23; ++c) g(31, c) = g(29, c) = HeightGrid::kUnknown;  // cell (30, 21): one row known
+  for (int r = 40; r < 43; ++r)
+    for (int c = 40; c < 43; ++c)
+      if ((r + c) % 2) g(r, c) = HeightGrid::kUnknown;  // cell (41, 41): 5 of 9, both axes
+  NormalGrid n;
+  GridNormals().compute(g, n);
+  const Eigen::Vector3f expect = Eigen::Vector3f(-0.3f, 0.2f, 1.f).normalized();
+  for (const auto& [r, c] : std::vector<std::pair<int, int>>{{9, 9}, {10, 11}, {11, 10}, {41, 41}})
+    EXPECT_LT((Eigen::Vector3f(n.nx(r, c), n.ny(r, c), n.nz(r, c)) - expect).norm(), 1e-4f) << r << "," << c;
+  EXPECT_TRUE(std::isnan(n.nz(10, 10))) << "an unknown cell has no normal";
+  EXPECT_TRUE(std::isnan(n.nz(30, 21))) << "3 known cells are below min_known 5";
+  GridNormals three;
+  three.setMinKnown(3);
+  three.compute(g, n);
+  EXPECT_TRUE(std::isnan(n.nz(30, 21))) << "known cells on one line give no plane";
+  GridNormals six;
+  six.setMinKnown(6);
+  six.compute(g, n);
+  EXPECT_TRUE(std::isnan(n.nz(41, 41))) << "5 known cells are below min_known 6";
 }
 
 TEST(GridNormals, TinyGridsAreAllUnknown) {

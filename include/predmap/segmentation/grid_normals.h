@@ -16,19 +16,31 @@ namespace predmap {
 /// and the normal is (nx, ny, 1) normalized (it always points up, nz > 0). "Upper" is the
 /// row of larger y, i.e. the next row index.
 ///
-/// Cells without a normal get NaN in all three components:
-/// - border cells (their window reaches past the grid), and
-/// - cells whose 3x3 window holds an unknown (NaN) height.
-/// Unknown cells are expected to be filled (ShadowFilling) before normals are computed;
-/// a normal is never guessed from a partial window. The loops are branchless over whole
-/// rows and NaN propagates arithmetically, so they vectorize.
+/// A known cell whose window holds unknown heights (sparse far rays, sensor stripes,
+/// shadow borders) gets the least-squares plane of the known cells of its window, if there
+/// are at least min_known of them (default 5 of 9) and they span both axes; so a normal
+/// does not vanish for want of one ray.
+///
+/// Cells without a normal get NaN in all three components: border cells (their window
+/// reaches past the grid), unknown cells, and cells with fewer known neighbours. The full
+/// windows' loop is branchless over whole rows (NaN propagates arithmetically, so it
+/// vectorizes); the partial windows are a second pass over the cells it left NaN.
 class GridNormals {
 public:
   using Ptr = std::shared_ptr<GridNormals>;
   using ConstPtr = std::shared_ptr<const GridNormals>;
 
+  /// Known cells of a 3x3 window needed for a normal, in [3, 9]; 9 = full windows only.
+  /// Throws predmap::Error outside that range.
+  void setMinKnown(int n);
+  int getMinKnown() const { return min_known_; }
+
   /// Computes the normals of grid into normals (resized to the grid's geometry).
   void compute(const HeightGrid& grid, NormalGrid& normals) const;
+
+private:
+  void fillPartialWindows(const HeightGrid& grid, NormalGrid& normals) const;
+  int min_known_ = 5;
 };
 
 }  // namespace predmap
