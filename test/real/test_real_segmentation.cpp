@@ -2,6 +2,8 @@
 #include "eval/real_segmentation.h"
 #include "test_helpers.h"
 
+#include <predmap/pipeline/pipeline.h>
+
 #include <gtest/gtest.h>
 
 namespace {
@@ -54,6 +56,29 @@ TEST(RealRecordings, FloorScenesKeepObjectsOffTheFloor) {
     EXPECT_GT(raised, 50u) << name;
     EXPECT_EQ(raised_in_floor, 0u) << name;
   }
+}
+
+// five_people (Kinect, VGA): the floor holds ~13% of the points, a wall more. Levelling
+// finds the floor (the largest plane below the camera's horizon), the same pose every time,
+// and the default pipeline on that pose sees the people and nothing flat on the floor (the
+// Kinect's depth steps used to give ~15 objects 3-5 cm tall).
+TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
+  PREDMAP_REQUIRE_REAL_DATA(dir);
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
+  predmap::loadPcd(dir + "/scenes/five_people.pcd", *cloud);
+  const predmap::LevelPose lp = predmap::estimateLevelPose(*cloud);
+  const predmap::LevelPose again = predmap::estimateLevelPose(*cloud);
+  EXPECT_TRUE(lp.pose.isApprox(again.pose)) << "deterministic";
+  EXPECT_GT(lp.pose.translation().z(), 0.5f);
+  EXPECT_LT(lp.pose.translation().z(), 2.5f);
+  std::size_t finite = 0;
+  for (const auto& p : *cloud) finite += std::isfinite(p.z);
+  EXPECT_GT(lp.inliers, finite / 10);
+  predmap::Pipeline pipeline;
+  pipeline.update<pcl::PointXYZRGBA>(cloud, lp.pose, 0.0);
+  EXPECT_GE(pipeline.objects().size(), 3u);
+  EXPECT_LE(pipeline.objects().size(), 8u);
+  for (const predmap::Object& o : pipeline.objects()) EXPECT_GE(o.height, 0.05f) << "an object flat on the floor";
 }
 
 }  // namespace

@@ -21,10 +21,15 @@ struct LevelPose {
   std::size_t inliers = 0;
 };
 
-/// Finds the dominant plane with PCL's RANSAC (pcl::SACSegmentation, SACMODEL_PLANE;
-/// points within distance_threshold metres are inliers) and levels the cloud on it.
-/// Throws predmap::Error when the cloud has fewer than 3 finite points or no plane holds
-/// at least min_inlier_ratio of them.
+/// Finds the supporting plane and levels the cloud on it. Up to 4 planes are extracted one
+/// after the other with PCL's RANSAC (pcl::SACSegmentation, SACMODEL_PLANE, 1000
+/// iterations, on an even subsample of at most 30 000 points; points within
+/// distance_threshold metres are inliers), each holding at least min_inlier_ratio of the
+/// points; the largest of those below the camera's horizon (normal tilted up in the image,
+/// -n.y >= 0.25 in the optical frame) wins: the floor or a table rather than a wall, even
+/// when the wall is larger. Without such a plane, the largest one. Deterministic (PCL's
+/// fixed seed, a fixed subsample). Throws predmap::Error when the cloud has fewer than 3
+/// finite points or no plane holds min_inlier_ratio of them.
 template <typename PointT>
 LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance_threshold = 0.02f,
                             float min_inlier_ratio = 0.1f);
