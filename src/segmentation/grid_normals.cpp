@@ -3,6 +3,8 @@
 #include <predmap/segmentation/grid_normals.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace predmap {
@@ -28,6 +30,18 @@ void normalsRow(const float* __restrict dn, const float* __restrict md,
     ny[c] = y * inv;
     nz[c] = inv;
   }
+}
+
+// Whether a row holds a NaN: an integer OR-reduction over the bit patterns (exponent all
+// ones, mantissa non-zero), which vectorizes where a float test would not.
+bool rowHasNaN(const float* __restrict p, int n) {
+  std::uint32_t any = 0;
+  for (int i = 0; i < n; ++i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, p + i, sizeof bits);
+    any |= static_cast<std::uint32_t>((bits & 0x7fffffffu) > 0x7f800000u);
+  }
+  return any != 0;
 }
 
 void fillRow(GridLayer<float>& layer, int r, float v) {
@@ -68,7 +82,16 @@ void GridNormals::compute(const HeightGrid& grid, NormalGrid& normals) const {
 void GridNormals::fillPartialWindows(const HeightGrid& grid, NormalGrid& normals) const {
   const int rows = grid.rows(), cols = grid.cols();
   const float inv_res = 1.f / grid.geometry().resolution();
+  // Only rows next to an unknown cell can have a partial window: skip the rest (a fully
+  // known grid costs one vectorized scan).
+  const auto row_has_nan = [&](int r) { return rowHasNaN(grid.row(r), cols); };
+  bool prev = row_has_nan(0), cur = rows > 1 && row_has_nan(1);
   for (int r = 1; r < rows - 1; ++r) {
+    const bool next = row_has_nan(r + 1);
+    const bool partial = prev || cur || next;
+    prev = cur;
+    cur = next;
+    if (!partial) continue;
     const float* md = grid.row(r);
     float* nx = normals.nx.row(r);
     float* ny = normals.ny.row(r);

@@ -90,13 +90,17 @@ BENCHMARK(BM_FullCycle)->Arg(100)->Arg(200)->Arg(300)->Arg(400)->UseManualTime()
 // The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid,
 // as a user runs it: the online global map built from the clouds (integrated every second
 // frame), so each iteration times frames 10 and 11 and reports their mean (the amortized
-// cycle, mapping included). The argument: 1 with hole filling (the default), 0 without.
+// cycle, mapping included). The argument: 1 with hole filling (the default), 0 without; 2:
+// the set-up before online mapping existed, for comparisons with older runs (a static map
+// built offline, no online mapping, hole filling on; one cycle, frame 10).
 void BM_FullCycleFromCloud(benchmark::State& state) {
   const auto sc = predmap::sim::fig5Scenario();
   const predmap::sim::Simulation sim(sc.scene);
   predmap::PipelineConfig config;
   config.grid = sc.grid;
   if (state.range(0) == 0) config.hole_filling.max_gap = 0;
+  const bool offline_map = state.range(0) == 2;
+  if (offline_map) config.mapping.enabled = false;
   std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
   for (int f = 0; f <= kWarmup + 1; ++f) {
     auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
@@ -108,20 +112,22 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   double cycles = 0;
   for (auto _ : state) {
     predmap::Pipeline pipeline(config);
+    if (offline_map) pipeline.setGlobalMap(staticMap());
     for (int f = 0; f < kWarmup; ++f) pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
     double seconds = 0;
-    for (int f = kWarmup; f <= kWarmup + 1; ++f) {
+    const int timed = offline_map ? 1 : 2;
+    for (int f = kWarmup; f < kWarmup + timed; ++f) {
       const auto start = std::chrono::steady_clock::now();
       set = pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       accumulate(sum, pipeline.timings());
       ++cycles;
     }
-    state.SetIterationTime(seconds / 2);
+    state.SetIterationTime(seconds / timed);
   }
   addStageCounters(state, sum, cycles, *set);
 }
-BENCHMARK(BM_FullCycleFromCloud)->Arg(1)->Arg(0)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullCycleFromCloud)->Arg(1)->Arg(0)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 // The cycle must not grow with the map's age: after N frames (the first 30 frames of fig5
 // replayed in a loop at increasing stamps, so the map keeps being integrated and the
