@@ -11,6 +11,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     const std::string a = args.next();
     if (a == "--scenario") o.scenario = args.value(a);
     else if (a == "--pcd") o.pcd = args.value(a);
+    else if (a == "--poses") o.poses_file = args.value(a);
     else if (a == "--out") o.out = args.value(a);
     else if (a == "--seed") o.seed = static_cast<std::uint32_t>(args.integer(a, 0, 4294967295LL));
     else if (a == "--observe") o.observe = args.number(a, 0, 600);
@@ -29,6 +30,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
   }
   if (o.scenario.empty() == o.pcd.empty()) throw predmap::Error("give one of --scenario and --pcd");
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
+  if (!o.poses_file.empty() && o.pcd.empty()) throw predmap::Error("--poses needs --pcd");
   if (!o.scenario.empty() && (!o.mapping.load.empty() || !o.mapping.save.empty()))
     throw predmap::Error("--global-map and --save-global-map need --pcd (a scenario is planned on top views)");
   predmap::FootstepPlanner check(o.planner);  // validates the budget

@@ -5,6 +5,7 @@
 #include "input_files.h"
 #include "output_files.h"
 #include "plan_options.h"
+#include "process_options.h"
 
 #include <predmap/common/error.h>
 #include <predmap/io/pcd_file.h>
@@ -41,11 +42,15 @@ void printHelp(const char* argv0) {
       "  --seed S           the random scenario's seed (default 1)\n"
       "  --observe T        seconds of observation before planning (default 1)\n"
       "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default 30);\n"
+      "  --poses FILE       with --pcd: stamps and poses, 'stamp x y z qx qy qz qw' per file (as\n"
+      "                     predmap_sim writes poses.txt); overrides --fps and the VIEWPOINTs\n"
       "                     an unreadable file is skipped with a message and counted\n"
       "  --stop-on-bad-frame  stop at the first unreadable file instead (exit 2)\n"
       "  --global-map FILE, --save-global-map FILE, --no-online-map, --map-every N\n"
       "                     with --pcd: the global map, as in predmap_process\n"
-      "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0)\n"
+      "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0); with\n"
+      "                     --pcd the robot's own feet, taken as given (a head camera does not\n"
+      "                     see them), with a scenario checked as footholds\n"
       "  --goal x y yaw     goal (default 3.65 0 0)\n"
       "  --static           ignore prediction: check every step in the current map\n"
       "  --budget MS        planning time limit (default 1000)\n"
@@ -75,6 +80,13 @@ PredictionMapSet::ConstPtr observeScenario(const sim::Scenario& sc, double secon
 PredictionMapSet::ConstPtr observePcds(const Options& o) {
   const std::string& dir = o.pcd;
   const std::vector<fs::path> files = predmap_apps::pcdFilesIn(dir, "--pcd");
+  std::vector<predmap_apps::StampedPose> poses;
+  if (!o.poses_file.empty()) {
+    poses = predmap_apps::readPosesFile(o.poses_file);
+    if (poses.size() != files.size())
+      throw Error("poses file '" + o.poses_file + "' has " + std::to_string(poses.size()) + " poses for " +
+                  std::to_string(files.size()) + " PCD files in '" + dir + "'");
+  }
   PipelineConfig config;
   config.mapping = o.mapping_config;
   Pipeline pipeline(config);
@@ -87,7 +99,10 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
     try {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
-      set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
+      if (poses.empty())
+        set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
+      else
+        set = pipeline.update<pcl::PointXYZ>(cloud, poses[i].pose, poses[i].stamp);
     } catch (const Error& e) {
       if (stop_on_bad_frame) throw;
       std::cerr << "predmap_plan: frame skipped: " << e.what() << "\n";
@@ -98,6 +113,15 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
   if (skipped) std::cerr << "predmap_plan: " << skipped << " of " << files.size() << " frames skipped\n";
   predmap_apps::saveGlobalMap(o.mapping, pipeline);
   return set;
+}
+
+// The feet either side of the --start pose, their heights from the map's support.
+Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set, const Options& o) {
+  const float half = 0.5f * o.planner.stance_width;
+  const float lx = -std::sin(o.start.yaw) * half, ly = std::cos(o.start.yaw) * half;
+  Footstep left{Foot::Left, o.start.x + lx, o.start.y + ly, NAN, o.start.yaw, 0.0};
+  Footstep right{Foot::Right, o.start.x - lx, o.start.y - ly, NAN, o.start.yaw, 0.0};
+  return planner.planFromFeet(set, left, right, o.goal, set->stamp());
 }
 
 const char* statusName(Plan::Status s) {
@@ -146,7 +170,9 @@ int main(int argc, char** argv) {
       set = observePcds(o);
     }
     FootstepPlanner planner(o.planner);
-    const Plan plan = planner.plan(set, o.start, o.goal);
+    // From a recording the start is the robot's own feet, which its head camera does not
+    // see: taken as given. A scenario's top view sees them: checked as footholds.
+    const Plan plan = o.scenario.empty() ? planFromStartFeet(planner, set, o) : planner.plan(set, o.start, o.goal);
     sim::ExecutionResult exec;
     if (plan.found() && !o.scenario.empty()) exec = sim::executePlan(sc.scene, plan.footsteps, o.planner);
     fs::create_directories(o.out);

@@ -266,8 +266,45 @@ struct FootstepPlanner::Node {
   float g = 0.f;
 };
 
-Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start, const RobotPose& goal,
+Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal,
                            double start_time) {
+  return planImpl(maps, start, nullptr, goal, start_time);
+}
+
+Plan FootstepPlanner::planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left, const Footstep& right,
+                                   const RobotPose& goal, double start_time) {
+  if (!std::isfinite(left.x) || !std::isfinite(left.y) || !std::isfinite(left.yaw) || !std::isfinite(right.x) ||
+      !std::isfinite(right.y) || !std::isfinite(right.yaw))
+    throw Error("FootstepPlanner::planFromFeet: a start foot is not finite");
+  const Footstep feet[2] = {left, right};
+  const RobotPose mid{0.5f * (left.x + right.x), 0.5f * (left.y + right.y), left.yaw};
+  return planImpl(maps, mid, feet, goal, start_time);
+}
+
+namespace {
+// The support height near p: the median of the known planar cells within radius, else 0.
+float supportHeight(const PredictionMapSet& maps, const Position& p, double t, float radius) {
+  const GridGeometry& g = maps.geometry();
+  std::vector<float> h;
+  const int n = static_cast<int>(std::ceil(radius / g.resolution()));
+  Index centre;
+  if (!g.index(p, centre)) return 0.f;
+  for (int dr = -n; dr <= n; ++dr)
+    for (int dc = -n; dc <= n; ++dc) {
+      const Index i(centre.x() + dr, centre.y() + dc);
+      if (!g.contains(i) || (dr * dr + dc * dc) > n * n) continue;
+      const Position q = g.cellCentre(i);
+      const float z = maps.height(q, t);
+      if (std::isfinite(z) && maps.cellClass(q, t) == CellClass::Planar) h.push_back(z);
+    }
+  if (h.empty()) return 0.f;
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  return h[h.size() / 2];
+}
+}  // namespace
+
+Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start,
+                               const Footstep* feet, const RobotPose& goal, double start_time) {
   const auto t_begin = std::chrono::steady_clock::now();
   if (!maps_ptr) throw Error("FootstepPlanner::plan: no prediction map set");
   const PredictionMapSet& maps = *maps_ptr;
@@ -295,11 +332,25 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps_ptr, const Rob
   Footstep sl, sr, gl, gr;
   placeFeet(start, sl, sr);
   placeFeet(goal, gl, gr);
+  if (feet) {  // the robot's own feet: given, not checked
+    sl = feet[0], sr = feet[1];
+    sl.foot = Foot::Left, sr.foot = Foot::Right;
+    for (Footstep* f : {&sl, &sr}) {
+      Index unused;
+      if (!g.index(Position(f->x, f->y), unused))
+        throw Error("FootstepPlanner::planFromFeet: a start foot (" + std::to_string(f->x) + ", " +
+                    std::to_string(f->y) + ") is outside the map");
+      f->time = start_time;
+      if (!std::isfinite(f->z)) f->z = supportHeight(maps, Position(f->x, f->y), start_time, 0.4f);
+    }
+  }
   for (Footstep* f : {&sl, &sr}) {
+    if (feet) break;  // given, not checked
     const auto r = maps.checkFoothold(footRect(*f, params_), mapTime(start_time), margin);
     if (!r.ok() && r.reason != PredictionMapSet::FootholdResult::Reason::NearEdge) {
       plan.status = Plan::Status::StartNotFoothold;
-      plan.reason = "the start is not a foothold (a foot is not on known planar ground)";
+      plan.reason = "the start is not a foothold (a foot is not on known planar ground; a robot's own feet: "
+                    "plan from them with planFromFeet)";
       return plan;
     }
     f->z = std::isfinite(r.height) ? r.height : maps.height(Position(f->x, f->y), start_time);

@@ -111,7 +111,22 @@ if [ -n "$plan" ]; then
   expect_exit 2 "predmap_plan zero budget" "$plan" --scenario gap --budget 0 --out "$work/plan5"
   expect_exit 0 "predmap_plan --help" "$plan" --help
   expect_exit 0 "predmap_plan --pcd with a seeded global map" "$plan" --pcd "$pcd" --fps 15 --global-map "$work/map1.bt" --start 1.0 0 0 --goal 2.0 0 0 --out "$work/plan6" --save-global-map "$work/plan6.bt"
+  expect_exit 0 "predmap_plan --pcd from the default start, whose feet the camera does not see" "$plan" --pcd "$pcd" --poses "$pcd/poses.txt" --out "$work/plan8"
+  expect_exit 2 "predmap_plan --poses with the wrong count" "$plan" --pcd "$pcd" --poses "$work/seq/poses.txt" --out "$work/plan9"
+  check 'grep -q "has 2 poses for 18 PCD files" "$work/out.txt"' "the error names both counts"
   check '[ -s "$work/plan6.bt" ]' "predmap_plan saves the map it extended"
+  # The docs/usage.md examples of predmap_plan, exactly as written there (run from the root).
+  root=$(cd "$pcd/../.." && pwd)
+  plan_abs=$(cd "$(dirname "$plan")" && pwd)/$(basename "$plan")
+  grep -E '^build/apps/predmap_plan ' "$root/docs/usage.md" | sed 's/ *#.*$//' > "$work/plan_examples.txt"
+  check '[ "$(wc -l < "$work/plan_examples.txt")" -ge 5 ]' "docs/usage.md has the predmap_plan examples"
+  while read -r line; do
+    cmd=${line#build/apps/predmap_plan }
+    # shellcheck disable=SC2086
+    (cd "$root" && eval "\"$plan_abs\" ${cmd//--out /--out $work/doc_}") >"$work/out.txt" 2>&1
+    got=$?
+    if [ "$got" = 0 ]; then echo "ok: docs example: predmap_plan $cmd"; else echo "FAIL: docs example (exit $got): predmap_plan $cmd"; tail -2 "$work/out.txt"; fail=1; fi
+  done < "$work/plan_examples.txt"
   expect_exit 2 "predmap_plan --global-map needs --pcd" "$plan" --scenario gap --global-map "$work/map1.bt" --out "$work/plan7"
 fi
 exit $fail

@@ -1,6 +1,7 @@
 // FootstepPlanner on the paper's scenarios, executed against the simulator's truth, and
 // its handling of bad input.
 #include <predmap/common/error.h>
+#include <predmap/sim/depth_camera.h>
 #include <predmap/sim/execution.h>
 
 #include <gtest/gtest.h>
@@ -165,4 +166,42 @@ TEST(FootstepPlanner, BadInput) {
   p = FootstepPlanner(tiny).plan(set, taskStart(), {3.65f, -1.2f, 0.f});
   EXPECT_EQ(p.status, Plan::Status::BudgetExhausted);
   EXPECT_NE(p.reason.find("budget"), std::string::npos);
+}
+
+// Through the camera (fig5, the default head camera, 12 frames): the cells under the
+// robot's feet at x = 0.65 are outside the camera's view. plan() refuses that start;
+// planFromFeet takes the feet as given, puts them on the floor's support height, and walks
+// to the far goal.
+TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  const sim::Simulation sim(sc.scene);
+  PipelineConfig config;
+  config.grid = sc.grid;
+  Pipeline pipeline(config);
+  PredictionMapSet::ConstPtr set;
+  for (int f = 0; f < 12; ++f) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *cloud);
+    set = pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, f / 30.0);
+  }
+  ASSERT_TRUE(std::isnan(set->height(Position(0.56f, 0.1f), set->stamp()))) << "the heels are out of view";
+  FootstepPlanner planner;
+  const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, 0.f, 0.f};
+  EXPECT_EQ(planner.plan(set, start, goal).status, Plan::Status::StartNotFoothold);
+  const Footstep left{Foot::Left, 0.65f, 0.1f, NAN, 0.f, 0.0}, right{Foot::Right, 0.65f, -0.1f, NAN, 0.f, 0.0};
+  const Plan plan = planner.planFromFeet(set, left, right, goal, set->stamp());
+  ASSERT_TRUE(plan.found()) << plan.reason;
+  EXPECT_GT(plan.footsteps.size(), 8u);
+  // The given feet stand on the floor's support height; later steps on the floor or on the
+  // 0.1 m box beside the path.
+  EXPECT_NEAR(plan.footsteps.front().z, 0.f, 0.03f);
+  for (const Footstep& f : plan.footsteps) EXPECT_LT(std::abs(f.z), 0.12f);
+  const Footstep& last = plan.footsteps.back();
+  EXPECT_LT(std::hypot(last.x - goal.x, last.y - goal.y), 0.3f);
+  // The feet must be finite and inside the map.
+  Footstep bad = left;
+  bad.x = NAN;
+  EXPECT_THROW(planner.planFromFeet(set, bad, right, goal, set->stamp()), Error);
+  bad.x = -5.f;
+  EXPECT_THROW(planner.planFromFeet(set, bad, right, goal, set->stamp()), Error);
 }

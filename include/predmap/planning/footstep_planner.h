@@ -88,12 +88,22 @@ public:
     return plan(maps, start, goal, maps ? maps->stamp() : 0.0);
   }
 
+  /// Plans from the robot's current feet, taken as given: a head camera does not see its
+  /// own feet, so the cells under them need not be known or planar (only inside the map).
+  /// A foot's z, when not finite, is its support height: the median of the known planar
+  /// cells within 0.4 m of it, or 0 (the levelled map frame's floor) when there are none.
+  /// Same errors as plan() for the set, the goal and non-finite or outside feet.
+  Plan planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left, const Footstep& right,
+                    const RobotPose& goal, double start_time);
+
   /// The default action set for the parameters.
   static std::vector<Action> defaultActions(const Parameters& p);
 
 private:
   struct Node;
-  struct Search;
+  /// plan() and planFromFeet(): feet == nullptr places and checks the feet of start.
+  Plan planImpl(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const Footstep* feet,
+                const RobotPose& goal, double start_time);
   void buildHeuristic(const PredictionMapSet& maps, const RobotPose& goal);
   bool swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to, float stance_z,
                   double t_lift, double t_land) const;
