@@ -19,10 +19,6 @@ namespace {
 
 constexpr int kKeyOffset = 32768;  // OcTree's tree_max_val for 16 levels
 
-struct Ray {
-  Eigen::Vector3d origin, end;
-};
-
 }  // namespace
 
 GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& heights, const MaskGrid* exclude,
@@ -48,7 +44,7 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
   const double res = tree.getResolution();
   IntegrationStats stats;
 
-  // 1. One end point per voxel column: the highest measured cells' voxel and their mean.
+  // 1. One hit per voxel column: the voxel of the mean of the cells near its highest one.
   octomap::OcTreeKey k0, k1;
   const Position p0 = g.cellCentre(Index(0, 0)), p1 = g.cellCentre(Index(g.rows() - 1, g.cols() - 1));
   if (!tree.coordToKeyChecked(p0.x(), p0.y(), min_z, k0) || !tree.coordToKeyChecked(p1.x(), p1.y(), max_z, k1))

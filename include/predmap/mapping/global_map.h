@@ -44,8 +44,9 @@ public:
 
   /// Online integration of a height grid (integrateHeights).
   struct Integration {
-    /// A voxel on a ray is seen through only if its bottom is this far above the ray's
-    /// end, metres: protects the surface the ray ends on from grazing rays (noise).
+    /// An occupied voxel counts as seen through only if its bottom lies this far above its
+    /// column's measured height, metres: the surface's own voxel and noise are kept. The
+    /// cells within twice this of a column's highest cell make its hit.
     float clear_margin = 0.03f;
     /// Cells farther than this from the sensor are not integrated (depth noise grows with
     /// the square of the range), metres; <= 0: no limit.
@@ -82,8 +83,8 @@ public:
 
   /// Inserts a cloud given in the sensor frame, with the sensor's pose in the map frame:
   /// rays from the sensor origin free the space they cross and occupy their end points
-  /// (octomap::OcTree::insertPointCloud, every voxel on every ray: thorough, ~50 ms per
-  /// QVGA frame at 5 cm; for offline map building). Points beyond max_range (if > 0) and
+  /// (octomap::OcTree::insertPointCloud, every voxel on every ray: thorough, ~100 ms per
+  /// VGA frame at 5 cm; for offline map building). Points beyond max_range (if > 0) and
   /// non-finite points are skipped. Throws predmap::Error for a non-finite pose.
   template <typename PointT>
   void insertCloud(const pcl::PointCloud<PointT>& cloud, const Eigen::Isometry3f& sensor_pose,
@@ -93,14 +94,17 @@ public:
                     double max_range = -1.0);
 
   /// Online update from a height grid (map frame; NaN unknown) measured from the sensor
-  /// origin: per voxel column of the grid, the highest measured cells give one end point
-  /// (hit, with their mean height), and the ray from the sensor to it clears the occupied
-  /// voxels it passes more than clear_margin above its end (the map's obstacles that
-  /// vanished: a moved box). Cells where exclude is non-zero (moving objects), outside
-  /// [min_z, max_z] or beyond max_range are left out. Only voxels that the raster says can
-  /// be occupied are looked up, so a cycle costs ~1 ms, not OctoMap's ~50 ms; the raster
-  /// of heights' window is updated over the changed columns only. Throws predmap::Error for
-  /// a non-finite origin, an invalid band, or an exclude mask of another geometry.
+  /// origin. Per voxel column of the grid, the measured cells near its highest one give one
+  /// hit, at their mean height (kept per voxel as its measured height). An occupied voxel
+  /// above a column's measurement (by more than clear_margin) takes a miss when the ray
+  /// from the sensor through it goes on to end on a surface measured behind it: the map's
+  /// obstacles that vanished (a moved box) are cleared, those out of view are kept. Cells
+  /// where exclude is non-zero (moving objects), outside [min_z, max_z] or beyond max_range
+  /// are left out. Only voxels that the raster says can be occupied are looked up, so a
+  /// frame costs well under a millisecond, not OctoMap's ~100 ms; the raster of heights'
+  /// window is updated over the touched columns only. Throws predmap::Error for a
+  /// non-finite origin, a band that is not finite and at most 4096 voxels high, an exclude
+  /// mask of another geometry, or a negative clear_margin; nothing is changed then.
   IntegrationStats integrateHeights(const HeightGrid& heights, const MaskGrid* exclude,
                                     const Eigen::Vector3f& sensor_origin, float min_z, float max_z,
                                     const Integration& params);
