@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <queue>
 #include <unordered_set>
@@ -303,6 +304,35 @@ float supportHeight(const PredictionMapSet& maps, const Position& p, double t, f
 }
 }  // namespace
 
+namespace {
+// "; the nearest goal whose feet fit: (x, y)" (same heading, within 1 m, on a 2-cell
+// lattice), or that there is none: so that the user can pick a goal the map knows.
+template <typename PlaceFeet, typename Fits>
+std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal, PlaceFeet placeFeet, Fits fits) {
+  const float step = 2.f * maps.geometry().resolution(), radius = 1.f;
+  const int n = static_cast<int>(radius / step);
+  float best = std::numeric_limits<float>::infinity();
+  RobotPose found{};
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j) {
+      const float d = step * std::hypot(static_cast<float>(i), static_cast<float>(j));
+      if (d > radius || d >= best) continue;
+      const RobotPose p{goal.x + i * step, goal.y + j * step, goal.yaw};
+      Footstep l, r;
+      placeFeet(p, l, r);
+      Index unused;
+      if (!maps.geometry().index(Position(l.x, l.y), unused) || !maps.geometry().index(Position(r.x, r.y), unused))
+        continue;
+      if (fits(l, r, nullptr)) best = d, found = p;
+    }
+  if (!std::isfinite(best)) return "; no goal within 1 m has both feet on known planar ground";
+  char text[128];
+  std::snprintf(text, sizeof text, "; the nearest goal whose feet fit: (%.2f, %.2f), %.2f m away", found.x, found.y,
+                best);
+  return text;
+}
+}  // namespace
+
 Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start,
                                const Footstep* feet, const RobotPose& goal, double start_time) {
   const auto t_begin = std::chrono::steady_clock::now();
@@ -355,13 +385,24 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
     }
     f->z = std::isfinite(r.height) ? r.height : maps.height(Position(f->x, f->y), start_time);
   }
-  for (Footstep* f : {&gl, &gr}) {
-    const auto r = maps.checkFoothold(footRect(*f, params_), maps.horizon(), 0.f);
-    if (!r.ok() || r.reason == PredictionMapSet::FootholdResult::Reason::Dynamic) {
-      plan.status = Plan::Status::GoalNotFoothold;
-      plan.reason = "the goal is not on a planar region (its feet do not fit on one planar segment)";
-      return plan;
+  using Reason = PredictionMapSet::FootholdResult::Reason;
+  const auto goalFits = [&](const Footstep& l, const Footstep& r, Reason* why) {
+    for (const Footstep* f : {&l, &r}) {
+      const auto res = maps.checkFoothold(footRect(*f, params_), maps.horizon(), 0.f);
+      if (!res.ok()) {
+        if (why) *why = res.reason;
+        return false;
+      }
     }
+    return true;
+  };
+  Reason why = Reason::Ok;
+  if (!goalFits(gl, gr, &why)) {
+    plan.status = Plan::Status::GoalNotFoothold;
+    plan.reason = why == Reason::Unknown ? "the goal's cells are unknown (neither seen nor in the global map)"
+                                         : "the goal is not on a planar region (its feet do not fit on one planar segment)";
+    plan.reason += nearestGoalNote(maps, goal, placeFeet, goalFits);
+    return plan;
   }
   buildHeuristic(maps, goal);
   buildAreaCounts(maps);

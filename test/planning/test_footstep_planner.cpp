@@ -205,3 +205,28 @@ TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
   bad.x = -5.f;
   EXPECT_THROW(planner.planFromFeet(set, bad, right, goal, set->stamp()), Error);
 }
+
+// A goal the map does not know, or not a foothold: the reason says which, and names the
+// nearest goal whose feet fit (or that none within 1 m does).
+TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
+  const PredictionMapSet::ConstPtr set = predmap_test::observe(sim::gapScenario(), 1.0);
+  FootstepPlanner planner;
+  const Plan on_bar = planner.plan(set, RobotPose{0.65f, 0.f, 0.f}, RobotPose{2.2f, 0.9f, 0.f});
+  ASSERT_EQ(on_bar.status, Plan::Status::GoalNotFoothold);
+  EXPECT_NE(on_bar.reason.find("planar region"), std::string::npos) << on_bar.reason;
+  EXPECT_NE(on_bar.reason.find("the nearest goal whose feet fit: ("), std::string::npos) << on_bar.reason;
+  // The grid with a hole: the goal's cells unknown, ground around it.
+  HeightGrid heights = sim::renderTopView(sim::Scene(), sim::gapScenario().grid).heights;
+  Index c;
+  ASSERT_TRUE(heights.geometry().index(Position(3.0f, 0.f), c));
+  for (int r = c.x() - 20; r <= c.x() + 20; ++r)
+    for (int k = c.y() - 20; k <= c.y() + 20; ++k) heights(r, k) = HeightGrid::kUnknown;
+  PipelineConfig config;
+  config.grid = heights.geometry();
+  Pipeline pipeline(config);
+  const auto hole = pipeline.update(heights, 0.0);
+  const Plan unknown = planner.plan(hole, RobotPose{0.65f, 0.f, 0.f}, RobotPose{3.0f, 0.f, 0.f});
+  ASSERT_EQ(unknown.status, Plan::Status::GoalNotFoothold);
+  EXPECT_NE(unknown.reason.find("cells are unknown"), std::string::npos) << unknown.reason;
+  EXPECT_NE(unknown.reason.find("nearest goal whose feet fit: ("), std::string::npos) << unknown.reason;
+}
