@@ -2,6 +2,8 @@
 // Shared helpers for the test suite: the real-data folder and small cloud builders.
 
 #include <predmap/filters/height_grid_projection.h>
+#include <predmap/pipeline/pipeline.h>
+#include <predmap/sim/simulation.h>
 #include <predmap/sim/scenarios.h>
 
 #include <pcl/point_cloud.h>
@@ -49,6 +51,26 @@ inline predmap::HeightGrid projectScenario(const predmap::sim::Scenario& sc,
   predmap::HeightGrid grid;
   proj.filter(grid);
   return grid;
+}
+
+/// Runs the scenario's first `frames` frames at fps through the simulated head camera
+/// (640x480; depth noise sigma = noise z^2, a new seed per frame) and the pipeline, with the
+/// pipeline's own grid config; returns the last snapshot.
+inline predmap::PredictionMapSet::ConstPtr runCamera(predmap::Pipeline& pipeline, const predmap::sim::Scenario& sc,
+                                                     int frames, double fps, float noise = 0.f) {
+  const predmap::sim::Simulation sim(sc.scene);
+  predmap::sim::DepthCamera camera;
+  predmap::sim::DepthNoise n;
+  n.sigma_quadratic = noise;
+  predmap::PredictionMapSet::ConstPtr set;
+  for (int f = 0; f < frames; ++f) {
+    n.seed = static_cast<std::uint32_t>(f + 1);
+    camera.setNoise(n);
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    camera.render(sim.sceneAt(f / fps), sc.camera_pose, *cloud);
+    set = pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, f / fps);
+  }
+  return set;
 }
 
 }  // namespace predmap_test

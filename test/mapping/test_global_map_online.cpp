@@ -15,6 +15,8 @@
 
 #include <octomap/OcTree.h>
 
+#include "test_helpers.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -221,16 +223,7 @@ TEST(PipelineOnlineMap, MovingObjectsStayOutAndRestingOnesJoin) {
   PipelineConfig config;
   config.grid = sc.grid;
   Pipeline pipeline(config);
-  sim::DepthCamera camera;
-  sim::DepthNoise noise;
-  noise.sigma_quadratic = 0.002f;
-  for (int f = 0; f < 45; ++f) {
-    noise.seed = f + 1;
-    camera.setNoise(noise);
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    camera.render(sim.sceneAt(f / 15.0), sc.camera_pose, *cloud);
-    pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, f / 15.0);
-  }
+  predmap_test::runCamera(pipeline, sc, 45, 15.0, 0.002f);
   ASSERT_TRUE(pipeline.globalMap()) << "the pipeline started a map";
   EXPECT_EQ(pipeline.integratedFrames(), 23u);
   const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.min_height, config.max_height);

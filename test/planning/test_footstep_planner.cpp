@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "planning/planning_helpers.h"
+#include "test_helpers.h"
 
 using namespace predmap;
 using predmap_test::observe;
@@ -174,16 +175,10 @@ TEST(FootstepPlanner, BadInput) {
 // to the far goal.
 TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
   const sim::Scenario sc = sim::fig5Scenario();
-  const sim::Simulation sim(sc.scene);
   PipelineConfig config;
   config.grid = sc.grid;
   Pipeline pipeline(config);
-  PredictionMapSet::ConstPtr set;
-  for (int f = 0; f < 12; ++f) {
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *cloud);
-    set = pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, f / 30.0);
-  }
+  const PredictionMapSet::ConstPtr set = predmap_test::runCamera(pipeline, sc, 12, 30.0);
   ASSERT_TRUE(std::isnan(set->height(Position(0.56f, 0.1f), set->stamp()))) << "the heels are out of view";
   FootstepPlanner planner;
   const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, 0.f, 0.f};
