@@ -38,7 +38,7 @@ void ObjectTracker::assignDense(const std::vector<Object>& objects) {
   cost_.resize(n, m);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
-      const float r2 = (objects[i].centroid.head<2>() - tracks_[j].last.centroid.head<2>()).squaredNorm();
+      const float r2 = (objects[i].centroid.head<2>() - expected_[j]).squaredNorm();
       cost_(i, j) = params_.a - params_.a * std::exp(-params_.k * r2);
     }
   solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
@@ -60,8 +60,8 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
                                             : std::numeric_limits<double>::infinity();
   std::vector<float> tracks_xy(2 * static_cast<std::size_t>(m)), objects_xy(2 * static_cast<std::size_t>(n));
   for (int j = 0; j < m; ++j) {
-    tracks_xy[2 * j] = tracks_[j].last.centroid.x();
-    tracks_xy[2 * j + 1] = tracks_[j].last.centroid.y();
+    tracks_xy[2 * j] = expected_[j].x();
+    tracks_xy[2 * j + 1] = expected_[j].y();
   }
   for (int i = 0; i < n; ++i) {
     objects_xy[2 * i] = objects[i].centroid.x();
@@ -93,7 +93,7 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.a);
     for (std::size_t r = 0; r < rows.size(); ++r)
       for (std::size_t c = 0; c < cols.size(); ++c) {
-        const float d2 = (objects[rows[r]].centroid.head<2>() - tracks_[cols[c]].last.centroid.head<2>()).squaredNorm();
+        const float d2 = (objects[rows[r]].centroid.head<2>() - expected_[cols[c]]).squaredNorm();
         if (d2 <= r2) cost_(r, c) = params_.a - params_.a * std::exp(-params_.k * d2);
       }
     solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
@@ -111,6 +111,14 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   }
   last_stamp_ = stamp;
   const int n = static_cast<int>(objects.size()), m = static_cast<int>(tracks_.size());
+  // Each track is looked for where its motion model puts it at this stamp (the last
+  // position for a static or new track): a fast object, a low frame rate or a dropped frame
+  // then stays within the gate.
+  expected_.resize(static_cast<std::size_t>(m));
+  for (int j = 0; j < m; ++j) {
+    const Track& t = tracks_[static_cast<std::size_t>(j)];
+    expected_[static_cast<std::size_t>(j)] = t.model.dynamic() ? t.model.predict(stamp) : Eigen::Vector2f(t.last.centroid.head<2>());
+  }
   if (static_cast<long>(n) * m > params_.gating_min_pairs)
     assignGated(objects);
   else

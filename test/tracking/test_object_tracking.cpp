@@ -161,6 +161,30 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
   EXPECT_GT(tracker.tracks()[tracker.objectTracks()[0]].id, id_a + 1);
 }
 
+// A box sliding at 1.5 m/s seen at 15 fps (0.1 m per frame) and two frames dropped: it
+// reappears 0.3 m from where it was last seen, beyond the 0.21 m gate of the last position,
+// but within a centimetre of where its motion model puts it: the same track, no new id.
+// Both association paths.
+TEST(ObjectTracker, GatesOnThePredictedPositionAcrossDroppedFrames) {
+  for (const long gating_min_pairs : {0L, std::numeric_limits<long>::max()}) {
+    ObjectTracker::Parameters p;
+    p.gating_min_pairs = gating_min_pairs;
+    ObjectTracker tracker(p);
+    Object box, still;
+    still.centroid = Eigen::Vector3f(1.f, -1.f, 0.1f);
+    for (int f = 0; f < 20; ++f) {
+      if (f == 10 || f == 11) continue;  // dropped
+      box.centroid = Eigen::Vector3f(0.5f + 0.1f * f, 0.3f, 0.1f);
+      tracker.update({box, still}, f / 15.0);
+    }
+    ASSERT_EQ(tracker.tracks().size(), 2u) << gating_min_pairs;
+    const Track& t = tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[0])];
+    EXPECT_EQ(t.id, 1) << "the box kept its first id";
+    EXPECT_EQ(t.history.size(), 18u);
+    EXPECT_TRUE(t.model.dynamic());
+  }
+}
+
 // Hundreds of objects: the gated path (FLANN k-d tree, groups solved apart) associates
 // exactly like the dense one.
 TEST(ObjectTracker, GatedAssociationEqualsDense) {

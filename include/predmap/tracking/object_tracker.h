@@ -23,8 +23,9 @@ struct Track {
 
 /// Associates each frame's objects with the tracks of the previous frames.
 ///
-/// The score of an object o and a track p is S = a exp(-k r^2) (r: distance of the
-/// centroids on the floor plane). The globally best assignment maximizes the total score;
+/// The score of an object o and a track p is S = a exp(-k r^2) (r: the distance on the
+/// floor plane from the object's centroid to where the track's motion model predicts it at
+/// the new stamp; for a static or new track, its last centroid). The globally best assignment maximizes the total score;
 /// pairs with S below min_score are never associated, so objects can appear (new tracks)
 /// and disappear (tracks end after max_unseen frames without a detection). Solved by
 /// Assignment on cost a - S with non-assignment cost (a - min_score) / 2.
@@ -70,6 +71,7 @@ private:
   AssignmentResult result_;
   Eigen::MatrixXd cost_;
   std::vector<char> seen_;        // per track: detected this frame
+  std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>> expected_;  // per track: where it is looked for
   std::vector<int> new_index_;    // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   int next_id_ = 1;
