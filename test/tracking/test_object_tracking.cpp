@@ -84,14 +84,18 @@ struct Score {
   double mota() const { return 1.0 - double(misses + false_positives + switches) / gt; }
 };
 
-Score trackScenario(const sim::Scenario& sc, double seconds) {
+// fps and drop (the probability that a frame is lost, from a fixed seed) vary the rate.
+Score trackScenario(const sim::Scenario& sc, double seconds, double fps = 30.0, double drop = 0.0) {
   const sim::Simulation sim(sc.scene);
   Frontend f;
   ObjectTracker tracker;
   Score s;
   std::map<std::uint32_t, int> last_id;
-  for (int k = 0; k <= static_cast<int>(seconds * 30); ++k) {
-    const double t = k / 30.0;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k <= static_cast<int>(seconds * fps); ++k) {
+    const double t = k / fps;
+    if (k > 0 && u(rng) < drop) continue;
     const sim::TopView truth = sim::renderTopView(sim.sceneAt(t), sc.grid);
     const auto& objects = f.run(truth.heights, t);
     tracker.update(objects, t);
@@ -159,6 +163,25 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
   EXPECT_NE(tracker.tracks()[0].id, id_a);
   tracker.update({a}, 1.0);  // comes back: a new id, never a reused one
   EXPECT_GT(tracker.tracks()[tracker.objectTracks()[0]].id, id_a + 1);
+}
+
+// Gating on predictions: the presets at half the frame rate, and at 30 fps with 10% of the
+// frames dropped at random (issue 16's bar: MOTA >= 0.99, no switches). At 7.5 fps the
+// crossing boxes move more than the 0.21 m gate between frames before their tracks have a
+// motion model (16 identity switches, MOTA 0.79): not yet met, so not asserted here.
+TEST(ObjectTracker, LowFrameRatesAndDroppedFrames) {
+  std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario()};
+  for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
+  for (const auto& [fps, drop] : std::vector<std::pair<double, double>>{{15.0, 0.0}, {30.0, 0.1}}) {
+    for (const auto& sc : scenes) {
+      const Score s = trackScenario(sc, 4.0, fps, drop);
+      std::cout << sc.name << " at " << fps << " fps, " << 100 * drop << "% dropped: " << s.gt << " object-frames, "
+                << s.misses << " misses, " << s.false_positives << " false positives, " << s.switches
+                << " identity switches, MOTA " << s.mota() << "\n";
+      EXPECT_GE(s.mota(), 0.99) << sc.name << " " << fps << " " << drop;
+      EXPECT_EQ(s.switches, 0) << sc.name << " " << fps << " " << drop;
+    }
+  }
 }
 
 // A box sliding at 1.5 m/s seen at 15 fps (0.1 m per frame) and two frames dropped: it
