@@ -45,7 +45,7 @@ struct GlobalMap::Impl {
     bool missed = false;  // one of its voxels took a miss
   };
   std::vector<Column> columns;
-  std::vector<octomap::OcTreeKey> misses;  // sorted and made unique after the rays
+  std::vector<octomap::OcTreeKey> misses;  // the voxels seen through, each once
   // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
   // back, computed once per window so that every path (full raster, integration, column
   // updates) agrees on cells whose centres lie on a voxel border.

@@ -104,14 +104,9 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
       }
     }
 
-  // 3. Misses, then hits (a voxel that is some ray's end is not cleared by another's). Each
-  // voxel takes one miss per integration however many rays see through it, as OctoMap's
-  // discretized insertion does. Lazy updates: no pruning, so a steady map allocates nothing.
-  const auto less = [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
-    return a[0] != b[0] ? a[0] < b[0] : a[1] != b[1] ? a[1] < b[1] : a[2] < b[2];
-  };
-  std::sort(m.misses.begin(), m.misses.end(), less);
-  m.misses.erase(std::unique(m.misses.begin(), m.misses.end()), m.misses.end());
+  // 3. Misses, then hits (a column's own hit voxel is not cleared). Step 2 tests each voxel
+  // once, so each takes at most one miss per integration, as in OctoMap's discretized
+  // insertion. Lazy updates: no pruning, so a steady map allocates nothing.
   for (const octomap::OcTreeKey& key : m.misses) {
     Impl::Column& col = m.columns[static_cast<std::size_t>(key[1] - k0[1]) * nx + (key[0] - k0[0])];
     if (col.top == key[2]) continue;
