@@ -143,3 +143,10 @@ target_link_libraries(predmap_eval_camera PRIVATE predmap)
 predmap_target_options(predmap_eval_camera)
 add_test(NAME camera.fig5_floor
          COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 85 --min-known 88 --max-segments 40)
+
+# Tracking (MOTA, identity switches) on top views and through the simulated camera, side
+# by side; the camera bars make it a test (docs/results.md).
+add_executable(predmap_eval_tracking eval/predmap_eval_tracking.cpp)
+target_include_directories(predmap_eval_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(predmap_eval_tracking PRIVATE predmap)
+predmap_target_options(predmap_eval_tracking)

@@ -29,6 +29,8 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
       detail::throwInvalid("Pipeline", "config.mapping.every", m.every, "must be in [1, 100000]");
     if (!(m.exclude_margin >= 0.f && m.exclude_margin <= 1.f))
       detail::throwInvalid("Pipeline", "config.mapping.exclude_margin", m.exclude_margin, "must be in [0, 1] m");
+    if (!(m.confirm_static >= 0.0 && m.confirm_static <= 60.0))
+      detail::throwInvalid("Pipeline", "config.mapping.confirm_static", m.confirm_static, "must be in [0, 60] s");
     if (!(m.max_jump > 0.f) || !(m.max_jump_deg > 0.f) || !std::isfinite(m.max_jump) || !std::isfinite(m.max_jump_deg))
       throw Error("Pipeline: config.mapping.max_jump and max_jump_deg must be finite and > 0");
     GlobalMap(m.resolution).setOccupancy(m.occupancy);  // throws for a bad model
@@ -139,6 +141,13 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   return snapshot;
 }
 
+bool Pipeline::confirmedStatic(const Track& track) const {
+  if (track.model.kind != MotionModel::Kind::Static || track.history.empty()) return false;
+  const double span = track.history.back().stamp - track.history.front().stamp;
+  return span >= config_.mapping.confirm_static ||
+         static_cast<int>(track.history.size()) >= config_.tracker.f_max;
+}
+
 void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
   const GlobalMapping& m = config_.mapping;
   if (!map_) {
@@ -153,7 +162,7 @@ void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
   const std::vector<int>& assigned = tracker_.objectTracks();
   for (std::size_t i = 0; i < objects_.size(); ++i) {
     const int t = i < assigned.size() ? assigned[i] : -1;
-    if (t >= 0 && tracker_.tracks()[static_cast<std::size_t>(t)].model.kind == MotionModel::Kind::Static) continue;
+    if (t >= 0 && confirmedStatic(tracker_.tracks()[static_cast<std::size_t>(t)])) continue;
     const Object& o = objects_[i];
     for (const Object::Cell& c : o.cells) {
       const int r0 = std::max(0, o.cell.x() + c.dr - grow), r1 = std::min(g.rows() - 1, o.cell.x() + c.dr + grow);

@@ -243,6 +243,36 @@ TEST(PipelineOnlineMap, MovingObjectsStayOutAndRestingOnesJoin) {
   }
 }
 
+// The oncoming ball rolls toward the camera at 0.6 m/s: the floor it leaves lies in its
+// own shadow and is never seen again, so a ball taken into the map in its first frames
+// (a track of three frames that has moved 4 cm looks static) would stay there and be
+// pasted back by shadow filling, growing the detected ball to 2.5 times its size. New
+// static tracks are only integrated once confirmed (config.mapping.confirm_static).
+TEST(PipelineOnlineMap, ABallRollingIntoItsOwnShadowNeverEntersTheMap) {
+  const sim::Scenario sc = sim::oncomingScenario();
+  const sim::Simulation sim(sc.scene);
+  PipelineConfig config;
+  config.grid = sc.grid;
+  Pipeline pipeline(config);
+  predmap_test::runCamera(pipeline, sc, 30, 30.0, 0.002f);
+  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.min_height, config.max_height);
+  for (const double t : {0.0, 0.2, 0.4, 0.6}) {
+    const Eigen::Vector3f p = sim.sceneAt(t).objects[1].position;
+    Index i = Index::Zero();
+    ASSERT_TRUE(sc.grid.index(p.head<2>(), i));
+    EXPECT_TRUE(std::isnan(r(i)) || std::abs(r(i)) < 0.02f) << "t = " << t << ": " << r(i);
+  }
+  ASSERT_FALSE(pipeline.objects().empty());
+  const float ball_area = static_cast<float>(M_PI * 0.15 * 0.15);
+  for (const Object& o : pipeline.objects()) {
+    if (o.centroid.x() > 2.5f) {
+      EXPECT_LT(o.area, 1.4f * ball_area) << "the ball, without its past positions";
+    }
+  }
+  config.mapping.confirm_static = -1.0;
+  EXPECT_THROW(Pipeline bad(config), Error);
+}
+
 TEST(PipelineOnlineMap, APoseJumpIsNotIntegrated) {
   const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig config;

@@ -83,6 +83,8 @@ private:
   /// Whether this cloud frame is integrated: the rate, and no pose jump since the last one.
   bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);
   PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms, const Eigen::Isometry3f* integrate_from);
+  /// Static, and tracked for config.mapping.confirm_static seconds (or a full history).
+  bool confirmedStatic(const Track& track) const;
   /// Integrates measured_ without the cells of objects not confirmed static.
   void integrate(const Eigen::Vector3f& sensor_origin);
 

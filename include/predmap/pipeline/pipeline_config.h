@@ -26,6 +26,11 @@ struct GlobalMapping {
   /// Cells of detected objects whose track is not confirmed static (new or moving), grown
   /// by this margin, are left out, m; so moving objects never enter the map.
   float exclude_margin = 0.06f;
+  /// A static track is confirmed (and its object integrated) only once it has been tracked
+  /// this long, s (or for as many frames as a track keeps): a new object has a static
+  /// model while it has moved less than the static distance, and a slow ball taken into
+  /// the map in its first frames would stay there, in its own shadow, after it rolled on.
+  double confirm_static = 0.5;
   GlobalMap::Integration integration;
   /// The occupancy model of a map the pipeline creates.
   GlobalMap::Occupancy occupancy;

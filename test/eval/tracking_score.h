@@ -1,0 +1,108 @@
+#pragma once
+// Scores tracking against the simulator's truth, the same way on both paths (true top views
+// and rendered camera clouds): per frame, every object that is visible in at least
+// min_cells grid cells is a ground-truth object; a detection belongs to the object that
+// holds the majority of its cells in the true top view (labels dilated by one cell, since
+// the median filter and the object rim reach one cell beyond the top); MOTA = 1 - (misses
+// + false positives + identity switches) / ground-truth objects.
+//
+// Matching by cells rather than by centroid distance keeps the score fair on the camera
+// path, where an object entering the image or half hidden behind another is detected
+// from its visible part only, with its centroid far from the true one.
+#include <predmap/grid/grid_layer.h>
+#include <predmap/tracking/object_detection.h>
+#include <predmap/tracking/object_tracker.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <vector>
+
+namespace predmap_eval {
+
+struct TrackingScore {
+  int gt = 0, misses = 0, false_positives = 0, switches = 0;
+  double mota() const { return gt ? 1.0 - double(misses + false_positives + switches) / gt : 1.0; }
+  TrackingScore& operator+=(const TrackingScore& o) {
+    gt += o.gt, misses += o.misses, false_positives += o.false_positives, switches += o.switches;
+    return *this;
+  }
+};
+
+class TrackingScorer {
+public:
+  /// verbose: every miss, false positive and switch is printed to stderr.
+  explicit TrackingScorer(int min_cells = 20, bool verbose = false) : min_cells_(min_cells), verbose_(verbose) {}
+
+  /// One frame: truth = the true top view's labels (0 floor, i + 1 object i); visible_cells[i]
+  /// = grid cells in which object i is seen (on the top-view path: its labelled cells).
+  void frame(const predmap::LabelGrid& truth, const std::vector<int>& visible_cells,
+             const std::vector<predmap::Object>& objects, const predmap::ObjectTracker& tracker) {
+    std::vector<int> owner(objects.size(), 0);
+    for (std::size_t k = 0; k < objects.size(); ++k) owner[k] = majorityLabel(truth, objects[k]);
+    for (std::size_t i = 0; i < visible_cells.size(); ++i) {
+      if (visible_cells[i] < min_cells_) continue;
+      const int label = static_cast<int>(i) + 1;
+      ++score_.gt;
+      int best = -1;
+      for (std::size_t k = 0; k < objects.size(); ++k)
+        if (owner[k] == label && (best < 0 || objects[k].cells.size() > objects[best].cells.size()))
+          best = static_cast<int>(k);
+      if (best < 0) {
+        if (verbose_) std::fprintf(stderr, "  miss: object %d (%d cells visible)\n", label - 1, visible_cells[i]);
+        ++score_.misses;
+        continue;
+      }
+      owner[best] = -1;  // used: a second detection of the same object is a false positive
+      const int id = tracker.tracks()[tracker.objectTracks()[best]].id;
+      auto it = last_id_.find(label);
+      if (it != last_id_.end() && it->second != id) {
+        ++score_.switches;
+        if (verbose_) std::fprintf(stderr, "  switch: object %d from track %d to %d\n", label - 1, it->second, id);
+      }
+      last_id_[label] = id;
+    }
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      if (owner[k] == -1) continue;
+      ++score_.false_positives;
+      if (verbose_)
+        std::fprintf(stderr, "  false positive: %zu cells at (%.2f, %.2f), %.3f m tall, %s\n", objects[k].cells.size(),
+                     objects[k].centroid.x(), objects[k].centroid.y(), objects[k].height,
+                     owner[k] ? "a second detection of one object" : "on no object");
+    }
+  }
+
+  const TrackingScore& score() const { return score_; }
+
+private:
+  // The object label that holds more than half of the detection's cells (a cell counts
+  // for a label when the label is at the cell or a 4-neighbour); 0 when none does.
+  static int majorityLabel(const predmap::LabelGrid& truth, const predmap::Object& o) {
+    std::map<std::uint32_t, int> votes;
+    const auto& L = truth.data();
+    for (const auto& c : o.cells) {
+      const int r = o.cell.x() + c.dr, col = o.cell.y() + c.dc;
+      std::uint32_t seen[5];
+      int n = 0;
+      const int dr[5] = {0, 1, -1, 0, 0}, dc[5] = {0, 0, 0, 1, -1};
+      for (int k = 0; k < 5; ++k) {
+        const int rr = r + dr[k], cc = col + dc[k];
+        if (rr < 0 || cc < 0 || rr >= L.rows() || cc >= L.cols() || !L(rr, cc)) continue;
+        bool dup = false;
+        for (int j = 0; j < n; ++j) dup |= seen[j] == L(rr, cc);
+        if (!dup) seen[n++] = L(rr, cc);
+      }
+      for (int j = 0; j < n; ++j) ++votes[seen[j]];
+    }
+    for (const auto& [label, count] : votes)
+      if (2 * count > static_cast<int>(o.cells.size())) return static_cast<int>(label);
+    return 0;
+  }
+
+  int min_cells_;
+  bool verbose_;
+  TrackingScore score_;
+  std::map<int, int> last_id_;  // ground-truth label -> last track id
+};
+
+}  // namespace predmap_eval
