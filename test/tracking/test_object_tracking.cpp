@@ -65,6 +65,43 @@ TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
   EXPECT_EQ(flat->cells.size(), static_cast<std::size_t>(std::lround(flat->area / 0.0004f)));
 }
 
+// A ball beside a box with a floor gap of 2-4 cells: the normals' windows make the gap's
+// floor non-planar, one segment with both rims, which used to join the two into one
+// object. Low cells never connect, so both are found, each with its own size; a few
+// centimetres of bump beside the box (below split_height) stay with the box.
+TEST(ObjectDetection, CloseObjectsStayApartAndLowFringesStayWithTheirObject) {
+  sim::Scene scene;
+  scene.objects.push_back(sim::Primitive::box({2.f, 0.45f, 0.05f}, {0.7f, 0.5f, 0.1f}));
+  for (const float gap : {0.04f, 0.06f, 0.08f}) {
+    scene.objects.resize(1);
+    scene.objects.push_back(sim::Primitive::sphere({2.f, 0.2f - gap - 0.15f, 0.15f}, 0.15f));
+    const GridGeometry grid(Position(0.5f, -2.f), 0.02f, 200, 200);
+    for (std::uint32_t seed : {1u, 2u, 3u}) {
+      Frontend f;
+      const auto& objects = f.run(sim::renderTopView(scene, grid, 0.005f, seed).heights, 0.0);
+      ASSERT_EQ(objects.size(), 2u) << "gap " << gap << " seed " << seed;
+      for (const Object& o : objects) {
+        const bool ball = o.height > 0.2f;
+        // Its footprint, plus at most a ring of 3 rim cells (the floor's non-planar edge).
+        const float truth = ball ? static_cast<float>(M_PI * 0.15 * 0.15) : 0.35f;
+        const float outline = ball ? static_cast<float>(2 * M_PI * 0.15) : 2.4f;
+        EXPECT_GT(o.area, 0.9f * truth) << (ball ? "ball" : "box") << " gap " << gap;
+        EXPECT_LT(o.area, truth + 0.06f * outline) << (ball ? "ball" : "box") << " gap " << gap;
+      }
+    }
+  }
+  // A 4 cm bump 4 cm beyond the box's far side, in the same non-planar band: not an
+  // object of its own, it stays with the box.
+  scene.objects.resize(1);
+  scene.objects.push_back(sim::Primitive::box({2.f, 0.79f, 0.02f}, {0.2f, 0.1f, 0.04f}));
+  Frontend f;
+  const auto& objects = f.run(sim::renderTopView(scene, GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200)).heights, 0.0);
+  ASSERT_EQ(objects.size(), 1u);
+  ObjectDetection::Parameters p;
+  p.split_height = -0.1f;
+  EXPECT_THROW(ObjectDetection bad(p), Error);
+}
+
 TEST(ObjectDetection, NothingOnAnEmptyFloorAndBadParameters) {
   const GridGeometry g(Position(0, 0), 0.02f, 50, 50);
   Frontend f;

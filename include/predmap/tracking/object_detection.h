@@ -30,10 +30,17 @@ struct Object {
 };
 
 /// Turns a segmentation into objects. The supporting surface is the largest planar
-/// segment (the floor or a table). Every other segment with fewer than max_area of cells
-/// is a candidate; candidates that touch (4-neighbourhood) are merged, since a box is a
-/// planar top plus a non-planar rim. A merged candidate is an object when its area is in
-/// [min_area, max_area] and it rises at least min_height above the support.
+/// segment (the floor or a table). Every other segment smaller than max_area is a
+/// candidate; touching candidates larger together than max_area are floor or wall, and the
+/// cells of the others are candidate cells. Candidate cells that rise at least min_height / 2
+/// above the support ("raised") and touch (4-neighbourhood) form one object, since a box is
+/// a planar top plus a non-planar rim; a low candidate cell (a rim on the floor, or the
+/// floor between two close objects, which the normals' windows make non-planar) joins the
+/// object nearest to it through low cells (a band between two objects is cut down its
+/// middle), or none, so it never bridges two objects into one. Of the parts so kept
+/// apart within one group of touching segments, those lower than split_height stay with
+/// the group's largest part. An object is kept when its area is in [min_area, max_area]
+/// and it rises at least min_height above the support.
 class ObjectDetection {
 public:
   using Ptr = std::shared_ptr<ObjectDetection>;
@@ -42,6 +49,10 @@ public:
     float min_area = 0.005f;   ///< m^2: smaller is noise (0.005 m^2 = 12 cells at 2 cm)
     float max_area = 1.5f;     ///< m^2: larger is floor or wall
     float min_height = 0.03f;  ///< m above the support
+    /// Parts of one group of touching segments that the low cells keep apart are separate
+    /// objects when they rise this far above the support, m; a lower part (the fringe of
+    /// a depth camera's striped far floor, a bit of rim) stays with the group's largest.
+    float split_height = 0.08f;
   };
 
   ObjectDetection() = default;
@@ -56,10 +67,34 @@ public:
               std::vector<Object>& objects);
 
 private:
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  /// Unions touching candidate segments and counts each group's cells.
+  void mergeTouchingSegments(const SegmentationResult& seg, const Segment* support);
+  /// Lists the cells of the groups within max_area and marks the raised ones.
+  void markCandidates(const HeightGrid& grid, const SegmentationResult& seg, const Eigen::Vector3f& base);
+  /// Unions touching raised cells; gives each low cell to the nearest raised group.
+  void connectRaisedCells(const GridGeometry& g);
+  /// Gives the parts lower than split_height to their segment group's largest part.
+  void mergeFringeParts(const SegmentationResult& seg);
+  /// Sorts the connected cells into groups (order_, group_begin_).
+  void groupCells();
+
   Parameters params_;
-  std::vector<std::uint32_t> parent_;  // union-find over segment ids
-  std::vector<Object::Cell> scratch_;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> groups_;  // (root, segment id), sorted  // a group's cells, in absolute (row, col)
+  // Per grid cell, reused from frame to frame (no allocation once warm): candidate marks
+  // (epoch_: low, epoch_ + 1: raised; older values mean none, so nothing is cleared per
+  // frame) and the union-find.
+  std::vector<std::uint32_t> mark_, parent_;
+  std::uint32_t epoch_ = 0;
+  std::vector<std::uint32_t> seg_parent_, group_cells_;  // union-find over segment ids; cells per root
+  std::vector<std::uint32_t> candidates_;                       // candidate cell offsets
+  std::vector<std::uint32_t> queue_;                            // breadth-first search
+  std::vector<float> above_;              // per candidate: height above the support
+  std::vector<std::uint32_t> part_cells_;  // per part root (a cell offset): cells
+  std::vector<float> part_top_;           // per part root: highest above the support
+  std::vector<std::uint32_t> principal_;  // per segment group root: its largest part
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;  // (root, cell), sorted
+  std::vector<std::uint32_t> order_, group_begin_;              // cells by group; group starts
+  std::vector<Object::Cell> scratch_;  // a group's cells, in absolute (row, col)
 };
 
 }  // namespace predmap
