@@ -120,8 +120,9 @@ target_include_directories(predmap_eval_planning PRIVATE ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(predmap_eval_planning PRIVATE predmap)
 predmap_target_options(predmap_eval_planning)
 
-# ADE / FDE of the motion prediction on random scenes; not a test.
+# ADE / FDE and stopping points of the motion prediction, top view and camera; not a test.
 add_executable(predmap_eval_prediction eval/predmap_eval_prediction.cpp)
+target_include_directories(predmap_eval_prediction PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_eval_prediction PRIVATE predmap)
 predmap_target_options(predmap_eval_prediction)
 

@@ -53,6 +53,7 @@ public:
   }
 
   predmap::Pipeline& pipeline() { return pipeline_; }
+  const predmap::Pipeline& pipeline() const { return pipeline_; }
   const predmap::sim::TopView& truth() const { return truth_; }
   const std::vector<int>& visibleCells() const { return visible_; }
   const predmap::sim::Simulation& simulation() const { return sim_; }

@@ -1,88 +1,202 @@
-// predmap_eval_prediction: ADE / FDE of the motion prediction against the simulator's
-// true trajectories.
-// Usage: predmap_eval_prediction [SCENES]   (random scenes, seeds 1..SCENES; default 100)
-// Each scene's true height grids go through median, normals, segmentation, detection and
-// the tracker at 30 fps for 0.3 s (10 frames, the paper's Fig. 8 window); then every track
-// of a moving object is predicted 1, 2, 5 and 10 s ahead. ADE: mean error over the
-// horizon's 0.1 s steps; FDE: the error at the horizon. Tracks are matched to objects by
-// their centroid (within 0.1 m) at the last frame.
-#include <predmap/filters/median_filter_3x3.h>
-#include <predmap/segmentation/grid_normals.h>
-#include <predmap/segmentation/planar_segmentation.h>
-#include <predmap/sim/scenarios.h>
-#include <predmap/sim/simulation.h>
-#include <predmap/sim/top_view.h>
-#include <predmap/tracking/object_detection.h>
-#include <predmap/tracking/object_tracker.h>
+// predmap_eval_prediction: how well the motion prediction matches the simulator's true
+// trajectories, on the true top views and through the simulated head camera, side by side.
+// Usage: predmap_eval_prediction [SCENES] [--camera-only] [--bars]
+//   SCENES         random scenes for ADE / FDE, seeds 1..SCENES (default 100)
+//   --camera-only  skip the top-view path
+//   --bars         exit 1 unless the camera path's stopping points meet issue 13's bars
+//                  (median <= 0.05 m, worst <= 0.25 m)
+//
+// ADE / FDE: each random scene runs through the Pipeline at 30 fps for 0.3 s (10 frames,
+// the paper's Fig. 8 window); then every track of a moving object is predicted 1, 2, 5 and
+// 10 s ahead. ADE: mean error over the horizon's 0.1 s steps; FDE: the error at the
+// horizon. The track of a moving object is the one that the tracking score assigns to it
+// (the detection holding most of its cells, tracking_score.h's rule).
+//
+// Stopping points: a 0.3 x 0.3 x 0.2 m box slides from (2.5, 0) with friction 0.2-0.6 from
+// 0.5-2 m/s in four directions (80 boxes, the MotionPredictor test's set), observed for
+// 0.3 s; the error is the distance from the track's predicted position 30 s on to where
+// the box comes to rest. PREDMAP_EVAL_VERBOSE=1 prints each box.
+#include <predmap/common/error.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <string>
 #include <vector>
 
-using namespace predmap;
+#include "eval/camera_path.h"
 
-int main(int argc, char** argv) {
-  const int scenes = argc > 1 ? std::atoi(argv[1]) : 100;
-  if (scenes <= 0) {
-    std::fprintf(stderr, "predmap_eval_prediction: SCENES = %d must be > 0\n", scenes);
-    return 2;
+using namespace predmap;
+using predmap_eval::InputPath;
+
+namespace {
+
+constexpr int kWindowFrames = 10;  // 0.3 s at 30 fps
+
+struct Stats {
+  double mean = 0.0, median = 0.0, worst = 0.0;
+  std::size_t n = 0;
+};
+
+Stats stats(std::vector<double> v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x / v.size();
+  std::sort(v.begin(), v.end());
+  s.median = v[v.size() / 2];
+  s.worst = v.back();
+  return s;
+}
+
+// The track of object i after the last frame: the one assigned to the detection that holds
+// most of the object's cells in the true top view; nullptr if none (or it has no model).
+const Track* trackOf(const predmap_eval::ScenarioRun& run, std::size_t i) {
+  const Pipeline& p = run.pipeline();
+  const LabelGrid& truth = run.truth().labels;
+  const std::uint32_t label = static_cast<std::uint32_t>(i + 1);
+  const Track* best = nullptr;
+  std::size_t best_cells = 0;
+  for (std::size_t k = 0; k < p.objects().size(); ++k) {
+    const Object& o = p.objects()[k];
+    std::size_t on = 0;
+    for (const Object::Cell& c : o.cells) {
+      const Index at(o.cell.x() + c.dr, o.cell.y() + c.dc);
+      on += truth.geometry().contains(at) && truth.data()(at.x(), at.y()) == label;
+    }
+    if (2 * on > o.cells.size() && on > best_cells) {
+      best_cells = on;
+      best = &p.tracker().tracks()[static_cast<std::size_t>(p.tracker().objectTracks()[k])];
+    }
   }
-  const double horizons[4] = {1.0, 2.0, 5.0, 10.0};
-  std::vector<double> ade[4], fde[4];
+  return best && best->model.valid() ? best : nullptr;
+}
+
+struct Horizons {
+  static constexpr int kCount = 4;
+  const double seconds[kCount] = {1.0, 2.0, 5.0, 10.0};
+  std::vector<double> ade[kCount], fde[kCount];
+};
+
+void predictRandomScenes(int scenes, InputPath path, Horizons& out) {
   for (int seed = 1; seed <= scenes; ++seed) {
     const sim::Scenario sc = sim::randomScenario(static_cast<std::uint32_t>(seed));
-    const sim::Simulation sim(sc.scene);
-    MedianFilter3x3 median;
-    GridNormals normals;
-    PlanarSegmentation segmentation;
-    ObjectDetection detection;
-    ObjectTracker tracker;
-    HeightGrid filtered;
-    NormalGrid n;
-    SegmentationResult seg;
-    std::vector<Object> objects;
+    predmap_eval::ScenarioRun run(sc, path);
     double t = 0.0;
-    for (int k = 0; k < 10; ++k) {
-      t = k / 30.0;
-      median.filter(sim::renderTopView(sim.sceneAt(t), sc.grid).heights, filtered);
-      normals.compute(filtered, n);
-      segmentation.segment(filtered, n, seg);
-      detection.detect(filtered, seg, t, objects);
-      tracker.update(objects, t);
-    }
+    for (int k = 0; k < kWindowFrames; ++k) run.step(t = k / 30.0, static_cast<std::uint32_t>(seed * 1000 + k));
     for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
       if (sc.scene.objects[i].motion.type == sim::Motion::Type::Static) continue;
-      const Eigen::Vector2f now = sim.state(i, t).position.head<2>();
-      const Track* match = nullptr;
-      for (const Track& tr : tracker.tracks())
-        if (tr.unseen == 0 && (tr.last.centroid.head<2>() - now).norm() < 0.1f) match = &tr;
-      if (!match || !match->model.valid()) continue;
-      for (int h = 0; h < 4; ++h) {
+      const Track* track = trackOf(run, i);
+      if (!track) continue;
+      for (int h = 0; h < Horizons::kCount; ++h) {
         double sum = 0.0, last = 0.0;
         int steps = 0;
-        for (double dt = 0.1; dt <= horizons[h] + 1e-9; dt += 0.1, ++steps) {
-          last = (match->model.predict(t + dt) - sim.state(i, t + dt).position.head<2>()).norm();
+        for (double dt = 0.1; dt <= out.seconds[h] + 1e-9; dt += 0.1, ++steps) {
+          last = (track->model.predict(t + dt) - run.simulation().state(i, t + dt).position.head<2>()).norm();
           sum += last;
         }
-        ade[h].push_back(sum / steps);
-        fde[h].push_back(last);
+        out.ade[h].push_back(sum / steps);
+        out.fde[h].push_back(last);
       }
     }
   }
-  std::printf("| horizon | tracks | ADE mean | ADE median | FDE mean | FDE median |\n|---|---|---|---|---|---|\n");
-  for (int h = 0; h < 4; ++h) {
-    auto stats = [](std::vector<double> v, double& mean, double& med) {
-      mean = 0.0;
-      for (double x : v) mean += x;
-      mean /= std::max<std::size_t>(1, v.size());
-      std::sort(v.begin(), v.end());
-      med = v.empty() ? 0.0 : v[v.size() / 2];
-    };
-    double am, amed, fm, fmed;
-    stats(ade[h], am, amed);
-    stats(fde[h], fm, fmed);
-    std::printf("| %.0f s | %zu | %.3f m | %.3f m | %.3f m | %.3f m |\n", horizons[h], ade[h].size(), am, amed, fm, fmed);
+}
+
+sim::Scenario slidingBoxScenario(const Eigen::Vector2f& velocity, float mu) {
+  sim::Scenario sc = sim::fig5Scenario();  // the default head camera and grid
+  sc.name = "sliding box";
+  sc.scene.objects.clear();
+  sim::Primitive box = sim::Primitive::box({2.5f, 0.f, 0.1f}, {0.3f, 0.3f, 0.2f});
+  box.motion = sim::Motion::sliding(velocity, mu);
+  sc.scene.objects.push_back(box);
+  return sc;
+}
+
+// Stopping-point errors of the 80 boxes; boxes whose track was lost count as misses.
+std::vector<double> stoppingPoints(InputPath path, int& lost) {
+  std::vector<double> errors;
+  lost = 0;
+  std::uint32_t seed = 1;
+  for (float mu : {0.2f, 0.3f, 0.4f, 0.5f, 0.6f})
+    for (float v : {0.5f, 1.f, 1.5f, 2.f})
+      for (float heading : {0.f, 1.f, 2.5f, 4.f}) {
+        const sim::Scenario sc =
+            slidingBoxScenario(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), mu);
+        predmap_eval::ScenarioRun run(sc, path);
+        double t = 0.0;
+        for (int k = 0; k < kWindowFrames; ++k) run.step(t = k / 30.0, seed * 1000 + k);
+        ++seed;
+        const Track* track = trackOf(run, 0);
+        if (!track) {
+          ++lost;
+          continue;
+        }
+        const Eigen::Vector2f rest = run.simulation().state(0, 30.0).position.head<2>();
+        errors.push_back((track->model.predict(30.0) - rest).norm());
+        if (std::getenv("PREDMAP_EVAL_VERBOSE"))
+          std::fprintf(stderr, "%s mu %.1f v %.1f heading %.1f: model %d, error %.3f m\n", predmap_eval::pathName(path),
+                       mu, v, heading, static_cast<int>(track->model.kind), errors.back());
+        if (std::getenv("PREDMAP_EVAL_VERBOSE") && errors.back() > 1.0)
+          for (const TrackSample& s : track->history)
+            std::fprintf(stderr, "  %.3f %.4f %.4f  truth %.4f\n", s.stamp, s.position.x(), s.position.y(),
+                         run.simulation().state(0, s.stamp).position.x());
+      }
+  return errors;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int scenes = 100;
+  bool camera_only = false, bars = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--camera-only")) camera_only = true;
+    else if (!std::strcmp(argv[i], "--bars")) bars = true;
+    else {
+      char* end = nullptr;
+      const long n = std::strtol(argv[i], &end, 10);
+      if (end == argv[i] || *end || n <= 0 || n > 100000) {
+        std::fprintf(stderr, "predmap_eval_prediction: SCENES must be an integer in [1, 100000], got '%s'\n", argv[i]);
+        return 2;
+      }
+      scenes = static_cast<int>(n);
+    }
   }
-  return 0;
+  std::vector<InputPath> paths = {InputPath::TopView, InputPath::Camera};
+  if (camera_only) paths = {InputPath::Camera};
+  try {
+    std::printf("ADE / FDE over random scenes 1..%d, 0.3 s observed at 30 fps (camera: 640 x 480, noise 0.002 z^2)\n",
+                scenes);
+    std::printf("| horizon | path | tracks | ADE median | FDE median | FDE mean |\n|---|---|---|---|---|---|\n");
+    std::vector<Horizons> results(paths.size());
+    for (std::size_t p = 0; p < paths.size(); ++p) predictRandomScenes(scenes, paths[p], results[p]);
+    for (int h = 0; h < Horizons::kCount; ++h)
+      for (std::size_t p = 0; p < paths.size(); ++p) {
+        const Stats a = stats(results[p].ade[h]), f = stats(results[p].fde[h]);
+        std::printf("| %.0f s | %s | %zu | %.3f m | %.3f m | %.3f m |\n", results[p].seconds[h],
+                    predmap_eval::pathName(paths[p]), f.n, a.median, f.median, f.mean);
+      }
+    std::printf("\nStopping points of 80 sliding boxes (friction 0.2-0.6, 0.5-2 m/s), 0.3 s observed\n");
+    std::printf("| path | boxes tracked | median | worst |\n|---|---|---|---|\n");
+    Stats camera;
+    for (InputPath path : paths) {
+      int lost = 0;
+      const Stats s = stats(stoppingPoints(path, lost));
+      std::printf("| %s | %zu / %zu | %.3f m | %.3f m |\n", predmap_eval::pathName(path), s.n, s.n + lost, s.median,
+                  s.worst);
+      if (path == InputPath::Camera) camera = s;
+      if (path == InputPath::Camera && lost > 0) camera.worst = INFINITY;  // a lost box misses the bar
+    }
+    if (bars && !(camera.median <= 0.05 && camera.worst <= 0.25)) {
+      std::fprintf(stderr, "camera stopping points: median %.3f m (bar 0.05), worst %.3f m (bar 0.25)\n", camera.median,
+                   camera.worst);
+      return 1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "predmap_eval_prediction: %s\n", e.what());
+    return 2;
+  }
 }
