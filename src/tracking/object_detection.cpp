@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <utility>
 
 namespace predmap {
 
@@ -18,6 +19,13 @@ void ObjectDetection::setParameters(const Parameters& p) {
 }
 
 namespace {
+// Grows a per-candidate buffer with headroom, so that a scene whose objects' cell count
+// wobbles from frame to frame stops allocating after the first frames.
+template <typename T>
+void reserveFor(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(n * 3 / 2 + 64);
+}
+
 std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) x = parent[x] = parent[parent[x]];
   return x;
@@ -39,7 +47,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   mergeTouchingSegments(seg, support);
   markCandidates(grid, seg, base);
   connectRaisedCells(g);
-  mergeFringeParts(seg);
+  mergeFringeParts();
   groupCells();
 
   const float cell_area = g.resolution() * g.resolution();
@@ -72,8 +80,10 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     Object& o = objects[found++];
     o.stamp = stamp;
     o.segments.clear();
+    reserveFor(o.segments, 8);
     for (const std::uint32_t* it = first; it != last; ++it)
-      if (std::find(o.segments.begin(), o.segments.end(), labels[*it]) == o.segments.end())
+      if ((o.segments.empty() || o.segments.back() != labels[*it]) &&
+          std::find(o.segments.begin(), o.segments.end(), labels[*it]) == o.segments.end())
         o.segments.push_back(labels[*it]);
     std::sort(o.segments.begin(), o.segments.end());
     o.area = area;
@@ -97,6 +107,7 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
     return id != 0 && (!support || id != support->id) && seg.segments[id - 1].area < params_.max_area;
   };
   const std::size_t n = seg.segments.size() + 1;
+  for (auto* v : {&seg_parent_, &group_cells_, &principal_}) reserveFor(*v, n);
   seg_parent_.resize(n);
   group_cells_.assign(n, 0u);
   for (std::uint32_t i = 0; i < n; ++i) seg_parent_[i] = candidate(i) ? i : kNone;
@@ -119,112 +130,151 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
 void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
                                      const Eigen::Vector3f& base) {
   const GridGeometry& g = grid.geometry();
-  epoch_ += 2;
-  if (epoch_ < 2) {  // wrapped: forget every mark
-    std::fill(mark_.begin(), mark_.end(), 0u);
-    epoch_ = 2;
-  }
-  mark_.resize(g.size(), 0u);
-  parent_.resize(g.size());
-  candidates_.clear();
-  above_.clear();
+  if (slot_.size() != g.size()) slot_.assign(g.size(), kNone);
   const float connect = 0.5f * params_.min_height;
   const float cell_area = g.resolution() * g.resolution();
+  const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res, y0 = g.origin().y() + 0.5f * res;
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols());
+  const float* h = grid.data().data();
+  // Touching candidate segments larger together than max_area are floor or wall (a
+  // striped far floor, a wall's fringe), not objects: none of their cells is a candidate.
+  auto kept = [&](const Segment& s) {
+    return seg_parent_[s.id] != kNone && group_cells_[findRoot(seg_parent_, s.id)] * cell_area <= params_.max_area;
+  };
+  std::size_t count = 0;
+  for (const Segment& s : seg.segments) count += kept(s) ? s.cell_count : 0;
+  // Sized first and written field by field: push_back of a braced Candidate built it on
+  // the stack in pieces and read it back whole, a store-forwarding stall per cell.
+  for (auto* v : {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
+    reserveFor(*v, count + 1);
+  reserveFor(cand_, count);
+  reserveFor(part_top_, count);
+  cand_.resize(count);
+  parent_.resize(count);
+  std::uint32_t k = 0;
   for (const Segment& s : seg.segments) {
-    // Touching candidate segments larger together than max_area are floor or wall (a
-    // striped far floor, a wall's fringe), not objects: none of their cells is a candidate.
-    if (seg_parent_[s.id] == kNone || group_cells_[findRoot(seg_parent_, s.id)] * cell_area > params_.max_area)
-      continue;
-    for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
+    if (!kept(s)) continue;
+    for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it, ++k) {
       const std::uint32_t i = *it, r = i / cols, c = i - r * cols;
-      const Position p = g.cellCentre(Index(static_cast<int>(r), static_cast<int>(c)));
-      const bool raised = grid.data().data()[i] - (base.x() * p.x() + base.y() * p.y() + base.z()) >= connect;
-      // (the height above the support is kept per candidate for mergeFringeParts)
-      mark_[i] = raised ? epoch_ + 1 : epoch_;
-      parent_[i] = raised ? i : kNone;
-      candidates_.push_back(i);
-      above_.push_back(grid.data().data()[i] - (base.x() * p.x() + base.y() * p.y() + base.z()));
+      const float above = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
+      slot_[i] = k;
+      Candidate& cand = cand_[k];
+      cand.cell = i;
+      cand.r = r;
+      cand.c = c;
+      cand.segment = s.id;
+      cand.above = above;
+      cand.raised = above >= connect;
+      parent_[k] = cand.raised ? k : kNone;  // low cells are placed later
     }
   }
 }
 
 void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()), rows = static_cast<std::uint32_t>(g.rows());
-  const std::uint32_t raised = epoch_ + 1, low = epoch_;
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
   // Raised cells connect to raised 4-neighbours (looking right and down from each finds
-  // every pair).
-  for (const std::uint32_t i : candidates_) {
-    if (mark_[i] != raised) continue;
-    const std::uint32_t c = i % cols, r = i / cols;
-    if (c + 1 < cols && mark_[i + 1] == raised) parent_[findRoot(parent_, i)] = findRoot(parent_, i + 1);
-    if (r + 1 < rows && mark_[i + cols] == raised) parent_[findRoot(parent_, i)] = findRoot(parent_, i + cols);
+  // every pair). A root is the smallest index of its tree (the later root goes under the
+  // earlier), so every parent precedes its child and one pass in index order flattens the
+  // trees; after it, parent_[k] is k's root for every placed cell.
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const Candidate& ck = cand_[k];
+    if (!ck.raised) continue;
+    std::uint32_t a = findRoot(parent_, k);
+    for (const std::uint32_t j : {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone,
+                                  ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone}) {
+      if (j == kNone || !cand_[j].raised) continue;
+      const std::uint32_t b = findRoot(parent_, j);
+      if (a < b) parent_[b] = a;
+      else if (b < a) parent_[a] = b, a = b;
+    }
+  }
+  queue_.clear();
+  part_cells_.resize(n);
+  part_top_.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!cand_[k].raised) continue;
+    parent_[k] = parent_[parent_[k]];
+    if (parent_[k] == k) part_cells_[k] = 0, part_top_[k] = -INFINITY;
+    queue_.push_back(k);
   }
   // Low cells (a rim on the floor, the floor between two close objects) go to the object
   // nearest through low cells: a breadth-first search from every raised cell at once, so a
   // band of low cells between two objects is cut down its middle and never joins them.
-  queue_.clear();
-  for (const std::uint32_t i : candidates_)
-    if (mark_[i] == raised) queue_.push_back(i);
+  // Each placed cell passes once, which counts the parts' cells and heights on the way
+  // (summed over runs of one root in registers: a read-modify-write per cell of the same
+  // counter waits for the previous one).
+  std::uint32_t run_root = kNone, run_cells = 0;
+  float run_top = -INFINITY;
+  auto flush = [&] {
+    if (run_root == kNone) return;
+    part_cells_[run_root] += run_cells;
+    part_top_[run_root] = std::max(part_top_[run_root], run_top);
+  };
   for (std::size_t head = 0; head < queue_.size(); ++head) {
-    const std::uint32_t i = queue_[head], c = i % cols, r = i / cols;
-    const std::uint32_t root = findRoot(parent_, i);
-    for (const std::uint32_t b : {c + 1 < cols ? i + 1 : i, c > 0 ? i - 1 : i, r + 1 < rows ? i + cols : i,
-                                  r > 0 ? i - cols : i})
-      if (b != i && mark_[b] == low && parent_[b] == kNone) {
-        parent_[b] = root;
-        queue_.push_back(b);
+    const std::uint32_t k = queue_[head], root = parent_[k];
+    const Candidate& ck = cand_[k];
+    if (root != run_root) {
+      flush();
+      run_root = root, run_cells = 0, run_top = -INFINITY;
+    }
+    ++run_cells;
+    run_top = std::max(run_top, ck.above);
+    for (const std::uint32_t j : {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
+                                  ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
+                                  ck.r > 0 ? slot_[ck.cell - cols] : kNone})
+      if (j != kNone && parent_[j] == kNone) {  // only low cells are still unplaced
+        parent_[j] = root;
+        queue_.push_back(j);
       }
   }
+  flush();
 }
 
-void ObjectDetection::mergeFringeParts(const SegmentationResult& seg) {
-  part_cells_.resize(parent_.size());
-  part_top_.resize(parent_.size());
-  for (const std::uint32_t i : candidates_)
-    if (parent_[i] != kNone) {
-      const std::uint32_t root = findRoot(parent_, i);
-      part_cells_[root] = 0;
-      part_top_[root] = -INFINITY;
-    }
-  for (std::size_t k = 0; k < candidates_.size(); ++k) {
-    const std::uint32_t i = candidates_[k];
-    if (parent_[i] == kNone) continue;
-    const std::uint32_t root = findRoot(parent_, i);
-    ++part_cells_[root];
-    part_top_[root] = std::max(part_top_[root], above_[k]);
-  }
+void ObjectDetection::mergeFringeParts() {
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
   // The largest part of each group of touching segments.
-  const std::uint32_t* labels = seg.labels.data().data();
   principal_.assign(seg_parent_.size(), kNone);
-  for (const std::uint32_t i : candidates_) {
-    if (parent_[i] != i) continue;  // roots only
-    std::uint32_t& best = principal_[findRoot(seg_parent_, labels[i])];
-    if (best == kNone || part_cells_[i] > part_cells_[best]) best = i;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (parent_[k] != k) continue;  // roots only
+    std::uint32_t& best = principal_[findRoot(seg_parent_, cand_[k].segment)];
+    if (best == kNone || part_cells_[k] > part_cells_[best]) best = k;
   }
-  for (const std::uint32_t i : candidates_) {
-    if (parent_[i] != i || part_top_[i] >= params_.split_height) continue;
-    const std::uint32_t best = principal_[findRoot(seg_parent_, labels[i])];
-    if (best != i) parent_[i] = best;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (parent_[k] != k || part_top_[k] >= params_.split_height) continue;
+    const std::uint32_t best = principal_[findRoot(seg_parent_, cand_[k].segment)];
+    if (best != k) parent_[k] = best;
   }
 }
 
 void ObjectDetection::groupCells() {
-  // Cells grouped by root in ascending order of the cell offsets (a sorted vector, not a
-  // map, so that a cycle does not allocate once warm).
-  pairs_.clear();
-  for (const std::uint32_t i : candidates_) {
-    if (parent_[i] == kNone) continue;
-    pairs_.push_back({findRoot(parent_, i), i});  // a low cell's chain goes through its raised neighbour
+  // A counting sort by root, groups in the order of their first listed cell (sorting the
+  // cells cost more than the rest of the detection). No allocation once warm.
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
+  group_of_.assign(n, kNone);
+  cand_group_.clear();
+  group_begin_.clear();  // first the counts, then the starts
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (parent_[k] == kNone) {
+      cand_group_.push_back(kNone);
+      continue;
+    }
+    const std::uint32_t root = parent_[parent_[k]];  // a fringe part's root points at its principal
+    if (group_of_[root] == kNone) {
+      group_of_[root] = static_cast<std::uint32_t>(group_begin_.size());
+      group_begin_.push_back(0u);
+    }
+    ++group_begin_[group_of_[root]];
+    cand_group_.push_back(group_of_[root]);
   }
-  std::sort(pairs_.begin(), pairs_.end());
-  order_.clear();
-  group_begin_.clear();
-  for (std::size_t k = 0; k < pairs_.size(); ++k) {
-    if (k == 0 || pairs_[k].first != pairs_[k - 1].first) group_begin_.push_back(static_cast<std::uint32_t>(k));
-    order_.push_back(pairs_[k].second);
-  }
-  group_begin_.push_back(static_cast<std::uint32_t>(pairs_.size()));
+  std::uint32_t total = 0;
+  for (std::uint32_t& c : group_begin_) total += std::exchange(c, total);
+  group_begin_.push_back(total);
+  order_.resize(total);
+  fill_.assign(group_begin_.begin(), group_begin_.end() - 1);
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (cand_group_[k] != kNone) order_[fill_[cand_group_[k]]++] = cand_[k].cell;
+  for (const Candidate& c : cand_) slot_[c.cell] = kNone;  // the grid-sized table is clean again
 }
 
 }  // namespace predmap

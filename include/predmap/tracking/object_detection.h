@@ -75,25 +75,29 @@ private:
   /// Unions touching raised cells; gives each low cell to the nearest raised group.
   void connectRaisedCells(const GridGeometry& g);
   /// Gives the parts lower than split_height to their segment group's largest part.
-  void mergeFringeParts(const SegmentationResult& seg);
+  void mergeFringeParts();
   /// Sorts the connected cells into groups (order_, group_begin_).
   void groupCells();
 
   Parameters params_;
-  // Per grid cell, reused from frame to frame (no allocation once warm): candidate marks
-  // (epoch_: low, epoch_ + 1: raised; older values mean none, so nothing is cleared per
-  // frame) and the union-find.
-  std::vector<std::uint32_t> mark_, parent_;
-  std::uint32_t epoch_ = 0;
+  // Reused from frame to frame (no allocation once warm). slot_: per grid cell, its index
+  // among the candidates or kNone (reset after each frame, so nothing is cleared per frame);
+  // everything else is per candidate (k), small enough to stay in cache.
+  std::vector<std::uint32_t> slot_;
   std::vector<std::uint32_t> seg_parent_, group_cells_;  // union-find over segment ids; cells per root
-  std::vector<std::uint32_t> candidates_;                       // candidate cell offsets
-  std::vector<std::uint32_t> queue_;                            // breadth-first search
-  std::vector<float> above_;              // per candidate: height above the support
-  std::vector<std::uint32_t> part_cells_;  // per part root (a cell offset): cells
-  std::vector<float> part_top_;           // per part root: highest above the support
-  std::vector<std::uint32_t> principal_;  // per segment group root: its largest part
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs_;  // (root, cell), sorted
-  std::vector<std::uint32_t> order_, group_begin_;              // cells by group; group starts
+  struct Candidate {
+    std::uint32_t cell, r, c, segment;  // offset, row, column, segment id
+    float above;                        // height above the support
+    bool raised;                        // above >= min_height / 2
+  };
+  std::vector<Candidate> cand_;              // per k
+  std::vector<std::uint32_t> parent_;        // per k: union-find over candidates (kNone: unplaced)
+  std::vector<std::uint32_t> queue_;         // breadth-first search
+  std::vector<std::uint32_t> part_cells_;    // per part root: cells
+  std::vector<float> part_top_;              // per part root: highest above the support
+  std::vector<std::uint32_t> principal_;     // per segment group root: its largest part
+  std::vector<std::uint32_t> group_of_, cand_group_, fill_;  // per root: group; per k: group; per group: next slot
+  std::vector<std::uint32_t> order_, group_begin_;           // cells by group; group starts
   std::vector<Object::Cell> scratch_;  // a group's cells, in absolute (row, col)
 };
 
