@@ -13,6 +13,7 @@ add_library(predmap
   tracking/assignment.cpp
   tracking/motion_predictor.cpp
   tracking/object_detection.cpp
+  tracking/object_splitting.cpp
   tracking/object_tracker.cpp
   prediction/edge_distance.cpp
   prediction/prediction_map_set.cpp

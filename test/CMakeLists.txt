@@ -13,6 +13,7 @@ add_executable(predmap_tests
   segmentation/test_planar_segmentation.cpp
   tracking/test_assignment.cpp
   tracking/test_motion_predictor.cpp
+  tracking/test_object_splitting.cpp
   tracking/test_object_tracking.cpp
   sim/test_depth_camera.cpp
   sim/test_scene.cpp

@@ -16,6 +16,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
     throw Error("Pipeline: config.min_height must be below config.max_height");
   segmentation_.setParameters(config.segmentation);
   detection_.setParameters(config.detection);
+  splitting_.setParameters(config.splitting);
   tracker_ = ObjectTracker(config.tracker, config.motion);
   builder_.setParameters(config.prediction);
   holes_.setParameters(config.hole_filling);
@@ -115,6 +116,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   segmentation_.segment(filtered_, n_, seg_);
   times_.segmentation = lap();
   detection_.detect(filtered_, seg_, stamp, objects_);
+  splitting_.split(config_.grid, tracker_.tracks(), stamp, objects_);
   times_.detection = lap();
   tracker_.update(objects_, stamp);
   last_stamp_ = stamp;

@@ -116,8 +116,7 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   // then stays within the gate.
   expected_.resize(static_cast<std::size_t>(m));
   for (int j = 0; j < m; ++j) {
-    const Track& t = tracks_[static_cast<std::size_t>(j)];
-    expected_[static_cast<std::size_t>(j)] = t.model.dynamic() ? t.model.predict(stamp) : Eigen::Vector2f(t.last.centroid.head<2>());
+    expected_[static_cast<std::size_t>(j)] = expectedPosition(tracks_[static_cast<std::size_t>(j)], stamp);
   }
   if (static_cast<long>(n) * m > params_.gating_min_pairs)
     assignGated(objects);

@@ -3,8 +3,9 @@
 // side.
 // PREDMAP_EVAL_VERBOSE=1 prints every miss, false positive and switch to stderr.
 // Usage: predmap_eval_tracking [--seconds S] [--fps F] [--drop P] [--random N] [--noise SIGMA]
-//        [--camera-only] [--min-mota M] [--max-switches K]
-// Scenarios: crossing, fig5, gap, oncoming and random seeds 1..N (default 4), S seconds
+//        [--first-seed N] [--camera-only] [--min-mota M] [--max-switches K]
+// Scenarios: crossing, fig5, gap, oncoming and N random scenes from seed N0 (--first-seed,
+// default 1; N default 4), S seconds
 // each (default 4) at F fps (default 30), each frame after the first lost with
 // probability P (default 0, from a fixed seed). The camera path renders 640 x 480 clouds
 // with depth noise SIGMA z^2 (default 0.002) and runs the Pipeline from them with its
@@ -30,7 +31,7 @@ namespace {
 
 struct Options {
   double seconds = 4.0, fps = 30.0, drop = 0.0, min_mota = -1.0;
-  int random = 4, max_switches = -1;
+  int random = 4, first_seed = 1, max_switches = -1;
   float noise = 0.002f;
   bool camera_only = false;
 };
@@ -53,6 +54,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--fps") o.fps = number(argc, argv, i, 1.0, 120.0);
     else if (a == "--drop") o.drop = number(argc, argv, i, 0.0, 0.9);
     else if (a == "--random") o.random = static_cast<int>(number(argc, argv, i, 0, 10000));
+    else if (a == "--first-seed") o.first_seed = static_cast<int>(number(argc, argv, i, 1, 1e6));
     else if (a == "--noise") o.noise = static_cast<float>(number(argc, argv, i, 0.0, 0.1));
     else if (a == "--min-mota") o.min_mota = number(argc, argv, i, -1e9, 1.0);
     else if (a == "--max-switches") o.max_switches = static_cast<int>(number(argc, argv, i, 0, 1e9));
@@ -92,7 +94,10 @@ int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
     std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario(), sim::gapScenario(),
                                          sim::oncomingScenario()};
-    for (int seed = 1; seed <= o.random; ++seed) scenes.push_back(sim::randomScenario(static_cast<std::uint32_t>(seed)));
+    for (int seed = o.first_seed; seed < o.first_seed + o.random; ++seed) {
+      scenes.push_back(sim::randomScenario(static_cast<std::uint32_t>(seed)));
+      scenes.back().name += " " + std::to_string(seed);
+    }
     std::vector<InputPath> paths = {InputPath::TopView, InputPath::Camera};
     if (o.camera_only) paths = {InputPath::Camera};
     const int np = static_cast<int>(paths.size());

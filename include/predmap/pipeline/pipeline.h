@@ -18,9 +18,10 @@
 
 namespace predmap {
 
-/// Runs projection, median filter, shadow filling, normals, segmentation, detection,
-/// tracking and prediction, publishes the cycle's PredictionMapSet, and (every
-/// config.mapping.every-th cloud) integrates the frame's static part into the global map.
+/// Runs projection, median filter, shadow filling, normals, segmentation, detection (with
+/// the splitting of detections that cover two tracks), tracking and prediction, publishes
+/// the cycle's PredictionMapSet, and (every config.mapping.every-th cloud) integrates the
+/// frame's static part into the global map.
 ///
 /// Threading: update() is called from one thread. The snapshot it returns, and latest()
 /// from any thread, is immutable; the next cycle builds into another slot of a pool, so a
@@ -97,6 +98,7 @@ private:
   GridNormals normals_;
   PlanarSegmentation segmentation_;
   ObjectDetection detection_;
+  ObjectSplitting splitting_;
   ObjectTracker tracker_;
   PredictionMapBuilder builder_;
   SnapshotPool<PredictionMapSet> pool_;

@@ -8,6 +8,7 @@
 #include <predmap/prediction/prediction_map_builder.h>
 #include <predmap/segmentation/planar_segmentation.h>
 #include <predmap/tracking/object_detection.h>
+#include <predmap/tracking/object_splitting.h>
 #include <predmap/tracking/object_tracker.h>
 
 namespace predmap {
@@ -56,6 +57,8 @@ struct PipelineConfig {
   HoleFilling::Parameters hole_filling;
   PlanarSegmentation::Parameters segmentation;
   ObjectDetection::Parameters detection;
+  /// Detections that cover two tracks' predicted footprints are split between them.
+  ObjectSplitting::Parameters splitting;
   ObjectTracker::Parameters tracker;
   MotionPredictor::Parameters motion;
   PredictionMapBuilder::Parameters prediction;

@@ -55,6 +55,11 @@ public:
   void update(const std::vector<Object>& objects, double stamp);
 
   const std::vector<Track>& tracks() const { return tracks_; }
+  /// Where a track is looked for at stamp: its motion model's prediction, or for a static
+  /// or new track its last centroid.
+  static Eigen::Vector2f expectedPosition(const Track& t, double stamp) {
+    return t.model.dynamic() ? t.model.predict(stamp) : Eigen::Vector2f(t.last.centroid.head<2>());
+  }
   /// The track each of the last update's objects was assigned to (its index in tracks()).
   const std::vector<int>& objectTracks() const { return object_track_; }
   void reset();
