@@ -152,3 +152,10 @@ add_executable(predmap_eval_tracking eval/predmap_eval_tracking.cpp)
 target_include_directories(predmap_eval_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_eval_tracking PRIVATE predmap)
 predmap_target_options(predmap_eval_tracking)
+# A floor of today's figures (issue 13's bar is 0.98; docs/results.md, "Tracking through
+# the camera"). The gap preset is left out: its 5 cm x 4 cm bar breaks into fragments
+# through the camera.
+add_test(NAME camera.tracking
+         COMMAND predmap_eval_tracking --presets crossing,fig5,oncoming --random 4 --camera-only
+                 --min-mota 0.97 --max-switches 0)
+set_tests_properties(camera.tracking PROPERTIES TIMEOUT 600)

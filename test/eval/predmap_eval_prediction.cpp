@@ -15,7 +15,7 @@
 // Stopping points: a 0.3 x 0.3 x 0.2 m box slides from (2.5, 0) with friction 0.2-0.6 from
 // 0.5-2 m/s in four directions (80 boxes, the MotionPredictor test's set), observed for
 // 0.3 s; the error is the distance from the track's predicted position 30 s on to where
-// the box comes to rest. PREDMAP_EVAL_VERBOSE=1 prints each box.
+// the box comes to rest. PREDMAP_EVAL_VERBOSE=1 prints each box and each track's 10 s FDE.
 #include <predmap/common/error.h>
 
 #include <algorithm>
@@ -99,6 +99,9 @@ void predictRandomScenes(int scenes, InputPath path, Horizons& out) {
         }
         out.ade[h].push_back(sum / steps);
         out.fde[h].push_back(last);
+        if (h == Horizons::kCount - 1 && std::getenv("PREDMAP_EVAL_VERBOSE"))
+          std::fprintf(stderr, "%s seed %d object %zu: model %d, FDE %.0f s %.3f m\n", predmap_eval::pathName(path), seed,
+                       i, static_cast<int>(track->model.kind), out.seconds[h], last);
       }
     }
   }

@@ -3,9 +3,9 @@
 // side.
 // PREDMAP_EVAL_VERBOSE=1 prints every miss, false positive and switch to stderr.
 // Usage: predmap_eval_tracking [--seconds S] [--fps F] [--drop P] [--random N] [--noise SIGMA]
-//        [--first-seed N] [--camera-only] [--min-mota M] [--max-switches K]
-// Scenarios: crossing, fig5, gap, oncoming and N random scenes from seed N0 (--first-seed,
-// default 1; N default 4), S seconds
+//        [--first-seed N] [--presets LIST] [--camera-only] [--min-mota M] [--max-switches K]
+// Scenarios: the presets (comma-separated, default crossing,fig5,gap,oncoming; 'none') and
+// N random scenes from seed N0 (--first-seed, default 1; N default 4), S seconds
 // each (default 4) at F fps (default 30), each frame after the first lost with
 // probability P (default 0, from a fixed seed). The camera path renders 640 x 480 clouds
 // with depth noise SIGMA z^2 (default 0.002) and runs the Pipeline from them with its
@@ -13,6 +13,7 @@
 // apply to the camera path's totals and make it a test: exit 1 when missed.
 #include <predmap/common/error.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,6 +35,7 @@ struct Options {
   int random = 4, first_seed = 1, max_switches = -1;
   float noise = 0.002f;
   bool camera_only = false;
+  std::vector<std::string> presets = {"crossing", "fig5", "gap", "oncoming"};
 };
 
 double number(int argc, char** argv, int& i, double lo, double hi) {
@@ -59,6 +61,17 @@ Options parse(int argc, char** argv) {
     else if (a == "--min-mota") o.min_mota = number(argc, argv, i, -1e9, 1.0);
     else if (a == "--max-switches") o.max_switches = static_cast<int>(number(argc, argv, i, 0, 1e9));
     else if (a == "--camera-only") o.camera_only = true;
+    else if (a == "--presets") {
+      if (i + 1 >= argc) throw Error("--presets needs a comma-separated list (or 'none')");
+      o.presets.clear();
+      std::string list = argv[++i], name;
+      for (std::size_t start = 0; start <= list.size();) {
+        const std::size_t end = std::min(list.find(',', start), list.size());
+        name = list.substr(start, end - start);
+        if (name != "none") o.presets.push_back(name);
+        start = end + 1;
+      }
+    }
     else throw Error("unknown option '" + a + "'");
   }
   return o;
@@ -92,8 +105,11 @@ void printRow(const std::string& name, const TrackingScore* s, int paths) {
 int main(int argc, char** argv) {
   try {
     const Options o = parse(argc, argv);
-    std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario(), sim::gapScenario(),
-                                         sim::oncomingScenario()};
+    std::vector<sim::Scenario> scenes;
+    for (const std::string& name : o.presets) {
+      if (name == "random") throw Error("--presets: random scenes come from --random");
+      scenes.push_back(sim::scenarioByName(name));  // throws naming an unknown one
+    }
     for (int seed = o.first_seed; seed < o.first_seed + o.random; ++seed) {
       scenes.push_back(sim::randomScenario(static_cast<std::uint32_t>(seed)));
       scenes.back().name += " " + std::to_string(seed);
