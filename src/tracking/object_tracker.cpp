@@ -3,6 +3,7 @@
 
 #include <flann/flann.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -23,6 +24,8 @@ void ObjectTracker::setParameters(const Parameters& p) {
   if (p.max_unseen < 0) detail::throwInvalid("ObjectTracker", "max_unseen", p.max_unseen, "must be >= 0");
   if (p.gating_min_pairs < 0)
     detail::throwInvalid("ObjectTracker", "gating_min_pairs", p.gating_min_pairs, "must be >= 0");
+  if (!(p.gate_interval > 0.0) || !std::isfinite(p.gate_interval))
+    detail::throwInvalid("ObjectTracker", "gate_interval", p.gate_interval, "must be finite and > 0");
   params_ = p;
 }
 
@@ -39,7 +42,7 @@ void ObjectTracker::assignDense(const std::vector<Object>& objects) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
       const float r2 = (objects[i].centroid.head<2>() - expected_[j]).squaredNorm();
-      cost_(i, j) = params_.a - params_.a * std::exp(-params_.k * r2);
+      cost_(i, j) = params_.a - params_.a * std::exp(-k_[j] * r2);
     }
   solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
   row_to_col_ = result_.row_to_col;
@@ -55,9 +58,11 @@ int findRoot(std::vector<int>& parent, int x) {
 void ObjectTracker::assignGated(const std::vector<Object>& objects) {
   const int n = static_cast<int>(objects.size()), m = static_cast<int>(tracks_.size());
   row_to_col_.assign(n, -1);
-  // Candidate pairs: within the radius where S = a exp(-k r^2) falls to min_score.
-  const double r2 = params_.min_score > 0.0 ? std::log(params_.a / params_.min_score) / params_.k
-                                            : std::numeric_limits<double>::infinity();
+  // Candidate pairs: within the radius where S = a exp(-k r^2) falls to min_score (the
+  // widest gate for the search, each track's own for the pairs).
+  const double gate = params_.min_score > 0.0 ? std::log(params_.a / params_.min_score)
+                                              : std::numeric_limits<double>::infinity();
+  const double r2 = gate / *std::min_element(k_.begin(), k_.end());
   std::vector<float> tracks_xy(2 * static_cast<std::size_t>(m)), objects_xy(2 * static_cast<std::size_t>(n));
   for (int j = 0; j < m; ++j) {
     tracks_xy[2 * j] = expected_[j].x();
@@ -94,7 +99,8 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     for (std::size_t r = 0; r < rows.size(); ++r)
       for (std::size_t c = 0; c < cols.size(); ++c) {
         const float d2 = (objects[rows[r]].centroid.head<2>() - expected_[cols[c]]).squaredNorm();
-        if (d2 <= r2) cost_(r, c) = params_.a - params_.a * std::exp(-params_.k * d2);
+        const double k = k_[cols[c]];
+        if (d2 <= gate / k) cost_(r, c) = params_.a - params_.a * std::exp(-k * d2);
       }
     solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
     for (std::size_t r = 0; r < rows.size(); ++r)
@@ -109,14 +115,19 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
       << last_stamp_ << " s";
     throw Error(s.str());
   }
+  const double interval = std::isfinite(last_stamp_) ? stamp - last_stamp_ : params_.gate_interval;
   last_stamp_ = stamp;
   const int n = static_cast<int>(objects.size()), m = static_cast<int>(tracks_.size());
   // Each track is looked for where its motion model puts it at this stamp (the last
   // position for a static or new track): a fast object, a low frame rate or a dropped frame
   // then stays within the gate.
   expected_.resize(static_cast<std::size_t>(m));
+  k_.resize(static_cast<std::size_t>(m));
+  const double stretch = std::max(1.0, interval / params_.gate_interval);
   for (int j = 0; j < m; ++j) {
-    expected_[static_cast<std::size_t>(j)] = expectedPosition(tracks_[static_cast<std::size_t>(j)], stamp);
+    const Track& t = tracks_[static_cast<std::size_t>(j)];
+    expected_[static_cast<std::size_t>(j)] = expectedPosition(t, stamp);
+    k_[static_cast<std::size_t>(j)] = t.model.dynamic() ? params_.k : params_.k / (stretch * stretch);
   }
   if (static_cast<long>(n) * m > params_.gating_min_pairs)
     assignGated(objects);

@@ -202,14 +202,15 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
   EXPECT_GT(tracker.tracks()[tracker.objectTracks()[0]].id, id_a + 1);
 }
 
-// Gating on predictions: the presets at half the frame rate, and at 30 fps with 10% of the
-// frames dropped at random (issue 16's bar: MOTA >= 0.99, no switches). At 7.5 fps the
-// crossing boxes move more than the 0.21 m gate between frames before their tracks have a
-// motion model (16 identity switches, MOTA 0.79): not yet met, so not asserted here.
+// Gating on predictions: the presets at half and a quarter of the frame rate, and at 30
+// fps with 10% of the frames dropped at random (issue 16's bar: MOTA >= 0.99, no
+// switches). At 7.5 fps the crossing boxes move more than the 0.21 m gate between frames
+// before their tracks have a motion model; the gate of a track without one grows with the
+// frame interval (gate_interval), which took 16 switches (MOTA 0.79) to none.
 TEST(ObjectTracker, LowFrameRatesAndDroppedFrames) {
   std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario()};
   for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
-  for (const auto& [fps, drop] : std::vector<std::pair<double, double>>{{15.0, 0.0}, {30.0, 0.1}}) {
+  for (const auto& [fps, drop] : std::vector<std::pair<double, double>>{{15.0, 0.0}, {7.5, 0.0}, {30.0, 0.1}}) {
     for (const auto& sc : scenes) {
       const Score s = trackScenario(sc, 4.0, fps, drop);
       std::cout << sc.name << " at " << fps << " fps, " << 100 * drop << "% dropped: " << s.gt << " object-frames, "
@@ -290,6 +291,14 @@ TEST(ObjectTracker, ObjectsWithoutCellsAndSingleFrameTracks) {
   EXPECT_EQ(t.model.kind, MotionModel::Kind::None);  // a single frame: no prediction
   EXPECT_FALSE(t.model.dynamic());
   EXPECT_TRUE(t.model.predict(5.0).allFinite());
+}
+
+TEST(ObjectTracker, BadGateIntervalIsAnError) {
+  ObjectTracker::Parameters p;
+  p.gate_interval = 0.0;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+  p.gate_interval = NAN;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
 }
 
 TEST(ObjectTracker, StampsThatGoBackwardsAreRejected) {

@@ -43,6 +43,11 @@ public:
     /// tree over the tracks' centroids (radius where S = min_score) and the assignment is
     /// solved per connected group of candidates: near n log n plus small solves.
     long gating_min_pairs = 1024;
+    /// The frame interval k is sized for, s. A track without a motion model (new, or
+    /// static) is looked for at its last centroid, so at a longer interval (a lower frame
+    /// rate, a dropped frame) its gate grows with the interval: k / (interval /
+    /// gate_interval)^2. A new box seen at 7.5 fps moves four times as far per frame.
+    double gate_interval = 1.0 / 30.0;
   };
 
   ObjectTracker() = default;
@@ -77,6 +82,7 @@ private:
   Eigen::MatrixXd cost_;
   std::vector<char> seen_;        // per track: detected this frame
   std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>> expected_;  // per track: where it is looked for
+  std::vector<double> k_;         // per track: the score's k at this frame's interval
   std::vector<int> new_index_;    // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   int next_id_ = 1;
