@@ -117,10 +117,7 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
 
 // The feet either side of the --start pose, their heights from the map's support.
 Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set, const Options& o) {
-  const float half = 0.5f * o.planner.stance_width;
-  const float lx = -std::sin(o.start.yaw) * half, ly = std::cos(o.start.yaw) * half;
-  Footstep left{Foot::Left, o.start.x + lx, o.start.y + ly, NAN, o.start.yaw, 0.0};
-  Footstep right{Foot::Right, o.start.x - lx, o.start.y - ly, NAN, o.start.yaw, 0.0};
+  const auto [left, right] = FootstepPlanner::feetAt(o.start, o.planner.stance_width, NAN);
   return planner.planFromFeet(set, left, right, o.goal, set->stamp());
 }
 

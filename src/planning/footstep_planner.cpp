@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <functional>
 #include <queue>
+#include <tuple>
 #include <unordered_set>
 
 namespace predmap {
@@ -267,6 +268,13 @@ struct FootstepPlanner::Node {
   float g = 0.f;
 };
 
+std::pair<Footstep, Footstep> FootstepPlanner::feetAt(const RobotPose& pose, float stance_width, float z,
+                                                     double time) {
+  const float lx = -std::sin(pose.yaw) * 0.5f * stance_width, ly = std::cos(pose.yaw) * 0.5f * stance_width;
+  return {Footstep{Foot::Left, pose.x + lx, pose.y + ly, z, pose.yaw, time},
+          Footstep{Foot::Right, pose.x - lx, pose.y - ly, z, pose.yaw, time}};
+}
+
 Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal,
                            double start_time) {
   return planImpl(maps, start, nullptr, goal, start_time);
@@ -354,10 +362,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   Plan plan;
   // The start feet, either side of the start pose.
   const auto placeFeet = [&](const RobotPose& r, Footstep& left, Footstep& right) {
-    const Eigen::Vector2f lateral(-std::sin(r.yaw), std::cos(r.yaw));
-    const Eigen::Vector2f c(r.x, r.y);
-    left = {Foot::Left, c.x() + 0.5f * params_.stance_width * lateral.x(), c.y() + 0.5f * params_.stance_width * lateral.y(), 0.f, r.yaw, start_time};
-    right = {Foot::Right, c.x() - 0.5f * params_.stance_width * lateral.x(), c.y() - 0.5f * params_.stance_width * lateral.y(), 0.f, r.yaw, start_time};
+    std::tie(left, right) = feetAt(r, params_.stance_width, 0.f, start_time);
   };
   Footstep sl, sr, gl, gr;
   placeFeet(start, sl, sr);

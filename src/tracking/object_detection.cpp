@@ -51,8 +51,6 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   groupCells();
 
   const float cell_area = g.resolution() * g.resolution();
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols());
-  const std::uint32_t* labels = seg.labels.data().data();
   std::size_t found = 0;  // objects[0, found) hold this frame's objects; the rest is reused storage
   for (std::size_t k = 0; k + 1 < group_begin_.size(); ++k) {
     const std::uint32_t* first = order_.data() + group_begin_[k];
@@ -67,12 +65,13 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     float top_above = -INFINITY;
     Index lo(g.rows(), g.cols()), hi(-1, -1);
     for (const std::uint32_t* it = first; it != last; ++it) {
-      const int r = static_cast<int>(*it / cols), c = static_cast<int>(*it - r * cols);
+      const Candidate& cand = cand_[*it];
+      const int r = static_cast<int>(cand.r), c = static_cast<int>(cand.c);
       const Position p = g.cellCentre(Index(r, c));
-      const float h = grid.data().data()[*it];
+      const float h = grid.data().data()[cand.cell];
       sum += Eigen::Vector3d(p.x(), p.y(), h);
       lo = lo.min(Index(r, c)), hi = hi.max(Index(r, c));
-      top_above = std::max(top_above, h - (base.x() * p.x() + base.y() * p.y() + base.z()));
+      top_above = std::max(top_above, cand.above);
       scratch_.push_back({r, c, h});
     }
     if (top_above < params_.min_height) continue;
@@ -81,10 +80,12 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     o.stamp = stamp;
     o.segments.clear();
     reserveFor(o.segments, 8);
-    for (const std::uint32_t* it = first; it != last; ++it)
-      if ((o.segments.empty() || o.segments.back() != labels[*it]) &&
-          std::find(o.segments.begin(), o.segments.end(), labels[*it]) == o.segments.end())
-        o.segments.push_back(labels[*it]);
+    for (const std::uint32_t* it = first; it != last; ++it) {
+      const std::uint32_t id = cand_[*it].segment;
+      if ((o.segments.empty() || o.segments.back() != id) &&
+          std::find(o.segments.begin(), o.segments.end(), id) == o.segments.end())
+        o.segments.push_back(id);
+    }
     std::sort(o.segments.begin(), o.segments.end());
     o.area = area;
     o.centroid = (sum / static_cast<double>(count)).cast<float>();
@@ -273,7 +274,7 @@ void ObjectDetection::groupCells() {
   order_.resize(total);
   fill_.assign(group_begin_.begin(), group_begin_.end() - 1);
   for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_group_[k] != kNone) order_[fill_[cand_group_[k]]++] = cand_[k].cell;
+    if (cand_group_[k] != kNone) order_[fill_[cand_group_[k]]++] = k;
   for (const Candidate& c : cand_) slot_[c.cell] = kNone;  // the grid-sized table is clean again
 }
 

@@ -30,12 +30,7 @@ PredictionMapSet::ConstPtr observeThroughCamera(const sim::Scenario& sc, double 
 // The walking task from the feet either side of its start pose.
 Plan planFromTaskFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set,
                       const FootstepPlanner::Parameters& p) {
-  const RobotPose start = predmap_test::taskStart();
-  const float half = 0.5f * p.stance_width;
-  const Footstep left{Foot::Left, start.x - std::sin(start.yaw) * half, start.y + std::cos(start.yaw) * half, NAN,
-                      start.yaw, 0.0};
-  const Footstep right{Foot::Right, start.x + std::sin(start.yaw) * half, start.y - std::cos(start.yaw) * half, NAN,
-                       start.yaw, 0.0};
+  const auto [left, right] = FootstepPlanner::feetAt(predmap_test::taskStart(), p.stance_width, NAN);
   return planner.planFromFeet(set, left, right, predmap_test::taskGoal(), set->stamp());
 }
 

@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace predmap {
@@ -95,6 +96,11 @@ public:
   /// Same errors as plan() for the set, the goal and non-finite or outside feet.
   Plan planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left, const Footstep& right,
                     const RobotPose& goal, double start_time);
+
+  /// The two feet of a robot pose: either side of its midpoint, stance_width apart, at
+  /// height z and time t.
+  static std::pair<Footstep, Footstep> feetAt(const RobotPose& pose, float stance_width, float z = 0.f,
+                                              double time = 0.0);
 
   /// The default action set for the parameters.
   static std::vector<Action> defaultActions(const Parameters& p);

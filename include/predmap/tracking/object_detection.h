@@ -76,7 +76,7 @@ private:
   void connectRaisedCells(const GridGeometry& g);
   /// Gives the parts lower than split_height to their segment group's largest part.
   void mergeFringeParts();
-  /// Sorts the connected cells into groups (order_, group_begin_).
+  /// Sorts the placed candidates into groups (order_, group_begin_).
   void groupCells();
 
   Parameters params_;
@@ -97,7 +97,7 @@ private:
   std::vector<float> part_top_;              // per part root: highest above the support
   std::vector<std::uint32_t> principal_;     // per segment group root: its largest part
   std::vector<std::uint32_t> group_of_, cand_group_, fill_;  // per root: group; per k: group; per group: next slot
-  std::vector<std::uint32_t> order_, group_begin_;           // cells by group; group starts
+  std::vector<std::uint32_t> order_, group_begin_;           // candidates (k) by group; group starts
   std::vector<Object::Cell> scratch_;  // a group's cells, in absolute (row, col)
 };
 

@@ -25,10 +25,11 @@ struct Track {
 ///
 /// The score of an object o and a track p is S = a exp(-k r^2) (r: the distance on the
 /// floor plane from the object's centroid to where the track's motion model predicts it at
-/// the new stamp; for a static or new track, its last centroid). The globally best assignment maximizes the total score;
-/// pairs with S below min_score are never associated, so objects can appear (new tracks)
-/// and disappear (tracks end after max_unseen frames without a detection). Solved by
-/// Assignment on cost a - S with non-assignment cost (a - min_score) / 2.
+/// the new stamp; for a static or new track, its last centroid). The globally best
+/// assignment maximizes the total score; pairs with S below min_score are never
+/// associated, so objects can appear (new tracks) and disappear (tracks end after
+/// max_unseen frames without a detection). Solved by Assignment on cost a - S with
+/// non-assignment cost (a - min_score) / 2.
 class ObjectTracker {
 public:
   using Ptr = std::shared_ptr<ObjectTracker>;
