@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 namespace predmap {
 
@@ -46,6 +47,22 @@ void MotionPredictor::setParameters(const Parameters& p) {
     detail::throwInvalid("MotionPredictor", "linear_tolerance", p.linear_tolerance, "must be >= 0");
   if (!(p.uncertainty_sigmas > 0.f) || !std::isfinite(p.uncertainty_sigmas))
     detail::throwInvalid("MotionPredictor", "uncertainty_sigmas", p.uncertainty_sigmas, "must be > 0");
+  if (!(p.window > 0.0) || !std::isfinite(p.window))
+    detail::throwInvalid("MotionPredictor", "window", p.window, "must be finite and > 0");
+  if (!(p.recency > 0.0) || !std::isfinite(p.recency))
+    detail::throwInvalid("MotionPredictor", "recency", p.recency, "must be finite and > 0");
+  if (!(p.change_ratio >= 1.f) || !std::isfinite(p.change_ratio))
+    detail::throwInvalid("MotionPredictor", "change_ratio", p.change_ratio, "must be finite and >= 1");
+  if (!(p.noise_floor > 0.f) || !std::isfinite(p.noise_floor))
+    detail::throwInvalid("MotionPredictor", "noise_floor", p.noise_floor, "must be finite and > 0");
+  for (const auto& [name, value, positive] :
+       {std::tuple<const char*, float, bool>{"sliding_deceleration", p.sliding_deceleration, false},
+        {"sliding_sigma", p.sliding_sigma, true},
+        {"rolling_deceleration", p.rolling_deceleration, false},
+        {"rolling_sigma", p.rolling_sigma, true},
+        {"shape_odds", p.shape_odds, true}})
+    if (!std::isfinite(value) || !(positive ? value > 0.f : value >= 0.f))
+      detail::throwInvalid("MotionPredictor", name, value, positive ? "must be finite and > 0" : "must be finite and >= 0");
   params_ = p;
 }
 
@@ -91,64 +108,143 @@ Eigen::Matrix<double, P, 1> newtonLeastSquares(const Eigen::Matrix<double, P, P>
 
 }  // namespace
 
-void MotionPredictor::fit(const TrackHistory& history, MotionModel& model) const {
-  fitImpl(history, model, true);
+void MotionPredictor::fit(const TrackHistory& history, MotionModel& model, MotionClass cls) const {
+  fitImpl(history, model, cls, true);
 }
 
 void MotionPredictor::fitParabolic(const TrackHistory& history, MotionModel& model) const {
-  fitImpl(history, model, false);
+  fitImpl(history, model, MotionClass::Free, false);
 }
 
-void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, bool allow_linear) const {
+void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, MotionClass cls, bool allow_linear) const {
   checkHistory(h);
   m = MotionModel();
   m.uncertainty_sigmas = params_.uncertainty_sigmas;
   const int n = static_cast<int>(h.size());
   m.frames = n;
   if (n == 0) return;
-  m.t_ref = h.back().stamp;
+  m.t_ref = m.since = h.back().stamp;
   m.origin = h.back().position;
   if (n < params_.min_frames) return;  // Kind::None
+  // The window: the samples of the last `window` seconds, at least min_frames of them.
+  int w0 = n - 1;
+  while (w0 > 0 && h.back().stamp - h[w0 - 1].stamp < params_.window - 1e-6) --w0;
+  w0 = std::min(w0, n - params_.min_frames);
+  if (fitStatic(h, w0, m)) return;
+  fitAlong(h, motionStart(h, w0), cls, allow_linear, m);
+}
 
+bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) const {
+  const int n = static_cast<int>(h.size()), count = n - w0;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const TrackSample& s : h) mean += s.position.cast<double>();
-  mean /= n;
+  for (int k = w0; k < n; ++k) mean += h[k].position.cast<double>();
+  mean /= count;
   double spread = 0.0;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (const TrackSample& s : h) {
-    const Eigen::Vector2d d = s.position.cast<double>() - mean;
+  for (int k = w0; k < n; ++k) {
+    const Eigen::Vector2d d = h[k].position.cast<double>() - mean;
     spread = std::max(spread, d.norm());
     cov += d * d.transpose();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / n);
   if (spread <= params_.static_distance) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / count);
     m.kind = MotionModel::Kind::Static;
     m.origin = mean.cast<float>();
     m.rms_along = std::sqrt(std::max(0.0, eig.eigenvalues()[1]));
     m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
-    return;
+    m.since = h[w0].stamp;
+    m.frames = count;
+    return true;
   }
   // Stopped within the window (a box that came to rest): the last third of the samples
   // barely moves, relative to the static test's speed (static_distance over the window).
-  {
-    const int recent = std::max(3, n / 3);
-    Eigen::Vector2d rmean = Eigen::Vector2d::Zero();
-    for (int k = n - recent; k < n; ++k) rmean += h[k].position.cast<double>();
-    rmean /= recent;
-    double rspread = 0.0;
-    for (int k = n - recent; k < n; ++k) rspread = std::max(rspread, (h[k].position.cast<double>() - rmean).norm());
-    const double window = h.back().stamp - h.front().stamp;
-    const double rwindow = h.back().stamp - h[n - recent].stamp;
-    if (recent < n && rspread <= params_.static_distance * rwindow / window) {
-      m.kind = MotionModel::Kind::Static;
-      m.origin = rmean.cast<float>();
-      m.rms_along = m.rms_across = rspread;
-      return;
+  const int recent = std::max(3, count / 3);
+  if (recent >= count) return false;
+  Eigen::Vector2d rmean = Eigen::Vector2d::Zero();
+  for (int k = n - recent; k < n; ++k) rmean += h[k].position.cast<double>();
+  rmean /= recent;
+  double rspread = 0.0;
+  for (int k = n - recent; k < n; ++k) rspread = std::max(rspread, (h[k].position.cast<double>() - rmean).norm());
+  const double window = h.back().stamp - h[w0].stamp;
+  const double rwindow = h.back().stamp - h[n - recent].stamp;
+  if (rspread > params_.static_distance * rwindow / window) return false;
+  m.kind = MotionModel::Kind::Static;
+  m.origin = rmean.cast<float>();
+  m.rms_along = m.rms_across = rspread;
+  m.since = h[n - recent].stamp;
+  m.frames = recent;
+  return true;
+}
+
+int MotionPredictor::motionStart(const TrackHistory& h, int w0) const {
+  // One backward pass accumulates the weighted sums of a quadratic in time per axis,
+  // x(tau) and y(tau) (no direction needed, so a turn shows as a misfit). The core, the
+  // last third of the window (the paper's 0.3 s) but at least kCoreFrames samples, gives
+  // the reference residual variance; each doubling of the span after it must stay within
+  // change_ratio of it, so a change inside the window is found too.
+  constexpr int kCoreFrames = 10;  // 14 degrees of freedom for the reference variance
+  const int n = static_cast<int>(h.size());
+  const double t_ref = h.back().stamp;
+  const double core = (t_ref - h[w0].stamp) / 3.0;
+  const Eigen::Vector2d p_ref = h.back().position.cast<double>();
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 2> T = Eigen::Matrix<double, 3, 2>::Zero();
+  double q = 0.0, wsum = 0.0;
+  auto variance = [&](int count) {
+    const Eigen::Matrix<double, 3, 2> theta = M.ldlt().solve(T);
+    const double rss = std::max(0.0, q - theta.cwiseProduct(T).sum());
+    return rss / wsum * count / std::max(1, count - 3) / 2.0;
+  };
+  const double floor = double(params_.noise_floor) * params_.noise_floor;
+  double reference = -1.0, next_span = 0.0;
+  int start = n - 1;
+  for (int k = n - 1; k >= 0; --k) {
+    const double age = t_ref - h[k].stamp;
+    const double w = weight(age);
+    const Eigen::Vector3d x(age * age, -age, 1.0);
+    const Eigen::Vector2d p = h[k].position.cast<double>() - p_ref;
+    M += w * x * x.transpose();
+    T += w * x * p.transpose();
+    q += w * p.squaredNorm();
+    wsum += w;
+    const int count = n - k;
+    if (reference < 0.0) {
+      start = k;
+      if ((count >= kCoreFrames && age >= core) || k == 0) {
+        reference = std::max(floor, variance(count));
+        next_span = 2.0 * std::max(age, 1e-3);
+      }
+    } else if (k == 0 || age >= next_span) {
+      if (variance(count) > params_.change_ratio * reference) break;
+      start = k;
+      next_span *= 2.0;
     }
   }
+  return start;
+}
+
+void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear,
+                               MotionModel& m) const {
+  const int n = static_cast<int>(h.size()), count = n - first;
+  m.since = h[first].stamp;
+  m.frames = count;
+  // Weights normalized to a mean of one, so that the sums count samples.
+  double wsum = 0.0;
+  for (int k = first; k < n; ++k) wsum += weight(m.t_ref - h[k].stamp);
+  const double wscale = count / wsum;
+  auto w = [&](int k) { return wscale * weight(m.t_ref - h[k].stamp); };
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int k = first; k < n; ++k) mean += w(k) * h[k].position.cast<double>();
+  mean /= count;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (int k = first; k < n; ++k) {
+    const Eigen::Vector2d d = h[k].position.cast<double>() - mean;
+    cov += w(k) * d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / count);
   // Principal axis (total least squares), oriented from the first sample to the last.
   Eigen::Vector2d dir = eig.eigenvectors().col(1);
-  if ((h.back().position - h.front().position).cast<double>().dot(dir) < 0.0) dir = -dir;
+  if ((h.back().position - h[first].position).cast<double>().dot(dir) < 0.0) dir = -dir;
   m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
 
   // Normal-equation sums of the parabola s = A tau^2 + B tau + C; the line's are their
@@ -156,46 +252,56 @@ void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, bool allow_
   Eigen::Matrix3d H3 = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b3 = Eigen::Vector3d::Zero();
   double ss = 0.0;
-  for (int k = 0; k < n; ++k) {
+  for (int k = first; k < n; ++k) {
     const double tau = h[k].stamp - m.t_ref;
     const double sk = (h[k].position.cast<double>() - mean).dot(dir);
     const Eigen::Vector3d x(tau * tau, tau, 1.0);
-    H3 += x * x.transpose();
-    b3 += x * sk;
-    ss += sk * sk;
+    H3 += w(k) * x * x.transpose();
+    b3 += w(k) * x * sk;
+    ss += w(k) * sk * sk;
   }
   Eigen::Matrix3d inv3;
   Eigen::Matrix2d inv2;
   double rss3 = 0.0, rss2 = 0.0;
-  const Eigen::Vector3d par = newtonLeastSquares<3>(H3, b3, ss, inv3, rss3);
+  Eigen::Vector3d par = newtonLeastSquares<3>(H3, b3, ss, inv3, rss3);
   const Eigen::Matrix2d H2 = H3.bottomRightCorner<2, 2>();
   const Eigen::Vector2d b2 = b3.tail<2>();
   const Eigen::Vector2d lin = newtonLeastSquares<2>(H2, b2, ss, inv2, rss2);
-  const double rms3 = std::sqrt(rss3 / n), rms2 = std::sqrt(rss2 / n);
+  const int nf = count;
+  double noise3 = nf > 3 ? rss3 / (nf - 3) : 0.0;
+  if (cls != MotionClass::Free && par.allFinite()) {
+    passivePrior(H3, b3, ss, std::max(noise3, double(params_.noise_floor) * params_.noise_floor),
+                 cls == MotionClass::Sliding ? MotionModel::Physics::Sliding : MotionModel::Physics::Rolling, par,
+                 inv3, rss3, m);
+    noise3 = std::max(noise3, double(params_.noise_floor) * params_.noise_floor);
+  }
 
   // The line, unless the curvature explains significantly more than the noise: an F test
   // of the quadratic term, F = (RSS_line - RSS_parabola) / (RSS_parabola / (n - 3)). A
   // difference below linear_tolerance (RMS, metres) counts as none (noise-free tracks).
+  // A passive object's parabola carries its prior and is kept.
   const double gain = std::max(0.0, rss2 - rss3);
-  const bool no_gain = gain <= n * double(params_.linear_tolerance) * params_.linear_tolerance;
-  const double f = n > 3 && rss3 > 0.0 ? gain / (rss3 / (n - 3)) : std::numeric_limits<double>::infinity();
-  const bool linear = !par.allFinite() || (allow_linear && (no_gain || f <= params_.linear_f_threshold));
+  const bool no_gain = gain <= nf * double(params_.linear_tolerance) * params_.linear_tolerance;
+  const double f = nf > 3 && rss3 > 0.0 ? gain / (rss3 / (nf - 3)) : std::numeric_limits<double>::infinity();
+  const bool linear = !par.allFinite() || (allow_linear && m.physics == MotionModel::Physics::None &&
+                                           (no_gain || f <= params_.linear_f_threshold));
   double C = 0.0;
   if (linear) {
+    m.physics = MotionModel::Physics::None;
     m.kind = MotionModel::Kind::Linear;
     m.A = 0.0;
     m.B = lin[0];
     C = lin[1];
-    m.rms_along = rms2;
-    m.sigma_along = n > 2 ? std::sqrt(rss2 / (n - 2)) : 0.0;
+    m.rms_along = std::sqrt(rss2 / nf);
+    m.sigma_along = nf > 2 ? std::sqrt(rss2 / (nf - 2)) : 0.0;
     m.inv_normal.topLeftCorner<2, 2>() = inv2;
   } else {
     m.kind = MotionModel::Kind::Parabolic;
     m.A = par[0];
     m.B = par[1];
     C = par[2];
-    m.rms_along = rms3;
-    m.sigma_along = n > 3 ? std::sqrt(rss3 / (n - 3)) : 0.0;
+    m.rms_along = std::sqrt(rss3 / nf);
+    m.sigma_along = std::sqrt(noise3);
     m.inv_normal = inv3;
     // Decelerating (acceleration against the velocity): rest at the turning point. A
     // turning point already in the past means the object stopped: it rests from now.
@@ -205,6 +311,42 @@ void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, bool allow_
   if (m.kind == MotionModel::Kind::Linear && m.B < 0.0) m.B = 0.0;  // oriented along the motion
   m.direction = dir.cast<float>();
   m.origin = (mean + dir * C).cast<float>();
+}
+
+void MotionPredictor::passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss, double noise,
+                                   MotionModel::Physics guess, Eigen::Vector3d& par, Eigen::Matrix3d& inv3,
+                                   double& rss3, MotionModel& m) const {
+  // The data's quadratic term A (s = A tau^2 + ...) is Gaussian about the truth with
+  // variance noise (X^T X)^-1_00; under a prior N(mu, s^2) it is N(mu, v + s^2) (the
+  // other terms have flat priors, the same under both hypotheses). The more probable prior
+  // (that likelihood times the shape's odds) wins, and the posterior is the least squares
+  // with the prior as one more observation.
+  const double v = noise * inv3(0, 0);
+  struct Prior {
+    MotionModel::Physics physics;
+    double mu, sigma;
+  };
+  // A = -deceleration / 2 along the motion.
+  const Prior priors[2] = {
+      {MotionModel::Physics::Sliding, -0.5 * params_.sliding_deceleration, 0.5 * params_.sliding_sigma},
+      {MotionModel::Physics::Rolling, -0.5 * params_.rolling_deceleration, 0.5 * params_.rolling_sigma}};
+  const Prior* best = nullptr;
+  double best_ll = -std::numeric_limits<double>::infinity();
+  for (const Prior& p : priors) {
+    const double var = v + p.sigma * p.sigma;
+    const double ll = -0.5 * (par[0] - p.mu) * (par[0] - p.mu) / var - 0.5 * std::log(var) +
+                      (p.physics == guess ? std::log(double(params_.shape_odds)) : 0.0);
+    if (ll > best_ll) best_ll = ll, best = &p;
+  }
+  const double lambda = noise / (best->sigma * best->sigma);
+  Eigen::Matrix3d H = H3;
+  Eigen::Vector3d b = b3;
+  H(0, 0) += lambda;
+  b[0] += lambda * best->mu;
+  double rss_prior = 0.0;
+  par = newtonLeastSquares<3>(H, b, ss + lambda * best->mu * best->mu, inv3, rss_prior);
+  rss3 = std::max(0.0, par.dot(H3 * par) - 2.0 * par.dot(b3) + ss);  // of the data alone
+  m.physics = best->physics;
 }
 
 }  // namespace predmap

@@ -1,8 +1,10 @@
 #include <predmap/common/error.h>
 #include <predmap/tracking/object_detection.h>
 
-#include <cmath>
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <functional>
 #include <utility>
 
 namespace predmap {
@@ -15,6 +17,8 @@ void ObjectDetection::setParameters(const Parameters& p) {
   if (!std::isfinite(p.min_height)) detail::throwInvalid("ObjectDetection", "min_height", p.min_height, "must be finite");
   if (!(p.split_height >= 0.f) || !std::isfinite(p.split_height))
     detail::throwInvalid("ObjectDetection", "split_height", p.split_height, "must be finite and >= 0");
+  if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
+    detail::throwInvalid("ObjectDetection", "flat_top_tolerance", p.flat_top_tolerance, "must be finite and >= 0");
   params_ = p;
 }
 
@@ -98,8 +102,40 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     if (o.cells.capacity() < scratch_.size()) o.cells.reserve(scratch_.size() * 3 / 2);  // headroom
     o.cells.assign(scratch_.begin(), scratch_.end());
     for (Object::Cell& cell : o.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
+    describeTop(g, params_.flat_top_tolerance, o);
   }
   objects.resize(found);
+}
+
+void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
+  if (o.cells.empty()) return;
+  // The top's height: the k-th highest cell (k = 5% of the cells, at most kMaxK), not the
+  // highest, so that a spike of a few noisy cells cannot move the top elsewhere. A min-heap
+  // of the k highest, on the stack: nothing is allocated.
+  constexpr std::size_t kMaxK = 64;
+  std::array<float, kMaxK> highest;
+  const std::size_t k = std::clamp<std::size_t>(o.cells.size() / 20, 1, kMaxK);
+  std::size_t size = 0;
+  for (const Object::Cell& cell : o.cells) {
+    if (size < k) {
+      highest[size++] = cell.h;
+      std::push_heap(highest.begin(), highest.begin() + size, std::greater<float>());
+    } else if (cell.h > highest[0]) {
+      std::pop_heap(highest.begin(), highest.begin() + size, std::greater<float>());
+      highest[size - 1] = cell.h;
+      std::push_heap(highest.begin(), highest.begin() + size, std::greater<float>());
+    }
+  }
+  const float top = highest[0];
+  std::size_t at_top = 0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (const Object::Cell& cell : o.cells)
+    if (cell.h >= top - tolerance) {
+      ++at_top;
+      sum += grid.cellCentre(Index(o.cell.x() + cell.dr, o.cell.y() + cell.dc)).cast<double>();
+    }
+  o.top_share = static_cast<float>(at_top) / static_cast<float>(o.cells.size());
+  o.top_centre = (sum / static_cast<double>(at_top)).cast<float>();
 }
 
 void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const Segment* support) {

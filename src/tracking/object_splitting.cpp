@@ -48,7 +48,7 @@ void ObjectSplitting::findClaims(const Object& o, const std::vector<Track>& trac
     if (tr.unseen > params_.max_unseen || static_cast<int>(tr.history.size()) < params_.min_frames ||
         tr.last.cells.empty())
       continue;
-    const Eigen::Vector2f move = ObjectTracker::expectedPosition(tr, stamp) - tr.last.centroid.head<2>();
+    const Eigen::Vector2f move = ObjectTracker::expectedPosition(tr, stamp) - tr.history.back().position;
     if (tr.last.max.x() + move.x() < o.min.x() || tr.last.min.x() + move.x() > o.max.x() ||
         tr.last.max.y() + move.y() < o.min.y() || tr.last.min.y() + move.y() > o.max.y())
       continue;
@@ -147,6 +147,7 @@ void ObjectSplitting::makeShare(const GridGeometry& grid, const Object& o, int c
   if (!grid.index(out.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
   out.cell = ci;
   for (Object::Cell& cell : out.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
+  describeTop(grid, params_.flat_top_tolerance, out);
 }
 
 }  // namespace predmap

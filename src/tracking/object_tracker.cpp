@@ -21,6 +21,14 @@ void ObjectTracker::setParameters(const Parameters& p) {
   if (!(p.min_score >= 0.0 && p.min_score < p.a))
     detail::throwInvalid("ObjectTracker", "min_score", p.min_score, "must be in [0, a)");
   if (p.f_max < 1) detail::throwInvalid("ObjectTracker", "f_max", p.f_max, "must be >= 1");
+  if (!(p.history_seconds >= 0.0) || !std::isfinite(p.history_seconds))
+    detail::throwInvalid("ObjectTracker", "history_seconds", p.history_seconds, "must be finite and >= 0");
+  if (!(p.history_spacing > 0.0) || !std::isfinite(p.history_spacing))
+    detail::throwInvalid("ObjectTracker", "history_spacing", p.history_spacing, "must be finite and > 0");
+  if (!std::isfinite(p.passive_max_height))
+    detail::throwInvalid("ObjectTracker", "passive_max_height", p.passive_max_height, "must be finite");
+  if (!(p.flat_top_share >= 0.f && p.flat_top_share <= 1.f))
+    detail::throwInvalid("ObjectTracker", "flat_top_share", p.flat_top_share, "must be in [0, 1]");
   if (p.max_unseen < 0) detail::throwInvalid("ObjectTracker", "max_unseen", p.max_unseen, "must be >= 0");
   if (p.gating_min_pairs < 0)
     detail::throwInvalid("ObjectTracker", "gating_min_pairs", p.gating_min_pairs, "must be >= 0");
@@ -41,7 +49,7 @@ void ObjectTracker::assignDense(const std::vector<Object>& objects) {
   cost_.resize(n, m);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
-      const float r2 = (objects[i].centroid.head<2>() - expected_[j]).squaredNorm();
+      const float r2 = (objects[i].trackedPoint(params_.flat_top_share) - expected_[j]).squaredNorm();
       cost_(i, j) = params_.a - params_.a * std::exp(-k_[j] * r2);
     }
   solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
@@ -69,8 +77,8 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     tracks_xy[2 * j + 1] = expected_[j].y();
   }
   for (int i = 0; i < n; ++i) {
-    objects_xy[2 * i] = objects[i].centroid.x();
-    objects_xy[2 * i + 1] = objects[i].centroid.y();
+    objects_xy[2 * i] = objects[i].trackedPoint(params_.flat_top_share).x();
+    objects_xy[2 * i + 1] = objects[i].trackedPoint(params_.flat_top_share).y();
   }
   flann::Index<flann::L2_Simple<float>> index(flann::Matrix<float>(tracks_xy.data(), m, 2),
                                               flann::KDTreeSingleIndexParams(10));
@@ -98,7 +106,7 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.a);
     for (std::size_t r = 0; r < rows.size(); ++r)
       for (std::size_t c = 0; c < cols.size(); ++c) {
-        const float d2 = (objects[rows[r]].centroid.head<2>() - expected_[cols[c]]).squaredNorm();
+        const float d2 = (objects[rows[r]].trackedPoint(params_.flat_top_share) - expected_[cols[c]]).squaredNorm();
         const double k = k_[cols[c]];
         if (d2 <= gate / k) cost_(r, c) = params_.a - params_.a * std::exp(-k * d2);
       }
@@ -106,6 +114,34 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     for (std::size_t r = 0; r < rows.size(); ++r)
       if (result_.row_to_col[r] >= 0) row_to_col_[rows[r]] = cols[result_.row_to_col[r]];
   }
+}
+
+void ObjectTracker::classify(Track& t, const Object& o) const {
+  t.max_height = std::max(t.max_height, o.height);
+  ++t.detections;
+  t.flat_detections += o.top_share >= params_.flat_top_share;
+  if (t.max_height > params_.passive_max_height) t.motion_class = MotionClass::Free;
+  else t.motion_class = 2 * t.flat_detections >= t.detections ? MotionClass::Sliding : MotionClass::Rolling;
+}
+
+std::size_t ObjectTracker::historyCapacity() const {
+  return static_cast<std::size_t>(params_.f_max) +
+         static_cast<std::size_t>(std::ceil(params_.history_seconds / params_.history_spacing)) + 2;
+}
+
+void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) const {
+  h.push_back(sample);
+  // The sample that just left the full-rate part stays only if history_spacing after the
+  // older one before it; the oldest go once history_seconds old. The history's size is
+  // then bounded by historyCapacity().
+  const std::ptrdiff_t leaving = static_cast<std::ptrdiff_t>(h.size()) - params_.f_max - 1;
+  if (leaving >= 1 && h[leaving].stamp - h[leaving - 1].stamp < params_.history_spacing - 1e-9)
+    h.erase(h.begin() + leaving);
+  std::size_t old = 0;
+  while (old + static_cast<std::size_t>(params_.f_max) < h.size() &&
+         sample.stamp - h[old].stamp > params_.history_seconds + 1e-9)
+    ++old;
+  h.erase(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(old));
 }
 
 void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
@@ -141,7 +177,7 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     if (j < 0) {  // a new object
       Track t;
       t.id = next_id_++;
-      t.history.reserve(params_.f_max + 1);  // the window's full size, allocated once
+      t.history.reserve(historyCapacity());  // the full size, allocated once
       tracks_.push_back(std::move(t));
       seen.push_back(0);
       j = static_cast<int>(tracks_.size()) - 1;
@@ -153,9 +189,9 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     if (t.last.cells.capacity() < objects[i].cells.size()) t.last.cells.reserve(objects[i].cells.size() * 3 / 2);
     t.last = objects[i];
     t.unseen = 0;
-    t.history.push_back({stamp, objects[i].centroid.head<2>()});
-    if (static_cast<int>(t.history.size()) > params_.f_max) t.history.erase(t.history.begin());
-    predictor_.fit(t.history, t.model);
+    classify(t, objects[i]);
+    appendSample(t.history, {stamp, objects[i].trackedPoint(params_.flat_top_share)});
+    predictor_.fit(t.history, t.model, t.motion_class);
     object_track_[i] = j;
   }
   // Tracks not seen this frame age; old ones end. Indices into tracks_ shift, so the

@@ -1,20 +1,25 @@
 // predmap_eval_prediction: how well the motion prediction matches the simulator's true
 // trajectories, on the true top views and through the simulated head camera, side by side.
-// Usage: predmap_eval_prediction [SCENES] [--camera-only] [--bars]
+// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--camera-only] [--bars]
 //   SCENES         random scenes for ADE / FDE, seeds 1..SCENES (default 100)
+//   --observe S    how long each scene is observed before predicting, s (default 0.3, the
+//                  paper's Fig. 8 window; longer observations use the whole track)
 //   --camera-only  skip the top-view path
 //   --bars         exit 1 unless the camera path's stopping points meet issue 13's bars
 //                  (median <= 0.05 m, worst <= 0.25 m)
 //
-// ADE / FDE: each random scene runs through the Pipeline at 30 fps for 0.3 s (10 frames,
-// the paper's Fig. 8 window); then every track of a moving object is predicted 1, 2, 5 and
-// 10 s ahead. ADE: mean error over the horizon's 0.1 s steps; FDE: the error at the
-// horizon. The track of a moving object is the one that the tracking score assigns to it
-// (the detection holding most of its cells, tracking_score.h's rule).
+// ADE / FDE: each random scene runs through the Pipeline at 30 fps for the observation
+// time (0.3 s = 10 frames by default, the paper's Fig. 8 window); then every track of a
+// moving object is predicted 1, 2, 5 and 10 s ahead. ADE: mean error over the horizon's
+// 0.1 s steps; FDE: the error at the horizon; "within 2 sigma": the share of tracks whose
+// true position at the horizon lies within the model's uncertainty radius
+// (MotionModel::uncertainty, 2 sigma: 95% if calibrated). The track of a moving object is
+// the one that the tracking score assigns to it (the detection holding most of its cells,
+// tracking_score.h's rule).
 //
 // Stopping points: a 0.3 x 0.3 x 0.2 m box slides from (2.5, 0) with friction 0.2-0.6 from
 // 0.5-2 m/s in four directions (80 boxes, the MotionPredictor test's set), observed for
-// 0.3 s; the error is the distance from the track's predicted position 30 s on to where
+// the same time; the error is the distance from the track's predicted position 30 s on to where
 // the box comes to rest. PREDMAP_EVAL_VERBOSE=1 prints each box and each track's 10 s FDE.
 #include <predmap/common/error.h>
 
@@ -33,7 +38,7 @@ using predmap_eval::InputPath;
 
 namespace {
 
-constexpr int kWindowFrames = 10;  // 0.3 s at 30 fps
+constexpr int kPaperWindowFrames = 10;  // 0.3 s at 30 fps, the paper's Fig. 8 window
 
 struct Stats {
   double mean = 0.0, median = 0.0, worst = 0.0;
@@ -78,14 +83,16 @@ struct Horizons {
   static constexpr int kCount = 4;
   const double seconds[kCount] = {1.0, 2.0, 5.0, 10.0};
   std::vector<double> ade[kCount], fde[kCount];
+  std::vector<double> fde_by_motion[2][kCount];  // [sliding, rolling]
+  std::size_t inside[kCount] = {};  // tracks whose truth lies within the uncertainty radius
 };
 
-void predictRandomScenes(int scenes, InputPath path, Horizons& out) {
+void predictRandomScenes(int scenes, int window_frames, InputPath path, Horizons& out) {
   for (int seed = 1; seed <= scenes; ++seed) {
     const sim::Scenario sc = sim::randomScenario(static_cast<std::uint32_t>(seed));
     predmap_eval::ScenarioRun run(sc, path);
     double t = 0.0;
-    for (int k = 0; k < kWindowFrames; ++k) run.step(t = k / 30.0, static_cast<std::uint32_t>(seed * 1000 + k));
+    for (int k = 0; k < window_frames; ++k) run.step(t = k / 30.0, static_cast<std::uint32_t>(seed * 1000 + k));
     for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
       if (sc.scene.objects[i].motion.type == sim::Motion::Type::Static) continue;
       const Track* track = trackOf(run, i);
@@ -99,9 +106,14 @@ void predictRandomScenes(int scenes, InputPath path, Horizons& out) {
         }
         out.ade[h].push_back(sum / steps);
         out.fde[h].push_back(last);
-        if (h == Horizons::kCount - 1 && std::getenv("PREDMAP_EVAL_VERBOSE"))
-          std::fprintf(stderr, "%s seed %d object %zu: model %d, FDE %.0f s %.3f m\n", predmap_eval::pathName(path), seed,
-                       i, static_cast<int>(track->model.kind), out.seconds[h], last);
+        out.fde_by_motion[sc.scene.objects[i].motion.type == sim::Motion::Type::Rolling][h].push_back(last);
+        out.inside[h] += last <= track->model.uncertainty(t + out.seconds[h]);
+        if (std::getenv("PREDMAP_EVAL_VERBOSE"))
+          std::fprintf(stderr, "%s seed %d object %zu (%s): model %d (prior %d), FDE %.0f s %.3f m (2 sigma %.3f m)\n",
+                       predmap_eval::pathName(path), seed, i,
+                       sc.scene.objects[i].motion.type == sim::Motion::Type::Rolling ? "ball" : "box",
+                       static_cast<int>(track->model.kind), static_cast<int>(track->model.physics), out.seconds[h], last,
+                       track->model.uncertainty(t + out.seconds[h]));
       }
     }
   }
@@ -118,7 +130,7 @@ sim::Scenario slidingBoxScenario(const Eigen::Vector2f& velocity, float mu) {
 }
 
 // Stopping-point errors of the 80 boxes; boxes whose track was lost count as misses.
-std::vector<double> stoppingPoints(InputPath path, int& lost) {
+std::vector<double> stoppingPoints(InputPath path, int window_frames, int& lost) {
   std::vector<double> errors;
   lost = 0;
   std::uint32_t seed = 1;
@@ -129,7 +141,7 @@ std::vector<double> stoppingPoints(InputPath path, int& lost) {
             slidingBoxScenario(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), mu);
         predmap_eval::ScenarioRun run(sc, path);
         double t = 0.0;
-        for (int k = 0; k < kWindowFrames; ++k) run.step(t = k / 30.0, seed * 1000 + k);
+        for (int k = 0; k < window_frames; ++k) run.step(t = k / 30.0, seed * 1000 + k);
         ++seed;
         const Track* track = trackOf(run, 0);
         if (!track) {
@@ -139,9 +151,11 @@ std::vector<double> stoppingPoints(InputPath path, int& lost) {
         const Eigen::Vector2f rest = run.simulation().state(0, 30.0).position.head<2>();
         errors.push_back((track->model.predict(30.0) - rest).norm());
         if (std::getenv("PREDMAP_EVAL_VERBOSE"))
-          std::fprintf(stderr, "%s mu %.1f v %.1f heading %.1f: model %d, error %.3f m\n", predmap_eval::pathName(path),
-                       mu, v, heading, static_cast<int>(track->model.kind), errors.back());
-        if (std::getenv("PREDMAP_EVAL_VERBOSE") && errors.back() > 1.0)
+          std::fprintf(stderr, "%s mu %.1f v %.1f heading %.1f: model %d (prior %d), deceleration %.2f m/s^2 (true %.2f), error %.3f m\n",
+                       predmap_eval::pathName(path), mu, v, heading, static_cast<int>(track->model.kind),
+                       static_cast<int>(track->model.physics), -2.0 * track->model.A, mu * sim::Simulation::kGravity,
+                       errors.back());
+        if (std::getenv("PREDMAP_EVAL_VERBOSE") && errors.back() > 0.15)
           for (const TrackSample& s : track->history)
             std::fprintf(stderr, "  %.3f %.4f %.4f  truth %.4f\n", s.stamp, s.position.x(), s.position.y(),
                          run.simulation().state(0, s.stamp).position.x());
@@ -152,10 +166,19 @@ std::vector<double> stoppingPoints(InputPath path, int& lost) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int scenes = 100;
+  int scenes = 100, window_frames = kPaperWindowFrames;
   bool camera_only = false, bars = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--camera-only")) camera_only = true;
+    else if (!std::strcmp(argv[i], "--observe") && i + 1 < argc) {
+      char* end = nullptr;
+      const double seconds = std::strtod(argv[++i], &end);
+      if (end == argv[i] || *end || !(seconds >= 0.1 && seconds <= 5.0)) {
+        std::fprintf(stderr, "predmap_eval_prediction: --observe must be in [0.1, 5] s, got '%s'\n", argv[i]);
+        return 2;
+      }
+      window_frames = static_cast<int>(std::lround(seconds * 30.0));
+    }
     else if (!std::strcmp(argv[i], "--bars")) bars = true;
     else {
       char* end = nullptr;
@@ -170,23 +193,27 @@ int main(int argc, char** argv) {
   std::vector<InputPath> paths = {InputPath::TopView, InputPath::Camera};
   if (camera_only) paths = {InputPath::Camera};
   try {
-    std::printf("ADE / FDE over random scenes 1..%d, 0.3 s observed at 30 fps (camera: 640 x 480, noise 0.002 z^2)\n",
-                scenes);
-    std::printf("| horizon | path | tracks | ADE median | FDE median | FDE mean |\n|---|---|---|---|---|---|\n");
+    const double observed = window_frames / 30.0;
+    std::printf("ADE / FDE over random scenes 1..%d, %.1f s observed at 30 fps (camera: 640 x 480, noise 0.002 z^2)\n",
+                scenes, observed);
+    std::printf("| horizon | path | tracks | ADE median | FDE median | FDE mean | FDE median boxes / balls | within 2 sigma |\n"
+                "|---|---|---|---|---|---|---|---|\n");
     std::vector<Horizons> results(paths.size());
-    for (std::size_t p = 0; p < paths.size(); ++p) predictRandomScenes(scenes, paths[p], results[p]);
+    for (std::size_t p = 0; p < paths.size(); ++p) predictRandomScenes(scenes, window_frames, paths[p], results[p]);
     for (int h = 0; h < Horizons::kCount; ++h)
       for (std::size_t p = 0; p < paths.size(); ++p) {
         const Stats a = stats(results[p].ade[h]), f = stats(results[p].fde[h]);
-        std::printf("| %.0f s | %s | %zu | %.3f m | %.3f m | %.3f m |\n", results[p].seconds[h],
-                    predmap_eval::pathName(paths[p]), f.n, a.median, f.median, f.mean);
+        const Stats boxes = stats(results[p].fde_by_motion[0][h]), balls = stats(results[p].fde_by_motion[1][h]);
+        std::printf("| %.0f s | %s | %zu | %.3f m | %.3f m | %.3f m | %.3f / %.3f m (%zu / %zu) | %.1f%% |\n",
+                    results[p].seconds[h], predmap_eval::pathName(paths[p]), f.n, a.median, f.median, f.mean,
+                    boxes.median, balls.median, boxes.n, balls.n, 100.0 * results[p].inside[h] / std::max<std::size_t>(1, f.n));
       }
-    std::printf("\nStopping points of 80 sliding boxes (friction 0.2-0.6, 0.5-2 m/s), 0.3 s observed\n");
+    std::printf("\nStopping points of 80 sliding boxes (friction 0.2-0.6, 0.5-2 m/s), %.1f s observed\n", observed);
     std::printf("| path | boxes tracked | median | worst |\n|---|---|---|---|\n");
     Stats camera;
     for (InputPath path : paths) {
       int lost = 0;
-      const Stats s = stats(stoppingPoints(path, lost));
+      const Stats s = stats(stoppingPoints(path, window_frames, lost));
       std::printf("| %s | %zu / %zu | %.3f m | %.3f m |\n", predmap_eval::pathName(path), s.n, s.n + lost, s.median,
                   s.worst);
       if (path == InputPath::Camera) camera = s;

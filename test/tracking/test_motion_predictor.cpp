@@ -122,6 +122,114 @@ TEST(MotionPredictor, RollingBallsTakeTheLinearModel) {
             << worst_lin << " m), parabola only mean " << err_par / n << " m\n";
 }
 
+// A history as the tracker keeps it: the last second at 30 fps, one sample per 0.1 s before.
+TrackHistory thinnedHistory(const TrackHistory& full) {
+  TrackHistory h;
+  for (const TrackSample& s : full)
+    if (full.back().stamp - s.stamp < 1.0 - 1e-6 || h.empty() || s.stamp - h.back().stamp >= 0.1 - 1e-9) h.push_back(s);
+  return h;
+}
+
+sim::Scene rollingBall(const Eigen::Vector2f& v, float c_rr) {
+  sim::Scene s;
+  sim::Primitive ball = sim::Primitive::sphere({0.5f, 0.f, 0.12f}, 0.12f);
+  ball.motion = sim::Motion::rolling(v, c_rr);
+  s.objects.push_back(ball);
+  return s;
+}
+
+// Issue 16 item 1: balls at the random scenes' own rolling resistance (0.005-0.02, 0.05-0.2
+// m/s^2) decelerate far too slowly for one second to show; after 4 s the whole track
+// does, and the stopping point 10 s on is found. The paper's 1 s window is the baseline.
+TEST(MotionPredictor, LongTracksPredictARollingBallTenSecondsAhead) {
+  std::vector<double> whole, window;
+  for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+    const float heading = 0.7f * seed, c_rr = 0.005f + 0.0005f * seed, v = 0.4f + 0.02f * seed;
+    const sim::Scene scene = rollingBall(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), c_rr);
+    const TrackHistory full = observe(scene, 121, 30.0, 0.0, 0.004f, seed);  // 4 s
+    const TrackHistory h = thinnedHistory(full);
+    const TrackHistory last_second(full.end() - 30, full.end());
+    const double t = full.back().stamp + 10.0;
+    const Eigen::Vector2f truth = sim::Simulation(scene).state(0, t).position.head<2>();
+    MotionModel m, w;
+    MotionPredictor().fit(h, m, MotionClass::Rolling);
+    MotionPredictor().fit(last_second, w, MotionClass::Rolling);
+    EXPECT_EQ(m.kind, MotionModel::Kind::Parabolic) << seed;
+    EXPECT_NEAR(m.since, 0.0, 1e-9) << seed << ": one motion since the first sample";
+    whole.push_back((m.predict(t) - truth).norm());
+    window.push_back((w.predict(t) - truth).norm());
+  }
+  std::sort(whole.begin(), whole.end());
+  std::sort(window.begin(), window.end());
+  std::cout << "rolling balls 10 s ahead after 4 s: whole track median " << whole[15] << " m (worst " << whole.back()
+            << " m), last second only median " << window[15] << " m (worst " << window.back() << " m)\n";
+  EXPECT_LE(whole[15], 0.10);
+  EXPECT_LE(whole.back(), 0.30);
+  EXPECT_LT(whole[15], 0.5 * window[15]);
+}
+
+// A box at rest for 2 s, then pushed (it slides off at 1.2 m/s, mu 0.2): the samples at
+// rest are another motion and stay out of the fit, so the stopping point is the pushed
+// box's own.
+TEST(MotionPredictor, TheFitStartsWhereTheMotionChanged) {
+  TrackHistory full;
+  std::mt19937 rng(4);
+  std::normal_distribution<float> n(0.f, 0.002f);
+  const float v = 1.2f, a = 0.2f * g;
+  for (int k = 0; k <= 75; ++k) {  // 2 s at rest, then 0.5 s of sliding
+    const double t = k / 30.0, tau = std::max(0.0, t - 2.0);
+    const float s = static_cast<float>(v * tau - 0.5 * a * tau * tau);
+    full.push_back({t, {1.f + s + n(rng), 0.5f + n(rng)}});
+  }
+  MotionModel m;
+  MotionPredictor().fit(thinnedHistory(full), m, MotionClass::Sliding);
+  ASSERT_EQ(m.kind, MotionModel::Kind::Parabolic);
+  EXPECT_GE(m.since, 1.5) << "the samples at rest are not part of the motion";
+  EXPECT_EQ(m.physics, MotionModel::Physics::Sliding);
+  EXPECT_NEAR(m.stopPoint().x(), 1.f + v * v / (2.f * a), 0.05f);
+}
+
+// The passive priors: a sliding box seen for 0.3 s takes the sliding prior and stops where
+// its friction stops it; a ball takes the rolling prior and is predicted to stop, which a
+// free object never is (the line); the data override the shape's guess.
+TEST(MotionPredictor, PassiveObjectsDecelerateWithTheirPrior) {
+  const TrackHistory box = observe(slidingBox({1.5f, 0.f}, 0.3f), 10, 30.0, 0.0, 0.002f, 7);
+  MotionModel m;
+  MotionPredictor().fit(box, m, MotionClass::Sliding);
+  EXPECT_EQ(m.physics, MotionModel::Physics::Sliding);
+  EXPECT_NEAR(m.stopPoint().x(), 1.f + 1.5f * 1.5f / (2.f * 0.3f * g), 0.05f);
+  MotionPredictor().fit(box, m, MotionClass::Rolling);  // a dome that slides: the data win
+  EXPECT_EQ(m.physics, MotionModel::Physics::Sliding);
+
+  const TrackHistory ball = observe(rollingBall({0.6f, 0.f}, 0.005f), 10, 30.0, 0.0, 0.002f, 8);
+  MotionPredictor().fit(ball, m, MotionClass::Rolling);
+  EXPECT_EQ(m.physics, MotionModel::Physics::Rolling);
+  EXPECT_EQ(m.kind, MotionModel::Kind::Parabolic);
+  EXPECT_TRUE(std::isfinite(m.stop_tau)) << "a passive ball stops";
+  EXPECT_GT(-2.0 * m.A, 0.0);  // decelerating, gently: a rolling ball's, not a box's
+  EXPECT_LT(-2.0 * m.A, 0.2);
+  MotionPredictor().fit(ball, m, MotionClass::Free);
+  EXPECT_EQ(m.kind, MotionModel::Kind::Linear);
+  EXPECT_EQ(m.physics, MotionModel::Physics::None);
+}
+
+TEST(MotionPredictor, BadLongHorizonParametersAreErrors) {
+  for (int which = 0; which < 8; ++which) {
+    MotionPredictor::Parameters p;
+    switch (which) {
+      case 0: p.window = 0.0; break;
+      case 1: p.recency = NAN; break;
+      case 2: p.change_ratio = 0.5f; break;
+      case 3: p.noise_floor = 0.f; break;
+      case 4: p.sliding_deceleration = -1.f; break;
+      case 5: p.rolling_sigma = 0.f; break;
+      case 6: p.shape_odds = INFINITY; break;
+      case 7: p.sliding_sigma = NAN; break;
+    }
+    EXPECT_THROW(MotionPredictor bad(p), Error) << which;
+  }
+}
+
 TEST(MotionPredictor, StaticAndShortTracks) {
   MotionPredictor p;
   MotionModel m;

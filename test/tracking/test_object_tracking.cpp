@@ -54,6 +54,12 @@ TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
     EXPECT_LT(best, 0.02f) << "object " << i;
     EXPECT_NEAR(o->height, sc.scene.objects[i].position.z() + sc.scene.objects[i].halfHeight(), 0.01f) << i;
     EXPECT_FALSE(o->cells.empty());
+    // A box's flat top covers most of its cells, a ball's dome few of them.
+    if (sc.scene.objects[i].shape == sim::Primitive::Shape::Sphere) {
+      EXPECT_LT(o->top_share, 0.45f) << i;
+    } else if (sc.scene.objects[i].shape == sim::Primitive::Shape::Box) {
+      EXPECT_GT(o->top_share, 0.55f) << i;
+    }
   }
   // The flat box, 0.5 m x 0.4 m = 0.2 m^2, plus the one-cell ring of edge cells on the
   // floor side (1.8 m of outline x 0.02 m = 0.036 m^2, and the corners).
@@ -278,6 +284,47 @@ TEST(ObjectTracker, GatedAssociationEqualsDense) {
       ASSERT_EQ(gated.tracks()[gated.objectTracks()[i]].id, dense.tracks()[dense.objectTracks()[i]].id) << frame << " " << i;
     first = next;
   }
+}
+
+// Twelve seconds of a slow box at 30 fps: the history holds the last f_max samples at the
+// full rate and one per history_spacing before them, back to history_seconds, so its size
+// is bounded; its motion class follows its height and the shape of its top.
+TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
+  ObjectTracker::Parameters p;
+  ObjectTracker tracker(p);
+  Object box, person;
+  box.height = 0.3f, box.top_share = 0.8f;
+  person.height = 1.7f, person.top_share = 0.1f;
+  for (int f = 0; f <= 360; ++f) {
+    box.centroid = Eigen::Vector3f(0.5f + 0.01f * f / 30.f, 0.3f, 0.15f);
+    person.centroid = Eigen::Vector3f(1.f, -1.f + 0.8f * f / 30.f, 0.9f);
+    box.top_centre = box.centroid.head<2>(), person.top_centre = person.centroid.head<2>();
+    tracker.update({box, person}, f / 30.0);
+  }
+  const Track& t = tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[0])];
+  const TrackHistory& h = t.history;
+  ASSERT_GE(h.size(), static_cast<std::size_t>(p.f_max));
+  EXPECT_LE(h.size(), static_cast<std::size_t>(p.f_max + p.history_seconds / p.history_spacing + 2));
+  EXPECT_LE(h.back().stamp - h.front().stamp, p.history_seconds + 1e-9);
+  EXPECT_GE(h.back().stamp - h.front().stamp, p.history_seconds - p.history_spacing - 1e-9);
+  for (std::size_t k = 1; k < h.size(); ++k) {
+    if (k + p.f_max >= h.size()) EXPECT_NEAR(h[k].stamp - h[k - 1].stamp, 1.0 / 30.0, 1e-9) << k;
+    else EXPECT_GE(h[k].stamp - h[k - 1].stamp, p.history_spacing - 1e-9) << k;
+  }
+  EXPECT_EQ(t.motion_class, MotionClass::Sliding);
+  EXPECT_EQ(t.detections, 361);
+  EXPECT_EQ(tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[1])].motion_class, MotionClass::Free);
+  // A round object is a rolling one.
+  ObjectTracker round;
+  box.top_share = 0.3f;
+  round.update({box}, 0.0);
+  EXPECT_EQ(round.tracks()[0].motion_class, MotionClass::Rolling);
+  p.history_spacing = 0.0;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+  p.history_spacing = 0.1, p.history_seconds = NAN;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+  p.history_seconds = 10.0, p.flat_top_share = 1.5f;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
 }
 
 TEST(ObjectTracker, ObjectsWithoutCellsAndSingleFrameTracks) {

@@ -12,12 +12,21 @@
 
 namespace predmap {
 
-/// One tracked position (the object's centroid on the floor plane) and its time stamp.
+/// One tracked position (Object::trackedPoint, on the floor plane) and its time stamp.
 struct TrackSample {
   double stamp = 0.0;
   Eigen::Vector2f position = Eigen::Vector2f::Zero();
 };
 using TrackHistory = std::vector<TrackSample>;
+
+/// How a track's motion is fitted: as something that moves by itself, or as a passive
+/// object that only friction acts on once it was pushed or thrown, with the tracker's guess
+/// from its shape of how it moves (a tall object is free; a flat top slides, a dome rolls).
+enum class MotionClass {
+  Free,     ///< people, robots: the paper's line or parabola, chosen by an F test
+  Sliding,  ///< passive and flat-topped (a box): probably sliding with kinetic friction
+  Rolling,  ///< passive and round (a ball): probably rolling
+};
 
 /// A fitted motion, valid from its reference time (the track's last sample) on.
 struct MotionModel {
@@ -27,8 +36,16 @@ struct MotionModel {
     Linear,     ///< constant velocity along the direction
     Parabolic,  ///< constant acceleration along the direction, s = A t^2 + B t
   };
+  /// The deceleration prior a passive object's parabola was fitted with.
+  enum class Physics {
+    None,     ///< no prior (a free object, or a static one)
+    Sliding,  ///< kinetic friction: metres per second squared
+    Rolling,  ///< rolling resistance: a tenth of a metre per second squared
+  };
   Kind kind = Kind::None;
+  Physics physics = Physics::None;
   double t_ref = 0.0;                                    ///< time of the last sample
+  double since = 0.0;  ///< stamp of the oldest sample the fit used (where the motion began)
   Eigen::Vector2f origin = Eigen::Vector2f::Zero();      ///< fitted position at t_ref
   Eigen::Vector2f direction = Eigen::Vector2f::UnitX();  ///< unit, along the motion
   double A = 0.0, B = 0.0;  ///< s(tau) = A tau^2 + B tau along direction, tau = t - t_ref
@@ -36,7 +53,7 @@ struct MotionModel {
   double stop_tau = std::numeric_limits<double>::infinity();
   double rms_along = 0.0;   ///< residual of the chosen fit along the direction, m
   double rms_across = 0.0;  ///< spread of the positions across the direction, m
-  int frames = 0;
+  int frames = 0;  ///< samples the fit used
   /// (X^T X)^-1 of the chosen fit's design (3x3 for the parabola; the top-left 2x2 block
   /// for the line, in the order (B, C)), for the prediction's standard error.
   Eigen::Matrix3d inv_normal = Eigen::Matrix3d::Zero();
@@ -57,11 +74,16 @@ struct MotionModel {
   Eigen::Vector2f stopPoint() const { return predict(t_ref + (std::isinf(stop_tau) ? 0.0 : stop_tau)); }
 };
 
-/// Fits MotionModels to track histories (the paper's section IV-B).
+/// Fits MotionModels to track histories (the paper's section IV-B), over the whole track
+/// since its motion last changed.
 ///
-/// - Static when every sample lies within static_distance of the samples' mean, or when
-///   the last third of them moved less than that distance scaled to their share of the
-///   window (the object came to rest within it).
+/// - The window is the samples of the last `window` seconds. Static when every one of them
+///   lies within static_distance of their mean, or when the last third of them moved less
+///   than that distance scaled to their share of the window (it came to rest within it).
+/// - Older samples join the fit while they and the window are one motion: going back in
+///   doubling steps, the residual variance of one constant-acceleration path (per axis)
+///   stays within change_ratio of the window's own. Samples older than the window weigh
+///   less with their age (recency), so a slowly changing motion is followed.
 /// - Direction: the principal axis of the positions (a total least-squares line), oriented
 ///   along the motion, so motion along any axis is handled alike.
 /// - The positions projected on it are fitted with s(tau) = A tau^2 + B tau + C by Newton's
@@ -70,6 +92,12 @@ struct MotionModel {
 /// - The line is used unless the quadratic term is statistically significant (an F test
 ///   against the fit's own residuals): the curvature of a near-linear motion (a rolling
 ///   ball) is ill-determined from a grid and would swamp the prediction.
+/// - A passive object (MotionClass::Sliding or Rolling) always decelerates: its quadratic
+///   term gets a Gaussian prior, sliding (friction, metres per second squared) or rolling
+///   (a tenth of one), whichever is more probable given the data (the marginal likelihood
+///   of the fitted quadratic term times shape_odds for the shape's guess), and the
+///   parabola is the posterior's. A short track is then predicted to stop where such an
+///   object would; a long one is ruled by its data (a flat-topped cart on wheels rolls).
 /// - A decelerating parabola stops at tau = -B / (2A) and stays there: never backwards.
 class MotionPredictor {
 public:
@@ -86,6 +114,23 @@ public:
     float linear_tolerance = 0.0005f;
     /// Width of the uncertainty radius in standard deviations.
     float uncertainty_sigmas = 2.f;
+    /// The paper's window, s: the static tests judge its samples; older ones join the fit
+    /// only while they are one motion with it.
+    double window = 1.0;
+    /// Samples older than the window weigh exp(-(age - window) / recency), s.
+    double recency = 5.0;
+    /// Older samples are one motion with the window while their residual variance about
+    /// one constant-acceleration path is at most this many times the window's.
+    float change_ratio = 4.f;
+    /// Centroid noise assumed at the least, m (a grid's centroids are never exact).
+    float noise_floor = 0.002f;
+    /// Passive objects' deceleration priors, m/s^2 (mean and standard deviation): a box
+    /// sliding with kinetic friction mu = 0.1-0.6 (mu g = 1-6 m/s^2); a ball rolling on a
+    /// hard floor with a rolling-resistance coefficient of about 0.01.
+    float sliding_deceleration = 3.f, sliding_sigma = 2.f;
+    float rolling_deceleration = 0.05f, rolling_sigma = 0.05f;
+    /// Prior odds of the shape's guess (MotionClass) against the other passive motion.
+    float shape_odds = 10.f;
   };
 
   MotionPredictor() = default;
@@ -94,15 +139,29 @@ public:
   void setParameters(const Parameters& p);
   const Parameters& getParameters() const { return params_; }
 
-  /// Fits model to the history. Throws predmap::Error if time stamps do not strictly
-  /// increase or a position or stamp is not finite (naming the sample).
-  void fit(const TrackHistory& history, MotionModel& model) const;
+  /// Fits model to the history (oldest first). Throws predmap::Error if time stamps do
+  /// not strictly increase or a position or stamp is not finite (naming the sample).
+  void fit(const TrackHistory& history, MotionModel& model, MotionClass cls = MotionClass::Free) const;
 
-  /// Fits only the parabola (no linear fallback): for comparing the two models.
+  /// Fits only the free parabola (no linear fallback, no prior): for comparing the models.
   void fitParabolic(const TrackHistory& history, MotionModel& model) const;
 
 private:
-  void fitImpl(const TrackHistory& history, MotionModel& model, bool allow_linear) const;
+  void fitImpl(const TrackHistory& history, MotionModel& model, MotionClass cls, bool allow_linear) const;
+  /// The static tests on the window [w0, n); true if model was made static.
+  bool fitStatic(const TrackHistory& h, int w0, MotionModel& m) const;
+  /// The oldest sample that is one motion with the window [w0, n).
+  int motionStart(const TrackHistory& h, int w0) const;
+  /// The line or parabola along the principal axis of the samples [first, n).
+  void fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear, MotionModel& m) const;
+  /// A passive object's parabola: the deceleration prior that explains the data better,
+  /// and the posterior parabola under it (par, inv3 and rss3 replaced; m.physics set).
+  void passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss, double noise,
+                    MotionModel::Physics guess, Eigen::Vector3d& par, Eigen::Matrix3d& inv3, double& rss3,
+                    MotionModel& m) const;
+  double weight(double age) const {
+    return age <= params_.window ? 1.0 : std::exp(-(age - params_.window) / params_.recency);
+  }
   Parameters params_;
 };
 

@@ -17,6 +17,20 @@ struct Object {
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< mean cell centre and height
   float area = 0.f;                                    ///< m^2
   float height = 0.f;  ///< highest cell above the supporting surface, m
+  /// Share of its cells within flat_top_tolerance of its top (see describeTop): 0.6-0.9 for a
+  /// box's flat top, 0.15-0.45 for a ball's dome (the tracker's guess of how it moves);
+  /// 0 while its top is not described (no cells, or an object made by hand).
+  float top_share = 0.f;
+  /// Mean cell centre of those top cells, map frame: a box's top face or a ball's cap is
+  /// seen whole from above and from a head camera alike, so this point moves with the
+  /// object where the centroid of the seen cells drifts with the view.
+  Position top_centre = Position::Zero();
+  /// The point the tracker follows and predicts: top_centre when the top covers at least
+  /// min_top_share of the cells (a flat top seen well), else the centroid (a dome, a far
+  /// box whose top is a few grazing points, an object whose top is not described).
+  Eigen::Vector2f trackedPoint(float min_top_share) const {
+    return top_share > 0.f && top_share >= min_top_share ? top_centre : Eigen::Vector2f(centroid.head<2>());
+  }
   Position min = Position::Zero(), max = Position::Zero();  ///< bounding box, map frame
   /// The object's cells relative to its centroid's cell, with their heights, so that the
   /// prediction maps can paste it elsewhere.
@@ -28,6 +42,12 @@ struct Object {
   Index cell = Index::Zero();  ///< the cell that cells are relative to (the centroid's)
   std::vector<std::uint32_t> segments;  ///< ids of the segments it is made of
 };
+
+/// Sets o.top_share and o.top_centre from o.cells (relative to o.cell on grid): its top is
+/// the cells within tolerance of its top height, which is the height that 5% of its cells
+/// reach (not the highest cell: a noise spike does not move the top). Leaves both as they
+/// are if o has no cells.
+void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 
 /// Turns a segmentation into objects. The supporting surface is the largest planar
 /// segment (the floor or a table). Every other segment smaller than max_area is a
@@ -53,6 +73,8 @@ public:
     /// objects when they rise this far above the support, m; a lower part (the fringe of
     /// a depth camera's striped far floor, a bit of rim) stays with the group's largest.
     float split_height = 0.08f;
+    /// Cells this close below an object's highest cell count as its top (Object::top_share), m.
+    float flat_top_tolerance = 0.03f;
   };
 
   ObjectDetection() = default;

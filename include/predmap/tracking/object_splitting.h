@@ -33,6 +33,8 @@ public:
     int min_frames = 10;     ///< samples a track's history needs before it claims a share
     int max_unseen = 1;      ///< frames since a claiming track was last detected
     float min_cover = 0.5f;  ///< share of the predicted footprint the detection must cover
+    /// The shares' tops (Object::top_share, top_centre): ObjectDetection's flat_top_tolerance.
+    float flat_top_tolerance = 0.03f;
   };
 
   ObjectSplitting() = default;

@@ -15,17 +15,27 @@ namespace predmap {
 /// One tracked object.
 struct Track {
   int id = 0;                 ///< stable over the track's life, never reused
-  TrackHistory history;       ///< up to f_max samples, oldest first
+  /// Oldest first: the last f_max samples, and before them one per history_spacing
+  /// back to history_seconds (the motion model fits the whole motion, not a window).
+  TrackHistory history;
   Object last;                ///< the latest detection
   int unseen = 0;             ///< frames since it was last detected
   MotionModel model;          ///< fitted after each update in which it was seen
+  float max_height = 0.f;     ///< the highest it has risen above its support, m
+  int detections = 0;         ///< frames it was detected in
+  int flat_detections = 0;    ///< ... with a flat top (Object::top_share >= flat_top_share)
+  /// How its motion is fitted: free if it ever rose above passive_max_height, else by
+  /// the shape it showed in most detections (a flat top slides, a dome rolls).
+  MotionClass motion_class = MotionClass::Free;
 };
 
 /// Associates each frame's objects with the tracks of the previous frames.
 ///
 /// The score of an object o and a track p is S = a exp(-k r^2) (r: the distance on the
-/// floor plane from the object's centroid to where the track's motion model predicts it at
-/// the new stamp; for a static or new track, its last centroid). The globally best
+/// floor plane from the object's tracked point (Object::trackedPoint: the centre of its top
+/// when that is a flat top seen well, else its centroid)
+/// to where the track's motion model predicts it at the new stamp; for a static or new
+/// track, its last tracked point). The globally best
 /// assignment maximizes the total score; pairs with S below min_score are never
 /// associated, so objects can appear (new tracks) and disappear (tracks end after
 /// max_unseen frames without a detection). Solved by Assignment on cost a - S with
@@ -38,15 +48,24 @@ public:
     double a = 1.0;             ///< score scale
     double k = 50.0;            ///< 1/m^2: S = a / e at r = 0.14 m
     double min_score = 0.1;     ///< pairs below (r > 0.21 m for the defaults) are not associated
-    int f_max = 30;             ///< samples kept per track (1 s at 30 fps)
+    int f_max = 30;             ///< the latest samples kept at the full rate (1 s at 30 fps)
+    /// Older samples are kept one per history_spacing, back to history_seconds, s.
+    double history_seconds = 10.0;
+    double history_spacing = 0.1;
+    /// A track never higher than this is a passive object (a box, a ball: friction
+    /// decelerates it); a higher one moves by itself (a person, MotionClass::Free), m.
+    float passive_max_height = 0.6f;
+    /// A passive object whose top covers at least this share of its cells in most of its
+    /// detections is flat-topped (MotionClass::Sliding), else round (Rolling).
+    float flat_top_share = 0.55f;
     int max_unseen = 5;         ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
-    /// tree over the tracks' centroids (radius where S = min_score) and the assignment is
-    /// solved per connected group of candidates: near n log n plus small solves.
+    /// tree over where the tracks are looked for (radius where S = min_score) and the
+    /// assignment is solved per connected group of candidates: near n log n plus small solves.
     long gating_min_pairs = 1024;
     /// The frame interval k is sized for, s. A track without a motion model (new, or
-    /// static) is looked for at its last centroid, so at a longer interval (a lower frame
-    /// rate, a dropped frame) its gate grows with the interval: k / (interval /
+    /// static) is looked for at its last tracked point, so at a longer interval (a lower
+    /// frame rate, a dropped frame) its gate grows with the interval: k / (interval /
     /// gate_interval)^2. A new box seen at 7.5 fps moves four times as far per frame.
     double gate_interval = 1.0 / 30.0;
   };
@@ -62,9 +81,10 @@ public:
 
   const std::vector<Track>& tracks() const { return tracks_; }
   /// Where a track is looked for at stamp: its motion model's prediction, or for a static
-  /// or new track its last centroid.
+  /// or new track its last tracked point.
   static Eigen::Vector2f expectedPosition(const Track& t, double stamp) {
-    return t.model.dynamic() ? t.model.predict(stamp) : Eigen::Vector2f(t.last.centroid.head<2>());
+    if (t.model.dynamic()) return t.model.predict(stamp);
+    return t.history.empty() ? Eigen::Vector2f(t.last.centroid.head<2>()) : t.history.back().position;
   }
   /// The track each of the last update's objects was assigned to (its index in tracks()).
   const std::vector<int>& objectTracks() const { return object_track_; }
@@ -73,6 +93,11 @@ public:
 private:
   void assignDense(const std::vector<Object>& objects);
   void assignGated(const std::vector<Object>& objects);
+  /// Updates a track's height, shape votes and motion class with its new detection.
+  void classify(Track& t, const Object& o) const;
+  /// Appends a sample to a track's history and thins out its older part.
+  void appendSample(TrackHistory& h, const TrackSample& sample) const;
+  std::size_t historyCapacity() const;
 
   Parameters params_;
   MotionPredictor predictor_;
