@@ -12,6 +12,8 @@ void ObjectSplitting::setParameters(const Parameters& p) {
   if (p.max_unseen < 0) detail::throwInvalid("ObjectSplitting", "max_unseen", p.max_unseen, "must be >= 0");
   if (!(p.min_cover > 0.f && p.min_cover <= 1.f))
     detail::throwInvalid("ObjectSplitting", "min_cover", p.min_cover, "must be in (0, 1]");
+  if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
+    detail::throwInvalid("ObjectSplitting", "flat_top_tolerance", p.flat_top_tolerance, "must be finite and >= 0");
   params_ = p;
 }
 

@@ -106,6 +106,9 @@ TEST(ObjectSplitting, OnlyEstablishedTracksClaimAShare) {
   p = ObjectSplitting::Parameters();
   p.min_frames = 0;
   EXPECT_THROW(ObjectSplitting bad(p), Error);
+  p = ObjectSplitting::Parameters();
+  p.flat_top_tolerance = NAN;
+  EXPECT_THROW(ObjectSplitting bad(p), Error);
 }
 
 namespace {

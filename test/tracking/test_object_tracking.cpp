@@ -327,6 +327,36 @@ TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
   EXPECT_THROW(ObjectTracker bad(p), Error);
 }
 
+// The tracked point: a flat top seen well is followed by its centre (the head camera sees a
+// box's top whole, while the centroid of its seen cells leans toward the camera); a dome,
+// a top of a few grazing cells, or an object made by hand by its centroid.
+TEST(ObjectDetection, TrackedPointIsTheCentreOfAFlatTop) {
+  Object o;
+  o.centroid = Eigen::Vector3f(2.f, 0.5f, 0.1f);
+  o.top_centre = Position(2.1f, 0.5f);
+  EXPECT_EQ(o.trackedPoint(0.55f), Eigen::Vector2f(2.f, 0.5f));  // not described: the centroid
+  o.top_share = 0.8f;
+  EXPECT_EQ(o.trackedPoint(0.55f), Eigen::Vector2f(2.1f, 0.5f));
+  o.top_share = 0.3f;
+  EXPECT_EQ(o.trackedPoint(0.55f), Eigen::Vector2f(2.f, 0.5f));
+  // describeTop on a 10 x 10 cell box top with one noise spike: the spike does not become
+  // the top, and the top's centre stays the box's.
+  const GridGeometry g(Position(0.f, 0.f), 0.02f, 50, 50);
+  Object box;
+  box.cell = Index(20, 20);
+  for (int r = -5; r < 5; ++r)
+    for (int c = -5; c < 5; ++c) box.cells.push_back({r, c, 0.2f});
+  for (int c = -6; c <= 5; ++c) box.cells.push_back({-6, c, 0.05f});  // a low rim row
+  box.cells.push_back({4, 4, 0.45f});                                  // a spike
+  describeTop(g, 0.03f, box);
+  EXPECT_NEAR(box.top_share, 101.f / box.cells.size(), 1e-6f);
+  const Position centre = g.cellCentre(Index(20, 20)) - Position(0.01f, 0.01f);
+  EXPECT_LT((box.top_centre - centre).norm(), 0.002f);
+  ObjectDetection::Parameters p;
+  p.flat_top_tolerance = -1.f;
+  EXPECT_THROW(ObjectDetection bad(p), Error);
+}
+
 TEST(ObjectTracker, ObjectsWithoutCellsAndSingleFrameTracks) {
   ObjectTracker tracker;
   Object empty;  // no cells: tracked by its centroid like any other
