@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <utility>
 
 namespace predmap {
@@ -109,24 +108,22 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
 
 void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
   if (o.cells.empty()) return;
-  // The top's height: the k-th highest cell (k = 5% of the cells, at most kMaxK), not the
-  // highest, so that a spike of a few noisy cells cannot move the top elsewhere. A min-heap
-  // of the k highest, on the stack: nothing is allocated.
-  constexpr std::size_t kMaxK = 64;
-  std::array<float, kMaxK> highest;
-  const std::size_t k = std::clamp<std::size_t>(o.cells.size() / 20, 1, kMaxK);
-  std::size_t size = 0;
-  for (const Object::Cell& cell : o.cells) {
-    if (size < k) {
-      highest[size++] = cell.h;
-      std::push_heap(highest.begin(), highest.begin() + size, std::greater<float>());
-    } else if (cell.h > highest[0]) {
-      std::pop_heap(highest.begin(), highest.begin() + size, std::greater<float>());
-      highest[size - 1] = cell.h;
-      std::push_heap(highest.begin(), highest.begin() + size, std::greater<float>());
-    }
-  }
-  const float top = highest[0];
+  // The top's height: about the k-th highest cell (k = 5% of the cells), not the highest,
+  // so that a spike of a few noisy cells cannot move the top elsewhere. Found in two
+  // passes with a histogram of 1 cm bins below the highest cell, on the stack (nothing is
+  // allocated, no sort); cells more than kBins cm below share the last bin.
+  constexpr int kBins = 64;
+  constexpr float kBin = 0.01f;
+  float highest = -INFINITY;
+  for (const Object::Cell& cell : o.cells) highest = std::max(highest, cell.h);
+  std::array<std::uint32_t, kBins> count{};
+  for (const Object::Cell& cell : o.cells)
+    ++count[static_cast<std::size_t>(std::min<float>(kBins - 1, (highest - cell.h) / kBin))];
+  const std::size_t k = std::max<std::size_t>(1, o.cells.size() / 20);
+  std::size_t above = 0;
+  int bin = 0;
+  while (bin < kBins - 1 && (above += count[static_cast<std::size_t>(bin)]) < k) ++bin;
+  const float top = highest - bin * kBin;
   std::size_t at_top = 0;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   for (const Object::Cell& cell : o.cells)

@@ -45,7 +45,7 @@ struct Object {
 
 /// Sets o.top_share and o.top_centre from o.cells (relative to o.cell on grid): its top is
 /// the cells within tolerance of its top height, which is the height that 5% of its cells
-/// reach (not the highest cell: a noise spike does not move the top). Leaves both as they
+/// reach, to 1 cm (not the highest cell: a noise spike does not move the top). Leaves both as they
 /// are if o has no cells.
 void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 
