@@ -267,13 +267,12 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   const Eigen::Matrix2d H2 = H3.bottomRightCorner<2, 2>();
   const Eigen::Vector2d b2 = b3.tail<2>();
   const Eigen::Vector2d lin = newtonLeastSquares<2>(H2, b2, ss, inv2, rss2);
-  const int nf = count;
-  double noise3 = nf > 3 ? rss3 / (nf - 3) : 0.0;
+  double noise3 = count > 3 ? rss3 / (count - 3) : 0.0;
   if (cls != MotionClass::Free && par.allFinite()) {
-    passivePrior(H3, b3, ss, std::max(noise3, double(params_.noise_floor) * params_.noise_floor),
+    noise3 = std::max(noise3, double(params_.noise_floor) * params_.noise_floor);
+    passivePrior(H3, b3, ss, noise3,
                  cls == MotionClass::Sliding ? MotionModel::Physics::Sliding : MotionModel::Physics::Rolling, par,
                  inv3, rss3, m);
-    noise3 = std::max(noise3, double(params_.noise_floor) * params_.noise_floor);
   }
 
   // The line, unless the curvature explains significantly more than the noise: an F test
@@ -281,8 +280,8 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   // difference below linear_tolerance (RMS, metres) counts as none (noise-free tracks).
   // A passive object's parabola carries its prior and is kept.
   const double gain = std::max(0.0, rss2 - rss3);
-  const bool no_gain = gain <= nf * double(params_.linear_tolerance) * params_.linear_tolerance;
-  const double f = nf > 3 && rss3 > 0.0 ? gain / (rss3 / (nf - 3)) : std::numeric_limits<double>::infinity();
+  const bool no_gain = gain <= count * double(params_.linear_tolerance) * params_.linear_tolerance;
+  const double f = count > 3 && rss3 > 0.0 ? gain / (rss3 / (count - 3)) : std::numeric_limits<double>::infinity();
   const bool linear = !par.allFinite() || (allow_linear && m.physics == MotionModel::Physics::None &&
                                            (no_gain || f <= params_.linear_f_threshold));
   double C = 0.0;
@@ -292,15 +291,15 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
     m.A = 0.0;
     m.B = lin[0];
     C = lin[1];
-    m.rms_along = std::sqrt(rss2 / nf);
-    m.sigma_along = nf > 2 ? std::sqrt(rss2 / (nf - 2)) : 0.0;
+    m.rms_along = std::sqrt(rss2 / count);
+    m.sigma_along = count > 2 ? std::sqrt(rss2 / (count - 2)) : 0.0;
     m.inv_normal.topLeftCorner<2, 2>() = inv2;
   } else {
     m.kind = MotionModel::Kind::Parabolic;
     m.A = par[0];
     m.B = par[1];
     C = par[2];
-    m.rms_along = std::sqrt(rss3 / nf);
+    m.rms_along = std::sqrt(rss3 / count);
     m.sigma_along = std::sqrt(noise3);
     m.inv_normal = inv3;
     // Decelerating (acceleration against the velocity): rest at the turning point. A

@@ -40,7 +40,7 @@ struct MotionModel {
   enum class Physics {
     None,     ///< no prior (a free object, or a static one)
     Sliding,  ///< kinetic friction: metres per second squared
-    Rolling,  ///< rolling resistance: a tenth of a metre per second squared
+    Rolling,  ///< rolling resistance: hundredths of a metre per second squared
   };
   Kind kind = Kind::None;
   Physics physics = Physics::None;
@@ -80,9 +80,10 @@ struct MotionModel {
 /// - The window is the samples of the last `window` seconds. Static when every one of them
 ///   lies within static_distance of their mean, or when the last third of them moved less
 ///   than that distance scaled to their share of the window (it came to rest within it).
-/// - Older samples join the fit while they and the window are one motion: going back in
-///   doubling steps, the residual variance of one constant-acceleration path (per axis)
-///   stays within change_ratio of the window's own. Samples older than the window weigh
+/// - Older samples join the fit while they are one motion with the latest: going back in
+///   doubling steps from the core (the window's last third, the paper's 0.3 s, >= 10
+///   samples), the residual variance of one constant-acceleration path (per axis) stays
+///   within change_ratio of the core's, so a change within the window is found too. Samples older than the window weigh
 ///   less with their age (recency), so a slowly changing motion is followed.
 /// - Direction: the principal axis of the positions (a total least-squares line), oriented
 ///   along the motion, so motion along any axis is handled alike.
@@ -94,7 +95,7 @@ struct MotionModel {
 ///   ball) is ill-determined from a grid and would swamp the prediction.
 /// - A passive object (MotionClass::Sliding or Rolling) always decelerates: its quadratic
 ///   term gets a Gaussian prior, sliding (friction, metres per second squared) or rolling
-///   (a tenth of one), whichever is more probable given the data (the marginal likelihood
+///   (a twentieth of one), whichever is more probable given the data (the marginal likelihood
 ///   of the fitted quadratic term times shape_odds for the shape's guess), and the
 ///   parabola is the posterior's. A short track is then predicted to stop where such an
 ///   object would; a long one is ruled by its data (a flat-topped cart on wheels rolls).
@@ -119,14 +120,15 @@ public:
     double window = 1.0;
     /// Samples older than the window weigh exp(-(age - window) / recency), s.
     double recency = 5.0;
-    /// Older samples are one motion with the window while their residual variance about
-    /// one constant-acceleration path is at most this many times the window's.
+    /// Older samples are one motion with the latest while their residual variance about
+    /// one constant-acceleration path is at most this many times the core's (see above).
     float change_ratio = 4.f;
     /// Centroid noise assumed at the least, m (a grid's centroids are never exact).
     float noise_floor = 0.002f;
     /// Passive objects' deceleration priors, m/s^2 (mean and standard deviation): a box
     /// sliding with kinetic friction mu = 0.1-0.6 (mu g = 1-6 m/s^2); a ball rolling on a
-    /// hard floor with a rolling-resistance coefficient of about 0.01.
+    /// hard floor with a rolling-resistance coefficient of 0.001-0.01 (fig5's ball 0.003,
+    /// the random scenes' 0.005-0.02).
     float sliding_deceleration = 3.f, sliding_sigma = 2.f;
     float rolling_deceleration = 0.05f, rolling_sigma = 0.05f;
     /// Prior odds of the shape's guess (MotionClass) against the other passive motion.
