@@ -159,3 +159,8 @@ add_test(NAME camera.tracking
          COMMAND predmap_eval_tracking --presets crossing,fig5,oncoming --random 4 --camera-only
                  --min-mota 0.97 --max-switches 0)
 set_tests_properties(camera.tracking PROPERTIES TIMEOUT 600)
+# Prediction through the simulated camera: issue 16's bars for the long-horizon motion
+# models on 30 random scenes and the 80 sliding boxes (docs/results.md, "Motion models
+# over the whole track").
+add_test(NAME camera.prediction COMMAND predmap_eval_prediction 30 --camera-only --bars)
+set_tests_properties(camera.prediction PROPERTIES TIMEOUT 600)

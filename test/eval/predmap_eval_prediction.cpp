@@ -5,8 +5,9 @@
 //   --observe S    how long each scene is observed before predicting, s (default 0.3, the
 //                  paper's Fig. 8 window; longer observations use the whole track)
 //   --camera-only  skip the top-view path
-//   --bars         exit 1 unless the camera path's stopping points meet issue 13's bars
-//                  (median <= 0.05 m, worst <= 0.25 m)
+//   --bars         exit 1 unless the camera path meets issue 16's bars: FDE median <= 0.30 m
+//                  at 5 s and <= 0.60 m at 10 s, stopping points median <= 0.03 m and worst
+//                  <= 0.15 m (every box tracked)
 //
 // ADE / FDE: each random scene runs through the Pipeline at 30 fps for the observation
 // time (0.3 s = 10 frames by default, the paper's Fig. 8 window); then every track of a
@@ -200,6 +201,7 @@ int main(int argc, char** argv) {
                 "|---|---|---|---|---|---|---|---|\n");
     std::vector<Horizons> results(paths.size());
     for (std::size_t p = 0; p < paths.size(); ++p) predictRandomScenes(scenes, window_frames, paths[p], results[p]);
+    const Horizons& camera_fde = results.back();  // the camera path is always the last
     for (int h = 0; h < Horizons::kCount; ++h)
       for (std::size_t p = 0; p < paths.size(); ++p) {
         const Stats a = stats(results[p].ade[h]), f = stats(results[p].fde[h]);
@@ -219,10 +221,15 @@ int main(int argc, char** argv) {
       if (path == InputPath::Camera) camera = s;
       if (path == InputPath::Camera && lost > 0) camera.worst = INFINITY;  // a lost box misses the bar
     }
-    if (bars && !(camera.median <= 0.05 && camera.worst <= 0.25)) {
-      std::fprintf(stderr, "camera stopping points: median %.3f m (bar 0.05), worst %.3f m (bar 0.25)\n", camera.median,
-                   camera.worst);
-      return 1;
+    if (bars) {
+      const double fde5 = stats(camera_fde.fde[2]).median, fde10 = stats(camera_fde.fde[3]).median;
+      if (!(fde5 <= 0.30 && fde10 <= 0.60 && camera.median <= 0.03 && camera.worst <= 0.15)) {
+        std::fprintf(stderr,
+                     "camera: FDE median %.3f m at 5 s (bar 0.30), %.3f m at 10 s (bar 0.60); stopping points median "
+                     "%.3f m (bar 0.03), worst %.3f m (bar 0.15)\n",
+                     fde5, fde10, camera.median, camera.worst);
+        return 1;
+      }
     }
     return 0;
   } catch (const std::exception& e) {
