@@ -228,20 +228,23 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   const int n = static_cast<int>(h.size()), count = n - first;
   m.since = h[first].stamp;
   m.frames = count;
-  // Weights normalized to a mean of one, so that the sums count samples.
+  // Two passes, one weight each per sample: the weighted moments about the last sample
+  // (mean and covariance), then, along the principal axis, the normal equations. Weights
+  // are normalized to a mean of one, so that the sums count samples.
+  const Eigen::Vector2d p_ref = h.back().position.cast<double>();
   double wsum = 0.0;
-  for (int k = first; k < n; ++k) wsum += weight(m.t_ref - h[k].stamp);
-  const double wscale = count / wsum;
-  auto w = [&](int k) { return wscale * weight(m.t_ref - h[k].stamp); };
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (int k = first; k < n; ++k) mean += w(k) * h[k].position.cast<double>();
-  mean /= count;
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d first_moment = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d second_moment = Eigen::Matrix2d::Zero();
   for (int k = first; k < n; ++k) {
-    const Eigen::Vector2d d = h[k].position.cast<double>() - mean;
-    cov += w(k) * d * d.transpose();
+    const double w = weight(m.t_ref - h[k].stamp);
+    const Eigen::Vector2d d = h[k].position.cast<double>() - p_ref;
+    wsum += w;
+    first_moment += w * d;
+    second_moment += w * d * d.transpose();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / count);
+  const Eigen::Vector2d offset = first_moment / wsum;
+  const Eigen::Vector2d mean = p_ref + offset;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(second_moment / wsum - offset * offset.transpose());
   // Principal axis (total least squares), oriented from the first sample to the last.
   Eigen::Vector2d dir = eig.eigenvectors().col(1);
   if ((h.back().position - h[first].position).cast<double>().dot(dir) < 0.0) dir = -dir;
@@ -249,16 +252,18 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
 
   // Normal-equation sums of the parabola s = A tau^2 + B tau + C; the line's are their
   // lower-right 2x2 block.
+  const double wscale = count / wsum;
   Eigen::Matrix3d H3 = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b3 = Eigen::Vector3d::Zero();
   double ss = 0.0;
   for (int k = first; k < n; ++k) {
     const double tau = h[k].stamp - m.t_ref;
+    const double w = wscale * weight(-tau);
     const double sk = (h[k].position.cast<double>() - mean).dot(dir);
     const Eigen::Vector3d x(tau * tau, tau, 1.0);
-    H3 += w(k) * x * x.transpose();
-    b3 += w(k) * x * sk;
-    ss += w(k) * sk * sk;
+    H3 += w * x * x.transpose();
+    b3 += w * x * sk;
+    ss += w * sk * sk;
   }
   Eigen::Matrix3d inv3;
   Eigen::Matrix2d inv2;

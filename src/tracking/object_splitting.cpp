@@ -12,13 +12,13 @@ void ObjectSplitting::setParameters(const Parameters& p) {
   if (p.max_unseen < 0) detail::throwInvalid("ObjectSplitting", "max_unseen", p.max_unseen, "must be >= 0");
   if (!(p.min_cover > 0.f && p.min_cover <= 1.f))
     detail::throwInvalid("ObjectSplitting", "min_cover", p.min_cover, "must be in (0, 1]");
-  if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
-    detail::throwInvalid("ObjectSplitting", "flat_top_tolerance", p.flat_top_tolerance, "must be finite and >= 0");
   params_ = p;
 }
 
 std::size_t ObjectSplitting::split(const GridGeometry& grid, const std::vector<Track>& tracks, double stamp,
-                                   std::vector<Object>& objects) {
+                                   float top_tolerance, std::vector<Object>& objects) {
+  if (!(top_tolerance >= 0.f) || !std::isfinite(top_tolerance))
+    detail::throwInvalid("ObjectSplitting::split", "top_tolerance", top_tolerance, "must be finite and >= 0");
   if (!params_.enabled || tracks.size() < 2) return 0;
   if (claims_.capacity() < tracks.size()) claims_.reserve(tracks.size() + 8);  // not per cycle
   std::size_t splits = 0;
@@ -31,7 +31,7 @@ std::size_t ObjectSplitting::split(const GridGeometry& grid, const std::vector<T
     shares_.resize(claims_.size());
     std::size_t made = 0;
     for (std::size_t c = 0; c < claims_.size(); ++c) {
-      makeShare(grid, o, static_cast<int>(c), shares_[made]);
+      makeShare(grid, o, static_cast<int>(c), top_tolerance, shares_[made]);
       made += !shares_[made].cells.empty();
     }
     objects[i] = shares_[0];
@@ -121,7 +121,8 @@ bool ObjectSplitting::assignCells(const std::vector<Track>& tracks) {
   return std::count_if(count.begin(), count.end(), [](std::size_t c) { return c > 0; }) >= 2;
 }
 
-void ObjectSplitting::makeShare(const GridGeometry& grid, const Object& o, int c, Object& out) const {
+void ObjectSplitting::makeShare(const GridGeometry& grid, const Object& o, int c, float top_tolerance,
+                                Object& out) const {
   out.cells.clear();
   out.segments = o.segments;
   out.stamp = o.stamp;
@@ -149,7 +150,7 @@ void ObjectSplitting::makeShare(const GridGeometry& grid, const Object& o, int c
   if (!grid.index(out.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
   out.cell = ci;
   for (Object::Cell& cell : out.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
-  describeTop(grid, params_.flat_top_tolerance, out);
+  describeTop(grid, top_tolerance, out);
 }
 
 }  // namespace predmap

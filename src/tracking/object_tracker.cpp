@@ -49,7 +49,7 @@ void ObjectTracker::assignDense(const std::vector<Object>& objects) {
   cost_.resize(n, m);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
-      const float r2 = (objects[i].trackedPoint(params_.flat_top_share) - expected_[j]).squaredNorm();
+      const float r2 = (points_[i] - expected_[j]).squaredNorm();
       cost_(i, j) = params_.a - params_.a * std::exp(-k_[j] * r2);
     }
   solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
@@ -77,8 +77,8 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     tracks_xy[2 * j + 1] = expected_[j].y();
   }
   for (int i = 0; i < n; ++i) {
-    objects_xy[2 * i] = objects[i].trackedPoint(params_.flat_top_share).x();
-    objects_xy[2 * i + 1] = objects[i].trackedPoint(params_.flat_top_share).y();
+    objects_xy[2 * i] = points_[i].x();
+    objects_xy[2 * i + 1] = points_[i].y();
   }
   flann::Index<flann::L2_Simple<float>> index(flann::Matrix<float>(tracks_xy.data(), m, 2),
                                               flann::KDTreeSingleIndexParams(10));
@@ -106,7 +106,7 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.a);
     for (std::size_t r = 0; r < rows.size(); ++r)
       for (std::size_t c = 0; c < cols.size(); ++c) {
-        const float d2 = (objects[rows[r]].trackedPoint(params_.flat_top_share) - expected_[cols[c]]).squaredNorm();
+        const float d2 = (points_[rows[r]] - expected_[cols[c]]).squaredNorm();
         const double k = k_[cols[c]];
         if (d2 <= gate / k) cost_(r, c) = params_.a - params_.a * std::exp(-k * d2);
       }
@@ -165,6 +165,8 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     expected_[static_cast<std::size_t>(j)] = expectedPosition(t, stamp);
     k_[static_cast<std::size_t>(j)] = t.model.dynamic() ? params_.k : params_.k / (stretch * stretch);
   }
+  points_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) points_[static_cast<std::size_t>(i)] = objects[i].trackedPoint(params_.flat_top_share);
   if (static_cast<long>(n) * m > params_.gating_min_pairs)
     assignGated(objects);
   else
@@ -190,7 +192,7 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     t.last = objects[i];
     t.unseen = 0;
     classify(t, objects[i]);
-    appendSample(t.history, {stamp, objects[i].trackedPoint(params_.flat_top_share)});
+    appendSample(t.history, {stamp, points_[i]});
     predictor_.fit(t.history, t.model, t.motion_class);
     object_track_[i] = j;
   }

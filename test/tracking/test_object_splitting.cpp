@@ -15,6 +15,7 @@ using namespace predmap;
 namespace {
 
 const GridGeometry kGrid(Position(0.5f, -2.f), 0.02f, 200, 200);
+const float kTopTolerance = ObjectDetection::Parameters().flat_top_tolerance;
 
 // A w x h block of cells with its top-left cell at (r0, c0), heights h.
 Object block(int r0, int c0, int rows, int cols, float height) {
@@ -65,7 +66,7 @@ TEST(ObjectSplitting, ADetectionOverTwoTracksIsSplitBetweenThem) {
   const std::vector<Track> tracks = {track(1, box, 12), track(2, ball, 12)};
   std::vector<Object> objects = {merged({box, ball})};
   ObjectSplitting splitting;
-  EXPECT_EQ(splitting.split(kGrid, tracks, 0.5, objects), 1u);
+  EXPECT_EQ(splitting.split(kGrid, tracks, 0.5, kTopTolerance, objects), 1u);
   ASSERT_EQ(objects.size(), 2u);
   for (const Object& o : objects) {
     const Object& truth = o.height > 0.2f ? ball : box;
@@ -81,7 +82,7 @@ TEST(ObjectSplitting, CellsOutsideTheFootprintsGoToTheNearest) {
   const Object left = block(100, 60, 10, 10, 0.2f), right = block(100, 80, 10, 10, 0.2f);
   const std::vector<Track> tracks = {track(1, left, 12), track(2, right, 12)};
   std::vector<Object> objects = {block(100, 60, 10, 30, 0.2f)};  // a bridge of 10 columns
-  ObjectSplitting().split(kGrid, tracks, 0.5, objects);
+  ObjectSplitting().split(kGrid, tracks, 0.5, kTopTolerance, objects);
   ASSERT_EQ(objects.size(), 2u);
   EXPECT_EQ(objects[0].cells.size() + objects[1].cells.size(), 300u);
   EXPECT_EQ(objects[0].cells.size(), 150u) << "the bridge is cut down its middle";
@@ -96,7 +97,7 @@ TEST(ObjectSplitting, OnlyEstablishedTracksClaimAShare) {
                              std::vector<Track>{track(1, a, 12), track(2, b, 12, 3)},
                              std::vector<Track>{track(1, a, 12), track(2, block(150, 150, 10, 10, 0.2f), 12)}}) {
     std::vector<Object> objects = {whole};
-    EXPECT_EQ(ObjectSplitting().split(kGrid, tracks, 0.5, objects), 0u);
+    EXPECT_EQ(ObjectSplitting().split(kGrid, tracks, 0.5, kTopTolerance, objects), 0u);
     EXPECT_EQ(objects.size(), 1u);
     EXPECT_EQ(objects[0].cells.size(), whole.cells.size());
   }
@@ -106,9 +107,8 @@ TEST(ObjectSplitting, OnlyEstablishedTracksClaimAShare) {
   p = ObjectSplitting::Parameters();
   p.min_frames = 0;
   EXPECT_THROW(ObjectSplitting bad(p), Error);
-  p = ObjectSplitting::Parameters();
-  p.flat_top_tolerance = NAN;
-  EXPECT_THROW(ObjectSplitting bad(p), Error);
+  std::vector<Object> none;
+  EXPECT_THROW(ObjectSplitting().split(kGrid, {}, 0.5, NAN, none), Error);
 }
 
 namespace {

@@ -33,8 +33,6 @@ public:
     int min_frames = 10;     ///< samples a track's history needs before it claims a share
     int max_unseen = 1;      ///< frames since a claiming track was last detected
     float min_cover = 0.5f;  ///< share of the predicted footprint the detection must cover
-    /// The shares' tops (Object::top_share, top_centre): ObjectDetection's flat_top_tolerance.
-    float flat_top_tolerance = 0.03f;
   };
 
   ObjectSplitting() = default;
@@ -44,9 +42,11 @@ public:
   const Parameters& getParameters() const { return params_; }
 
   /// Splits the frame's objects in place (a split object is replaced by its first share,
-  /// the others are appended); returns how many objects were split.
+  /// the others are appended); returns how many objects were split. The shares' tops are
+  /// described with top_tolerance (describeTop): the detection's flat_top_tolerance.
+  /// Throws predmap::Error if top_tolerance is negative or not finite.
   std::size_t split(const GridGeometry& grid, const std::vector<Track>& tracks, double stamp,
-                    std::vector<Object>& objects);
+                    float top_tolerance, std::vector<Object>& objects);
 
 private:
   struct Claim {
@@ -59,7 +59,7 @@ private:
   /// two claims end up with cells.
   bool assignCells(const std::vector<Track>& tracks);
   /// The share of claim c as an object.
-  void makeShare(const GridGeometry& grid, const Object& o, int c, Object& out) const;
+  void makeShare(const GridGeometry& grid, const Object& o, int c, float top_tolerance, Object& out) const;
 
   Parameters params_;
   std::vector<Claim> claims_;

@@ -109,6 +109,7 @@ private:
   std::vector<char> seen_;        // per track: detected this frame
   std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>> expected_;  // per track: where it is looked for
   std::vector<double> k_;         // per track: the score's k at this frame's interval
+  std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>> points_;  // per object: its tracked point
   std::vector<int> new_index_;    // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   int next_id_ = 1;
