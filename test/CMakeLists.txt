@@ -164,3 +164,10 @@ set_tests_properties(camera.tracking PROPERTIES TIMEOUT 600)
 # over the whole track").
 add_test(NAME camera.prediction COMMAND predmap_eval_prediction 30 --camera-only --bars)
 set_tests_properties(camera.prediction PROPERTIES TIMEOUT 600)
+# ... and the calibration of its uncertainty on 100 scenes (95 +- 3% within 2 sigma at 1, 2
+# and 5 s; "Calibrated uncertainty"). Not under sanitizers: 100 scenes through the camera
+# take minutes there, and camera.prediction runs the same code.
+if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
+  add_test(NAME camera.calibration COMMAND predmap_eval_prediction 100 --camera-only --calibration)
+  set_tests_properties(camera.calibration PROPERTIES TIMEOUT 600)
+endif()

@@ -29,12 +29,13 @@ Eigen::Vector2f MotionModel::velocity(double t) const {
 
 float MotionModel::uncertainty(double t) const {
   if (kind == Kind::None) return std::numeric_limits<float>::infinity();
-  if (kind == Kind::Static) return static_cast<float>(uncertainty_sigmas * (rms_along + rms_across));
+  const double fixed = rms_across * rms_across + view_sigma * view_sigma;
+  if (kind == Kind::Static) return static_cast<float>(uncertainty_sigmas * std::sqrt(rms_along * rms_along + fixed));
   const double tau = std::min(t - t_ref, stop_tau);
   const Eigen::Vector3d x = kind == Kind::Parabolic ? Eigen::Vector3d(tau * tau, tau, 1.0)
                                                     : Eigen::Vector3d(tau, 1.0, 0.0);
   const double se2 = sigma_along * sigma_along * x.dot(inv_normal * x);
-  return static_cast<float>(uncertainty_sigmas * std::sqrt(se2 + rms_across * rms_across));
+  return static_cast<float>(uncertainty_sigmas * std::sqrt(se2 + fixed));
 }
 
 void MotionPredictor::setParameters(const Parameters& p) {
@@ -150,7 +151,8 @@ bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) c
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / count);
     m.kind = MotionModel::Kind::Static;
     m.origin = mean.cast<float>();
-    m.rms_along = std::sqrt(std::max(0.0, eig.eigenvalues()[1]));
+    // Never below the noise floor: the centroid of a grid's cells is never exact.
+    m.rms_along = std::max(double(params_.noise_floor), std::sqrt(std::max(0.0, eig.eigenvalues()[1])));
     m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
     m.since = h[w0].stamp;
     m.frames = count;
@@ -170,7 +172,7 @@ bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) c
   if (rspread > params_.static_distance * rwindow / window) return false;
   m.kind = MotionModel::Kind::Static;
   m.origin = rmean.cast<float>();
-  m.rms_along = m.rms_across = rspread;
+  m.rms_along = m.rms_across = std::max(double(params_.noise_floor), rspread);
   m.since = h[n - recent].stamp;
   m.frames = recent;
   return true;

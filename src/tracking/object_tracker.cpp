@@ -29,6 +29,8 @@ void ObjectTracker::setParameters(const Parameters& p) {
     detail::throwInvalid("ObjectTracker", "passive_max_height", p.passive_max_height, "must be finite");
   if (!(p.flat_top_share >= 0.f && p.flat_top_share <= 1.f))
     detail::throwInvalid("ObjectTracker", "flat_top_share", p.flat_top_share, "must be in [0, 1]");
+  if (!(p.view_bias_scale >= 0.f) || !std::isfinite(p.view_bias_scale))
+    detail::throwInvalid("ObjectTracker", "view_bias_scale", p.view_bias_scale, "must be finite and >= 0");
   if (p.max_unseen < 0) detail::throwInvalid("ObjectTracker", "max_unseen", p.max_unseen, "must be >= 0");
   if (p.gating_min_pairs < 0)
     detail::throwInvalid("ObjectTracker", "gating_min_pairs", p.gating_min_pairs, "must be >= 0");
@@ -122,6 +124,13 @@ void ObjectTracker::classify(Track& t, const Object& o) const {
   t.flat_detections += o.top_share >= params_.flat_top_share;
   if (t.max_height > params_.passive_max_height) t.motion_class = MotionClass::Free;
   else t.motion_class = 2 * t.flat_detections >= t.detections ? MotionClass::Sliding : MotionClass::Rolling;
+  // A running mean of the squared distance over the first f_max detections, then an
+  // exponential one with the same memory. An object without a top (top_share 0) says nothing.
+  if (o.top_share > 0.f) {
+    const float d2 = (o.top_centre - o.centroid.head<2>()).squaredNorm();
+    const float w = 1.f / static_cast<float>(std::min(t.detections, params_.f_max));
+    t.view_bias = std::sqrt(t.view_bias * t.view_bias + w * (d2 - t.view_bias * t.view_bias));
+  }
 }
 
 std::size_t ObjectTracker::historyCapacity() const {
@@ -194,6 +203,7 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     classify(t, objects[i]);
     appendSample(t.history, {stamp, points_[i]});
     predictor_.fit(t.history, t.model, t.motion_class);
+    t.model.view_sigma = params_.view_bias_scale * t.view_bias;
     object_track_[i] = j;
   }
   // Tracks not seen this frame age; old ones end. Indices into tracks_ shift, so the

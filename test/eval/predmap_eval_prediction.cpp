@@ -1,6 +1,6 @@
 // predmap_eval_prediction: how well the motion prediction matches the simulator's true
 // trajectories, on the true top views and through the simulated head camera, side by side.
-// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--camera-only] [--bars]
+// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--camera-only] [--bars] [--calibration]
 //   SCENES         random scenes for ADE / FDE, seeds 1..SCENES (default 100)
 //   --observe S    how long each scene is observed before predicting, s (default 0.3, the
 //                  paper's Fig. 8 window; longer observations use the whole track)
@@ -8,6 +8,9 @@
 //   --bars         exit 1 unless the camera path meets issue 16's bars: FDE median <= 0.30 m
 //                  at 5 s and <= 0.60 m at 10 s, stopping points median <= 0.03 m and worst
 //                  <= 0.15 m (every box tracked)
+//   --calibration  exit 1 unless the camera path's uncertainty is calibrated (issue 16): the
+//                  true position lies within the 2 sigma radius for 95 +- 3% of the tracks at
+//                  1, 2 and 5 s
 //
 // ADE / FDE: each random scene runs through the Pipeline at 30 fps for the observation
 // time (0.3 s = 10 frames by default, the paper's Fig. 8 window); then every track of a
@@ -168,7 +171,7 @@ std::vector<double> stoppingPoints(InputPath path, int window_frames, int& lost)
 
 int main(int argc, char** argv) {
   int scenes = 100, window_frames = kPaperWindowFrames;
-  bool camera_only = false, bars = false;
+  bool camera_only = false, bars = false, calibration = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--camera-only")) camera_only = true;
     else if (!std::strcmp(argv[i], "--observe") && i + 1 < argc) {
@@ -181,6 +184,7 @@ int main(int argc, char** argv) {
       window_frames = static_cast<int>(std::lround(seconds * 30.0));
     }
     else if (!std::strcmp(argv[i], "--bars")) bars = true;
+    else if (!std::strcmp(argv[i], "--calibration")) calibration = true;
     else {
       char* end = nullptr;
       const long n = std::strtol(argv[i], &end, 10);
@@ -221,6 +225,15 @@ int main(int argc, char** argv) {
       if (path == InputPath::Camera) camera = s;
       if (path == InputPath::Camera && lost > 0) camera.worst = INFINITY;  // a lost box misses the bar
     }
+    int status = 0;
+    for (int h = 0; calibration && h < 3; ++h) {  // 1, 2 and 5 s
+      const double share = 100.0 * camera_fde.inside[h] / std::max<std::size_t>(1, camera_fde.fde[h].size());
+      if (!(share >= 92.0 && share <= 98.0)) {
+        std::fprintf(stderr, "camera: %.1f%% of the tracks within 2 sigma at %.0f s (bar 95 +- 3%%)\n", share,
+                     camera_fde.seconds[h]);
+        status = 1;
+      }
+    }
     if (bars) {
       const double fde5 = stats(camera_fde.fde[2]).median, fde10 = stats(camera_fde.fde[3]).median;
       if (!(fde5 <= 0.30 && fde10 <= 0.60 && camera.median <= 0.03 && camera.worst <= 0.15)) {
@@ -228,10 +241,10 @@ int main(int argc, char** argv) {
                      "camera: FDE median %.3f m at 5 s (bar 0.30), %.3f m at 10 s (bar 0.60); stopping points median "
                      "%.3f m (bar 0.03), worst %.3f m (bar 0.15)\n",
                      fde5, fde10, camera.median, camera.worst);
-        return 1;
+        status = 1;
       }
     }
-    return 0;
+    return status;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "predmap_eval_prediction: %s\n", e.what());
     return 2;

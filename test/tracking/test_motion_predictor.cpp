@@ -213,6 +213,37 @@ TEST(MotionPredictor, PassiveObjectsDecelerateWithTheirPrior) {
   EXPECT_EQ(m.physics, MotionModel::Physics::None);
 }
 
+// Issue 16 item 2: balls seen for the paper's 0.3 s, rolling resistance 0.002-0.02 (hard
+// floor to carpet) and 0.3-1 m/s: the rolling prior's spread is the spread of the balls, so
+// the 2 sigma radius holds the true position about 95% of the time at 1, 2 and 5 s, and
+// still shrinks to centimetres a second on. The previous prior (0.05 +- 0.05 m/s^2, too
+// low and too narrow for this range) holds it for 80-85% here, 60-70% on the random scenes.
+TEST(MotionPredictor, ShortBallTracksAreCalibrated) {
+  const double horizons[3] = {1.0, 2.0, 5.0};
+  int inside[3] = {}, balls = 0;
+  std::vector<float> radius_1s;
+  for (std::uint32_t seed = 1; seed <= 60; ++seed, ++balls) {
+    std::mt19937 rng(seed);
+    auto u = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
+    const float heading = u(0.f, 6.28f), c_rr = u(0.002f, 0.02f), v = u(0.3f, 1.f);
+    const sim::Scene scene = rollingBall(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), c_rr);
+    const TrackHistory h = observe(scene, 10, 30.0, 0.0, 0.002f, seed);
+    MotionModel m;
+    MotionPredictor().fit(h, m, MotionClass::Rolling);
+    for (int k = 0; k < 3; ++k) {
+      const double t = m.t_ref + horizons[k];
+      inside[k] += (m.predict(t) - sim::Simulation(scene).state(0, t).position.head<2>()).norm() <= m.uncertainty(t);
+    }
+    radius_1s.push_back(m.uncertainty(m.t_ref + 1.0));
+  }
+  std::sort(radius_1s.begin(), radius_1s.end());
+  for (int k = 0; k < 3; ++k) {
+    std::cout << horizons[k] << " s: " << inside[k] << " / " << balls << " within 2 sigma\n";
+    EXPECT_GE(inside[k], 0.9 * balls) << horizons[k] << " s";
+  }
+  EXPECT_LT(radius_1s[radius_1s.size() / 2], 0.1f) << "calibrated by its spread, not by a huge radius";
+}
+
 TEST(MotionPredictor, BadLongHorizonParametersAreErrors) {
   for (int which = 0; which < 8; ++which) {
     MotionPredictor::Parameters p;
@@ -248,6 +279,15 @@ TEST(MotionPredictor, StaticAndShortTracks) {
   EXPECT_FALSE(m.dynamic());
   EXPECT_NEAR(m.predict(10.0).x(), 1.f, 0.01f);
   EXPECT_EQ(m.velocity(10.0).norm(), 0.f);
+  // An exact static track is still uncertain by the noise floor, and by how far the
+  // tracked point may be from the centre (MotionModel::view_sigma).
+  TrackHistory exact;
+  for (int k = 0; k < 10; ++k) exact.push_back({k / 30.0, {1.f, 2.f}});
+  p.fit(exact, m);
+  ASSERT_EQ(m.kind, MotionModel::Kind::Static);
+  EXPECT_NEAR(m.uncertainty(10.0), 2.f * p.getParameters().noise_floor, 1e-6f);
+  m.view_sigma = 0.05;
+  EXPECT_GT(m.uncertainty(10.0), 0.1f);
 }
 
 TEST(MotionPredictor, UncertaintyGrowsWithTheHorizon) {

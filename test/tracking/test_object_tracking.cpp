@@ -327,6 +327,39 @@ TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
   EXPECT_THROW(ObjectTracker bad(p), Error);
 }
 
+// Issue 16 item 2: a track's view bias is the RMS distance between its top's centre and its
+// centroid (a ball seen from one side: its centroid leans toward the camera), and its
+// motion model's uncertainty carries it, scaled by view_bias_scale; an object seen whole
+// (both centres agree) or without a top adds nothing.
+TEST(ObjectTracker, TheViewBiasWidensTheUncertainty) {
+  ObjectTracker tracker;
+  Object ball, whole, topless;
+  ball.height = 0.2f, ball.top_share = 0.3f;
+  whole.height = 0.2f, whole.top_share = 0.8f;
+  topless.height = 0.2f, topless.top_share = 0.f;
+  for (int f = 0; f < 40; ++f) {
+    const float x = 1.f + 0.5f * f / 30.f;
+    ball.centroid = Eigen::Vector3f(x, 0.f, 0.1f);
+    ball.top_centre = Position(x + (f % 2 ? 0.02f : 0.04f), 0.f);  // RMS 3.16 cm apart
+    whole.centroid = Eigen::Vector3f(x, 1.f, 0.1f), whole.top_centre = Position(x, 1.f);
+    topless.centroid = Eigen::Vector3f(x, -1.f, 0.1f), topless.top_centre = Position(x + 0.3f, -1.f);
+    tracker.update({ball, whole, topless}, f / 30.0);
+  }
+  const auto track = [&](int i) { return tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[i])]; };
+  EXPECT_NEAR(track(0).view_bias, std::sqrt(0.5f * (0.02f * 0.02f + 0.04f * 0.04f)), 2e-3f);
+  EXPECT_NEAR(track(0).model.view_sigma, 1.5 * track(0).view_bias, 1e-6);
+  EXPECT_EQ(track(1).view_bias, 0.f);
+  EXPECT_EQ(track(2).view_bias, 0.f);
+  const double t = track(0).model.t_ref;
+  EXPECT_GE(track(0).model.uncertainty(t), 2.0 * 1.5 * track(0).view_bias - 1e-6);
+  EXPECT_LT(track(1).model.uncertainty(t), track(0).model.uncertainty(t));
+  ObjectTracker::Parameters p;
+  p.view_bias_scale = -1.f;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+  p.view_bias_scale = NAN;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+}
+
 // The tracked point: a flat top seen well is followed by its centre (the head camera sees a
 // box's top whole, while the centroid of its seen cells leans toward the camera); a dome,
 // a top of a few grazing cells, or an object made by hand by its centroid.

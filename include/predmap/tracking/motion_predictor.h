@@ -40,7 +40,7 @@ struct MotionModel {
   enum class Physics {
     None,     ///< no prior (a free object, or a static one)
     Sliding,  ///< kinetic friction: metres per second squared
-    Rolling,  ///< rolling resistance: hundredths of a metre per second squared
+    Rolling,  ///< rolling resistance: tenths of a metre per second squared
   };
   Kind kind = Kind::None;
   Physics physics = Physics::None;
@@ -51,13 +51,17 @@ struct MotionModel {
   double A = 0.0, B = 0.0;  ///< s(tau) = A tau^2 + B tau along direction, tau = t - t_ref
   /// Decelerating motions rest from tau = stop_tau on (at the stopping point); +inf if not.
   double stop_tau = std::numeric_limits<double>::infinity();
-  double rms_along = 0.0;   ///< residual of the chosen fit along the direction, m
+  double rms_along = 0.0;   ///< residual of the chosen fit along the direction (static: >= noise_floor), m
   double rms_across = 0.0;  ///< spread of the positions across the direction, m
   int frames = 0;  ///< samples the fit used
   /// (X^T X)^-1 of the chosen fit's design (3x3 for the parabola; the top-left 2x2 block
   /// for the line, in the order (B, C)), for the prediction's standard error.
   Eigen::Matrix3d inv_normal = Eigen::Matrix3d::Zero();
   double sigma_along = 0.0;  ///< residual standard deviation (RSS / (n - parameters))^0.5
+  /// How far the tracked point may lie from the object's centre when only part of it is
+  /// seen (Track::view_bias, set by the tracker), m: a part of the uncertainty at every
+  /// horizon that no fit to the track can see.
+  double view_sigma = 0.0;
   double uncertainty_sigmas = 2.0;
 
   bool dynamic() const { return kind == Kind::Linear || kind == Kind::Parabolic; }
@@ -68,7 +72,8 @@ struct MotionModel {
   Eigen::Vector2f velocity(double t) const;
   /// Radius around predict(t) that holds the object's centre with about
   /// uncertainty_sigmas standard deviations: the fit's standard error of prediction at
-  /// that horizon combined with the spread across the direction.
+  /// that horizon (a static object's spread), the spread across the direction and
+  /// view_sigma, combined as independent errors.
   float uncertainty(double t) const;
   /// The stopping point, for decelerating motions (else the position at t_ref).
   Eigen::Vector2f stopPoint() const { return predict(t_ref + (std::isinf(stop_tau) ? 0.0 : stop_tau)); }
@@ -95,7 +100,7 @@ struct MotionModel {
 ///   ball) is ill-determined from a grid and would swamp the prediction.
 /// - A passive object (MotionClass::Sliding or Rolling) always decelerates: its quadratic
 ///   term gets a Gaussian prior, sliding (friction, metres per second squared) or rolling
-///   (a twentieth of one), whichever is more probable given the data (the marginal likelihood
+///   (a tenth of one), whichever is more probable given the data (the marginal likelihood
 ///   of the fitted quadratic term times shape_odds for the shape's guess), and the
 ///   parabola is the posterior's. A short track is then predicted to stop where such an
 ///   object would; a long one is ruled by its data (a flat-topped cart on wheels rolls).
@@ -126,11 +131,12 @@ public:
     /// Centroid noise assumed at the least, m (a grid's centroids are never exact).
     float noise_floor = 0.002f;
     /// Passive objects' deceleration priors, m/s^2 (mean and standard deviation): a box
-    /// sliding with kinetic friction mu = 0.1-0.6 (mu g = 1-6 m/s^2); a ball rolling on a
-    /// hard floor with a rolling-resistance coefficient of 0.001-0.01 (fig5's ball 0.003,
-    /// the random scenes' 0.005-0.02).
+    /// sliding with kinetic friction mu = 0.1-0.6 (mu g = 1-6 m/s^2); a ball rolling with
+    /// a rolling-resistance coefficient of 0.002-0.02 (hard floor to carpet: c g = 0.02-0.2
+    /// m/s^2; fig5's ball 0.003, the random scenes' 0.005-0.02), whose mean and spread the
+    /// rolling prior matches, so that a short track's predicted spread holds the truth.
     float sliding_deceleration = 3.f, sliding_sigma = 2.f;
-    float rolling_deceleration = 0.05f, rolling_sigma = 0.05f;
+    float rolling_deceleration = 0.1f, rolling_sigma = 0.06f;
     /// Prior odds of the shape's guess (MotionClass) against the other passive motion.
     float shape_odds = 10.f;
   };

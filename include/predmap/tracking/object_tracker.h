@@ -27,6 +27,12 @@ struct Track {
   /// How its motion is fitted: free if it ever rose above passive_max_height, else by
   /// the shape it showed in most detections (a flat top slides, a dome rolls).
   MotionClass motion_class = MotionClass::Free;
+  /// The RMS distance between the two estimates of its centre, its top's centre and its
+  /// cells' centroid, over its last f_max detections, m. They agree when the object is
+  /// seen whole and part when the camera sees only its near side (a ball's centroid leans
+  /// toward the camera by a quarter of its radius), so this is how far the tracked point
+  /// may be from the true centre; the motion model's uncertainty carries it (view_sigma).
+  float view_bias = 0.f;
 };
 
 /// Associates each frame's objects with the tracks of the previous frames.
@@ -58,6 +64,11 @@ public:
     /// A passive object whose top covers at least this share of its cells in most of its
     /// detections is flat-topped (MotionClass::Sliding), else round (Rolling).
     float flat_top_share = 0.55f;
+    /// The motion model's view_sigma is this many times the track's view_bias: the tracked
+    /// point of a partly seen object lies further from the true centre than the two
+    /// estimates lie apart (a ball's centroid 1.7 times as far, through the simulated
+    /// head camera: docs/results.md, "Calibrated uncertainty").
+    float view_bias_scale = 1.5f;
     int max_unseen = 5;         ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
     /// tree over where the tracks are looked for (radius where S = min_score) and the
@@ -93,7 +104,7 @@ public:
 private:
   void assignDense(const std::vector<Object>& objects);
   void assignGated(const std::vector<Object>& objects);
-  /// Updates a track's height, shape votes and motion class with its new detection.
+  /// Updates a track's height, shape votes, motion class and view bias with its new detection.
   void classify(Track& t, const Object& o) const;
   /// Appends a sample to a track's history and thins out its older part.
   void appendSample(TrackHistory& h, const TrackSample& sample) const;
