@@ -91,8 +91,8 @@ TEST(PredictionMaps, OncomingBallPredictedAlongItsPath) {
   std::cout << "\n";
   // The predicted centroid follows the true one. The ball decelerates slightly (rolling
   // resistance, 0.02 m/s^2): over one second of a 2 cm grid the centroids' steps swamp
-  // that (their own quadratic term points the other way), and the rolling prior (0.05 +-
-  // 0.05 m/s^2) only tempers it, so the prediction runs ahead by ~3.5 cm/s.
+  // that (their own quadratic term points the other way), and the rolling prior (0.06 +-
+  // 0.06 m/s^2) only tempers it, so the prediction runs ahead by ~3.5 cm/s.
   const auto& o = set->objects()[0];
   for (int k = 0; k <= 4; ++k) {
     const Eigen::Vector2f truth = sim.state(1, set->mapTime(k)).position.head<2>();

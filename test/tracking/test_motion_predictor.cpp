@@ -214,10 +214,10 @@ TEST(MotionPredictor, PassiveObjectsDecelerateWithTheirPrior) {
 }
 
 // Issue 16 item 2: balls seen for the paper's 0.3 s, rolling resistance 0.002-0.02 (hard
-// floor to carpet) and 0.3-1 m/s: the rolling prior's spread is the spread of the balls, so
-// the 2 sigma radius holds the true position about 95% of the time at 1, 2 and 5 s, and
-// still shrinks to centimetres a second on. The previous prior (0.05 +- 0.05 m/s^2, too
-// low and too narrow for this range) holds it for 80-85% here, 60-70% on the random scenes.
+// floor to carpet) and 0.3-1 m/s: the rolling prior spans the balls' decelerations, so the
+// 2 sigma radius holds the true position about 95% of the time at 1, 2 and 5 s, while it is
+// still under 10 cm at 1 s. The previous prior (0.05 +- 0.05 m/s^2, narrower than this
+// range) holds it for 80-85% here.
 TEST(MotionPredictor, ShortBallTracksAreCalibrated) {
   const double horizons[3] = {1.0, 2.0, 5.0};
   int inside[3] = {}, balls = 0;

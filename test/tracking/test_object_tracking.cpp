@@ -347,11 +347,12 @@ TEST(ObjectTracker, TheViewBiasWidensTheUncertainty) {
   }
   const auto track = [&](int i) { return tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[i])]; };
   EXPECT_NEAR(track(0).view_bias, std::sqrt(0.5f * (0.02f * 0.02f + 0.04f * 0.04f)), 2e-3f);
-  EXPECT_NEAR(track(0).model.view_sigma, 1.5 * track(0).view_bias, 1e-6);
+  const double scale = ObjectTracker::Parameters().view_bias_scale;
+  EXPECT_NEAR(track(0).model.view_sigma, scale * track(0).view_bias, 1e-6);
   EXPECT_EQ(track(1).view_bias, 0.f);
   EXPECT_EQ(track(2).view_bias, 0.f);
   const double t = track(0).model.t_ref;
-  EXPECT_GE(track(0).model.uncertainty(t), 2.0 * 1.5 * track(0).view_bias - 1e-6);
+  EXPECT_GE(track(0).model.uncertainty(t), 2.0 * scale * track(0).view_bias - 1e-6);
   EXPECT_LT(track(1).model.uncertainty(t), track(0).model.uncertainty(t));
   ObjectTracker::Parameters p;
   p.view_bias_scale = -1.f;

@@ -40,7 +40,7 @@ struct MotionModel {
   enum class Physics {
     None,     ///< no prior (a free object, or a static one)
     Sliding,  ///< kinetic friction: metres per second squared
-    Rolling,  ///< rolling resistance: tenths of a metre per second squared
+    Rolling,  ///< rolling resistance: hundredths of a metre per second squared
   };
   Kind kind = Kind::None;
   Physics physics = Physics::None;
@@ -100,7 +100,7 @@ struct MotionModel {
 ///   ball) is ill-determined from a grid and would swamp the prediction.
 /// - A passive object (MotionClass::Sliding or Rolling) always decelerates: its quadratic
 ///   term gets a Gaussian prior, sliding (friction, metres per second squared) or rolling
-///   (a tenth of one), whichever is more probable given the data (the marginal likelihood
+///   (a fiftieth of one), whichever is more probable given the data (the marginal likelihood
 ///   of the fitted quadratic term times shape_odds for the shape's guess), and the
 ///   parabola is the posterior's. A short track is then predicted to stop where such an
 ///   object would; a long one is ruled by its data (a flat-topped cart on wheels rolls).
@@ -132,11 +132,12 @@ public:
     float noise_floor = 0.002f;
     /// Passive objects' deceleration priors, m/s^2 (mean and standard deviation): a box
     /// sliding with kinetic friction mu = 0.1-0.6 (mu g = 1-6 m/s^2); a ball rolling with
-    /// a rolling-resistance coefficient of 0.002-0.02 (hard floor to carpet: c g = 0.02-0.2
-    /// m/s^2; fig5's ball 0.003, the random scenes' 0.005-0.02), whose mean and spread the
-    /// rolling prior matches, so that a short track's predicted spread holds the truth.
+    /// a rolling-resistance coefficient c of 0.002-0.02 (hard floor to carpet: c g =
+    /// 0.02-0.2 m/s^2; fig5's ball 0.003, the random scenes' 0.005-0.02). The rolling prior
+    /// is centred on that range's geometric middle (c = 0.0063) and reaches its top at
+    /// 2 sigma, so that a short track's predicted spread holds the truth (issue 16 item 2).
     float sliding_deceleration = 3.f, sliding_sigma = 2.f;
-    float rolling_deceleration = 0.1f, rolling_sigma = 0.06f;
+    float rolling_deceleration = 0.06f, rolling_sigma = 0.06f;
     /// Prior odds of the shape's guess (MotionClass) against the other passive motion.
     float shape_odds = 10.f;
   };

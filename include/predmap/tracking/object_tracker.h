@@ -66,9 +66,10 @@ public:
     float flat_top_share = 0.55f;
     /// The motion model's view_sigma is this many times the track's view_bias: the tracked
     /// point of a partly seen object lies further from the true centre than the two
-    /// estimates lie apart (a ball's centroid 1.7 times as far, through the simulated
-    /// head camera: docs/results.md, "Calibrated uncertainty").
-    float view_bias_scale = 1.5f;
+    /// estimates lie apart (a ball's centroid 1.7 times as far in the median, 2 times for
+    /// two thirds of the balls, through the simulated head camera: docs/results.md,
+    /// "Calibrated uncertainty").
+    float view_bias_scale = 2.f;
     int max_unseen = 5;         ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
     /// tree over where the tracks are looked for (radius where S = min_score) and the
