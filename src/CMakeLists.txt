@@ -17,6 +17,7 @@ add_library(predmap
   tracking/object_tracker.cpp
   prediction/edge_distance.cpp
   prediction/prediction_map_set.cpp
+  prediction/prediction_map_file.cpp
   prediction/prediction_map_builder.cpp
   pipeline/pipeline.cpp
   planning/footstep_planner.cpp

@@ -30,6 +30,7 @@ add_executable(predmap_tests
   real/test_real_segmentation.cpp
   prediction/test_edge_distance.cpp
   prediction/test_prediction_maps.cpp
+  prediction/test_prediction_map_file.cpp
   pipeline/test_pipeline.cpp
   planning/test_footstep_planner.cpp
 )

@@ -7,7 +7,9 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace predmap {
@@ -159,6 +161,36 @@ public:
 
   /// Bytes held by the set's layers and templates.
   std::size_t memoryBytes() const;
+
+  /// Saved prediction maps (src/prediction/prediction_map_file.cpp), so that a planner can
+  /// run on them later or elsewhere (`predmap_process --save-maps`, `predmap_plan --maps`).
+  /// Format version 1, little-endian, every field written one by one (no struct images):
+  ///
+  ///     "PREDMAPS" (8 bytes), u32 version = 1, u32 0x01020304 (byte order check)
+  ///     f64 t0, f64 dt, i32 maps, f32 inflation_radius
+  ///     f32 origin x, origin y, resolution; i32 rows, cols
+  ///     u64 objects, placements (= objects * maps), template cells
+  ///     the base layers, rows * cols each, in storage order: f32 height (NaN unknown),
+  ///       u32 label, u8 class, f32 edge distance, u64 occupancy bits
+  ///     per object: i32 track id, f32 centroid[3], f32 top, i32 window origin[2],
+  ///       i32 window rows, cols, u64 window offset, u64 first placement, and its motion
+  ///       model: u8 kind, u8 physics, f64 t_ref, since, f32 origin[2], direction[2],
+  ///       f64 A, B, stop_tau, rms_along, rms_across, i32 frames, f64 inv_normal[9]
+  ///       (column-major), f64 sigma_along, view_sigma, uncertainty_sigmas
+  ///     per placement: f32 position[2], i32 shift[2], f32 growth, growth_cells
+  ///     f32 template distances, then f32 template heights (template cells each)
+  ///     u64 FNV-1a hash of every byte before it
+  ///
+  /// A set saved and loaded answers every query bit for bit as the original. Throws
+  /// predmap::Error if the file cannot be written.
+  void save(const std::string& path) const;
+  void save(std::ostream& out) const;
+  /// Throws predmap::Error naming what is wrong: a missing, truncated or overlong file, a
+  /// wrong magic or version, a hash that does not match (corruption), or a field out of
+  /// range (a grid over GridGeometry's cell limit, counts that disagree, a template
+  /// outside its arrays).
+  static ConstPtr load(const std::string& path);
+  static ConstPtr load(std::istream& in, const std::string& name = "stream");
 
 private:
   friend class PredictionMapBuilder;
