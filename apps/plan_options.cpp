@@ -11,6 +11,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     const std::string a = args.next();
     if (a == "--scenario") o.scenario = args.value(a);
     else if (a == "--pcd") o.pcd = args.value(a);
+    else if (a == "--maps") o.maps = args.value(a);
     else if (a == "--poses") o.poses_file = args.value(a);
     else if (a == "--out") o.out = args.value(a);
     else if (a == "--seed") o.seed = static_cast<std::uint32_t>(args.integer(a, 0, 4294967295LL));
@@ -28,11 +29,13 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
       throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
     }
   }
-  if (o.scenario.empty() == o.pcd.empty()) throw predmap::Error("give one of --scenario and --pcd");
+  if (!o.scenario.empty() + !o.pcd.empty() + !o.maps.empty() != 1)
+    throw predmap::Error("give one of --scenario, --pcd and --maps");
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
   if (!o.poses_file.empty() && o.pcd.empty()) throw predmap::Error("--poses needs --pcd");
-  if (!o.scenario.empty() && (!o.mapping.load.empty() || !o.mapping.save.empty()))
-    throw predmap::Error("--global-map and --save-global-map need --pcd (a scenario is planned on top views)");
+  if (o.pcd.empty() && (!o.mapping.load.empty() || !o.mapping.save.empty()))
+    throw predmap::Error("--global-map and --save-global-map need --pcd (a scenario is planned on top views, "
+                         "saved maps as they are)");
   predmap::FootstepPlanner check(o.planner);  // validates the budget
   return o;
 }

@@ -11,7 +11,7 @@
 namespace predmap_apps {
 
 struct PlanOptions {
-  std::string scenario, pcd, out, poses_file;
+  std::string scenario, pcd, maps, out, poses_file;  // maps: --maps FILE
   std::uint32_t seed = 1;
   double observe = 1.0, fps = 30.0;
   bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted

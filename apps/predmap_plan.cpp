@@ -33,7 +33,7 @@ namespace {
 
 void printHelp(const char* argv0) {
   std::printf(
-      "Usage: %s (--scenario NAME [--seed S] | --pcd DIR [--fps F]) --out DIR [options]\n"
+      "Usage: %s (--scenario NAME [--seed S] | --pcd DIR [--fps F] | --maps FILE) --out DIR [options]\n"
       "Observes a scene with the pipeline, plans a footstep path over the last cycle's\n"
       "prediction maps, prints it, and writes DIR/plan.json and DIR/plan.png.\n\n"
       "  --scenario NAME    a simulator scenario (fig5, gap, oncoming, crossing, random), seen\n"
@@ -46,6 +46,9 @@ void printHelp(const char* argv0) {
       "                     predmap_sim writes poses.txt); overrides --fps and the VIEWPOINTs\n"
       "                     an unreadable file is skipped with a message and counted\n"
       "  --stop-on-bad-frame  stop at the first unreadable file instead (exit 2)\n"
+      "  --maps FILE        prediction maps saved by predmap_process --save-maps\n"
+      "                     (frame_NNNN/maps.bin): plans on them as they are, from the\n"
+      "                     robot's feet at --start (taken as given, as with --pcd)\n"
       "  --global-map FILE, --save-global-map FILE, --no-online-map, --map-every N\n"
       "                     with --pcd: the global map, as in predmap_process\n"
       "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0); with\n"
@@ -163,6 +166,8 @@ int main(int argc, char** argv) {
     if (!o.scenario.empty()) {
       sc = sim::scenarioByName(o.scenario, o.seed);
       set = observeScenario(sc, o.observe);
+    } else if (!o.maps.empty()) {
+      set = PredictionMapSet::load(o.maps);
     } else {
       set = observePcds(o);
     }

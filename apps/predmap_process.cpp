@@ -36,7 +36,8 @@ Eigen::Isometry3f framePose(const Options& o, std::size_t i, const pcl::PointClo
   return pose;
 }
 
-void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::PredictionMapSet& set) {
+void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::PredictionMapSet& set,
+                bool save_maps) {
   using predmap_apps::writeAtomically;
   fs::create_directories(dir);
   const auto file = [&](const char* name) { return (dir / name).string(); };
@@ -53,6 +54,7 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::
   png("classes.png", predmap::renderClasses(p.segmentation().classes));
   png("edges.png", predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(), std::max(set.inflationRadius(), 1e-3f)));
   png("predictions.png", predmap::renderPredictions(set));
+  if (save_maps) writeAtomically(file("maps.bin"), [&](const std::string& tmp) { set.save(tmp); });
 }
 
 void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
@@ -151,7 +153,7 @@ int run(const Options& o) {
       }
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04zu", i);
-      writeFrame(fs::path(o.out) / name, pipeline, *set);
+      writeFrame(fs::path(o.out) / name, pipeline, *set, o.save_maps);
       summary.addFrame(i, o.files[i], stamp, pipeline, *set);
       std::cerr << progress << pipeline.heights().countKnown() << " known cells, "
                 << pipeline.segmentation().segments.size() << " segments, " << pipeline.objects().size()

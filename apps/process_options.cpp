@@ -59,6 +59,9 @@ void printProcessHelp(const char* argv0) {
       "Input errors:\n"
       "  --stop-on-bad-frame    stop at the first unreadable frame (default: skip it, say why\n"
       "                         on stderr, and list it under \"skipped\" in summary.json)\n"
+      "Output:\n"
+      "  --save-maps            also write each frame's prediction maps, frame_NNNN/maps.bin\n"
+      "                         (PredictionMapSet::save; predmap_plan --maps plans on them)\n"
       "  -h, --help             this text\n\n"
       "Writes per frame DIR/frame_NNNN/:\n"
       "  grid.pcd         organized PointXYZL: x, y the cell centre, z the height (NaN\n"
@@ -70,6 +73,7 @@ void printProcessHelp(const char* argv0) {
       "  classes.png      planar green, non-planar red, unknown black\n"
       "  edges.png        the classes darkened towards segment edges (inflation radius)\n"
       "  predictions.png  predicted footprints over the horizon: red now to blue at the end\n"
+      "  maps.bin         with --save-maps: the prediction maps (docs/usage.md, \"Saved maps\")\n"
       "and DIR/summary.json: \"complete\", every frame's stage times (ms), the skipped frames\n"
       "with the reason, and \"error\" if the run failed. Every file is written under a\n"
       "temporary name and renamed, so none is ever left half-written. Progress goes to stderr.\n"
@@ -191,6 +195,8 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
       o.level = true;
     } else if (a == "--stop-on-bad-frame") {
       o.stop_on_bad_frame = true;
+    } else if (a == "--save-maps") {
+      o.save_maps = true;
     } else if (a == "--no-median") {
       c.median_filter = false;
     } else if (!a.empty() && a[0] == '-') {

@@ -22,6 +22,7 @@ struct Options {
   std::string out;
   bool has_pose = false, level = false;
   bool stop_on_bad_frame = false;  // else a bad frame is skipped and counted
+  bool save_maps = false;          // --save-maps: frame_NNNN/maps.bin
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   std::vector<StampedPose> poses;  // from --poses, one per file
   double fps = 30.0;

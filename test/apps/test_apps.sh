@@ -115,6 +115,16 @@ if [ -n "$plan" ]; then
   expect_exit 2 "predmap_plan --poses with the wrong count" "$plan" --pcd "$pcd" --poses "$work/seq/poses.txt" --out "$work/plan9"
   check 'grep -q "has 2 poses for 18 PCD files" "$work/out.txt"' "the error names both counts"
   check '[ -s "$work/plan6.bt" ]' "predmap_plan saves the map it extended"
+  # Saved prediction maps: the plan on them is the plan on the recording itself.
+  expect_exit 0 "predmap_process --save-maps" "$process" "$pcd" --poses "$pcd/poses.txt" --out "$work/saved" --save-maps
+  check '[ -s "$work/saved/frame_0000/maps.bin" ] && [ -s "$work/saved/frame_0017/maps.bin" ]' "maps.bin written per frame"
+  expect_exit 0 "predmap_plan --maps" "$plan" --maps "$work/saved/frame_0017/maps.bin" --out "$work/plan10"
+  check 'diff <(sed -n "/footsteps/,\$p" "$work/plan8/plan.json") <(sed -n "/footsteps/,\$p" "$work/plan10/plan.json")' "the same footsteps as planned from the recording"
+  head -c 5000 "$work/saved/frame_0017/maps.bin" > "$work/cut.bin"
+  expect_exit 2 "predmap_plan --maps on a truncated file" "$plan" --maps "$work/cut.bin" --out "$work/plan11"
+  check 'grep -q "cut.bin.*hash does not match" "$work/out.txt"' "the error names the file and the damage"
+  expect_exit 2 "predmap_plan --maps with --pcd" "$plan" --maps "$work/cut.bin" --pcd "$pcd" --out "$work/plan12"
+  expect_exit 2 "predmap_plan --maps with --global-map" "$plan" --maps "$work/cut.bin" --global-map "$work/map1.bt" --out "$work/plan13"
   # The docs/usage.md examples of predmap_plan, exactly as written there (run from the root).
   root=$(cd "$pcd/../.." && pwd)
   plan_abs=$(cd "$(dirname "$plan")" && pwd)/$(basename "$plan")
