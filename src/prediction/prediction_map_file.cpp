@@ -48,6 +48,7 @@ public:
   template <typename T>
   void putArray(const T* v, std::size_t n) {
     static_assert(std::is_arithmetic_v<T> || std::is_enum_v<T>, "plain values only");
+    if (n == 0) return;
     buf_.append(reinterpret_cast<const char*>(v), n * sizeof(T));
   }
   std::string& buffer() { return buf_; }
@@ -69,6 +70,7 @@ public:
   }
   template <typename T>
   void getArray(T* v, std::size_t n, const char* what) {
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
     if (n > (data_.size() - pos_) / sizeof(T)) fail(what, n * sizeof(T));
     std::memcpy(static_cast<void*>(v), data_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);

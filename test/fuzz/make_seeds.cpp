@@ -1,7 +1,9 @@
 // Writes the fuzzers' seed corpora: small PCD files in each encoding cut from a bundled
-// frame, grids for the pipeline target, and argument vectors for the options target.
-// Usage: predmap_fuzz_seeds FRAME.pcd OUT_DIR  (writes OUT_DIR/{pcd,pipeline,options}/)
+// frame, grids for the pipeline target, argument vectors for the options target, and
+// small saved prediction map sets for the prediction_maps target.
+// Usage: predmap_fuzz_seeds FRAME.pcd OUT_DIR  (writes OUT_DIR/{pcd,pipeline,options,maps}/)
 #include <predmap/io/pcd_file.h>
+#include <predmap/pipeline/pipeline.h>
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
@@ -70,6 +72,29 @@ void optionSeeds(const fs::path& dir) {
   }
 }
 
+// 16 x 16 grids of floor with a box that slides (a dynamic object: templates and
+// placements) or stands (none), saved after a few frames.
+void mapSeeds(const fs::path& dir) {
+  for (int moving = 0; moving < 2; ++moving) {
+    predmap::PipelineConfig config;
+    config.grid = predmap::GridGeometry(predmap::Position(0.f, 0.f), 0.05f, 16, 16);  // under -max_len
+    config.prediction.maps = 2;  // and small templates: the seeds stay under -max_len
+    config.prediction.max_growth = 0.05f;
+    config.prediction.inflation_radius = 0.05f;
+    predmap::Pipeline pipeline(config);
+    predmap::PredictionMapSet::ConstPtr set;
+    for (int f = 0; f < 12; ++f) {
+      predmap::HeightGrid g(config.grid, 0.f);
+      const int shift = moving ? f / 2 : 0;
+      for (int r = 5; r < 10; ++r)
+        for (int c = 2 + shift; c < 7 + shift; ++c) g(r, c) = 0.2f;
+      set = pipeline.update(g, f / 30.0);
+    }
+    std::ofstream out(dir / ("maps" + std::to_string(moving) + ".bin"), std::ios::binary);
+    set->save(out);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,7 +103,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out(argv[2]);
-  for (const char* sub : {"pcd", "pipeline", "options"}) fs::create_directories(out / sub);
+  for (const char* sub : {"pcd", "pipeline", "options", "maps"}) fs::create_directories(out / sub);
   try {
     pcdSeeds(argv[1], out / "pcd");
   } catch (const std::exception& e) {
@@ -87,5 +112,11 @@ int main(int argc, char** argv) {
   }
   pipelineSeeds(out / "pipeline");
   optionSeeds(out / "options");
+  try {
+    mapSeeds(out / "maps");
+  } catch (const std::exception& e) {
+    std::cerr << "predmap_fuzz_seeds: " << e.what() << "\n";
+    return 2;
+  }
   return 0;
 }

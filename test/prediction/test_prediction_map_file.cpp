@@ -16,15 +16,15 @@ using namespace predmap;
 
 namespace {
 
-// fig5 after 0.3 s: three moving objects, 21 maps.
-PredictionMapSet::ConstPtr fig5Set() {
+// fig5 after `frames` frames (10: 0.3 s, three moving objects; 1: none yet), 21 maps.
+PredictionMapSet::ConstPtr fig5Set(int frames = 10) {
   const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig c;
   c.grid = sc.grid;
   Pipeline pipeline(c);
   const sim::Simulation sim(sc.scene);
   PredictionMapSet::ConstPtr set;
-  for (int f = 0; f <= 9; ++f) set = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  for (int f = 0; f < frames; ++f) set = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
   return set;
 }
 
@@ -110,6 +110,11 @@ TEST(PredictionMapFile, SavesAndLoadsFiles) {
   EXPECT_THROW(PredictionMapSet::load((dir / "missing.bin").string()), Error);
   EXPECT_THROW(set->save((dir / "no_such_dir" / "maps.bin").string()), Error);
   EXPECT_THROW(PredictionMapSet::load(dir.string()), Error) << "a directory";
+  // A set without dynamic objects (no templates, no placements) round-trips too.
+  const auto still = fig5Set(1);
+  ASSERT_TRUE(still->objects().empty());
+  still->save(path);
+  EXPECT_EQ(saved(*PredictionMapSet::load(path)), saved(*still));
   std::filesystem::remove_all(dir);
 }
 

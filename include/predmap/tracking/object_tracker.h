@@ -30,7 +30,7 @@ struct Track {
   /// The RMS distance between the two estimates of its centre, its top's centre and its
   /// cells' centroid, over its last f_max detections, m. They agree when the object is
   /// seen whole and part when the camera sees only its near side (a ball's centroid leans
-  /// toward the camera by a quarter of its radius), so this is how far the tracked point
+  /// toward the camera by about a third of its radius), so this is how far the tracked point
   /// may be from the true centre; the motion model's uncertainty carries it (view_sigma).
   float view_bias = 0.f;
 };
