@@ -3,6 +3,7 @@
 // bounds-checked, so that a truncated or corrupt file is an error naming the offset, never
 // a read past the end or an allocation sized by a corrupt count.
 #include <predmap/common/error.h>
+#include <predmap/common/fnv1a.h>
 #include <predmap/prediction/prediction_map_set.h>
 
 #include <cmath>
@@ -28,14 +29,7 @@ constexpr char kMagic[8] = {'P', 'R', 'E', 'D', 'M', 'A', 'P', 'S'};
 constexpr std::uint32_t kVersion = 1;
 constexpr std::uint32_t kByteOrder = 0x01020304u;
 
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+using detail::fnv1a;
 
 class Writer {
 public:

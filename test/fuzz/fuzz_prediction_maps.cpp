@@ -3,6 +3,7 @@
 // hash, which random bytes never match; the target rewrites it over the input first, so
 // that the fuzzer reaches the range checks behind it. Only predmap::Error may come out.
 #include <predmap/common/error.h>
+#include <predmap/common/fnv1a.h>
 #include <predmap/prediction/prediction_map_set.h>
 
 #include <cstddef>
@@ -14,8 +15,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::string bytes(reinterpret_cast<const char*>(data), size);
   if (bytes.size() >= 8) {  // the format's FNV-1a hash of everything before it
-    std::uint64_t h = 14695981039346656037ull;
-    for (std::size_t i = 0; i + 8 < bytes.size(); ++i) h = (h ^ static_cast<unsigned char>(bytes[i])) * 1099511628211ull;
+    const std::uint64_t h = predmap::detail::fnv1a(bytes.data(), bytes.size() - 8);
     std::memcpy(&bytes[bytes.size() - 8], &h, 8);
   }
   predmap::PredictionMapSet::ConstPtr set;

@@ -1,6 +1,7 @@
 // PredictionMapSet::save / load: a saved set answers every query bit for bit as the
 // original, and every kind of damaged file is a clear error, never a crash.
 #include <predmap/common/error.h>
+#include <predmap/common/fnv1a.h>
 #include <predmap/pipeline/pipeline.h>
 #include <predmap/sim/scenarios.h>
 #include <predmap/sim/simulation.h>
@@ -48,11 +49,7 @@ bool sameBits(const GridLayer<T>& a, const GridLayer<T>& b) {
 // The FNV-1a hash the format ends with, recomputed after an edit (to test the range checks
 // behind it).
 void rehash(std::string& b) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (std::size_t i = 0; i + 8 < b.size(); ++i) {
-    h ^= static_cast<unsigned char>(b[i]);
-    h *= 1099511628211ull;
-  }
+  const std::uint64_t h = detail::fnv1a(b.data(), b.size() - 8);
   std::memcpy(&b[b.size() - 8], &h, 8);
 }
 
