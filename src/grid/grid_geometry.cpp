@@ -11,6 +11,8 @@ GridGeometry::GridGeometry(const Position& origin, float resolution, int rows, i
   if (!std::isfinite(origin.y())) detail::throwInvalid(where, "origin.y", origin.y(), "is not finite");
   if (!(resolution > 0.f) || !std::isfinite(resolution))
     detail::throwInvalid(where, "resolution", resolution, "must be finite and > 0");
+  if (resolution < kMinResolution || resolution > kMaxResolution)
+    detail::throwInvalid(where, "resolution", resolution, "must be in [0.0001, 1000] m");
   if (rows <= 0) detail::throwInvalid(where, "rows", rows, "must be > 0");
   if (cols <= 0) detail::throwInvalid(where, "cols", cols, "must be > 0");
   if (max_cells <= 0) detail::throwInvalid(where, "max_cells", max_cells, "must be > 0");

@@ -421,8 +421,10 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
     const float d = heuristic_[g.offset(i)];
     return std::isinf(d) ? d : std::max(0.f, d / kOctileExcess - slack) / reach;
   };
-  const int step_cap =
-      predict ? static_cast<int>(std::ceil((maps.horizon() - start_time) / params_.step_duration)) + 1 : 0;
+  // Steps beyond the horizon all see the last map; the cap (kept in the key's 11 bits, and
+  // computed in double so that a start long before the maps cannot overflow it) merges them.
+  const double steps_to_horizon = std::ceil((maps.horizon() - start_time) / params_.step_duration) + 1.0;
+  const int step_cap = predict ? static_cast<int>(std::clamp(steps_to_horizon, 0.0, 2047.0)) : 0;
   const auto key = [&](const Node& n) {
     // Position bins of kStateCell (coarser than the map: footholds 1-2 cm apart are the
     // same choice to the search, and the state space shrinks by the square).

@@ -11,8 +11,8 @@ void PredictionMapBuilder::setParameters(const Parameters& p) {
   const char* w = "PredictionMapBuilder";
   if (p.maps < 0 || p.maps >= PredictionMapSet::kMaxMaps)
     detail::throwInvalid(w, "maps", p.maps, "must be in [0, 63] (one occupancy bit per map)");
-  if (!(p.time_step > 0.0) || !std::isfinite(p.time_step))
-    detail::throwInvalid(w, "time_step", p.time_step, "must be finite and > 0");
+  if (!(p.time_step >= PredictionMapSet::kMinTimeStep) || !(p.time_step <= PredictionMapSet::kMaxTimeStep))
+    detail::throwInvalid(w, "time_step", p.time_step, "must be in [0.001, 60] s");
   if (!(p.inflation_radius >= 0.f) || !std::isfinite(p.inflation_radius) || p.inflation_radius > 10.f)
     detail::throwInvalid(w, "inflation_radius", p.inflation_radius, "must be in [0, 10] m");
   if (!(p.uncertainty_scale >= 0.f) || !std::isfinite(p.uncertainty_scale))

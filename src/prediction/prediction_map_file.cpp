@@ -201,7 +201,8 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
   set->maps_ = r.get<std::int32_t>("maps");
   set->inflation_radius_ = r.get<float>("inflation radius");
   if (!std::isfinite(set->t0_)) r.error("t0 is not finite");
-  if (!(set->dt_ > 0.0) || !std::isfinite(set->dt_)) r.error("dt " + std::to_string(set->dt_) + " is not > 0");
+  if (!(set->dt_ >= kMinTimeStep) || !(set->dt_ <= kMaxTimeStep))
+    r.error("dt " + std::to_string(set->dt_) + " s is outside [0.001, 60] s");
   if (set->maps_ < 1 || set->maps_ > kMaxMaps)
     r.error("maps " + std::to_string(set->maps_) + " is outside [1, " + std::to_string(kMaxMaps) + "]");
   if (!(set->inflation_radius_ >= 0.f) || !std::isfinite(set->inflation_radius_))

@@ -19,7 +19,9 @@ PredictionMapSet::MapIndex PredictionMapSet::mapIndex(double t) const {
     m.beyond_horizon = true;
     return m;
   }
-  m.index = std::min(static_cast<int>(std::floor(x + 0.5)), last);
+  // Compared as a double before the cast: with a tiny time step x can exceed any int.
+  const double nearest = std::floor(x + 0.5);
+  m.index = nearest >= last ? last : static_cast<int>(nearest);
   return m;
 }
 
@@ -153,8 +155,11 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
     clip(ay.x(), ay.y(), hw);
     if (!(x_lo <= x_hi)) continue;
     const float fx = foot.centre.x() - g.origin().x();
-    const int c0 = std::max(ilo.y(), static_cast<int>(std::ceil((fx + x_lo) / res - 0.5f)));
-    const int c1 = std::min(ihi.y(), static_cast<int>(std::floor((fx + x_hi) / res - 0.5f)));
+    // Clamped to the box's columns as floats first: a near-axis edge's interval can be far
+    // wider than any int.
+    const float col_lo = static_cast<float>(ilo.y()), col_hi = static_cast<float>(ihi.y());
+    const int c0 = static_cast<int>(std::clamp(std::ceil((fx + x_lo) / res - 0.5f), col_lo, col_hi + 1.f));
+    const int c1 = static_cast<int>(std::clamp(std::floor((fx + x_hi) / res - 0.5f), col_lo - 1.f, col_hi));
     for (int c = c0; c <= c1; ++c) test(Index(r, c));
   }
   if (count == 0) {  // a foot smaller than a cell: its centre cell decides

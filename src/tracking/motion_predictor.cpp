@@ -275,7 +275,9 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   const Eigen::Vector2d b2 = b3.tail<2>();
   const Eigen::Vector2d lin = newtonLeastSquares<2>(H2, b2, ss, inv2, rss2);
   double noise3 = count > 3 ? rss3 / (count - 3) : 0.0;
-  if (cls != MotionClass::Free && par.allFinite()) {
+  // (A track spanning absurd stamps can overflow the sums: such a fit gets no prior and
+  // falls back to the line below.)
+  if (cls != MotionClass::Free && par.allFinite() && std::isfinite(noise3 * inv3(0, 0))) {
     noise3 = std::max(noise3, double(params_.noise_floor) * params_.noise_floor);
     passivePrior(H3, b3, ss, noise3,
                  cls == MotionClass::Sliding ? MotionModel::Physics::Sliding : MotionModel::Physics::Rolling, par,
@@ -336,7 +338,7 @@ void MotionPredictor::passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vecto
   const Prior priors[2] = {
       {MotionModel::Physics::Sliding, -0.5 * params_.sliding_deceleration, 0.5 * params_.sliding_sigma},
       {MotionModel::Physics::Rolling, -0.5 * params_.rolling_deceleration, 0.5 * params_.rolling_sigma}};
-  const Prior* best = nullptr;
+  const Prior* best = &priors[guess == MotionModel::Physics::Rolling ? 1 : 0];
   double best_ll = -std::numeric_limits<double>::infinity();
   for (const Prior& p : priors) {
     const double var = v + p.sigma * p.sigma;

@@ -1,7 +1,8 @@
 #pragma once
-// The paper's noise-robustness protocol (its section VI): the fig5 scene as true height
-// grids with added Gaussian height noise, through the 3x3 median, normals and
-// segmentation. Shared by the unit test (few maps) and predmap_eval_noise (10 000 maps).
+// The paper's noise-robustness protocol (its section VI): the fig5 scene (or any
+// scenario's, e.g. the random scenes) as true height grids with added Gaussian height
+// noise, through the 3x3 median, normals and segmentation. Shared by the unit test (few
+// maps) and predmap_eval_noise (10 000 maps).
 //
 // A map is robustly segmented when
 //  - the floor is one planar segment: the segment holding most of the floor cells that
@@ -29,9 +30,10 @@ namespace predmap_eval {
 class NoiseRobustness {
 public:
   explicit NoiseRobustness(const predmap::PlanarSegmentation::Parameters& params = {})
-      : scenario_(predmap::sim::fig5Scenario()),
-        truth_(predmap::sim::renderTopView(scenario_.scene, scenario_.grid)),
-        segmentation_(params) {
+      : NoiseRobustness(predmap::sim::fig5Scenario(), params) {}
+  /// The same protocol on another scenario's scene at time 0 (random scenes: issue 16).
+  NoiseRobustness(const predmap::sim::Scenario& scenario, const predmap::PlanarSegmentation::Parameters& params)
+      : scenario_(scenario), truth_(predmap::sim::renderTopView(scenario_.scene, scenario_.grid)), segmentation_(params) {
     const auto& g = scenario_.grid;
     for (int r = 0; r < g.rows(); ++r)
       for (int c = 0; c < g.cols(); ++c) {

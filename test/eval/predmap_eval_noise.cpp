@@ -1,7 +1,9 @@
 // predmap_eval_noise: the paper's noise-robustness protocol over many maps.
-// Usage: predmap_eval_noise [MAPS] [SIGMA_CM ...] [name=value ...]
-//   (default 10000 maps, 1.0 to 3.0 cm; name=value sets a PlanarSegmentation parameter:
-//    seed, grow, slope (degrees), deviation (m), min_cells, attach (m))
+// Usage: predmap_eval_noise [MAPS] [SIGMA_CM ...] [--random] [name=value ...]
+//   (default 10000 maps, 1.0 to 3.0 cm; --random: map k is random scene k (its own
+//    objects, boxes and cylinders from 0.16 m across) instead of fig5 with noise seed k;
+//    name=value sets a PlanarSegmentation parameter: seed, grow, slope (degrees),
+//    deviation (m), min_cells, attach (m); PREDMAP_EVAL_VERBOSE=1 prints every failure)
 // Prints, per sigma, how many maps were robustly segmented and the first failure reasons.
 #include "noise_robustness.h"
 
@@ -15,7 +17,12 @@ int main(int argc, char** argv) {
   const int maps = argc > 1 ? std::atoi(argv[1]) : 10000;
   std::vector<float> sigmas;
   predmap::PlanarSegmentation::Parameters p;
+  bool random = false;
   for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--random") == 0) {
+      random = true;
+      continue;
+    }
     const char* eq = std::strchr(argv[i], '=');
     if (!eq) {
       sigmas.push_back(static_cast<float>(std::atof(argv[i])));
@@ -39,17 +46,28 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "predmap_eval_noise: MAPS = %d must be > 0\n", maps);
     return 2;
   }
-  predmap_eval::NoiseRobustness eval(p);
+  const bool verbose = std::getenv("PREDMAP_EVAL_VERBOSE") != nullptr;
+  predmap_eval::NoiseRobustness fig5(p);
   std::printf("sigma_cm robust maps share failures\n");
   for (const float s : sigmas) {
     int ok = 0;
     std::map<std::string, int> reasons;
     for (int k = 0; k < maps; ++k) {
+      const auto seed = static_cast<std::uint32_t>(k) + 1u;
       std::string why;
-      if (eval.robust(s * 0.01f, static_cast<std::uint32_t>(k) + 1u, &why))
+      bool robust;
+      if (random) {
+        predmap_eval::NoiseRobustness scene(predmap::sim::randomScenario(seed), p);
+        robust = scene.robust(s * 0.01f, seed, &why);
+      } else {
+        robust = fig5.robust(s * 0.01f, seed, &why);
+      }
+      if (robust) {
         ++ok;
-      else
+      } else {
         ++reasons[why];
+        if (verbose) std::printf("  sigma %.2f map %u: %s\n", s, seed, why.c_str());
+      }
     }
     std::printf("%.2f %d %d %.4f", s, ok, maps, static_cast<double>(ok) / maps);
     for (const auto& [why, n] : reasons) std::printf(" [%s: %d]", why.c_str(), n);

@@ -149,6 +149,18 @@ TEST(PredictionMapFile, DamagedFilesAreClearErrors) {
   std::memcpy(&b[32], &maps, 4);  // after magic, version, byte order, t0, dt
   rehash(b);
   EXPECT_NE(message(b).find("maps 999"), std::string::npos) << message(b);
+  // Found by the fuzzer: a tiny time step or cell size overflowed the map and column
+  // indices of every query.
+  b = bytes;
+  const double dt = 1e-300;
+  std::memcpy(&b[24], &dt, 8);  // after t0
+  rehash(b);
+  EXPECT_NE(message(b).find("outside [0.001, 60] s"), std::string::npos) << message(b);
+  b = bytes;
+  const float res = 1e-30f;
+  std::memcpy(&b[48], &res, 4);  // after origin x/y
+  rehash(b);
+  EXPECT_NE(message(b).find("resolution"), std::string::npos) << message(b);
   b = bytes;
   const std::int32_t rows = 1 << 30;
   std::memcpy(&b[52], &rows, 4);  // after maps, inflation, origin x/y, resolution

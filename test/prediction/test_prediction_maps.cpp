@@ -239,6 +239,8 @@ TEST(PredictionMapBuilder, RejectsBadParametersAndInputs) {
   p = {};
   p.time_step = 0.0;
   EXPECT_THROW(PredictionMapBuilder{p}, Error);
+  p.time_step = 1e-9;  // a unit mistake (and map indices beyond any int)
+  EXPECT_THROW(PredictionMapBuilder{p}, Error);
   p = {};
   p.uncertainty_scale = NAN;
   EXPECT_THROW(PredictionMapBuilder{p}, Error);

@@ -319,4 +319,18 @@ TEST(MotionPredictor, BadStampsAndValuesAreErrors) {
   EXPECT_THROW(MotionPredictor bad(p), Error);
 }
 
+// Found by the pipeline fuzzer: stamps far apart overflow the fit's sums (tau^2). Such a
+// track gets no passive prior (its likelihood is NaN) and a finite model or the line.
+TEST(MotionPredictor, AbsurdStampsGiveAFiniteModel) {
+  for (const double step : {1e100, 1e160, 1e200}) {
+    TrackHistory h;
+    for (int k = 0; k < 12; ++k) h.push_back({k * step, {0.1f * k, 0.01f * (k % 3)}});
+    for (const MotionClass cls : {MotionClass::Free, MotionClass::Sliding, MotionClass::Rolling}) {
+      MotionModel m;
+      MotionPredictor().fit(h, m, cls);
+      EXPECT_TRUE(m.predict(h.back().stamp).allFinite()) << step;
+    }
+  }
+}
+
 }  // namespace

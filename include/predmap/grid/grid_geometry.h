@@ -20,11 +20,16 @@ public:
   /// Default limit on rows * cols (4096 x 4096 cells, 64 MiB per float layer).
   static constexpr std::int64_t kDefaultMaxCells = 4096LL * 4096LL;
 
+  /// Cell sizes outside [kMinResolution, kMaxResolution] m are unit mistakes (a grid of
+  /// 0.01 mm or 1 km cells); the bound also keeps every cell index of a point in range.
+  static constexpr float kMinResolution = 1e-4f;
+  static constexpr float kMaxResolution = 1e3f;
+
   /// An empty 0 x 0 geometry; only useful as a placeholder to assign to.
   GridGeometry() = default;
 
-  /// A fixed window. Throws predmap::Error for a non-finite origin, resolution <= 0 or
-  /// non-finite, rows or cols <= 0, or rows * cols above max_cells.
+  /// A fixed window. Throws predmap::Error for a non-finite origin, a resolution outside
+  /// [kMinResolution, kMaxResolution], rows or cols <= 0, or rows * cols above max_cells.
   GridGeometry(const Position& origin, float resolution, int rows, int cols,
                std::int64_t max_cells = kDefaultMaxCells);
 

@@ -41,6 +41,10 @@ public:
   static constexpr std::uint32_t kFilledLabel = 0xfffffffeu;
   /// The occupancy bitmask has one bit per map.
   static constexpr int kMaxMaps = 64;
+  /// The time step between maps is bounded (s): below a millisecond or above a minute it
+  /// is a unit mistake, and the bound keeps every map index and step count in range.
+  static constexpr double kMinTimeStep = 1e-3;
+  static constexpr double kMaxTimeStep = 60.0;
 
   /// A dynamic object with its predictions.
   struct PredictedObject {
