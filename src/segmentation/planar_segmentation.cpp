@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace predmap {
 
@@ -67,6 +68,14 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
     detail::throwInvalid("PlanarSegmentation", "min_planar_cells", p.min_planar_cells, "must be >= 1");
   if (!(p.attach_tolerance >= 0.f) || !std::isfinite(p.attach_tolerance))
     detail::throwInvalid("PlanarSegmentation", "attach_tolerance", p.attach_tolerance, "must be >= 0");
+  if (p.min_plateau_cells < 0)
+    detail::throwInvalid("PlanarSegmentation", "min_plateau_cells", p.min_plateau_cells, "must be >= 0");
+  if (!(p.plateau_step > 0.f) || !std::isfinite(p.plateau_step))
+    detail::throwInvalid("PlanarSegmentation", "plateau_step", p.plateau_step, "must be finite and > 0");
+  if (!(p.plateau_reach >= 0.f) || !(p.plateau_reach <= 1.f))
+    detail::throwInvalid("PlanarSegmentation", "plateau_reach", p.plateau_reach, "must be in [0, 1] m");
+  if (!(p.plateau_rim_share > 0.f) || !(p.plateau_rim_share <= 1.f))
+    detail::throwInvalid("PlanarSegmentation", "plateau_rim_share", p.plateau_rim_share, "must be in (0, 1]");
   params_ = p;
   cos_seed_ = std::cos(p.seed_angle_deg * kDegToRad);
   cos_grow_ = std::cos(p.grow_angle_deg * kDegToRad);
@@ -108,6 +117,15 @@ void rowFlags(const float* __restrict h, const float* __restrict nx, const float
                                      (right >= cos_seed) * kSeedRight);
   }
 }
+// How many of a row's cells labelled id lie more than above over z + dz c (an integer
+// count, so that the loop vectorizes; a float max would not, for NaN's sake).
+PREDMAP_SIMD_CLONES
+int raisedInRow(const float* __restrict h, const std::uint32_t* __restrict label, std::uint32_t id, float z,
+                float dz, float above, int n) {
+  int count = 0;
+  for (int c = 0; c < n; ++c) count += (label[c] == id) & (h[c] - (z + dz * static_cast<float>(c)) > above);
+  return count;
+}
 }  // namespace
 
 void PlanarSegmentation::computeFlags(const HeightGrid& grid, const NormalGrid& n) {
@@ -126,19 +144,18 @@ void PlanarSegmentation::computeFlags(const HeightGrid& grid, const NormalGrid& 
   }
 }
 
-bool PlanarSegmentation::isSeed(int rows, int cols, int r, int c) const {
+bool PlanarSegmentation::isSeed(int rows, int cols, int r, int c, bool relaxed) const {
   if (r == 0 || c == 0 || r + 1 >= rows || c + 1 >= cols) return false;
   const std::uint8_t* f = flags_.data();
   const std::size_t i = static_cast<std::size_t>(r) * cols + c;
-  return (f[i] & kEligible) && (f[i] & kSeedRight) && (f[i - 1] & kSeedRight) &&
-         (f[i] & kSeedDown) && (f[i - cols] & kSeedDown);
+  const std::uint8_t right = relaxed ? kGrowRight : kSeedRight, down = relaxed ? kGrowDown : kSeedDown;
+  return (f[i] & kEligible) && (f[i] & right) && (f[i - 1] & right) && (f[i] & down) && (f[i - cols] & down);
 }
 
 void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, bool planar,
                                        SegmentationResult& out) const {
   const GridGeometry& g = grid.geometry();
   const float res = g.resolution();
-  seg.cell_count = static_cast<std::uint32_t>(cursor_ - seg.first_cell);
   // The plane-fit sums, in one tight pass over the segment's cells (kept out of the
   // breadth-first search, where they would not stay in registers).
   PlaneSums s;
@@ -168,10 +185,172 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
                                   static_cast<float>(1.0 / norm), static_cast<float>(-c0 / norm));
     }
   }
-  if (planar && (static_cast<int>(seg.cell_count) < params_.min_planar_cells ||
-                 !(seg.deviation <= params_.max_deviation)))
-    planar = false;
+  if (planar && !(seg.deviation <= params_.max_deviation)) planar = false;
+  const int cells = static_cast<int>(seg.cell_count);
+  if (planar && cells < params_.min_planar_cells)
+    planar = params_.min_plateau_cells > 0 && cells >= params_.min_plateau_cells && isRaisedPlateau(grid, seg, out, true);
   seg.cls = planar ? CellClass::Planar : CellClass::NonPlanar;
+}
+
+bool PlanarSegmentation::isRaisedPlateau(const HeightGrid& grid, const Segment& seg, const SegmentationResult& out,
+                                         bool unknown_falls) const {
+  // rc_[0, cell_count) holds the segment's cells (packed) while it is being finished.
+  const int rows = grid.rows(), cols = grid.cols();
+  const float* h = grid.data().data();
+  const std::uint32_t* label = out.labels.data().data();
+  const int reach = std::max(1, static_cast<int>(std::lround(params_.plateau_reach / grid.geometry().resolution())));
+  const float below = seg.centroid.z() - params_.plateau_step;
+  int sides = 0, falling = 0;
+  for (std::uint32_t k = 0; k < seg.cell_count; ++k) {
+    const int r = rowOf(rc_[k]), c = colOf(rc_[k]);
+    for (const auto& [dr, dc] : {std::pair{0, 1}, {0, -1}, {1, 0}, {-1, 0}}) {
+      const int r1 = r + dr, c1 = c + dc;
+      if (r1 < 0 || c1 < 0 || r1 >= rows || c1 >= cols || label[r1 * cols + c1] == seg.id) continue;
+      // An outer side. The grid border counts as one that does not fall; an unknown cell
+      // (a shadow behind the object) as one that falls, or (unknown_falls false) not at all.
+      int side = 1, falls = 0;
+      for (int d = 1; d <= reach; ++d) {
+        const int rr = r + d * dr, cc = c + d * dc;
+        if (rr < 0 || cc < 0 || rr >= rows || cc >= cols) break;
+        const float hd = h[rr * cols + cc];
+        if (hd - hd != 0.f) {  // unknown (NaN or infinite)
+          side = unknown_falls ? 1 : 0, falls = side;
+          break;
+        }
+        if (hd < below) {
+          falls = 1;
+          break;
+        }
+      }
+      sides += side, falling += falls;
+    }
+  }
+  return sides > 0 && falling >= params_.plateau_rim_share * sides;
+}
+
+void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, SegmentationResult& out) {
+  // A low step (5 cm on a 2 cm grid) tilts the 3x3 normals on both sides of its edge by
+  // 30-40 degrees, outwards on both, so one edge cell whose tilt noise brings under
+  // max_slope joins the step's top to the floor. Such a top stands out of its segment's
+  // plane: connected cells more than plateau_step / 2 above it whose rim falls away
+  // (isRaisedPlateau) become a segment of their own. A slope or a gentle hump has a rim
+  // at its own height on some side and stays.
+  if (params_.min_plateau_cells == 0) return;
+  const GridGeometry& g = grid.geometry();
+  const int cols = g.cols();
+  const float* h = grid.data().data();
+  const std::uint32_t* label = out.labels.data().data();
+  const float above = 0.5f * params_.plateau_step;
+  const std::size_t grown = out.segments.size();
+  for (std::size_t k = 0; k < grown; ++k) {
+    const Segment& host = out.segments[k];
+    if (host.cls != CellClass::Planar || host.cell_count < 2u * params_.min_planar_cells ||
+        !host.plane.allFinite())
+      continue;
+    // The host plane's height over cell (r, c): z0 + zr r + zc c (n.p + d = 0 solved for z).
+    const Eigen::Vector4f pl = host.plane;
+    const float res = g.resolution();
+    const float z0 = -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) / pl[2];
+    const float zc = -pl[0] * res / pl[2], zr = -pl[1] * res / pl[2];
+    raised_.clear();
+    const int c0 = host.min_cell.y(), c1 = host.max_cell.y();
+    for (int r = host.min_cell.x(); r <= host.max_cell.x(); ++r) {
+      const std::size_t row = static_cast<std::size_t>(r) * cols;
+      const float zrow = z0 + zr * r;
+      // A vectorized pass first (most rows hold no raised cell), then the cells.
+      if (raisedInRow(h + row + c0, label + row + c0, host.id, zrow + zc * c0, zc, above, c1 - c0 + 1) == 0) continue;
+      for (int c = c0; c <= c1; ++c)
+        if (label[row + c] == host.id && h[row + c] - (zrow + zc * c) > above)
+          raised_.push_back(static_cast<std::uint32_t>(row + c));
+    }
+    if (raised_.size() >= static_cast<std::size_t>(params_.min_plateau_cells))
+      splitHost(grid, k, Eigen::Vector3f(z0, zr, zc), out);
+  }
+}
+
+void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_index, const Eigen::Vector3f& plane,
+                                   SegmentationResult& out) {
+  constexpr std::uint32_t kRejected = 0xfffffff0u;  // a raised component that stays in the host
+  const int rows = grid.rows(), cols = grid.cols();
+  const float* h = grid.data().data();
+  std::uint32_t* label = out.labels.data().data();
+  const std::uint32_t host_id = out.segments[host_index].id;
+  // raised_ is sorted and holds exactly the candidate cells: membership by binary search.
+  const auto raised = [&](std::uint32_t i) {
+    return label[i] == host_id && std::binary_search(raised_.begin(), raised_.end(), i);
+  };
+  const std::size_t first_new = out.segments.size();
+  parts_.clear();  // the accepted components' cells, segment after segment
+  for (const std::uint32_t start : raised_) {
+    if (label[start] != host_id) continue;  // in a component already
+    const std::size_t begin = parts_.size();
+    const auto id = static_cast<std::uint32_t>(out.segments.size() + 1);
+    parts_.push_back(start);
+    label[start] = id;
+    for (std::size_t q = begin; q < parts_.size(); ++q) {
+      const std::uint32_t i = parts_[q];
+      const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
+      const auto visit = [&](std::uint32_t j) {
+        if (raised(j)) label[j] = id, parts_.push_back(j);
+      };
+      if (c > 0) visit(i - 1);
+      if (c + 1 < cols) visit(i + 1);
+      if (r > 0) visit(i - cols);
+      if (r + 1 < rows) visit(i + cols);
+    }
+    Segment part;
+    part.id = id;
+    part.cell_count = static_cast<std::uint32_t>(parts_.size() - begin);
+    bool keep = part.cell_count >= static_cast<std::uint32_t>(params_.min_plateau_cells);
+    if (keep) {
+      packCells(parts_.data() + begin, part.cell_count, cols);
+      double sum = 0.0, rise = 0.0;  // mean height; mean height above the host's plane
+      for (std::size_t q = begin; q < parts_.size(); ++q) {
+        const std::uint32_t i = parts_[q];
+        sum += h[i];
+        rise += h[i] - (plane[0] + plane[1] * static_cast<float>(i / cols) + plane[2] * static_cast<float>(i % cols));
+      }
+      part.centroid.z() = static_cast<float>(sum / part.cell_count);
+      // A step stands a whole plateau_step out of the plane, not only its noisiest cells.
+      // Unknown cells do not count in the rim here: next to a camera's shadows and beyond
+      // its range, a patch of far floor that noise lifts would otherwise qualify.
+      keep = rise >= params_.plateau_step * part.cell_count && isRaisedPlateau(grid, part, out, false);
+    }
+    if (!keep) {
+      for (std::size_t q = begin; q < parts_.size(); ++q) label[parts_[q]] = kRejected;
+      parts_.resize(begin);
+      continue;
+    }
+    part.first_cell = static_cast<std::uint32_t>(begin);  // relative for now
+    out.segments.push_back(part);
+  }
+  // Give the rejected cells back, then lay out the host's range: its own cells first,
+  // the new segments' after them.
+  Segment& host = out.segments[host_index];
+  std::uint32_t* cells = out.cells.data() + host.first_cell;
+  std::uint32_t kept = 0;
+  for (std::uint32_t j = 0; j < host.cell_count; ++j) {
+    const std::uint32_t i = cells[j];
+    if (label[i] == kRejected) label[i] = host_id;
+    if (label[i] == host_id) cells[kept++] = i;
+  }
+  if (out.segments.size() == first_new) return;
+  std::copy(parts_.begin(), parts_.end(), cells + kept);
+  for (std::size_t k = first_new; k < out.segments.size(); ++k) {
+    Segment& part = out.segments[k];
+    part.first_cell += host.first_cell + kept;
+    packCells(out.cells.data() + part.first_cell, part.cell_count, cols);
+    finishSegment(grid, part, true, out);
+  }
+  Segment& shrunk = out.segments[host_index];
+  shrunk.cell_count = kept;
+  packCells(out.cells.data() + shrunk.first_cell, kept, cols);
+  finishSegment(grid, shrunk, true, out);
+}
+
+void PlanarSegmentation::packCells(const std::uint32_t* cells, std::uint32_t count, int cols) {
+  for (std::uint32_t k = 0; k < count; ++k)
+    rc_[k] = (cells[k] / cols) << 16 | (cells[k] % cols);
 }
 
 void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out) {
@@ -226,6 +405,7 @@ void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, Segmentati
     if (r + 1 < rows) visit(i + cols, r + 1, c, fi & kGrowDown);
   }
   cursor_ += n;
+  seg.cell_count = static_cast<std::uint32_t>(n);
   finishSegment(grid, seg, true, out);
   out.segments.push_back(seg);
 }
@@ -257,6 +437,7 @@ void PlanarSegmentation::growNonPlanar(const HeightGrid& grid, int seed, Segment
     if (r > 0 && label[i - cols] == 0 && std::isfinite(h[i - cols])) take(i - cols, r - 1, c);
     if (r + 1 < rows && label[i + cols] == 0 && std::isfinite(h[i + cols])) take(i + cols, r + 1, c);
   }
+  seg.cell_count = static_cast<std::uint32_t>(cursor_ - seg.first_cell);
   finishSegment(grid, seg, false, out);
   out.segments.push_back(seg);
 }
@@ -283,6 +464,7 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   out.cells.resize(g.size());
   rc_.resize(g.size());
   cursor_ = 0;
+  relaxed_seeds_.clear();
   // Infinite heights are not measurements: treat them as unknown, like NaN.
   computeFlags(grid, normals);
   const float* h = grid.data().data();
@@ -290,9 +472,19 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
-      if (label[i] == 0 && isSeed(g.rows(), g.cols(), r, c))
+      if (label[i] != 0) continue;
+      if (isSeed(g.rows(), g.cols(), r, c, false))
         growPlanar(grid, static_cast<int>(i), out);
+      else if (isSeed(g.rows(), g.cols(), r, c, true))
+        relaxed_seeds_.push_back(static_cast<std::uint32_t>(i));
     }
+  // Then seeds only as strict as growing (grow_angle), where no region has grown: a small
+  // object's top under noise may hold no strict seed at all. What is left by then is tops,
+  // rims and edges; what grows from them must still pass the deviation and size or
+  // plateau tests.
+  for (const std::uint32_t i : relaxed_seeds_)
+    if (label[i] == 0) growPlanar(grid, static_cast<int>(i), out);
+  splitRaisedPlateaus(grid, out);
   for (std::size_t i = 0; i < g.size(); ++i)
     if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
   out.cells.resize(cursor_);  // shrinks only: the storage stays for the next call

@@ -46,7 +46,8 @@ public:
   }
 
   /// Whether map `seed` at noise sigma is robustly segmented; why receives the reason.
-  bool robust(float sigma, std::uint32_t seed, std::string* why = nullptr) {
+  /// detail receives the failing object's shape and size and its top's segment.
+  bool robust(float sigma, std::uint32_t seed, std::string* why = nullptr, std::string* detail = nullptr) {
     noisy_ = truth_.heights;
     std::mt19937 rng(seed);
     std::normal_distribution<float> gauss(0.f, sigma);
@@ -60,14 +61,18 @@ public:
       return fail(why, "floor segment is not planar");
     if (share(floor_core_, floor) < 0.98) return fail(why, "floor split");
     for (const std::uint32_t i : object_cells_)
-      if (label[i] == floor)
-        return fail(why, "cell of object " + std::to_string(truth_.labels.data().data()[i]) +
-                             " in the floor segment");
+      if (label[i] == floor) {
+        const std::uint32_t id = truth_.labels.data().data()[i];
+        if (detail) *detail = describe(id, tops_.count(id) ? tops_.at(id) : std::vector<int>(), 0, floor);
+        return fail(why, "cell of object " + std::to_string(id) + " in the floor segment");
+      }
     for (const auto& [id, cells] : tops_) {
       const std::uint32_t top = majority(cells);
       if (top == 0 || top == floor || result_.segments[top - 1].cls != predmap::CellClass::Planar ||
-          share(cells, top) < 0.9)
+          share(cells, top) < 0.9) {
+        if (detail) *detail = describe(id, cells, top, floor);
         return fail(why, "top of object " + std::to_string(id) + " not one planar segment");
+      }
     }
     return true;
   }
@@ -75,6 +80,22 @@ public:
   const predmap::SegmentationResult& lastResult() const { return result_; }
 
 private:
+  std::string describe(std::uint32_t id, const std::vector<int>& cells, std::uint32_t top, std::uint32_t floor) const {
+    const predmap::sim::Primitive& o = scenario_.scene.objects[id - 1];
+    const char* shape = o.shape == predmap::sim::Primitive::Shape::Box ? "box"
+                        : o.shape == predmap::sim::Primitive::Shape::Cylinder ? "cylinder"
+                                                                                : "other";
+    std::string d = std::string(shape) + " " + std::to_string(o.size.x()) + " x " + std::to_string(o.size.y()) +
+                    " x " + std::to_string(o.size.z()) + ", top interior " + std::to_string(cells.size()) + " cells";
+    if (top != 0) {
+      const predmap::Segment& s = result_.segments[top - 1];
+      d += "; its segment " + std::to_string(s.cell_count) + " cells, " +
+           (s.cls == predmap::CellClass::Planar ? "planar" : "non-planar") + ", deviation " +
+           std::to_string(s.deviation) + ", share " + std::to_string(share(cells, top)) +
+           (top == floor ? " (the floor)" : "");
+    }
+    return d;
+  }
   // Chebyshev distance (up to 3) from (r, c) to a cell of another label or the border.
   int distanceToOther(int r, int c, std::uint32_t l) const {
     const auto& g = scenario_.grid;

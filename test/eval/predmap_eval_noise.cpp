@@ -3,7 +3,8 @@
 //   (default 10000 maps, 1.0 to 3.0 cm; --random: map k is random scene k (its own
 //    objects, boxes and cylinders from 0.16 m across) instead of fig5 with noise seed k;
 //    name=value sets a PlanarSegmentation parameter: seed, grow, slope (degrees),
-//    deviation (m), min_cells, attach (m); PREDMAP_EVAL_VERBOSE=1 prints every failure)
+//    deviation (m), min_cells, attach (m), plateau_cells, plateau_step (m), plateau_reach
+//    (m), plateau_share; PREDMAP_EVAL_VERBOSE=1 prints every failure)
 // Prints, per sigma, how many maps were robustly segmented and the first failure reasons.
 #include "noise_robustness.h"
 
@@ -36,6 +37,10 @@ int main(int argc, char** argv) {
     else if (name == "deviation") p.max_deviation = v;
     else if (name == "min_cells") p.min_planar_cells = static_cast<int>(v);
     else if (name == "attach") p.attach_tolerance = v;
+    else if (name == "plateau_cells") p.min_plateau_cells = static_cast<int>(v);
+    else if (name == "plateau_step") p.plateau_step = v;
+    else if (name == "plateau_reach") p.plateau_reach = v;
+    else if (name == "plateau_share") p.plateau_rim_share = v;
     else {
       std::fprintf(stderr, "predmap_eval_noise: unknown parameter '%s'\n", name.c_str());
       return 2;
@@ -54,19 +59,19 @@ int main(int argc, char** argv) {
     std::map<std::string, int> reasons;
     for (int k = 0; k < maps; ++k) {
       const auto seed = static_cast<std::uint32_t>(k) + 1u;
-      std::string why;
+      std::string why, detail;
       bool robust;
       if (random) {
         predmap_eval::NoiseRobustness scene(predmap::sim::randomScenario(seed), p);
-        robust = scene.robust(s * 0.01f, seed, &why);
+        robust = scene.robust(s * 0.01f, seed, &why, &detail);
       } else {
-        robust = fig5.robust(s * 0.01f, seed, &why);
+        robust = fig5.robust(s * 0.01f, seed, &why, &detail);
       }
       if (robust) {
         ++ok;
       } else {
         ++reasons[why];
-        if (verbose) std::printf("  sigma %.2f map %u: %s\n", s, seed, why.c_str());
+        if (verbose) std::printf("  sigma %.2f map %u: %s: %s\n", s, seed, why.c_str(), detail.c_str());
       }
     }
     std::printf("%.2f %d %d %.4f", s, ok, maps, static_cast<double>(ok) / maps);

@@ -124,6 +124,47 @@ TEST(PlanarSegmentation, SmallFlatPatchesAreNotFootholds) {
   EXPECT_EQ(r.classes(30, 40), CellClass::NonPlanar);
 }
 
+// Issue 16 item 5: a 0.18 m post's top grows to fewer than min_planar_cells once the rim
+// normals are left out, yet it is a plateau (its rim falls to the floor) and stays planar.
+TEST(PlanarSegmentation, SmallPostTopsArePlanarPlateaus) {
+  sim::Scene s;
+  s.objects.push_back(sim::Primitive::cylinder({0.8f, 0.6f, 0.2f}, 0.09f, 0.4f));
+  const SegmentationResult r = segmentGrid(topView(s, kGeom));
+  const Segment& top = r.segments[r.labels(30, 40) - 1];
+  EXPECT_LT(top.cell_count, 50u);
+  EXPECT_GE(top.cell_count, 12u);
+  EXPECT_EQ(top.cls, CellClass::Planar);
+  PlanarSegmentation::Parameters off;
+  off.min_plateau_cells = 0;  // the rule off: too small to be planar
+  EXPECT_EQ(segmentGrid(topView(s, kGeom), off).classes(30, 40), CellClass::NonPlanar);
+}
+
+// Patches of a noisy floor that grew apart from it are not plateaus: nothing small is planar.
+TEST(PlanarSegmentation, FloorNoisePatchesAreNotPlateaus) {
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    HeightGrid noisy = sim::renderTopView(sim::Scene(), kGeom, 0.025f, seed).heights, filtered;
+    MedianFilter3x3().filter(noisy, filtered);
+    const SegmentationResult r = segmentGrid(filtered);
+    for (const Segment& seg : r.segments)
+      if (seg.cls == CellClass::Planar) {
+        EXPECT_GE(seg.cell_count, 50u) << "seed " << seed;
+      }
+  }
+}
+
+// A 5 cm step on the 2 cm grid: with 1 cm of noise one edge cell joined its top to the floor
+// (random scene 70, noise seed 70). The top is split off as its own planar segment.
+TEST(PlanarSegmentation, ALowStepsTopIsSplitFromTheFloor) {
+  PlanarSegmentation::Parameters p;
+  predmap_eval::NoiseRobustness scene(sim::randomScenario(70), p);
+  std::string why;
+  EXPECT_TRUE(scene.robust(0.01f, 70, &why)) << why;
+  p.min_plateau_cells = 0;  // no split: the step's top is in the floor segment
+  predmap_eval::NoiseRobustness without(sim::randomScenario(70), p);
+  EXPECT_FALSE(without.robust(0.01f, 70, &why));
+  EXPECT_NE(why.find("in the floor segment"), std::string::npos) << why;
+}
+
 TEST(PlanarSegmentation, UnknownInfiniteAndTinyGrids) {
   HeightGrid unknown(kGeom);
   SegmentationResult r = segmentGrid(unknown);
@@ -164,6 +205,18 @@ TEST(PlanarSegmentation, BadParametersAndMismatchedNormals) {
   p = {};
   p.max_deviation = NAN;
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.min_plateau_cells = -1;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.plateau_step = 0.f;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.plateau_reach = INFINITY;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.plateau_rim_share = 1.5f;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
   NormalGrid n(GridGeometry(Position(0, 0), 0.02f, 10, 10));
   SegmentationResult out;
   EXPECT_THROW(PlanarSegmentation().segment(HeightGrid(kGeom), n, out), Error);
@@ -196,6 +249,16 @@ TEST(PlanarSegmentation, NoiseRobustnessAt1p5And2cm) {
     for (std::uint32_t k = 1; k <= 200; ++k) ok += eval.robust(sigma, k, &why);
     EXPECT_EQ(ok, 200) << "sigma " << sigma << ", last failure: " << why;
   }
+}
+
+// The same protocol on random scenes (posts from 0.16 m across, 5 cm steps; issue 16
+// item 5): 200 maps at 2.0 cm, each its own scene.
+TEST(PlanarSegmentation, NoiseRobustnessOnRandomScenesAt2cm) {
+  int ok = 0;
+  std::string why;
+  for (std::uint32_t k = 1; k <= 200; ++k)
+    ok += predmap_eval::NoiseRobustness(sim::randomScenario(k), {}).robust(0.02f, k, &why);
+  EXPECT_EQ(ok, 200) << "last failure: " << why;
 }
 
 }  // namespace

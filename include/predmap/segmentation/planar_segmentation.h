@@ -17,7 +17,9 @@ namespace predmap {
 /// Segments a height grid with its normals (GridNormals).
 ///
 /// 1. Seeds: a cell whose normal is within max_slope of vertical and whose 4 neighbours'
-///    normals are all within seed_angle of its own.
+///    normals are all within seed_angle of its own; once every such seed has grown, a
+///    second pass seeds the cells left with grow_angle in place of seed_angle (a small
+///    top under noise may hold no strict seed).
 /// 2. Planar growing from each seed (in raster order), 4-connected: an unlabelled
 ///    neighbour joins if its normal is within max_slope of vertical and within grow_angle
 ///    of the normal of the cell it is reached from, so large, slightly curved regions stay
@@ -28,8 +30,13 @@ namespace predmap {
 ///    never creep along a shadow's rim onto another surface.
 /// 3. While growing, the sums of a least-squares plane fit are accumulated; a grown region
 ///    whose standard deviation of distances to its plane exceeds max_deviation, or with
-///    fewer than min_planar_cells cells, becomes non-planar.
-/// 4. All remaining known cells are grown into non-planar segments by 4-connectivity.
+///    fewer than min_planar_cells cells, becomes non-planar (unless, with at least
+///    min_plateau_cells, its rim falls away on most sides: a small object's flat top).
+/// 4. A low step's top that joined a large planar segment (the 3x3 normals of a 5 cm step
+///    on a 2 cm grid tilt both of its sides alike, so noise can bridge the edge) is split
+///    off: the segment's cells more than plateau_step / 2 above its plane, connected, with
+///    at least min_plateau_cells and a rim that falls away, become a segment of their own.
+/// 5. All remaining known cells are grown into non-planar segments by 4-connectivity.
 /// There is no cap on the number of segments.
 class PlanarSegmentation {
 public:
@@ -54,8 +61,19 @@ public:
     /// deviation is non-planar, metres (catches large smooth objects such as a big ball).
     float max_deviation = 0.02f;
     /// A grown region with fewer cells is non-planar (too small to stand on; also the top
-    /// cap of a ball).
+    /// cap of a ball), unless it is a raised plateau (below).
     int min_planar_cells = 50;
+    /// A smaller region of at least this many cells is still planar when it is a raised
+    /// plateau: the top of a small object (a 0.16 m post, a small box), whose grown top
+    /// stays under min_planar_cells once the median and the edge normals round its rim.
+    /// A plateau's rim falls away: from at least plateau_rim_share of its outer sides,
+    /// a cell within plateau_reach (m) outwards is unknown or more than plateau_step (m)
+    /// below the region's mean height. Patches of floor noise fail this (their
+    /// surroundings are at their height); 0 turns the rule (and step 4) off.
+    int min_plateau_cells = 12;
+    float plateau_step = 0.03f;
+    float plateau_reach = 0.06f;
+    float plateau_rim_share = 0.75f;
     /// Height difference up to which a cell without a normal joins a neighbouring
     /// surface, metres.
     float attach_tolerance = 0.03f;
@@ -84,8 +102,15 @@ private:
   void growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
   void finishSegment(const HeightGrid& grid, Segment& s, bool planar,
                      SegmentationResult& out) const;
+  bool isRaisedPlateau(const HeightGrid& grid, const Segment& s, const SegmentationResult& out,
+                       bool unknown_falls) const;
+  void splitRaisedPlateaus(const HeightGrid& grid, SegmentationResult& out);
+  /// plane: the host's height over cell (r, c) is plane[0] + plane[1] r + plane[2] c.
+  void splitHost(const HeightGrid& grid, std::size_t host_index, const Eigen::Vector3f& plane,
+                 SegmentationResult& out);
+  void packCells(const std::uint32_t* cells, std::uint32_t count, int cols);
   void computeFlags(const HeightGrid& grid, const NormalGrid& normals);
-  bool isSeed(int rows, int cols, int r, int c) const;
+  bool isSeed(int rows, int cols, int r, int c, bool relaxed) const;
 
   Parameters params_;
   float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f;
@@ -93,6 +118,8 @@ private:
   std::vector<float> nan_row_;
   std::vector<CellClass> class_of_;  // class per segment id, for the class layer
   std::vector<std::uint32_t> rc_;
+  std::vector<std::uint32_t> raised_, parts_;  // splitRaisedPlateaus' candidates and components
+  std::vector<std::uint32_t> relaxed_seeds_;   // cells that pass the grow_angle seed test only
   std::size_t cursor_ = 0;  // cells taken so far in this call  // packed (row << 16 | col) of the current segment's cells
 };
 
