@@ -76,10 +76,12 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
     detail::throwInvalid("PlanarSegmentation", "plateau_reach", p.plateau_reach, "must be in [0, 1] m");
   if (!(p.plateau_rim_share > 0.f) || !(p.plateau_rim_share <= 1.f))
     detail::throwInvalid("PlanarSegmentation", "plateau_rim_share", p.plateau_rim_share, "must be in (0, 1]");
+  checkAngle("plateau_max_tilt_deg", p.plateau_max_tilt_deg);
   params_ = p;
   cos_seed_ = std::cos(p.seed_angle_deg * kDegToRad);
   cos_grow_ = std::cos(p.grow_angle_deg * kDegToRad);
   cos_slope_ = std::cos(p.max_slope_deg * kDegToRad);
+  cos_plateau_tilt_ = std::cos(p.plateau_max_tilt_deg * kDegToRad);
 }
 
 namespace {
@@ -188,7 +190,8 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
   if (planar && !(seg.deviation <= params_.max_deviation)) planar = false;
   const int cells = static_cast<int>(seg.cell_count);
   if (planar && cells < params_.min_planar_cells)
-    planar = params_.min_plateau_cells > 0 && cells >= params_.min_plateau_cells && isRaisedPlateau(grid, seg, out, true);
+    planar = params_.min_plateau_cells > 0 && cells >= params_.min_plateau_cells &&
+             seg.plane[2] >= cos_plateau_tilt_ && isRaisedPlateau(grid, seg, out, true);
   seg.cls = planar ? CellClass::Planar : CellClass::NonPlanar;
 }
 

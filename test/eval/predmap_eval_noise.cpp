@@ -4,7 +4,7 @@
 //    objects, boxes and cylinders from 0.16 m across) instead of fig5 with noise seed k;
 //    name=value sets a PlanarSegmentation parameter: seed, grow, slope (degrees),
 //    deviation (m), min_cells, attach (m), plateau_cells, plateau_step (m), plateau_reach
-//    (m), plateau_share; PREDMAP_EVAL_VERBOSE=1 prints every failure)
+//    (m), plateau_share, plateau_tilt (degrees); PREDMAP_EVAL_VERBOSE=1 prints every failure)
 // Prints, per sigma, how many maps were robustly segmented and the first failure reasons.
 #include "noise_robustness.h"
 
@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
     else if (name == "plateau_step") p.plateau_step = v;
     else if (name == "plateau_reach") p.plateau_reach = v;
     else if (name == "plateau_share") p.plateau_rim_share = v;
+    else if (name == "plateau_tilt") p.plateau_max_tilt_deg = v;
     else {
       std::fprintf(stderr, "predmap_eval_noise: unknown parameter '%s'\n", name.c_str());
       return 2;

@@ -139,6 +139,22 @@ TEST(PlanarSegmentation, SmallPostTopsArePlanarPlateaus) {
   EXPECT_EQ(segmentGrid(topView(s, kGeom), off).classes(30, 40), CellClass::NonPlanar);
 }
 
+// A small raised patch tilted by 30 degrees (a ball's flank, a top carved at a grazing
+// angle) is not a level plateau: non-planar, unless the tilt allowed is raised.
+TEST(PlanarSegmentation, TiltedSmallPlateausAreNotPlanar) {
+  HeightGrid g(kGeom, 0.f);
+  for (int r = 26; r < 34; ++r)
+    for (int c = 36; c < 44; ++c) g(r, c) = 0.3f + std::tan(30.f * static_cast<float>(M_PI) / 180.f) * 0.02f * (c - 36);
+  const SegmentationResult r = segmentGrid(g);
+  const Segment& patch = r.segments[r.labels(30, 40) - 1];
+  ASSERT_LT(patch.cell_count, 50u);
+  ASSERT_GE(patch.cell_count, 12u);
+  EXPECT_EQ(patch.cls, CellClass::NonPlanar);
+  PlanarSegmentation::Parameters p;
+  p.plateau_max_tilt_deg = 40.f;
+  EXPECT_EQ(segmentGrid(g, p).classes(30, 40), CellClass::Planar);
+}
+
 // Patches of a noisy floor that grew apart from it are not plateaus: nothing small is planar.
 TEST(PlanarSegmentation, FloorNoisePatchesAreNotPlateaus) {
   for (std::uint32_t seed = 1; seed <= 20; ++seed) {
@@ -216,6 +232,9 @@ TEST(PlanarSegmentation, BadParametersAndMismatchedNormals) {
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
   p = {};
   p.plateau_rim_share = 1.5f;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.plateau_max_tilt_deg = 0.f;
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
   NormalGrid n(GridGeometry(Position(0, 0), 0.02f, 10, 10));
   SegmentationResult out;

@@ -68,12 +68,17 @@ public:
     /// stays under min_planar_cells once the median and the edge normals round its rim.
     /// A plateau's rim falls away: from at least plateau_rim_share of its outer sides,
     /// a cell within plateau_reach (m) outwards is unknown or more than plateau_step (m)
-    /// below the region's mean height. Patches of floor noise fail this (their
-    /// surroundings are at their height); 0 turns the rule (and step 4) off.
+    /// below the region's mean height, and its plane is within plateau_max_tilt_deg of
+    /// level (the plane of 12-25 cells under 2 cm of noise tilts by up to ~20 degrees).
+    /// Patches of floor noise fail this (their surroundings are at their height), and so
+    /// do steeper patches (a ball's flank, a top carved at a grazing angle); a ball's cap
+    /// seen from above or the side within 25 degrees passes, harmless to a planner since
+    /// such a region holds no foot at 2 cm. 0 turns the rule (and step 4) off.
     int min_plateau_cells = 12;
     float plateau_step = 0.03f;
     float plateau_reach = 0.06f;
     float plateau_rim_share = 0.75f;
+    float plateau_max_tilt_deg = 25.f;
     /// Height difference up to which a cell without a normal joins a neighbouring
     /// surface, metres.
     float attach_tolerance = 0.03f;
@@ -113,7 +118,7 @@ private:
   bool isSeed(int rows, int cols, int r, int c, bool relaxed) const;
 
   Parameters params_;
-  float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f;
+  float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f, cos_plateau_tilt_ = 0.f;
   std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
   std::vector<float> nan_row_;
   std::vector<CellClass> class_of_;  // class per segment id, for the class layer
