@@ -22,6 +22,8 @@ include(GNUInstallDirs)  # before any target uses CMAKE_INSTALL_* in its interfa
 
 # Debian 12 pitfall: find MPI (C) before PCL, or VTK::mpi fails to configure.
 find_package(MPI COMPONENTS C QUIET)
+# The library needs common io filters segmentation; the tests and benchmarks compare with
+# PCL's own features, search and kdtree.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io filters features search kdtree segmentation)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(octomap REQUIRED)
@@ -41,11 +43,10 @@ if(PREDMAP_BUILD_FUZZERS)
   add_subdirectory(test/fuzz)
 endif()
 
-# Install and export: find_package(predmap) + target_link_libraries(app predmap::predmap).
+# Install: find_package(predmap) + target_link_libraries(app predmap::predmap), or
+# find_package(predmap COMPONENTS core) + predmap::core (each layer exports itself, src/).
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/predmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT predmapTargets NAMESPACE predmap::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/predmap)
 configure_package_config_file(cmake/predmapConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/predmapConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/predmap)

@@ -30,7 +30,7 @@ predmap_target_options(example_embed)
 # library.
 find_package(PCL 1.13 REQUIRED COMPONENTS visualization)
 add_executable(predmap_openni_viewer predmap_openni_viewer.cpp pcd_replay_grabber.cpp)
-target_link_libraries(predmap_openni_viewer PRIVATE predmap_app_options pcl_visualization)
+target_link_libraries(predmap_openni_viewer PRIVATE predmap_app_options pcl_io pcl_visualization)
 target_include_directories(predmap_openni_viewer PRIVATE ${PCL_INCLUDE_DIRS})
 predmap_target_options(predmap_openni_viewer)
 if(PREDMAP_SANITIZE)

@@ -36,7 +36,9 @@ add_executable(predmap_tests
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(predmap_tests PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(predmap_tests PRIVATE predmap GTest::gtest_main)
+# PCL's own filters, features and search are the references some tests compare with.
+target_link_libraries(predmap_tests PRIVATE predmap pcl_io pcl_filters pcl_features pcl_search
+                                            pcl_kdtree pcl_segmentation PNG::PNG GTest::gtest_main)
 predmap_target_options(predmap_tests)
 gtest_discover_tests(predmap_tests DISCOVERY_TIMEOUT 60)
 
@@ -96,12 +98,14 @@ if(PREDMAP_BUILD_APPS)
                    ${PROJECT_SOURCE_DIR}/pcd/fig5 $<TARGET_FILE:predmap_plan>)
 endif()
 
-# Installs into a temporary prefix and builds a tiny consumer with find_package(predmap).
+# Installs into a temporary prefix and builds two tiny consumers with find_package(predmap):
+# everything, and predmap::core alone.
 # Skipped under sanitizers: it tests packaging, not code, and the consumer is not sanitized.
 if(NOT PREDMAP_SANITIZE)
   add_test(NAME install.find_package_consumer
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/test_consumer.sh
-                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)
+                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+                   ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_core)
   set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 600)
 endif()
 
@@ -172,3 +176,4 @@ if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
   add_test(NAME camera.calibration COMMAND predmap_eval_prediction 100 --camera-only --calibration)
   set_tests_properties(camera.calibration PROPERTIES TIMEOUT 600)
 endif()
+add_subdirectory(layers)

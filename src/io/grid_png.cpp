@@ -1,12 +1,12 @@
 #include <predmap/common/error.h>
 #include <predmap/io/grid_png.h>
 
-#include <pcl/io/png_io.h>
+#include <png.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
+#include <string>
 
 namespace predmap {
 
@@ -50,10 +50,19 @@ RgbImage renderHeights(const HeightGrid& grid, float min_z, float max_z) {
 }
 
 void savePng(const std::string& path, const RgbImage& image) {
-  // pcl::io::saveRgbPNGFile does not report failure, so probe writability first.
-  if (!std::ofstream(path, std::ios::binary))
-    throw Error("savePng: cannot write '" + path + "'");
-  pcl::io::saveRgbPNGFile(path, image.rgb.data(), image.width, image.height);
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * image.height)
+    throw Error("savePng: '" + path + "': the image is " + std::to_string(image.width) + " x " +
+                std::to_string(image.height) + " with " + std::to_string(image.rgb.size()) +
+                " bytes (need 3 per pixel, at least one pixel)");
+  // libpng's simplified API reports every failure (unwritable file, full disk) in message.
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  png.width = static_cast<png_uint_32>(image.width);
+  png.height = static_cast<png_uint_32>(image.height);
+  png.format = PNG_FORMAT_RGB;
+  if (!png_image_write_to_file(&png, path.c_str(), 0, image.rgb.data(), 0, nullptr))
+    throw Error("savePng: cannot write '" + path + "': " + png.message);
 }
 
 }  // namespace predmap

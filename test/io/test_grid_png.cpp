@@ -2,9 +2,12 @@
 #include <predmap/io/grid_png.h>
 
 #include <gtest/gtest.h>
+#include <png.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 using namespace predmap;
 
@@ -30,4 +33,35 @@ TEST(GridPng, WritesAPngFileOrNamesThePath) {
   f.read(sig, 8);
   EXPECT_EQ(std::string(sig + 1, 3), "PNG");
   EXPECT_THROW(savePng("/nonexistent_dir/a.png", renderHeights(g)), Error);
+}
+
+TEST(GridPng, PixelsReadBackExactly) {
+  HeightGrid g(GridGeometry(Position(0, 0), 0.1f, 3, 5));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 5; ++c) g(r, c) = 0.1f * (r * 5 + c);
+  g(1, 1) = NAN;
+  const RgbImage img = renderHeights(g);
+  const auto path = std::filesystem::temp_directory_path() / "predmap_test_readback.png";
+  savePng(path.string(), img);
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  ASSERT_TRUE(png_image_begin_read_from_file(&png, path.c_str())) << png.message;
+  png.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> back(PNG_IMAGE_SIZE(png));
+  ASSERT_TRUE(png_image_finish_read(&png, nullptr, back.data(), 0, nullptr)) << png.message;
+  EXPECT_EQ(png.width, 5u);
+  EXPECT_EQ(png.height, 3u);
+  EXPECT_EQ(back, img.rgb);
+}
+
+TEST(GridPng, AnImageOfTheWrongSizeIsAnError) {
+  RgbImage img;
+  img.width = 4;
+  img.height = 2;
+  img.rgb.assign(3 * 4 * 2 - 1, 0);
+  const auto path = (std::filesystem::temp_directory_path() / "predmap_test_bad.png").string();
+  EXPECT_THROW(savePng(path, img), Error);
+  img.width = 0;
+  img.rgb.clear();
+  EXPECT_THROW(savePng(path, img), Error);
 }

@@ -1,6 +1,7 @@
 #include <predmap/common/error.h>
 #include <predmap/filters/median_filter_3x3.h>
 #include <predmap/segmentation/grid_normals.h>
+#include <predmap/segmentation/pcl_labels.h>
 #include <predmap/segmentation/planar_segmentation.h>
 #include <predmap/sim/top_view.h>
 
@@ -247,7 +248,7 @@ TEST(PlanarSegmentation, PclFormsMatch) {
   const SegmentationResult r = segmentGrid(topView(s, kGeom));
   pcl::PointCloud<pcl::Label> labels;
   std::vector<pcl::PointIndices> indices;
-  PlanarSegmentation::toPcl(r, labels, indices);
+  toPcl(r, labels, indices);
   ASSERT_EQ(labels.width, 80u);
   ASSERT_EQ(labels.height, 60u);
   ASSERT_EQ(indices.size(), r.segments.size());

@@ -11,6 +11,7 @@
 #include <predmap/segmentation/grid_normals.h>
 
 #include <pcl/point_cloud.h>
+#include <pcl/point_types.h>  // the types update() is instantiated for (PCL_XYZ_POINT_TYPES)
 #include <Eigen/Geometry>
 
 #include <memory>

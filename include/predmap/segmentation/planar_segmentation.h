@@ -5,10 +5,6 @@
 
 #include <predmap/segmentation/segment.h>
 
-#include <pcl/PointIndices.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <memory>
 #include <vector>
 
@@ -94,12 +90,6 @@ public:
   /// Segments grid (with normals computed from it). Throws predmap::Error if the normals'
   /// geometry differs from the grid's.
   void segment(const HeightGrid& grid, const NormalGrid& normals, SegmentationResult& out);
-
-  /// The same result in PCL's forms over the organized grid cloud (width = cols): a label
-  /// per point (0 = none) and the point indices of each segment, as
-  /// pcl::OrganizedMultiPlaneSegmentation returns them.
-  static void toPcl(const SegmentationResult& result, pcl::PointCloud<pcl::Label>& labels,
-                    std::vector<pcl::PointIndices>& indices);
 
 private:
   struct PlaneSums;

@@ -1,0 +1,11 @@
+cmake_minimum_required(VERSION 3.25)
+project(predmap_core_consumer LANGUAGES CXX)
+# A planner-only user: the core layer alone, so neither PCL nor OctoMap may be needed.
+find_package(predmap REQUIRED COMPONENTS core)
+foreach(t pcl_common octomap predmap::pcl predmap::mapping predmap::predmap)
+  if(TARGET ${t})
+    message(FATAL_ERROR "find_package(predmap COMPONENTS core) defined ${t}")
+  endif()
+endforeach()
+add_executable(consumer_core main.cpp)
+target_link_libraries(consumer_core PRIVATE predmap::core)

@@ -1,0 +1,67 @@
+# cmake -DMANIFEST=layers.txt -DINCLUDE_DIR=include -P check_include_arrows.cmake
+# MANIFEST lines: "layer NAME DEP,DEP" and "header LAYER PATH" (PATH under INCLUDE_DIR/predmap).
+# Fails, naming each offence, when a header under INCLUDE_DIR/predmap belongs to no layer,
+# includes a predmap header of a layer its own does not build on, or includes a library
+# its layer does not link publicly.
+cmake_policy(VERSION 3.25)
+file(STRINGS "${MANIFEST}" lines)
+set(errors "")
+foreach(line IN LISTS lines)
+  string(REPLACE " " ";" f "${line}")
+  list(GET f 0 kind)
+  list(GET f 1 name)
+  if(kind STREQUAL "layer")
+    list(LENGTH f n)
+    set(deps_${name} "")
+    if(n GREATER 2)
+      list(GET f 2 d)
+      string(REPLACE "," ";" deps_${name} "${d}")
+    endif()
+  else()
+    list(GET f 2 path)
+    set(layer_of_${path} ${name})
+    list(APPEND headers ${path})
+  endif()
+endforeach()
+
+file(GLOB_RECURSE found RELATIVE "${INCLUDE_DIR}/predmap" "${INCLUDE_DIR}/predmap/*.h"
+     "${INCLUDE_DIR}/predmap/*.hpp")
+foreach(path IN LISTS found)
+  if(NOT DEFINED layer_of_${path})
+    string(APPEND errors "predmap/${path} belongs to no layer (list it in src/CMakeLists.txt)\n")
+  endif()
+endforeach()
+
+foreach(path IN LISTS headers)
+  set(layer ${layer_of_${path}})
+  if(NOT EXISTS "${INCLUDE_DIR}/predmap/${path}")
+    string(APPEND errors "layer ${layer} lists predmap/${path}, which does not exist\n")
+    continue()
+  endif()
+  file(STRINGS "${INCLUDE_DIR}/predmap/${path}" includes REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]")
+  foreach(inc IN LISTS includes)
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*[<\"]([^>\"]*)[>\"].*" "\\1" target "${inc}")
+    if(target MATCHES "^predmap/(.*)")
+      set(other "${CMAKE_MATCH_1}")
+      set(other_layer "${layer_of_${other}}")
+      if(other_layer STREQUAL "")
+        string(APPEND errors "predmap/${path} includes ${target}, which belongs to no layer\n")
+      elseif(NOT other_layer STREQUAL layer AND NOT other_layer IN_LIST deps_${layer})
+        string(APPEND errors "predmap/${path} (layer ${layer}) includes ${target} (layer "
+                             "${other_layer}), which ${layer} does not build on\n")
+      endif()
+    elseif(target MATCHES "^octomap/")
+      string(APPEND errors
+             "predmap/${path} includes ${target}: OctoMap stays out of public headers\n")
+    elseif(target MATCHES "^(pcl|flann)/" AND (layer STREQUAL "core" OR layer STREQUAL "io"))
+      string(APPEND errors "predmap/${path} (layer ${layer}) includes ${target}: ${layer} "
+                           "links no PCL or FLANN publicly\n")
+    endif()
+  endforeach()
+endforeach()
+
+if(errors)
+  message(FATAL_ERROR "include arrows broken:\n${errors}")
+endif()
+list(LENGTH headers count)
+message(STATUS "include arrows: ${count} headers, all in their layers")
