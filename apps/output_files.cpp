@@ -38,22 +38,4 @@ void writeTextAtomically(const std::string& path, const std::string& text) {
   });
 }
 
-std::string jsonString(const std::string& text) {
-  std::string s = "\"";
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      s += '\\';
-      s += ch;
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      s += buf;
-    } else {
-      s += ch;
-    }
-  }
-  return s + "\"";
-}
-
 }  // namespace predmap_apps

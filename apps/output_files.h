@@ -14,7 +14,4 @@ void writeAtomically(const std::string& path, const std::function<void(const std
 /// Writes text to path atomically.
 void writeTextAtomically(const std::string& path, const std::string& text);
 
-/// text as a JSON string literal, quotes included (control characters escaped).
-std::string jsonString(const std::string& text);
-
 }  // namespace predmap_apps

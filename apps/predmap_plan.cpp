@@ -8,6 +8,7 @@
 #include "process_options.h"
 
 #include <predmap/common/error.h>
+#include <predmap/io/json.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/io/plan_image.h>
 #include <predmap/pipeline/pipeline.h>
@@ -135,18 +136,20 @@ const char* statusName(Plan::Status s) {
 }
 
 void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResult* exec) {
+  using predmap::JsonNumber;
   std::ostringstream o;
-  o << "{\n  \"status\": \"" << statusName(plan.status) << "\", \"reason\": " << predmap_apps::jsonString(plan.reason)
-    << ",\n  \"cost\": " << plan.cost << ", \"expansions\": " << plan.expansions
-    << ", \"planning_ms\": " << plan.planning_ms;
+  o << "{\n  \"status\": \"" << statusName(plan.status) << "\", \"reason\": " << predmap::jsonString(plan.reason)
+    << ",\n  \"cost\": " << JsonNumber{plan.cost} << ", \"expansions\": " << plan.expansions
+    << ", \"planning_ms\": " << JsonNumber{plan.planning_ms};
   if (exec)
     o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false") << ", \"what\": "
-      << predmap_apps::jsonString(exec->what) << ", \"time\": " << exec->time << "}";
+      << predmap::jsonString(exec->what) << ", \"time\": " << JsonNumber{exec->time} << "}";
   o << ",\n  \"footsteps\": [";
   for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
     const Footstep& f = plan.footsteps[k];
-    o << (k ? ",\n" : "\n") << "    {\"foot\": \"" << (f.foot == Foot::Left ? "left" : "right") << "\", \"x\": " << f.x
-      << ", \"y\": " << f.y << ", \"z\": " << f.z << ", \"yaw\": " << f.yaw << ", \"time\": " << f.time << "}";
+    o << (k ? ",\n" : "\n") << "    {\"foot\": \"" << (f.foot == Foot::Left ? "left" : "right")
+      << "\", \"x\": " << JsonNumber{f.x} << ", \"y\": " << JsonNumber{f.y} << ", \"z\": " << JsonNumber{f.z}
+      << ", \"yaw\": " << JsonNumber{f.yaw} << ", \"time\": " << JsonNumber{f.time} << "}";
   }
   o << "\n  ]\n}\n";
   predmap_apps::writeTextAtomically(path.string(), o.str());

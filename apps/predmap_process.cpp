@@ -9,6 +9,7 @@
 #include <predmap/common/error.h>
 #include <predmap/io/frame_json.h>
 #include <predmap/io/grid_pcd.h>
+#include <predmap/io/json.h>
 #include <predmap/io/map_images.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/mapping/level_pose.h>
@@ -58,12 +59,13 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::
 }
 
 void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
-  o << "\"projection\": " << t.projection << ", \"median\": " << t.median
-    << ", \"shadow_filling\": " << t.shadow_filling << ", \"hole_filling\": " << t.hole_filling
-    << ", \"normals\": " << t.normals
-    << ", \"segmentation\": " << t.segmentation << ", \"detection\": " << t.detection
-    << ", \"tracking\": " << t.tracking << ", \"prediction\": " << t.prediction << ", \"mapping\": " << t.mapping
-    << ", \"total\": " << t.total;
+  using predmap::JsonNumber;
+  o << "\"projection\": " << JsonNumber{t.projection} << ", \"median\": " << JsonNumber{t.median}
+    << ", \"shadow_filling\": " << JsonNumber{t.shadow_filling} << ", \"hole_filling\": " << JsonNumber{t.hole_filling}
+    << ", \"normals\": " << JsonNumber{t.normals} << ", \"segmentation\": " << JsonNumber{t.segmentation}
+    << ", \"detection\": " << JsonNumber{t.detection} << ", \"tracking\": " << JsonNumber{t.tracking}
+    << ", \"prediction\": " << JsonNumber{t.prediction} << ", \"mapping\": " << JsonNumber{t.mapping}
+    << ", \"total\": " << JsonNumber{t.total};
 }
 
 // summary.json: the processed frames with their stage times, the skipped ones with the
@@ -75,8 +77,8 @@ public:
   void addFrame(std::size_t i, const fs::path& file, double stamp, const predmap::Pipeline& p,
                 const predmap::PredictionMapSet& set) {
     std::ostringstream s;
-    s << "    {\"frame\": " << i << ", \"file\": " << predmap_apps::jsonString(file.filename().string())
-      << ", \"stamp\": " << stamp << ", \"segments\": " << p.segmentation().segments.size()
+    s << "    {\"frame\": " << i << ", \"file\": " << predmap::jsonString(file.filename().string())
+      << ", \"stamp\": " << predmap::JsonNumber{stamp} << ", \"segments\": " << p.segmentation().segments.size()
       << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.objects().size() << ", \"ms\": {";
     writeTimes(s, p.timings());
     s << "}}";
@@ -84,22 +86,22 @@ public:
   }
   void addSkipped(std::size_t i, const fs::path& file, const std::string& why) {
     skipped_.push_back("    {\"frame\": " + std::to_string(i) + ", \"file\": " +
-                       predmap_apps::jsonString(file.filename().string()) + ", \"error\": " +
-                       predmap_apps::jsonString(why) + "}");
+                       predmap::jsonString(file.filename().string()) + ", \"error\": " +
+                       predmap::jsonString(why) + "}");
   }
   /// The global map's part of the run: frames integrated, left out for pose jumps, voxels.
   void setMapping(const predmap::Pipeline& p, const std::string& saved) {
     std::ostringstream s;
     s << "{\"integrated_frames\": " << p.integratedFrames() << ", \"jumped_frames\": " << p.jumpedFrames()
       << ", \"nodes\": " << (p.globalMap() ? p.globalMap()->size() : 0)
-      << ", \"saved\": " << (saved.empty() ? "null" : predmap_apps::jsonString(saved)) << "}";
+      << ", \"saved\": " << (saved.empty() ? "null" : predmap::jsonString(saved)) << "}";
     mapping_ = s.str();
   }
   std::size_t processed() const { return frames_.size(); }
   std::size_t skipped() const { return skipped_.size(); }
   void write(const std::string& error) const {
     std::string s = "{\n  \"complete\": " + std::string(error.empty() ? "true" : "false");
-    if (!error.empty()) s += ",\n  \"error\": " + predmap_apps::jsonString(error);
+    if (!error.empty()) s += ",\n  \"error\": " + predmap::jsonString(error);
     s += ",\n  \"global_map\": " + mapping_;
     s += ",\n  \"frames\": [" + join(frames_) + "],\n  \"skipped\": [" + join(skipped_) + "]\n}\n";
     predmap_apps::writeTextAtomically(path_.string(), s);

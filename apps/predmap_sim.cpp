@@ -1,6 +1,7 @@
 // predmap_sim: render a named scenario with the virtual depth camera into a PCD sequence
 // with camera poses and ground truth, for demos and tests without a camera.
 #include <predmap/common/error.h>
+#include <predmap/io/json.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/sim/depth_camera.h>
 #include <predmap/sim/scenarios.h>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace predmap;
@@ -53,10 +55,8 @@ using Options = predmap_apps::SimOptions;
 
 std::string vec(std::initializer_list<float> v) {
   std::ostringstream s;
-  s << '[';
-  const char* sep = "";
-  for (float x : v) s << sep << x, sep = ", ";
-  return s.str() + ']';
+  writeJsonArray(s, std::vector<float>(v), static_cast<int>(v.size()));
+  return s.str();
 }
 
 const char* shapeName(sim::Primitive::Shape s) {
@@ -112,19 +112,19 @@ void writeLabels(const std::string& path, const sim::TopView& v) {
 // The JSON head: scenario, grid and objects.
 void writeHeader(std::ostream& j, const sim::Scenario& sc, const Options& o) {
   const GridGeometry& g = sc.grid;
-  j << "{\n  \"scenario\": \"" << sc.name << "\",\n  \"description\": \"" << sc.description
-    << "\",\n  \"seed\": " << o.seed << ",\n  \"fps\": " << o.fps << ",\n  \"frames\": " << o.frames
-    << ",\n  \"noise\": " << o.noise << ",\n  \"grid\": {\"origin\": "
-    << vec({g.origin().x(), g.origin().y()}) << ", \"resolution\": " << g.resolution()
+  j << "{\n  \"scenario\": " << jsonString(sc.name) << ",\n  \"description\": " << jsonString(sc.description)
+    << ",\n  \"seed\": " << o.seed << ",\n  \"fps\": " << JsonNumber{o.fps} << ",\n  \"frames\": " << o.frames
+    << ",\n  \"noise\": " << JsonNumber{o.noise} << ",\n  \"grid\": {\"origin\": "
+    << vec({g.origin().x(), g.origin().y()}) << ", \"resolution\": " << JsonNumber{g.resolution()}
     << ", \"rows\": " << g.rows() << ", \"cols\": " << g.cols() << "},\n  \"start\": "
     << vec({sc.start.x(), sc.start.y()}) << ",\n  \"goal\": " << vec({sc.goal.x(), sc.goal.y()})
     << ",\n  \"objects\": [";
   for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
     const sim::Primitive& p = sc.scene.objects[i];
     j << (i ? "," : "") << "\n    {\"id\": " << i + 1 << ", \"shape\": \"" << shapeName(p.shape)
-      << "\", \"size\": " << vec({p.size.x(), p.size.y(), p.size.z()}) << ", \"yaw\": " << p.yaw
+      << "\", \"size\": " << vec({p.size.x(), p.size.y(), p.size.z()}) << ", \"yaw\": " << JsonNumber{p.yaw}
       << ", \"planar_top\": " << (p.planarTop() ? "true" : "false") << ", \"motion\": \""
-      << motionName(p.motion.type) << "\", \"friction\": " << p.motion.friction << "}";
+      << motionName(p.motion.type) << "\", \"friction\": " << JsonNumber{p.motion.friction} << "}";
   }
   j << "\n  ],\n";
 }
@@ -168,7 +168,7 @@ void run(const Options& o) {
       writeLabels((tmp / name).string(), sim::renderTopView(scene, sc.grid));
       poses << stamp << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' '
             << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
-      json << (f ? "," : "") << "\n    {\"index\": " << f << ", \"stamp\": " << stamp
+      json << (f ? "," : "") << "\n    {\"index\": " << f << ", \"stamp\": " << JsonNumber{stamp}
            << ", \"camera\": " << vec({t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()})
            << ", \"labels\": \"" << name << "\", \"objects\": [";
       for (std::size_t i = 0; i < scene.objects.size(); ++i) {

@@ -75,11 +75,12 @@ predmap_layer(pcl
 target_link_libraries(predmap_layer_pcl PUBLIC predmap_layer_core predmap_layer_mapping pcl_common
                                         PRIVATE pcl_io pcl_filters pcl_segmentation)
 
-# io: PNG renderings and the per-frame JSON, over core's types.
+# io: PNG renderings, the per-frame JSON and the JSON pieces every writer uses.
 predmap_layer(io
   io/grid_png.cpp
   io/map_images.cpp
   io/frame_json.cpp
+  io/json.cpp
   io/plan_image.cpp
 )
 target_link_libraries(predmap_layer_io PUBLIC predmap_layer_core PRIVATE PNG::PNG)
@@ -129,12 +130,13 @@ set(PREDMAP_HEADERS_mapping mapping/global_map.h mapping/impl/global_map.hpp PAR
 set(PREDMAP_HEADERS_pcl
   filters/grid_cloud.h filters/height_grid_projection.h filters/impl/height_grid_projection.hpp
   io/pcd_file.h io/pcd_reader.h io/grid_pcd.h
-  mapping/level_pose.h
+  mapping/level_pose.h mapping/impl/level_pose.hpp
   segmentation/pcl_labels.h
   pipeline/pipeline.h pipeline/pipeline_config.h pipeline/snapshot_pool.h
   pipeline/impl/pipeline.hpp
   PARENT_SCOPE)
-set(PREDMAP_HEADERS_io io/grid_png.h io/map_images.h io/frame_json.h io/plan_image.h PARENT_SCOPE)
+set(PREDMAP_HEADERS_io io/grid_png.h io/map_images.h io/frame_json.h io/json.h io/plan_image.h
+    PARENT_SCOPE)
 set(PREDMAP_HEADERS_sim
   sim/depth_camera.h sim/execution.h sim/scenarios.h sim/scene.h sim/simulation.h
   sim/static_map.h sim/top_view.h

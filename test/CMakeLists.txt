@@ -1,4 +1,9 @@
 find_package(GTest REQUIRED)
+# jsoncpp parses the JSON the library writes back, strictly. PCL's VTK may have defined its
+# target already (and jsoncpp's own config then fails to define it again).
+if(NOT TARGET JsonCpp::JsonCpp)
+  find_package(jsoncpp REQUIRED)
+endif()
 include(GoogleTest)
 
 # One executable for the suite keeps the PCL-heavy link steps few; ctest lists every test.
@@ -21,6 +26,8 @@ add_executable(predmap_tests
   sim/test_top_view.cpp
   sim/test_scenarios.cpp
   io/test_grid_png.cpp
+  io/test_map_images.cpp
+  io/test_frame_json.cpp
   mapping/test_global_map.cpp
   mapping/test_global_map_online.cpp
   mapping/test_level_pose.cpp
@@ -38,14 +45,19 @@ target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(predmap_tests PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # PCL's own filters, features and search are the references some tests compare with.
 target_link_libraries(predmap_tests PRIVATE predmap pcl_io pcl_filters pcl_features pcl_search
-                                            pcl_kdtree pcl_segmentation PNG::PNG GTest::gtest_main)
+                                            pcl_kdtree pcl_segmentation PNG::PNG JsonCpp::JsonCpp
+                                            GTest::gtest_main)
 predmap_target_options(predmap_tests)
 gtest_discover_tests(predmap_tests DISCOVERY_TIMEOUT 60)
 
 # Custom point types go through PCL_NO_PRECOMPILE, which must be set for the whole TU.
 add_executable(predmap_tests_custom_point filters/test_projection_custom_point.cpp)
-target_link_libraries(predmap_tests_custom_point PRIVATE predmap GTest::gtest_main)
+# With PCL_NO_PRECOMPILE the levelling compiles PCL's RANSAC for the custom type here.
+target_link_libraries(predmap_tests_custom_point PRIVATE predmap pcl_segmentation GTest::gtest_main)
 predmap_target_options(predmap_tests_custom_point)
+# PCL's RANSAC templates, compiled here for the custom type, trip GCC 12's
+# -Wmaybe-uninitialized inside Eigen (PCL's code, not ours).
+target_compile_options(predmap_tests_custom_point PRIVATE -Wno-maybe-uninitialized)
 gtest_discover_tests(predmap_tests_custom_point DISCOVERY_TIMEOUT 60)
 
 # Readers on other threads during updates; scripts/test --tsan builds and runs only this

@@ -1,5 +1,6 @@
 #include <predmap/common/error.h>
 #include <predmap/io/frame_json.h>
+#include <predmap/io/json.h>
 
 #include <cmath>
 #include <iomanip>
@@ -8,22 +9,6 @@
 namespace predmap {
 
 namespace {
-
-// A number, or null when it is not finite (JSON has no NaN).
-struct Num {
-  double v;
-};
-std::ostream& operator<<(std::ostream& o, Num n) {
-  if (std::isfinite(n.v)) return o << n.v;
-  return o << "null";
-}
-
-template <typename V>
-void writeArray(std::ostream& o, const V& v, int n) {
-  o << '[';
-  for (int i = 0; i < n; ++i) o << (i ? ", " : "") << Num{static_cast<double>(v[i])};
-  o << ']';
-}
 
 const char* modelName(MotionModel::Kind k) {
   switch (k) {
@@ -41,10 +26,10 @@ void writeSegments(std::ostream& o, const SegmentationResult& seg) {
     o << (i ? ",\n" : "\n") << "    {\"id\": " << s.id << ", \"class\": \""
       << (s.cls == CellClass::Planar ? "planar" : "non-planar") << "\", \"cells\": " << s.cell_count
       << ", \"centroid\": ";
-    writeArray(o, s.centroid, 3);
+    writeJsonArray(o, s.centroid, 3);
     o << ", \"plane\": ";
-    writeArray(o, s.plane, 4);
-    o << ", \"deviation\": " << Num{s.deviation} << '}';
+    writeJsonArray(o, s.plane, 4);
+    o << ", \"deviation\": " << JsonNumber{s.deviation} << '}';
   }
   o << "\n  ],\n";
 }
@@ -52,17 +37,17 @@ void writeSegments(std::ostream& o, const SegmentationResult& seg) {
 void writeObject(std::ostream& o, const Object& obj, const Track* track, const PredictionMapSet& set) {
   const MotionModel model = track ? track->model : MotionModel();
   o << "    {\"track_id\": " << (track ? track->id : 0) << ", \"segments\": ";
-  writeArray(o, obj.segments, static_cast<int>(obj.segments.size()));
+  writeJsonArray(o, obj.segments, static_cast<int>(obj.segments.size()));
   o << ", \"centroid\": ";
-  writeArray(o, obj.centroid, 3);
-  o << ", \"area\": " << Num{obj.area} << ", \"height\": " << Num{obj.height}
+  writeJsonArray(o, obj.centroid, 3);
+  o << ", \"area\": " << JsonNumber{obj.area} << ", \"height\": " << JsonNumber{obj.height}
     << ", \"dynamic\": " << (model.dynamic() ? "true" : "false") << ",\n     \"motion\": {\"model\": \""
-    << modelName(model.kind) << "\", \"t_ref\": " << Num{model.t_ref} << ", \"origin\": ";
-  writeArray(o, model.origin, 2);
+    << modelName(model.kind) << "\", \"t_ref\": " << JsonNumber{model.t_ref} << ", \"origin\": ";
+  writeJsonArray(o, model.origin, 2);
   o << ", \"direction\": ";
-  writeArray(o, model.direction, 2);
-  o << ", \"A\": " << Num{model.A} << ", \"B\": " << Num{model.B}
-    << ", \"stop_time\": " << Num{model.t_ref + model.stop_tau} << "},\n     \"predictions\": [";
+  writeJsonArray(o, model.direction, 2);
+  o << ", \"A\": " << JsonNumber{model.A} << ", \"B\": " << JsonNumber{model.B}
+    << ", \"stop_time\": " << JsonNumber{model.t_ref + model.stop_tau} << "},\n     \"predictions\": [";
   // The set's placements for dynamic objects; static ones stay where they are.
   const PredictionMapSet::PredictedObject* po = nullptr;
   for (const auto& p : set.objects())
@@ -70,8 +55,8 @@ void writeObject(std::ostream& o, const Object& obj, const Track* track, const P
   for (int k = 0; k < set.mapCount(); ++k) {
     const Eigen::Vector2f at = po ? set.placement(*po, k).position : obj.centroid.head<2>();
     const float growth = po ? set.placement(*po, k).growth : 0.f;
-    o << (k ? ", " : "") << "{\"t\": " << Num{set.mapTime(k)} << ", \"x\": " << Num{at.x()}
-      << ", \"y\": " << Num{at.y()} << ", \"growth\": " << Num{growth} << '}';
+    o << (k ? ", " : "") << "{\"t\": " << JsonNumber{set.mapTime(k)} << ", \"x\": " << JsonNumber{at.x()}
+      << ", \"y\": " << JsonNumber{at.y()} << ", \"growth\": " << JsonNumber{growth} << '}';
   }
   o << "]}";
 }
@@ -82,14 +67,14 @@ void writeFrameJson(std::ostream& o, const SegmentationResult& seg, const std::v
                     const ObjectTracker& tracker, const PredictionMapSet& set) {
   const GridGeometry& g = set.geometry();
   o << std::setprecision(std::numeric_limits<float>::max_digits10);
-  o << "{\n  \"stamp\": " << Num{set.stamp()} << ",\n  \"grid\": {\"origin\": ";
-  writeArray(o, g.origin(), 2);
+  o << "{\n  \"stamp\": " << JsonNumber{set.stamp()} << ",\n  \"grid\": {\"origin\": ";
+  writeJsonArray(o, g.origin(), 2);
   o << ", \"resolution\": " << g.resolution() << ", \"rows\": " << g.rows() << ", \"cols\": " << g.cols()
     << "},\n";
   writeSegments(o, seg);
   o << "  \"maps\": {\"count\": " << set.mapCount() << ", \"time_step\": " << set.timeStep()
     << ", \"times\": [";
-  for (int k = 0; k < set.mapCount(); ++k) o << (k ? ", " : "") << Num{set.mapTime(k)};
+  for (int k = 0; k < set.mapCount(); ++k) o << (k ? ", " : "") << JsonNumber{set.mapTime(k)};
   o << "]},\n  \"objects\": [";
   const auto& object_tracks = tracker.objectTracks();
   for (std::size_t i = 0; i < objects.size(); ++i) {

@@ -116,7 +116,6 @@ TEST(OutputFiles, WrittenAtomicallyOrNotAtAll) {
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
   EXPECT_EQ(files, 1u);  // no temporary left behind
-  EXPECT_EQ(jsonString("a\"b\\c\n"), "\"a\\\"b\\\\c\\u000a\"");
   fs::remove_all(dir);
 }
 

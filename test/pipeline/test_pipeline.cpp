@@ -37,7 +37,26 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
   Pipeline pipeline(configFor(sc));
   pipeline.setGlobalMap(std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
   PredictionMapSet::ConstPtr set;
-  for (int f = 0; f < 12; ++f) set = pipeline.update<pcl::PointXYZ>(render(sc, f / 30.0), sc.camera_pose, f / 30.0);
+  for (int f = 0; f < 12; ++f) {
+    const std::size_t integrated = pipeline.integratedFrames();
+    set = pipeline.update<pcl::PointXYZ>(render(sc, f / 30.0), sc.camera_pose, f / 30.0);
+    // Every stage ran and was timed; mapping exactly in the frames that were integrated
+    // (every second cloud by default), and the total is the stages' sum.
+    const StageTimes& t = pipeline.timings();
+    for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals, t.segmentation,
+                            t.detection, t.tracking, t.prediction})
+      EXPECT_GT(ms, 0.0) << "frame " << f;
+    const bool mapped = pipeline.integratedFrames() == integrated + 1;
+    EXPECT_EQ(mapped, f % 2 == 0) << "frame " << f;
+    if (mapped)
+      EXPECT_GT(t.mapping, 0.0) << "frame " << f;
+    else
+      EXPECT_EQ(t.mapping, 0.0) << "frame " << f;
+    EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.hole_filling + t.normals + t.segmentation +
+                             t.detection + t.tracking + t.prediction + t.mapping,
+                1e-9);
+  }
+  EXPECT_EQ(pipeline.integratedFrames(), 6u);
   ASSERT_TRUE(set);
   EXPECT_EQ(set, pipeline.latest());
   EXPECT_EQ(set->mapCount(), 21);
@@ -45,13 +64,6 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
   EXPECT_EQ(set->objects().size(), 3u);  // the three moving objects
   // The tall box's shadow was filled from the global map.
   EXPECT_GT((pipeline.filledCells().data() != 0).count(), 100);
-  const StageTimes& t = pipeline.timings();
-  for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals, t.segmentation, t.mapping,
-                          t.detection, t.tracking, t.prediction})
-    EXPECT_GE(ms, 0.0);
-  EXPECT_GT(t.projection, 0.0);
-  EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.hole_filling + t.normals + t.segmentation + t.detection +
-                           t.tracking + t.prediction + t.mapping, 1e-9);
 }
 
 TEST(Pipeline, OtherPointTypesGoThroughTheSamePath) {

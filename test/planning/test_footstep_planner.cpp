@@ -120,9 +120,9 @@ TEST(FootstepPlanner, OncomingAvoidsTheBall) {
   const Outcome pr = planAndRun(sc, set, FootstepPlanner::Mode::Prediction);
   ASSERT_TRUE(pr.plan.found()) << pr.plan.reason;
   EXPECT_FALSE(pr.exec.collided) << pr.exec.what;
-  if (st.plan.found()) {
-    EXPECT_TRUE(st.exec.collided) << "the static plan should meet the ball";
-  }
+  // The static planner sees the ball where it is now, in the corridor: a wall in its map,
+  // with no way around it (the prediction planner knows the ball will have rolled past).
+  EXPECT_EQ(st.plan.status, Plan::Status::Unreachable) << st.plan.reason;
 }
 
 TEST(FootstepPlanner, CrossingAvoidsTheSlidingBoxes) {
@@ -131,7 +131,30 @@ TEST(FootstepPlanner, CrossingAvoidsTheSlidingBoxes) {
   const Outcome pr = planAndRun(sc, set, FootstepPlanner::Mode::Prediction);
   ASSERT_TRUE(pr.plan.found()) << pr.plan.reason;
   EXPECT_FALSE(pr.exec.collided) << pr.exec.what;
-  planAndRun(sc, set, FootstepPlanner::Mode::Static);  // reported, not asserted
+  // The static plan swings a foot through a box predicted to slide across its way (the
+  // set's occupancy over each swing's interval); the prediction planner shortens a step to
+  // let it pass, and none of its swings or stances meets a predicted box.
+  const Outcome st = planAndRun(sc, set, FootstepPlanner::Mode::Static);
+  ASSERT_TRUE(st.plan.found()) << st.plan.reason;
+  const double dt = FootstepPlanner::Parameters().step_duration;
+  const auto blockedSteps = [&](const Plan& plan) {
+    int blocked = 0;
+    for (std::size_t k = 2; k < plan.footsteps.size(); ++k) {
+      const Footstep& from = plan.footsteps[k - 2];
+      const Footstep& to = plan.footsteps[k];
+      bool hit = false;
+      for (float a = 0.f; a <= 1.f + 1e-6f && !hit; a += 0.1f)  // the sole along the swing
+        for (float dx = -0.1f; dx <= 0.1f + 1e-6f && !hit; dx += 0.02f)
+          for (float dy = -0.06f; dy <= 0.06f + 1e-6f && !hit; dy += 0.02f) {
+            const Position p(from.x + a * (to.x - from.x) + dx, from.y + a * (to.y - from.y) + dy);
+            hit = !set->isFree(p, to.time - dt, a < 1.f ? to.time : to.time + dt);
+          }
+      blocked += hit;
+    }
+    return blocked;
+  };
+  EXPECT_GT(blockedSteps(st.plan), 0);
+  EXPECT_EQ(blockedSteps(pr.plan), 0);
 }
 
 TEST(FootstepPlanner, BadInput) {

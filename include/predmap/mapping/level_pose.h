@@ -39,3 +39,7 @@ LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance
 Eigen::Isometry3f levelPoseFromPlane(const Eigen::Vector4f& plane);
 
 }  // namespace predmap
+
+#ifdef PCL_NO_PRECOMPILE
+#include <predmap/mapping/impl/level_pose.hpp>
+#endif
