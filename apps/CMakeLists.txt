@@ -1,7 +1,8 @@
 # The programs' shared command-line code (cli.h: one strict argument reader and the main()
 # wrapper) and each program's option parser, in one library so that the fuzzers
 # (test/fuzz) reach exactly the code the programs run.
-add_library(predmap_app_options STATIC cli.cpp input_files.cpp output_files.cpp mapping_options.cpp process_options.cpp
+add_library(predmap_app_options STATIC cli.cpp input_files.cpp output_files.cpp mapping_options.cpp pipeline_options.cpp
+                                       process_options.cpp
                                        sim_options.cpp
                                        plan_options.cpp viewer_options.cpp)
 target_include_directories(predmap_app_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

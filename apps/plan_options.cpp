@@ -6,6 +6,8 @@ namespace predmap_apps {
 
 PlanOptions parsePlanOptions(int argc, char** argv) {
   PlanOptions o;
+  GridOptions grid;
+  bool pipeline_given = false;  // a grid or threshold option
   constexpr double kFar = 1e6;  // metres or radians: finite, beyond any real map
   for (ArgReader args(argc, argv); !args.done();) {
     const std::string a = args.next();
@@ -20,7 +22,8 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     else if (a == "--budget") o.planner.time_budget_ms = args.number(a, 1, 600000);
     else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
     else if (a == "--static") o.planner.mode = predmap::FootstepPlanner::Mode::Static;
-    else if (parseMappingOption(a, args, o.mapping, o.mapping_config)) continue;
+    else if (parseMappingOption(a, args, o.mapping, o.config.mapping)) continue;
+    else if (parsePipelineOption(a, args, grid, o.config)) pipeline_given = true;
     else if (a == "--start" || a == "--goal") {
       const auto v = args.numbers(a, 3, -kFar, kFar);
       predmap::RobotPose& p = a == "--start" ? o.start : o.goal;
@@ -36,6 +39,10 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
   if (o.pcd.empty() && (!o.mapping.load.empty() || !o.mapping.save.empty()))
     throw predmap::Error("--global-map and --save-global-map need --pcd (a scenario is planned on top views, "
                          "saved maps as they are)");
+  if (pipeline_given && o.pcd.empty())
+    throw predmap::Error("the grid and threshold options need --pcd (a scenario has its own grid, saved maps "
+                         "are planned as they are)");
+  if (!o.pcd.empty()) finishPipelineOptions(grid, o.config);
   predmap::FootstepPlanner check(o.planner);  // validates the budget
   return o;
 }

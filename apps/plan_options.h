@@ -1,6 +1,7 @@
 #pragma once
 // predmap_plan's command line.
 #include "mapping_options.h"
+#include "pipeline_options.h"
 
 #include <predmap/pipeline/pipeline_config.h>
 #include <predmap/planning/footstep_planner.h>
@@ -18,7 +19,9 @@ struct PlanOptions {
   predmap::RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
   predmap::FootstepPlanner::Parameters planner;
   MappingOptions mapping;            // --pcd: the global map's file options
-  predmap::GlobalMapping mapping_config;
+  /// --pcd: the pipeline, from predmap_process's grid and threshold options (config.mapping
+  /// from the mapping options); validated.
+  predmap::PipelineConfig config;
 };
 
 /// Parses argv (help is handled before). Throws predmap::Error naming the option.

@@ -51,6 +51,7 @@ void printHelp(const char* argv0) {
       "  --level              estimate it from the dominant plane of the first frame\n"
       "  default              each cloud's VIEWPOINT if it has one, else --level\n"
       "%s"
+      "%s"
       "Display:\n"
       "  --headless           no window: a status line per frame, PNGs every --png-every\n"
       "  --out DIR            where --headless writes PNGs (default viewer_out)\n"
@@ -62,7 +63,7 @@ void printHelp(const char* argv0) {
       "Status: fps processed, cycle ms, latency (frame read to its maps published, ms),\n"
       "frames dropped because the pipeline was busy; at the end the largest latency.\n"
       "Exit 0, or 2 on bad arguments or when no device is found (one line, names --replay).\n",
-      argv0, predmap_apps::kMappingHelp);
+      argv0, predmap_apps::kPipelineHelp, predmap_apps::kMappingHelp);
 }
 
 using Options = predmap_apps::ViewerOptions;
@@ -239,9 +240,7 @@ int run(const Options& o) {
   if (!o.headless && (!display || !*display))
     throw predmap::Error("window mode needs a display and DISPLAY is not set: use --headless, or run under "
                          "xvfb-run");
-  predmap::PipelineConfig config;
-  config.mapping = o.mapping_config;
-  predmap::Pipeline pipeline(config);
+  predmap::Pipeline pipeline(o.config);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o);
   const auto* replay = dynamic_cast<const predmap_apps::PcdReplayGrabber*>(grabber.get());

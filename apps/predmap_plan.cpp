@@ -52,6 +52,9 @@ void printHelp(const char* argv0) {
       "                     robot's feet at --start (taken as given, as with --pcd)\n"
       "  --global-map FILE, --save-global-map FILE, --no-online-map, --map-every N\n"
       "                     with --pcd: the global map, as in predmap_process\n"
+      "  --rows, --cols, --resolution, --origin, --band, --no-median, --seed-angle, ...\n"
+      "                     with --pcd: the grid and every threshold option of predmap_process\n"
+      "                     (its --help lists them; the map count stays 20)\n"
       "  --start x y yaw    robot start: the feet's midpoint and heading (default 0.65 0 0); with\n"
       "                     --pcd the robot's own feet, taken as given (a head camera does not\n"
       "                     see them), with a scenario checked as footholds\n"
@@ -91,9 +94,7 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
       throw Error("poses file '" + o.poses_file + "' has " + std::to_string(poses.size()) + " poses for " +
                   std::to_string(files.size()) + " PCD files in '" + dir + "'");
   }
-  PipelineConfig config;
-  config.mapping = o.mapping_config;
-  Pipeline pipeline(config);
+  Pipeline pipeline(o.config);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   const double fps = o.fps;
   const bool stop_on_bad_frame = o.stop_on_bad_frame;

@@ -2,6 +2,7 @@
 
 #include "cli.h"
 #include "input_files.h"
+#include "pipeline_options.h"
 
 #include <predmap/common/error.h>
 #include <predmap/pipeline/pipeline.h>
@@ -33,29 +34,9 @@ void printProcessHelp(const char* argv0) {
       "  default                the PCD's VIEWPOINT\n"
       "Time stamps:\n"
       "  --fps F                frame i at i / F seconds (default 30; ignored with --poses)\n"
-      "Grid:\n"
-      "  --rows N --cols N      grid size in cells (default 200 x 200)\n"
-      "  --resolution R         cell size, m (default 0.02)\n"
-      "  --origin x y           map position of the grid's minimum corner (default 0.5 -2)\n"
-      "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
-      "  --no-median            skip the 3x3 median filter\n"
       "%s"
-      "Segmentation:\n"
-      "  --seed-angle DEG       seed test angle (default 22)\n"
-      "  --grow-angle DEG       growing test angle (default 28)\n"
-      "  --max-slope DEG        steepest planar surface (default 42)\n"
-      "  --max-deviation M      planar segments' largest plane deviation (default 0.02)\n"
-      "  --min-planar-cells N   smaller regions are non-planar (default 50)\n"
-      "Objects and tracking:\n"
-      "  --min-area M2 --max-area M2   object size range (default 0.005 1.5)\n"
-      "  --min-height M         objects rise this far above the floor (default 0.03)\n"
-      "  --static-distance M    tracks that move less are static (default 0.03)\n"
-      "Prediction maps:\n"
       "  --maps K               predicted maps (default 20)\n"
-      "  --time-step S          seconds between maps (default 0.5)\n"
-      "  --inflation M          edge distances are capped here (default 0.15)\n"
-      "  --uncertainty-scale F  footprint growth per unit of motion uncertainty (default 1;\n"
-      "                         0 = the paper's footprints)\n"
+      "%s"
       "Input errors:\n"
       "  --stop-on-bad-frame    stop at the first unreadable frame (default: skip it, say why\n"
       "                         on stderr, and list it under \"skipped\" in summary.json)\n"
@@ -78,7 +59,7 @@ void printProcessHelp(const char* argv0) {
       "with the reason, and \"error\" if the run failed. Every file is written under a\n"
       "temporary name and renamed, so none is ever left half-written. Progress goes to stderr.\n"
       "Exit status: 0 on success, 2 on bad arguments or unreadable input (one-line error).\n",
-      argv0, kMappingHelp);
+      argv0, kPipelineHelp, kMappingHelp);
 }
 
 namespace {
@@ -135,48 +116,17 @@ std::vector<StampedPose> readPosesFile(const std::string& path) {
 bool parseProcessOptions(int argc, char** argv, Options& o) {
   if (argc < 2) throw predmap::Error("no INPUT given (a PCD file or a directory); see --help");
   std::string input, poses_file;
-  int rows = 200, cols = 200;
-  double resolution = 0.02;
-  Eigen::Vector2f origin(0.5f, -2.f);
+  GridOptions grid;
   predmap::PipelineConfig& c = o.config;
-  // Every number has a range that keeps a run finite and every stage's work bounded.
-  struct Scalar {
-    double min, max;
-    std::function<void(double)> set;
-  };
-  const std::map<std::string, Scalar> scalars = {
-      {"--fps", {0.01, 1000, [&](double v) { o.fps = v; }}},
-      {"--resolution", {0.001, 1.0, [&](double v) { resolution = v; }}},
-      {"--seed-angle", {0, 90, [&](double v) { c.segmentation.seed_angle_deg = v; }}},
-      {"--grow-angle", {0, 90, [&](double v) { c.segmentation.grow_angle_deg = v; }}},
-      {"--max-slope", {0, 90, [&](double v) { c.segmentation.max_slope_deg = v; }}},
-      {"--max-deviation", {0, 1, [&](double v) { c.segmentation.max_deviation = v; }}},
-      {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
-      {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},
-      {"--min-height", {0, 10, [&](double v) { c.detection.min_height = v; }}},
-      {"--static-distance", {0, 100, [&](double v) { c.motion.static_distance = v; }}},
-      {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
-      {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},
-      {"--uncertainty-scale", {0, 100, [&](double v) { c.prediction.uncertainty_scale = v; }}},
-  };
-  struct Count {
-    long long min, max;
-    std::function<void(long long)> set;
-  };
-  const std::map<std::string, Count> counts = {
-      {"--rows", {1, 10000, [&](long long v) { rows = static_cast<int>(v); }}},
-      {"--cols", {1, 10000, [&](long long v) { cols = static_cast<int>(v); }}},
-      {"--min-planar-cells", {1, 10000000, [&](long long v) { c.segmentation.min_planar_cells = static_cast<int>(v); }}},
-      {"--maps", {0, predmap::PredictionMapSet::kMaxMaps - 1, [&](long long v) { c.prediction.maps = static_cast<int>(v); }}},
-  };
   constexpr double kFar = 1e6;  // metres: any real map lies inside
   for (ArgReader args(argc, argv); !args.done();) {
     const std::string a = args.next();
     if (a == "-h" || a == "--help") return false;
-    if (auto it = scalars.find(a); it != scalars.end()) {
-      it->second.set(args.number(a, it->second.min, it->second.max));
-    } else if (auto ct = counts.find(a); ct != counts.end()) {
-      ct->second.set(args.integer(a, ct->second.min, ct->second.max));
+    if (parsePipelineOption(a, args, grid, c)) {
+    } else if (a == "--fps") {
+      o.fps = args.number(a, 0.01, 1000);
+    } else if (a == "--maps") {
+      c.prediction.maps = static_cast<int>(args.integer(a, 0, predmap::PredictionMapSet::kMaxMaps - 1));
     } else if (a == "--out") {
       o.out = args.value(a);
     } else if (a == "--poses") {
@@ -185,20 +135,12 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
     } else if (a == "--pose") {
       o.pose = poseFromXyzRpy(args.numbers(a, 6, -kFar, kFar));
       o.has_pose = true;
-    } else if (a == "--origin") {
-      const auto v = args.numbers(a, 2, -kFar, kFar);
-      origin = Eigen::Vector2f(v[0], v[1]);
-    } else if (a == "--band") {
-      const auto v = args.numbers(a, 2, -1000, 1000);
-      c.min_height = v[0], c.max_height = v[1];
     } else if (a == "--level") {
       o.level = true;
     } else if (a == "--stop-on-bad-frame") {
       o.stop_on_bad_frame = true;
     } else if (a == "--save-maps") {
       o.save_maps = true;
-    } else if (a == "--no-median") {
-      c.median_filter = false;
     } else if (!a.empty() && a[0] == '-') {
       throw predmap::Error("unknown option '" + a.substr(0, 40) + "'; see --help");
     } else if (input.empty()) {
@@ -211,8 +153,7 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
   if (o.has_pose + o.level + !poses_file.empty() > 1)
     throw predmap::Error("choose one of --poses, --pose and --level");
-  c.grid = predmap::GridGeometry(origin, static_cast<float>(resolution), rows, cols);  // validates
-  predmap::Pipeline check(c);  // validates every stage's parameters now, before any output
+  finishPipelineOptions(grid, c);  // validates every stage's parameters now, before any output
   o.files = inputFiles(input);
   if (!poses_file.empty()) {
     o.poses = readPosesFile(poses_file);

@@ -6,6 +6,7 @@ namespace predmap_apps {
 
 ViewerOptions parseViewerOptions(int argc, char** argv) {
   ViewerOptions o;
+  GridOptions grid;
   using Source = ViewerOptions::Source;
   for (ArgReader args(argc, argv); !args.done();) {
     const std::string a = args.next();
@@ -24,12 +25,14 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
     else if (a == "--frames") o.max_frames = static_cast<long>(args.integer(a, 0, 1000000000));
     else if (a == "--timeout") o.timeout = args.number(a, 0, 86400);
     else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
-    else if (parseMappingOption(a, args, o.mapping, o.mapping_config)) continue;
+    else if (parseMappingOption(a, args, o.mapping, o.config.mapping)) continue;
+    else if (parsePipelineOption(a, args, grid, o.config)) continue;
     else throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
   }
   if (o.fixed_pose && o.level) throw predmap::Error("choose --height/--pitch/--roll or --level, not both");
   if (o.stop_on_bad_frame && o.source != Source::Replay)
     throw predmap::Error("--stop-on-bad-frame applies to --replay only");
+  finishPipelineOptions(grid, o.config);
   return o;
 }
 

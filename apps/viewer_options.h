@@ -1,6 +1,7 @@
 #pragma once
 // predmap_openni_viewer's command line.
 #include "mapping_options.h"
+#include "pipeline_options.h"
 
 #include <predmap/pipeline/pipeline_config.h>
 
@@ -19,7 +20,9 @@ struct ViewerOptions {
   long max_frames = 0;
   double timeout = 0.0;
   MappingOptions mapping;
-  predmap::GlobalMapping mapping_config;
+  /// The pipeline, from predmap_process's grid and threshold options (config.mapping from
+  /// the mapping options); validated.
+  predmap::PipelineConfig config;
 };
 
 /// Parses argv (help is handled before). Throws predmap::Error naming the option.

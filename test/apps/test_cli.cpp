@@ -98,6 +98,51 @@ TEST(Cli, SimPlanViewerOptions) {
   expectError(parseViewerOptions, {"--stop-on-bad-frame"}, "--replay");
 }
 
+// predmap_process, predmap_plan --pcd and the viewer read the grid and threshold options
+// with one parser: the same arguments give the same pipeline.
+TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
+  const std::vector<std::string> same = {"--rows", "100", "--cols", "150", "--resolution", "0.03", "--origin", "1,-1",
+                                         "--band", "-0.5,2", "--max-slope", "30", "--time-step", "0.25",
+                                         "--no-median", "--map-every", "3"};
+  const auto with = [&](std::vector<std::string> head) {
+    head.insert(head.end(), same.begin(), same.end());
+    return head;
+  };
+  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
+  std::vector<predmap::PipelineConfig> configs;
+  const auto keep = [&](auto parse) {
+    return [&, parse](int argc, char** argv) { configs.push_back(parse(argc, argv)); };
+  };
+  EXPECT_EQ(errorOf(keep([](int argc, char** argv) {
+                      Options o;
+                      parseProcessOptions(argc, argv, o);
+                      return o.config;
+                    }),
+                    with({pcd, "--out", "o"})),
+            "");
+  EXPECT_EQ(errorOf(keep([](int argc, char** argv) { return parsePlanOptions(argc, argv).config; }),
+                    with({"--pcd", pcd, "--out", "o"})),
+            "");
+  EXPECT_EQ(errorOf(keep([](int argc, char** argv) { return parseViewerOptions(argc, argv).config; }),
+                    with({"--replay", pcd})),
+            "");
+  ASSERT_EQ(configs.size(), 3u);
+  for (const predmap::PipelineConfig& c : configs) {
+    EXPECT_EQ(c.grid, predmap::GridGeometry(predmap::Position(1.f, -1.f), 0.03f, 100, 150));
+    EXPECT_FLOAT_EQ(c.min_height, -0.5f);
+    EXPECT_FLOAT_EQ(c.max_height, 2.f);
+    EXPECT_FALSE(c.median_filter);
+    EXPECT_FLOAT_EQ(c.segmentation.max_slope_deg, 30.f);
+    EXPECT_DOUBLE_EQ(c.prediction.time_step, 0.25);
+    EXPECT_EQ(c.mapping.every, 3);
+  }
+  // Validated the same way, and only where a pipeline runs on clouds.
+  expectError(parsePlanOptions, {"--pcd", pcd, "--out", "o", "--resolution", "0.001", "--inflation", "1"}, "cells");
+  expectError(parseViewerOptions, {"--resolution", "0.001", "--inflation", "1"}, "cells");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--rows", "100"}, "need --pcd");
+  expectError(parsePlanOptions, {"--pcd", pcd, "--out", "o", "--rows", "0"}, "--rows");
+}
+
 TEST(OutputFiles, WrittenAtomicallyOrNotAtAll) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "predmap_test_output_files";

@@ -1,0 +1,89 @@
+#include "pipeline_options.h"
+
+#include <predmap/pipeline/pipeline.h>
+
+#include <functional>
+#include <map>
+
+namespace predmap_apps {
+
+const char* const kPipelineHelp =
+    "Grid:\n"
+    "  --rows N --cols N      grid size in cells (default 200 x 200)\n"
+    "  --resolution R         cell size, m (default 0.02)\n"
+    "  --origin x y           map position of the grid's minimum corner (default 0.5 -2)\n"
+    "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
+    "  --no-median            skip the 3x3 median filter\n"
+    "Segmentation:\n"
+    "  --seed-angle DEG       seed test angle (default 22)\n"
+    "  --grow-angle DEG       growing test angle (default 28)\n"
+    "  --max-slope DEG        steepest planar surface (default 42)\n"
+    "  --max-deviation M      planar segments' largest plane deviation (default 0.02)\n"
+    "  --min-planar-cells N   smaller regions are non-planar (default 50)\n"
+    "Objects and tracking:\n"
+    "  --min-area M2 --max-area M2   object size range (default 0.005 1.5)\n"
+    "  --min-height M         objects rise this far above the floor (default 0.03)\n"
+    "  --static-distance M    tracks that move less are static (default 0.03)\n"
+    "Prediction maps:\n"
+    "  --time-step S          seconds between maps (default 0.5)\n"
+    "  --inflation M          edge distances are capped here (default 0.15)\n"
+    "  --uncertainty-scale F  footprint growth per unit of motion uncertainty (default 1;\n"
+    "                         0 = the paper's footprints)\n";
+
+bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& grid,
+                         predmap::PipelineConfig& c) {
+  // Every number has a range that keeps a run finite and every stage's work bounded.
+  struct Scalar {
+    double min, max;
+    std::function<void(double)> set;
+  };
+  const std::map<std::string, Scalar> scalars = {
+      {"--resolution", {0.001, 1.0, [&](double v) { grid.resolution = v; }}},
+      {"--seed-angle", {0, 90, [&](double v) { c.segmentation.seed_angle_deg = v; }}},
+      {"--grow-angle", {0, 90, [&](double v) { c.segmentation.grow_angle_deg = v; }}},
+      {"--max-slope", {0, 90, [&](double v) { c.segmentation.max_slope_deg = v; }}},
+      {"--max-deviation", {0, 1, [&](double v) { c.segmentation.max_deviation = v; }}},
+      {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
+      {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},
+      {"--min-height", {0, 10, [&](double v) { c.detection.min_height = v; }}},
+      {"--static-distance", {0, 100, [&](double v) { c.motion.static_distance = v; }}},
+      {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
+      {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},
+      {"--uncertainty-scale", {0, 100, [&](double v) { c.prediction.uncertainty_scale = v; }}},
+  };
+  struct Count {
+    long long min, max;
+    std::function<void(long long)> set;
+  };
+  const std::map<std::string, Count> counts = {
+      {"--rows", {1, 10000, [&](long long v) { grid.rows = static_cast<int>(v); }}},
+      {"--cols", {1, 10000, [&](long long v) { grid.cols = static_cast<int>(v); }}},
+      {"--min-planar-cells",
+       {1, 10000000, [&](long long v) { c.segmentation.min_planar_cells = static_cast<int>(v); }}},
+  };
+  constexpr double kFar = 1e6;  // metres: any real map lies inside
+  if (auto it = scalars.find(a); it != scalars.end()) {
+    it->second.set(args.number(a, it->second.min, it->second.max));
+  } else if (auto ct = counts.find(a); ct != counts.end()) {
+    ct->second.set(args.integer(a, ct->second.min, ct->second.max));
+  } else if (a == "--origin") {
+    const auto v = args.numbers(a, 2, -kFar, kFar);
+    grid.origin = Eigen::Vector2f(static_cast<float>(v[0]), static_cast<float>(v[1]));
+  } else if (a == "--band") {
+    const auto v = args.numbers(a, 2, -1000, 1000);
+    c.min_height = static_cast<float>(v[0]), c.max_height = static_cast<float>(v[1]);
+  } else if (a == "--no-median") {
+    c.median_filter = false;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void finishPipelineOptions(const GridOptions& grid, predmap::PipelineConfig& config) {
+  config.grid = predmap::GridGeometry(grid.origin, static_cast<float>(grid.resolution), grid.rows,
+                                      grid.cols);  // validates
+  predmap::Pipeline check(config);  // validates every stage's parameters
+}
+
+}  // namespace predmap_apps

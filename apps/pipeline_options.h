@@ -1,0 +1,34 @@
+#pragma once
+// The grid, segmentation, object and prediction options that predmap_process and
+// predmap_plan --pcd share: one parser, one help text, one validation.
+#include "cli.h"
+
+#include <predmap/pipeline/pipeline_config.h>
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace predmap_apps {
+
+/// The grid's size and place as parsed; the geometry is checked as a whole at the end.
+struct GridOptions {
+  int rows = 200, cols = 200;
+  double resolution = 0.02;
+  Eigen::Vector2f origin{0.5f, -2.f};
+};
+
+/// The options' lines for --help ("Grid:", "Segmentation:", "Objects and tracking:",
+/// "Prediction maps:"; the number of maps is each program's own option).
+extern const char* const kPipelineHelp;
+
+/// Consumes option a (and its values) if it is one of the pipeline options, into grid and
+/// config; false if not. Throws predmap::Error naming the option for a bad value.
+bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& grid,
+                         predmap::PipelineConfig& config);
+
+/// Sets config.grid from grid and validates every stage's parameters now, before any
+/// output: throws predmap::Error naming the parameter.
+void finishPipelineOptions(const GridOptions& grid, predmap::PipelineConfig& config);
+
+}  // namespace predmap_apps
