@@ -122,7 +122,7 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
 
 // The feet either side of the --start pose, their heights from the map's support.
 Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set, const Options& o) {
-  const auto [left, right] = FootstepPlanner::feetAt(o.start, o.planner.stance_width, NAN);
+  const auto [left, right] = FootstepPlanner::feetAt(o.start, o.planner.robot.stance_width, NAN);
   return planner.planFromFeet(set, left, right, o.goal, set->stamp());
 }
 
@@ -180,10 +180,10 @@ int main(int argc, char** argv) {
     // see: taken as given. A scenario's top view sees them: checked as footholds.
     const Plan plan = o.scenario.empty() ? planFromStartFeet(planner, set, o) : planner.plan(set, o.start, o.goal);
     sim::ExecutionResult exec;
-    if (plan.found() && !o.scenario.empty()) exec = sim::executePlan(sc.scene, plan.footsteps, o.planner);
+    if (plan.found() && !o.scenario.empty()) exec = sim::executePlan(sc.scene, plan.footsteps, o.planner.robot);
     fs::create_directories(o.out);
     writeJson(fs::path(o.out) / "plan.json", plan, o.scenario.empty() || !plan.found() ? nullptr : &exec);
-    const RgbImage image = renderPlan(*set, plan, o.planner.foot_length, o.planner.foot_width);
+    const RgbImage image = renderPlan(*set, plan, o.planner.robot);
     predmap_apps::writeAtomically((fs::path(o.out) / "plan.png").string(),
                                   [&](const std::string& tmp) { savePng(tmp, image); });
     std::printf("%s: %s, %zu footsteps, cost %.2f, %ld expansions, %.1f ms\n",

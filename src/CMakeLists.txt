@@ -116,8 +116,8 @@ set(PREDMAP_LAYER_DEPS_pcl core mapping PARENT_SCOPE)
 set(PREDMAP_LAYER_DEPS_io core PARENT_SCOPE)
 set(PREDMAP_LAYER_DEPS_sim core mapping PARENT_SCOPE)
 set(PREDMAP_HEADERS_core
-  common/error.h common/fnv1a.h common/simd.h
-  grid/grid_geometry.h grid/grid_layer.h grid/types.h
+  common/error.h common/fnv1a.h common/robot_model.h common/simd.h
+  grid/grid_geometry.h grid/grid_layer.h grid/oriented_rectangle.h grid/types.h
   filters/median_filter_3x3.h filters/shadow_filling.h filters/hole_filling.h
   segmentation/grid_normals.h segmentation/planar_segmentation.h segmentation/segment.h
   tracking/assignment.h tracking/motion_predictor.h tracking/object_detection.h

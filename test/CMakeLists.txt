@@ -10,6 +10,7 @@ include(GoogleTest)
 add_executable(predmap_tests
   grid/test_grid_geometry.cpp
   grid/test_grid_layer.cpp
+  grid/test_oriented_rectangle.cpp
   filters/test_grid_cloud.cpp
   filters/test_height_grid_projection.cpp
   filters/test_median_filter_3x3.cpp

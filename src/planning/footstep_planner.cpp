@@ -28,12 +28,7 @@ float wrapAngle(float a) {
 
 // The foot rectangle of a placement.
 PredictionMapSet::Foot footRect(const Footstep& f, const FootstepPlanner::Parameters& p) {
-  PredictionMapSet::Foot r;
-  r.centre = Position(f.x, f.y);
-  r.yaw = f.yaw;
-  r.length = p.foot_length;
-  r.width = p.foot_width;
-  return r;
+  return PredictionMapSet::Foot(Position(f.x, f.y), f.yaw, p.robot);
 }
 
 }  // namespace
@@ -45,7 +40,7 @@ std::vector<FootstepPlanner::Action> FootstepPlanner::defaultActions(const Param
   // and away from the swing side. Cost: one per step plus small penalties that prefer
   // straight, forward walking. The feet never overlap: the narrowest stance leaves 2 cm.
   std::vector<Action> a;
-  const float L = p.max_step_length;
+  const float L = p.robot.max_step_length;
   for (const float dx : {-0.1f, 0.f, 0.35f * L, 0.7f * L, 0.85f * L, L})
     for (const float dy : {-0.05f, 0.f, 0.1f, 0.2f})
       for (const float dyaw : {0.f, 0.3f, -0.15f}) {
@@ -61,12 +56,12 @@ void FootstepPlanner::setParameters(const Parameters& p) {
   const auto positive = [&](const char* name, double v) {
     if (!(v > 0.0) || !std::isfinite(v)) detail::throwInvalid(w, name, v, "must be finite and > 0");
   };
-  positive("foot_length", p.foot_length);
-  positive("foot_width", p.foot_width);
-  positive("stance_width", p.stance_width);
-  positive("max_step_length", p.max_step_length);
-  positive("max_step_height", p.max_step_height);
-  positive("step_duration", p.step_duration);
+  positive("robot.foot_length", p.robot.foot_length);
+  positive("robot.foot_width", p.robot.foot_width);
+  positive("robot.stance_width", p.robot.stance_width);
+  positive("robot.max_step_length", p.robot.max_step_length);
+  positive("robot.max_step_height", p.robot.max_step_height);
+  positive("robot.step_duration", p.robot.step_duration);
   positive("goal_tolerance", p.goal_tolerance);
   positive("time_budget_ms", p.time_budget_ms);
   if (!(p.initial_weight >= 1.f) || !std::isfinite(p.initial_weight))
@@ -111,7 +106,7 @@ void FootstepPlanner::buildHeuristic(const PredictionMapSet& maps, const RobotPo
           const int rr = r + dr, cc = c + dc;
           if (rr >= 0 && rr < rows && cc >= 0 && cc < cols && std::isfinite(h(rr, cc))) lowest = std::min(lowest, h(rr, cc));
         }
-      wall[g.offset(Index(r, c))] |= z - lowest > params_.max_step_height;
+      wall[g.offset(Index(r, c))] |= z - lowest > params_.robot.max_step_height;
     }
   // Dial's algorithm (a bucket queue) on integer costs 5 (straight) and 7 (diagonal): linear
   // in the cells, where a binary heap took 4 ms for 200 x 200. 7/5 is within 1% of sqrt(2);
@@ -174,7 +169,7 @@ void FootstepPlanner::buildAreaCounts(const PredictionMapSet& maps) {
     if (std::isfinite(h[i])) lowest = std::min(lowest, h[i]);
   // A swing's clearance is at least the lowest height plus max_step_height: cells below
   // that never block one.
-  const float low = lowest + params_.max_step_height;
+  const float low = lowest + params_.robot.max_step_height;
   tall_.build(g, [&](std::size_t i) { return std::isfinite(h[i]) && h[i] > low; });
   const std::uint64_t bits = params_.mode == Mode::Static ? 1u : ~std::uint64_t{0};
   occupied_.build(g, [&](std::size_t i) {
@@ -194,7 +189,7 @@ bool FootstepPlanner::boxHas(const AreaCount& a, const GridGeometry& g, Eigen::V
 bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to,
                                  float stance_z, double t_lift, double t_land) const {
   const GridGeometry& g = maps.geometry();
-  const float top = std::max({from.z, to.z, stance_z}) + params_.max_step_height;
+  const float top = std::max({from.z, to.z, stance_z}) + params_.robot.max_step_height;
   // Dynamic objects during the whole swing, from the occupancy bits of the bracketing maps
   // (in Static mode: the current map only).
   const std::uint64_t mask =
@@ -202,44 +197,35 @@ bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& f
   const Eigen::Vector2f a(from.x, from.y), b(to.x, to.y);
   // Nothing tall and nothing predicted anywhere near the swept area: clear.
   {
-    const float reach = 0.5f * std::hypot(params_.foot_length, params_.foot_width) + params_.edge_margin + g.resolution();
+    const float reach = 0.5f * std::hypot(params_.robot.foot_length, params_.robot.foot_width) + params_.edge_margin + g.resolution();
     const Eigen::Vector2f lo = a.cwiseMin(b).array() - reach, hi = a.cwiseMax(b).array() + reach;
     if (!boxHas(tall_, g, lo, hi) && !boxHas(occupied_, g, lo, hi)) return true;
   }
-  const int samples = std::max(2, static_cast<int>(std::ceil((b - a).norm() / (2.f * g.resolution()))) + 1);
-  // The sole grown by edge_margin: the map is a grid, and an obstacle's outline is only
-  // known to a cell.
-  const float hl = 0.5f * params_.foot_length + params_.edge_margin;
-  const float hw = 0.5f * params_.foot_width + params_.edge_margin;
-  const HeightGrid& heights = maps.baseHeights();
-  for (int s = 0; s < samples; ++s) {
-    const float f = static_cast<float>(s) / (samples - 1);
-    const Eigen::Vector2f p = a + f * (b - a);
-    const float yaw = from.yaw + f * wrapAngle(to.yaw - from.yaw);
-    const Eigen::Vector2f ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
-    // The sole's outline and its long centre line, every two cells or closer: for a foot
-    // moving along a line its leading edge passes every cell its interior later covers, and
-    // the start and end placements are checked whole as footholds.
-    const int nu = static_cast<int>(std::ceil(2.f * hl / (2.f * g.resolution())));
-    const int nv = static_cast<int>(std::ceil(2.f * hw / (2.f * g.resolution())));
-    const auto blocked = [&](float u, float v) {
-      Index i;
-      if (!g.index(p + u * ax + v * ay, i)) return true;
-      const std::size_t off = g.offset(i);
-      if (maps.occupancy(i) & mask) return true;
-      const float z = heights.data().data()[off];
-      return std::isfinite(z) && z > top;
-    };
-    for (int iu = 0; iu <= nu; ++iu) {
-      const float u = -hl + 2.f * hl * iu / nu;
-      if (blocked(u, -hw) || blocked(u, 0.f) || blocked(u, hw)) return false;
+  // The cells the sole, grown by edge_margin (the map is a grid, and an obstacle's outline
+  // is only known to a cell) and by half a cell (the cells it touches), sweeps from a to b:
+  // the hull of the two placements. A turning foot's corners bulge out of that hull by at
+  // most r (1 - cos(dyaw / 2)), 2 mm for the largest turn, well inside the growth.
+  const float grow = params_.edge_margin + 0.5f * g.resolution();
+  const OrientedRectangle start = PredictionMapSet::Foot(a, from.yaw, params_.robot).grown(grow);
+  const OrientedRectangle end = PredictionMapSet::Foot(b, to.yaw, params_.robot).grown(grow);
+  if (!start.insideOf(g) || !end.insideOf(g)) return false;  // out of the map: anything may be there
+  Position corners[8];
+  std::copy_n(start.corners().begin(), 4, corners);
+  std::copy_n(end.corners().begin(), 4, corners + 4);
+  // Per row of the swept area, the prefix sums answer for the whole interval at once: only
+  // rows holding a tall or a predicted cell are looked at cell by cell.
+  const float* heights = maps.baseHeights().data().data();
+  bool clear = true;
+  forEachRowSpanInHull(g, corners, 8, [&](int row, int c0, int c1) {
+    const bool tall = tall_.count(row, c0, row, c1) > 0, occupied = occupied_.count(row, c0, row, c1) > 0;
+    for (int c = c0; c <= c1 && (tall || occupied); ++c) {
+      const Index i(row, c);
+      const float z = heights[g.offset(i)];
+      if ((occupied && (maps.occupancy(i) & mask)) || (tall && std::isfinite(z) && z > top)) return clear = false;
     }
-    for (int iv = 1; iv < nv; ++iv) {
-      const float v = -hw + 2.f * hw * iv / nv;
-      if (blocked(-hl, v) || blocked(hl, v)) return false;
-    }
-  }
-  return true;
+    return true;
+  });
+  return clear;
 }
 
 // No predicted object reaches the foot's cells while it stands, [t_land, t_lift_next].
@@ -247,18 +233,16 @@ bool FootstepPlanner::standClear(const PredictionMapSet& maps, const Footstep& f
                                  double t_lift) const {
   if (params_.mode != Mode::Prediction) return true;  // the current map's check suffices
   const GridGeometry& g = maps.geometry();
-  const float reach = 0.5f * std::hypot(params_.foot_length, params_.foot_width) + g.resolution();
+  const float reach = 0.5f * std::hypot(params_.robot.foot_length, params_.robot.foot_width) + g.resolution();
   const Eigen::Vector2f c(foot.x, foot.y);
   if (!boxHas(occupied_, g, c.array() - reach, c.array() + reach)) return true;
   const std::uint64_t mask = maps.mapMask(t_land, t_lift);
-  const Eigen::Vector2f ax(std::cos(foot.yaw), std::sin(foot.yaw)), ay(-ax.y(), ax.x());
-  const float hl = 0.5f * params_.foot_length, hw = 0.5f * params_.foot_width;
-  for (float u = -hl; u <= hl + 1e-4f; u += g.resolution())
-    for (float v = -hw; v <= hw + 1e-4f; v += g.resolution()) {
-      Index i;
-      if (g.index(Position(foot.x, foot.y) + u * ax + v * ay, i) && (maps.occupancy(i) & mask)) return false;
-    }
-  return true;
+  // The cells the sole touches.
+  const OrientedRectangle sole =
+      PredictionMapSet::Foot(Position(foot.x, foot.y), foot.yaw, params_.robot).grown(0.5f * g.resolution());
+  bool clear = true;
+  forEachCellIn(g, sole, [&](const Index& i) { return clear = !(maps.occupancy(i) & mask); });
+  return clear;
 }
 
 struct FootstepPlanner::Node {
@@ -362,7 +346,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   Plan plan;
   // The start feet, either side of the start pose.
   const auto placeFeet = [&](const RobotPose& r, Footstep& left, Footstep& right) {
-    std::tie(left, right) = feetAt(r, params_.stance_width, 0.f, start_time);
+    std::tie(left, right) = feetAt(r, params_.robot.stance_width, 0.f, start_time);
   };
   Footstep sl, sr, gl, gr;
   placeFeet(start, sl, sr);
@@ -413,8 +397,8 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   buildAreaCounts(maps);
 
   float reach = 0.f;  // the farthest a step moves the stance foot
-  for (const Action& a : actions_) reach = std::max(reach, std::hypot(a.dx, params_.stance_width + a.dy));
-  const float slack = params_.goal_tolerance + 0.5f * params_.stance_width;
+  for (const Action& a : actions_) reach = std::max(reach, std::hypot(a.dx, params_.robot.stance_width + a.dy));
+  const float slack = params_.goal_tolerance + 0.5f * params_.robot.stance_width;
   const auto h = [&](const Footstep& f) {
     Index i = Index::Zero();
     if (!g.index(Position(f.x, f.y), i)) return std::numeric_limits<float>::infinity();
@@ -423,7 +407,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   };
   // Steps beyond the horizon all see the last map; the cap (kept in the key's 11 bits, and
   // computed in double so that a start long before the maps cannot overflow it) merges them.
-  const double steps_to_horizon = std::ceil((maps.horizon() - start_time) / params_.step_duration) + 1.0;
+  const double steps_to_horizon = std::ceil((maps.horizon() - start_time) / params_.robot.step_duration) + 1.0;
   const int step_cap = predict ? static_cast<int>(std::clamp(steps_to_horizon, 0.0, 2047.0)) : 0;
   const auto key = [&](const Node& n) {
     // Position bins of kStateCell (coarser than the map: footholds 1-2 cm apart are the
@@ -466,8 +450,8 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
       const Node cur = nodes[id];
       const Foot swing_side = cur.swing_from.foot;
       const float sign = swing_side == Foot::Left ? 1.f : -1.f;
-      const double t_lift = start_time + cur.step * params_.step_duration;
-      const double t_land = t_lift + params_.step_duration;
+      const double t_lift = start_time + cur.step * params_.robot.step_duration;
+      const double t_land = t_lift + params_.robot.step_duration;
       const float cy = std::cos(cur.stance.yaw), sy = std::sin(cur.stance.yaw);
       for (const Action& a : actions_) {
         Node n;
@@ -475,7 +459,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
         n.step = cur.step + 1;
         n.g = cur.g + a.cost;
         n.swing_from = cur.stance;
-        const float lx = a.dx, ly = sign * (params_.stance_width + a.dy);
+        const float lx = a.dx, ly = sign * (params_.robot.stance_width + a.dy);
         n.stance = {swing_side, cur.stance.x + cy * lx - sy * ly, cur.stance.y + sy * lx + cy * ly, 0.f,
                     wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
         const float hn = h(n.stance);
@@ -489,16 +473,16 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
         for (const float u : {-0.5f, 0.5f})
           for (const float v : {-0.5f, 0.5f}) {
             if (!corners_ok) break;
-            const float lu = u * params_.foot_length - (u > 0 ? 1.f : -1.f) * 0.5f * g.resolution();
-            const float lv = v * params_.foot_width - (v > 0 ? 1.f : -1.f) * 0.5f * g.resolution();
+            const float lu = u * params_.robot.foot_length - (u > 0 ? 1.f : -1.f) * 0.5f * g.resolution();
+            const float lv = v * params_.robot.foot_width - (v > 0 ? 1.f : -1.f) * 0.5f * g.resolution();
             const auto k = maps.at(Position(n.stance.x + ca * lu - sa * lv, n.stance.y + sa * lu + ca * lv), mapTime(t_land));
             corners_ok = k.cls == CellClass::Planar && !k.dynamic && k.label == centre.label && k.edge_distance >= margin;
           }
         if (!corners_ok) continue;
         const auto r = maps.checkFoothold(footRect(n.stance, params_), mapTime(t_land), margin);
-        if (!r.ok() || std::abs(r.height - cur.stance.z) > params_.max_step_height) continue;
+        if (!r.ok() || std::abs(r.height - cur.stance.z) > params_.robot.max_step_height) continue;
         n.stance.z = r.height;
-        if (!standClear(maps, n.stance, t_land, t_land + params_.step_duration)) continue;
+        if (!standClear(maps, n.stance, t_land, t_land + params_.robot.step_duration)) continue;
         if (!swingClear(maps, cur.swing_from, n.stance, cur.stance.z, t_lift, t_land)) continue;
         nodes.push_back(n);
         const int nid = static_cast<int>(nodes.size()) - 1;

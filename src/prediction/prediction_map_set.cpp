@@ -84,20 +84,16 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
   FootholdResult result;
   result.map = mapIndex(t).index;
   const GridGeometry& g = geometry();
-  const Eigen::Vector2f ax(std::cos(foot.yaw), std::sin(foot.yaw));  // length axis
-  const Eigen::Vector2f ay(-ax.y(), ax.x());
-  const float hl = 0.5f * foot.length, hw = 0.5f * foot.width;
+  // The corners: all in the map, and their bounding box for the fast path's overlap test.
   Position lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
-  for (const float sx : {-hl, hl})
-    for (const float sy : {-hw, hw}) {
-      const Position corner = foot.centre + sx * ax + sy * ay;
-      Index unused;
-      if (!g.index(corner, unused)) {
-        result.reason = Reason::OutsideMap;
-        return result;
-      }
-      lo = lo.cwiseMin(corner), hi = hi.cwiseMax(corner);
+  for (const Position& corner : foot.corners()) {
+    Index unused;
+    if (!g.index(corner, unused)) {
+      result.reason = Reason::OutsideMap;
+      return result;
     }
+    lo = lo.cwiseMin(corner), hi = hi.cwiseMax(corner);
+  }
   Index ilo = Index::Zero(), ihi = Index::Zero();
   g.index(lo, ilo);
   g.index(hi, ihi);
@@ -136,32 +132,9 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
     sum += s.height;
     ++count;
   };
-  // Per row, the columns whose centres lie in the rectangle: |d.ax| <= hl and |d.ay| <= hw
-  // are linear in x for the row's y, so each gives an x interval.
-  const float res = g.resolution();
-  for (int r = ilo.x(); r <= ihi.x(); ++r) {
-    const float dy = g.origin().y() + (r + 0.5f) * res - foot.centre.y();
-    float x_lo = -INFINITY, x_hi = INFINITY;
-    const auto clip = [&](float a, float b, float half) {  // |a dx + b dy| <= half
-      if (std::abs(a) < 1e-6f) {
-        if (std::abs(b * dy) > half) x_lo = INFINITY;
-        return;
-      }
-      float lo = (-half - b * dy) / a, hi = (half - b * dy) / a;
-      if (lo > hi) std::swap(lo, hi);
-      x_lo = std::max(x_lo, lo), x_hi = std::min(x_hi, hi);
-    };
-    clip(ax.x(), ax.y(), hl);
-    clip(ay.x(), ay.y(), hw);
-    if (!(x_lo <= x_hi)) continue;
-    const float fx = foot.centre.x() - g.origin().x();
-    // Clamped to the box's columns as floats first: a near-axis edge's interval can be far
-    // wider than any int.
-    const float col_lo = static_cast<float>(ilo.y()), col_hi = static_cast<float>(ihi.y());
-    const int c0 = static_cast<int>(std::clamp(std::ceil((fx + x_lo) / res - 0.5f), col_lo, col_hi + 1.f));
-    const int c1 = static_cast<int>(std::clamp(std::floor((fx + x_hi) / res - 0.5f), col_lo - 1.f, col_hi));
+  forEachRowSpanIn(g, foot, [&](int r, int c0, int c1) {
     for (int c = c0; c <= c1; ++c) test(Index(r, c));
-  }
+  });
   if (count == 0) {  // a foot smaller than a cell: its centre cell decides
     Index i;
     g.index(foot.centre, i);

@@ -21,11 +21,15 @@ bool footprintContains(const Primitive& o, const Eigen::Vector2f& p) {
 
 namespace {
 
-// Points covering a foot rectangle every 2 cm, edges included.
+// The truth is continuous (the scene's shapes), not a grid: a sole is sampled as points at
+// most this far apart, its edges included.
+constexpr float kSoleSpacing = 0.02f;  // m
+
 std::vector<Eigen::Vector2f> footPoints(const Eigen::Vector2f& c, float yaw, float length, float width) {
   std::vector<Eigen::Vector2f> pts;
   const Eigen::Vector2f ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
-  const int nl = static_cast<int>(std::ceil(length / 0.02f)), nw = static_cast<int>(std::ceil(width / 0.02f));
+  const int nl = static_cast<int>(std::ceil(length / kSoleSpacing));
+  const int nw = static_cast<int>(std::ceil(width / kSoleSpacing));
   for (int i = 0; i <= nl; ++i)
     for (int j = 0; j <= nw; ++j)
       pts.push_back(c + (length * (static_cast<float>(i) / nl - 0.5f)) * ax + (width * (static_cast<float>(j) / nw - 0.5f)) * ay);
@@ -35,7 +39,7 @@ std::vector<Eigen::Vector2f> footPoints(const Eigen::Vector2f& c, float yaw, flo
 }  // namespace
 
 ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& steps,
-                            const FootstepPlanner::Parameters& robot) {
+                            const RobotModel& robot) {
   ExecutionResult result;
   const Simulation sim(scene);
   // The scene at time t; an object at rest (a box that has slid to a stop) counts as

@@ -30,7 +30,7 @@ PredictionMapSet::ConstPtr observeThroughCamera(const sim::Scenario& sc, double 
 // The walking task from the feet either side of its start pose.
 Plan planFromTaskFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set,
                       const FootstepPlanner::Parameters& p) {
-  const auto [left, right] = FootstepPlanner::feetAt(predmap_test::taskStart(), p.stance_width, NAN);
+  const auto [left, right] = FootstepPlanner::feetAt(predmap_test::taskStart(), p.robot.stance_width, NAN);
   return planner.planFromFeet(set, left, right, predmap_test::taskGoal(), set->stamp());
 }
 
@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
       s.ms += plan.planning_ms;
       if (!plan.found()) continue;
       ++s.found;
-      const sim::ExecutionResult exec = sim::executePlan(sc.scene, plan.footsteps, p);
+      const sim::ExecutionResult exec = sim::executePlan(sc.scene, plan.footsteps, p.robot);
       const bool hit = exec.collided;
       if (hit && std::getenv("PREDMAP_EVAL_VERBOSE"))
         std::fprintf(stderr, "seed %d %s: %s at %.2f s (step %d)\n", seed, m == 0 ? "static" : "prediction",

@@ -95,7 +95,7 @@ TEST(MapImages, PlanFeetAreDrawnOverThePredictions) {
   plan.footsteps.push_back({Foot::Right, 1.0f, -0.1f, 0.f, 0.f, 0.0});
   plan.footsteps.push_back({Foot::Left, 50.f, 50.f, 0.f, 0.f, 0.8});  // outside: skipped
   const RgbImage base = renderPredictions(*set);
-  const RgbImage img = renderPlan(*set, plan, 0.21f, 0.13f);
+  const RgbImage img = renderPlan(*set, plan);
   const GridGeometry& g = set->geometry();
   Index left, right;
   ASSERT_TRUE(g.index(Position(1.0f, 0.1f), left));

@@ -39,7 +39,7 @@ Outcome planAndRun(const sim::Scenario& sc, const PredictionMapSet::ConstPtr& se
   FootstepPlanner planner(p);
   Outcome o;
   o.plan = planner.plan(set, taskStart(), taskGoal());
-  if (o.plan.found()) o.exec = sim::executePlan(sc.scene, o.plan.footsteps, p);
+  if (o.plan.found()) o.exec = sim::executePlan(sc.scene, o.plan.footsteps, p.robot);
   std::cout << sc.name << (mode == FootstepPlanner::Mode::Static ? " static" : " prediction") << ": "
             << (o.plan.found() ? "found" : o.plan.reason) << ", " << o.plan.footsteps.size() << " footsteps, "
             << o.plan.expansions << " expansions, " << o.plan.planning_ms << " ms"
@@ -85,10 +85,10 @@ TEST(FootstepPlanner, ExecutionCheckSeesACollision) {
   FootstepPlanner planner;
   const Plan plan = planner.plan(set, taskStart(), taskGoal(), 1.0);
   ASSERT_TRUE(plan.found());
-  const auto exec = sim::executePlan(ball.scene, plan.footsteps, planner.getParameters());
+  const auto exec = sim::executePlan(ball.scene, plan.footsteps, planner.getParameters().robot);
   EXPECT_TRUE(exec.collided);
   EXPECT_NE(exec.what.find("moving object 0"), std::string::npos) << exec.what;
-  EXPECT_FALSE(sim::executePlan(empty.scene, plan.footsteps, planner.getParameters()).collided);
+  EXPECT_FALSE(sim::executePlan(empty.scene, plan.footsteps, planner.getParameters().robot).collided);
 }
 
 TEST(FootstepPlanner, GapStaticCollidesPredictionStepsOverTheBar) {
@@ -136,7 +136,7 @@ TEST(FootstepPlanner, CrossingAvoidsTheSlidingBoxes) {
   // let it pass, and none of its swings or stances meets a predicted box.
   const Outcome st = planAndRun(sc, set, FootstepPlanner::Mode::Static);
   ASSERT_TRUE(st.plan.found()) << st.plan.reason;
-  const double dt = FootstepPlanner::Parameters().step_duration;
+  const double dt = RobotModel().step_duration;
   const auto blockedSteps = [&](const Plan& plan) {
     int blocked = 0;
     for (std::size_t k = 2; k < plan.footsteps.size(); ++k) {
@@ -183,7 +183,7 @@ TEST(FootstepPlanner, BadInput) {
   bad.max_expansions = 0;
   EXPECT_THROW(FootstepPlanner{bad}, Error);
   bad = {};
-  bad.step_duration = -1.0;
+  bad.robot.step_duration = -1.0;
   EXPECT_THROW(FootstepPlanner{bad}, Error);
   FootstepPlanner::Parameters tiny;
   tiny.max_expansions = 3;

@@ -2,6 +2,7 @@
 /// \file footstep_planner.h
 /// \brief FootstepPlanner: time-aware A* over biped footsteps on a PredictionMapSet; each
 /// step is checked in the map of the time the robot is expected to take it.
+#include <predmap/common/robot_model.h>
 #include <predmap/planning/footstep.h>
 #include <predmap/prediction/prediction_map_set.h>
 
@@ -47,15 +48,8 @@ public:
   struct Action {
     float dx, dy, dyaw, cost;
   };
-  /// Defaults for a REEM-C-sized humanoid (about 1.65 m, 80 kg; PAL Robotics' data and the
-  /// paper's experiments): foot 0.21 x 0.13 m, steps up to 0.3 m long and 0.15 m high,
-  /// 0.8 s per step, feet 0.2 m apart.
   struct Parameters {
-    float foot_length = 0.21f, foot_width = 0.13f;
-    float stance_width = 0.2f;      ///< lateral distance between the feet's centres, m
-    float max_step_length = 0.3f;   ///< longest forward step of the swing foot, m
-    float max_step_height = 0.15f;  ///< height change and clearance limit, m
-    double step_duration = 0.8;     ///< s per step (empirical, as in the paper)
+    RobotModel robot;  ///< feet, stance, step limits and duration (a REEM-C-sized humanoid)
     float edge_margin = 0.02f;      ///< distance of a foothold from segment edges, m
     float goal_tolerance = 0.15f;   ///< the feet's midpoint within this of the goal, m
     double time_budget_ms = 1000.0;  ///< search time limit (anytime: a plan found earlier is improved until it)

@@ -2,7 +2,9 @@
 /// \file prediction_map_set.h
 /// \brief PredictionMapSet: the maps of one cycle for t0, t0 + dt, ..., t0 + K dt, as an
 /// immutable snapshot that planners query by (x, y, t).
+#include <predmap/common/robot_model.h>
 #include <predmap/grid/grid_layer.h>
+#include <predmap/grid/oriented_rectangle.h>
 #include <predmap/tracking/motion_predictor.h>
 
 #include <Eigen/Core>
@@ -81,11 +83,14 @@ public:
     float edge_distance = 0.f;  ///< m, capped at inflationRadius()
     bool dynamic = false;       ///< covered by a predicted dynamic object
   };
-  /// A foot rectangle: centre, yaw (of its length axis from the x axis), length x width.
-  struct Foot {
-    Position centre = Position::Zero();
-    float yaw = 0.f;
-    float length = 0.21f, width = 0.13f;
+  /// A foot's sole: centre, yaw (of its length axis from the x axis), length x width; by
+  /// default the size of RobotModel's foot.
+  struct Foot : OrientedRectangle {
+    Foot() : Foot(Position::Zero(), 0.f) {}
+    Foot(const Position& c, float yaw_rad, const RobotModel& robot = RobotModel())
+        : Foot(c, yaw_rad, robot.foot_length, robot.foot_width) {}
+    Foot(const Position& c, float yaw_rad, float length_m, float width_m)
+        : OrientedRectangle{c, yaw_rad, length_m, width_m} {}
   };
   struct FootholdResult {
     /// Ok, then from the most severe to the least.

@@ -2,7 +2,8 @@
 /// \file execution.h
 /// \brief Plays a footstep plan against the simulator's true scene: the ground truth for
 /// the planners' collision rates.
-#include <predmap/planning/footstep_planner.h>
+#include <predmap/common/robot_model.h>
+#include <predmap/planning/footstep.h>
 #include <predmap/sim/scene.h>
 
 #include <string>
@@ -27,7 +28,7 @@ struct ExecutionResult {
 /// (max_step_height above the higher placement). An object at rest at that time (a box
 /// that has slid to a stop) counts as static.
 ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& footsteps,
-                            const FootstepPlanner::Parameters& robot);
+                            const RobotModel& robot = RobotModel());
 
 /// Whether p lies in the primitive's footprint on the floor (ramps count as floor).
 bool footprintContains(const Primitive& object, const Eigen::Vector2f& p);
