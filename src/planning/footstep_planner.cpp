@@ -204,7 +204,8 @@ bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& f
   // The cells the sole, grown by edge_margin (the map is a grid, and an obstacle's outline
   // is only known to a cell) and by half a cell (the cells it touches), sweeps from a to b:
   // the hull of the two placements. A turning foot's corners bulge out of that hull by at
-  // most r (1 - cos(dyaw / 2)), 2 mm for the largest turn, well inside the growth.
+  // most r (1 - cos(dyaw / 2)): 2 mm for one turn (0.3 rad), 7 mm for two, inside the 3 cm
+  // growth.
   const float grow = params_.edge_margin + 0.5f * g.resolution();
   const OrientedRectangle start = PredictionMapSet::Foot(a, from.yaw, params_.robot).grown(grow);
   const OrientedRectangle end = PredictionMapSet::Foot(b, to.yaw, params_.robot).grown(grow);
