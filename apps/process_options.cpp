@@ -11,8 +11,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <functional>
-#include <map>
 #include <sstream>
 
 namespace fs = std::filesystem;

@@ -132,9 +132,7 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
     sum += s.height;
     ++count;
   };
-  forEachRowSpanIn(g, foot, [&](int r, int c0, int c1) {
-    for (int c = c0; c <= c1; ++c) test(Index(r, c));
-  });
+  forEachCellIn(g, foot, test);
   if (count == 0) {  // a foot smaller than a cell: its centre cell decides
     Index i;
     g.index(foot.centre, i);
