@@ -120,7 +120,7 @@ void MedianFilter3x3::fixPartialWindows(const HeightGrid& in, HeightGrid& out) {
   Windows v = {};
   for (std::size_t start = 0; start < partial_.size(); start += kLanes) {
     const int n = static_cast<int>(std::min<std::size_t>(kLanes, partial_.size() - start));
-    for (int l = 0; l < n; ++l) gatherWindow(in, partial_[start + l].x(), partial_[start + l].y(), v, l);
+    for (int l = 0; l < n; ++l) gatherWindow(in, partial_[start + l].row, partial_[start + l].col, v, l);
     median9(v);
     for (int l = 0; l < n; ++l) out(partial_[start + l]) = v[4][l];
   }

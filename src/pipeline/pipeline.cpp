@@ -167,8 +167,8 @@ void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
     if (t >= 0 && confirmedStatic(tracker_.tracks()[static_cast<std::size_t>(t)])) continue;
     const Object& o = objects_[i];
     for (const Object::Cell& c : o.cells) {
-      const int r0 = std::max(0, o.cell.x() + c.dr - grow), r1 = std::min(g.rows() - 1, o.cell.x() + c.dr + grow);
-      const int c0 = std::max(0, o.cell.y() + c.dc - grow), c1 = std::min(g.cols() - 1, o.cell.y() + c.dc + grow);
+      const int r0 = std::max(0, o.cell.row + c.dr - grow), r1 = std::min(g.rows() - 1, o.cell.row + c.dr + grow);
+      const int c0 = std::max(0, o.cell.col + c.dc - grow), c1 = std::min(g.cols() - 1, o.cell.col + c.dc + grow);
       for (int r = r0; r <= r1; ++r) std::fill(exclude_.row(r) + c0, exclude_.row(r) + c1 + 1, std::uint8_t{1});
     }
   }

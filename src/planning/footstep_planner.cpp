@@ -285,7 +285,7 @@ float supportHeight(const PredictionMapSet& maps, const Position& p, double t, f
   if (!g.index(p, centre)) return 0.f;
   for (int dr = -n; dr <= n; ++dr)
     for (int dc = -n; dc <= n; ++dc) {
-      const Index i(centre.x() + dr, centre.y() + dc);
+      const Index i(centre.row + dr, centre.col + dc);
       if (!g.contains(i) || (dr * dr + dc * dc) > n * n) continue;
       const Position q = g.cellCentre(i);
       const float z = maps.height(q, t);

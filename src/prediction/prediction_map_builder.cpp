@@ -150,15 +150,15 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   }
   const int margin = static_cast<int>(std::ceil(max_growth_cells)) +
                      static_cast<int>(std::ceil(params_.inflation_radius / res)) + 2;
-  po.window_rows = hi.x() - lo.x() + 1 + 2 * margin;
-  po.window_cols = hi.y() - lo.y() + 1 + 2 * margin;
+  po.window_rows = hi.row - lo.row + 1 + 2 * margin;
+  po.window_cols = hi.col - lo.col + 1 + 2 * margin;
   po.window_origin = o.cell + lo - margin;
   po.window_offset = out.window_distance_.size();
   const std::size_t n = static_cast<std::size_t>(po.window_rows) * po.window_cols;
   seeds_.assign(n, 0);
   out.window_height_.resize(po.window_offset + n, HeightGrid::kUnknown);
   for (const Object::Cell& c : footprint_) {
-    const std::size_t local = static_cast<std::size_t>(c.dr - lo.x() + margin) * po.window_cols + (c.dc - lo.y() + margin);
+    const std::size_t local = static_cast<std::size_t>(c.dr - lo.row + margin) * po.window_cols + (c.dc - lo.col + margin);
     seeds_[local] = 1;
     float& h = out.window_height_[po.window_offset + local];
     h = std::isnan(h) ? c.h : std::max(h, c.h);
@@ -179,11 +179,11 @@ void PredictionMapBuilder::markOccupancy(PredictionMapSet& out) const {
       // Only cells within the growth of the footprint can be covered: skip the margin.
       const int skip = static_cast<int>(std::ceil(params_.inflation_radius / g.resolution())) + 1;
       const Index origin = o.window_origin + pl.shift;
-      const int r0 = std::max(skip, -origin.x()), r1 = std::min(o.window_rows - skip, g.rows() - origin.x());
-      const int c0 = std::max(skip, -origin.y()), c1 = std::min(o.window_cols - skip, g.cols() - origin.y());
+      const int r0 = std::max(skip, -origin.row), r1 = std::min(o.window_rows - skip, g.rows() - origin.row);
+      const int c0 = std::max(skip, -origin.col), c1 = std::min(o.window_cols - skip, g.cols() - origin.col);
       for (int r = r0; r < r1; ++r) {
         const float* d = out.window_distance_.data() + o.window_offset + static_cast<std::size_t>(r) * o.window_cols;
-        std::uint64_t* occ = out.occupancy_.row(origin.x() + r) + origin.y();
+        std::uint64_t* occ = out.occupancy_.row(origin.row + r) + origin.col;
         for (int c = c0; c < c1; ++c) occ[c] |= d[c] <= pl.growth_cells ? bit : 0u;
       }
     }

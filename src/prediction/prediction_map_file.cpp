@@ -145,14 +145,14 @@ void PredictionMapSet::save(std::ostream& out) const {
     w.put(static_cast<std::int32_t>(o.track_id));
     w.putArray(o.centroid.data(), 3);
     w.put(o.top);
-    w.put(static_cast<std::int32_t>(o.window_origin.x())), w.put(static_cast<std::int32_t>(o.window_origin.y()));
+    w.put(static_cast<std::int32_t>(o.window_origin.row)), w.put(static_cast<std::int32_t>(o.window_origin.col));
     w.put(static_cast<std::int32_t>(o.window_rows)), w.put(static_cast<std::int32_t>(o.window_cols));
     w.put(static_cast<std::uint64_t>(o.window_offset)), w.put(static_cast<std::uint64_t>(o.first_placement));
     putModel(w, o.model);
   }
   for (const Placement& p : placements_) {
     w.putArray(p.position.data(), 2);
-    w.put(static_cast<std::int32_t>(p.shift.x())), w.put(static_cast<std::int32_t>(p.shift.y()));
+    w.put(static_cast<std::int32_t>(p.shift.row)), w.put(static_cast<std::int32_t>(p.shift.col));
     w.put(p.growth), w.put(p.growth_cells);
   }
   w.putArray(window_distance_.data(), window_distance_.size());

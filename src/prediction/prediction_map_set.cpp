@@ -32,8 +32,8 @@ void PredictionMapSet::applyPlacements(const Index& i, int k, CellState& s) cons
   const float res = geometry().resolution();
   for (const PredictedObject& o : objects_) {
     const Placement& pl = placements_[o.first_placement + k];
-    const int lr = i.x() - (o.window_origin.x() + pl.shift.x());
-    const int lc = i.y() - (o.window_origin.y() + pl.shift.y());
+    const int lr = i.row - (o.window_origin.row + pl.shift.row);
+    const int lc = i.col - (o.window_origin.col + pl.shift.col);
     if (lr < 0 || lc < 0 || lr >= o.window_rows || lc >= o.window_cols) continue;
     const std::size_t off = o.window_offset + static_cast<std::size_t>(lr) * o.window_cols + lc;
     const float d = window_distance_[off];
@@ -107,8 +107,8 @@ PredictionMapSet::FootholdResult PredictionMapSet::checkFoothold(const Foot& foo
   bool near_object = false;
   for (const PredictedObject& o : objects_) {
     const Index origin = o.window_origin + placements_[o.first_placement + result.map].shift;
-    near_object = near_object || (ilo.x() < origin.x() + o.window_rows && ihi.x() >= origin.x() &&
-                                  ilo.y() < origin.y() + o.window_cols && ihi.y() >= origin.y());
+    near_object = near_object || (ilo.row < origin.row + o.window_rows && ihi.row >= origin.row &&
+                                  ilo.col < origin.col + o.window_cols && ihi.col >= origin.col);
   }
   const auto test = [&](const Index& i) {
     CellState s;
@@ -186,8 +186,8 @@ void PredictionMapSet::materialize(int k, HeightGrid* height, ClassGrid* classes
   for (const PredictedObject& o : objects_) {
     const Placement& pl = placements_[o.first_placement + k];
     const Index origin = o.window_origin + pl.shift;
-    for (int r = std::max(0, origin.x()); r < std::min(geometry().rows(), origin.x() + o.window_rows); ++r)
-      for (int c = std::max(0, origin.y()); c < std::min(geometry().cols(), origin.y() + o.window_cols); ++c) {
+    for (int r = std::max(0, origin.row); r < std::min(geometry().rows(), origin.row + o.window_rows); ++r)
+      for (int c = std::max(0, origin.col); c < std::min(geometry().cols(), origin.col + o.window_cols); ++c) {
         const CellState s = cell(Index(r, c), k);
         if (height) (*height)(r, c) = s.height;
         if (classes) (*classes)(r, c) = s.cls;

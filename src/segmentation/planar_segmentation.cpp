@@ -256,8 +256,8 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
     const float z0 = -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) / pl[2];
     const float zc = -pl[0] * res / pl[2], zr = -pl[1] * res / pl[2];
     raised_.clear();
-    const int c0 = host.min_cell.y(), c1 = host.max_cell.y();
-    for (int r = host.min_cell.x(); r <= host.max_cell.x(); ++r) {
+    const int c0 = host.min_cell.col, c1 = host.max_cell.col;
+    for (int r = host.min_cell.row; r <= host.max_cell.row; ++r) {
       const std::size_t row = static_cast<std::size_t>(r) * cols;
       const float zrow = z0 + zr * r;
       // A vectorized pass first (most rows hold no raised cell), then the cells.

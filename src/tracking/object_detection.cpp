@@ -100,7 +100,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     o.cell = ci;
     if (o.cells.capacity() < scratch_.size()) o.cells.reserve(scratch_.size() * 3 / 2);  // headroom
     o.cells.assign(scratch_.begin(), scratch_.end());
-    for (Object::Cell& cell : o.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
+    for (Object::Cell& cell : o.cells) cell.dr -= ci.row, cell.dc -= ci.col;
     describeTop(g, params_.flat_top_tolerance, o);
   }
   objects.resize(found);
@@ -129,7 +129,7 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
   for (const Object::Cell& cell : o.cells)
     if (cell.h >= top - tolerance) {
       ++at_top;
-      sum += grid.cellCentre(Index(o.cell.x() + cell.dr, o.cell.y() + cell.dc)).cast<double>();
+      sum += grid.cellCentre(Index(o.cell.row + cell.dr, o.cell.col + cell.dc)).cast<double>();
     }
   o.top_share = static_cast<float>(at_top) / static_cast<float>(o.cells.size());
   o.top_centre = (sum / static_cast<double>(at_top)).cast<float>();

@@ -59,16 +59,16 @@ void ObjectSplitting::findClaims(const Object& o, const std::vector<Track>& trac
   }
   if (claims_.size() < 2) return;
   // o's bounding box in cells, as a raster of its cells.
-  int r0 = o.cell.x(), r1 = r0, c0 = o.cell.y(), c1 = c0;
+  int r0 = o.cell.row, r1 = r0, c0 = o.cell.col, c1 = c0;
   for (const Object::Cell& c : o.cells) {
-    r0 = std::min(r0, o.cell.x() + c.dr), r1 = std::max(r1, o.cell.x() + c.dr);
-    c0 = std::min(c0, o.cell.y() + c.dc), c1 = std::max(c1, o.cell.y() + c.dc);
+    r0 = std::min(r0, o.cell.row + c.dr), r1 = std::max(r1, o.cell.row + c.dr);
+    c0 = std::min(c0, o.cell.col + c.dc), c1 = std::max(c1, o.cell.col + c.dc);
   }
   box_lo_ = Index(r0, c0);
   box_rows_ = r1 - r0 + 1, box_cols_ = c1 - c0 + 1;
   owner_.assign(static_cast<std::size_t>(box_rows_) * box_cols_, -2);
   for (const Object::Cell& c : o.cells)
-    owner_[static_cast<std::size_t>(o.cell.x() + c.dr - r0) * box_cols_ + (o.cell.y() + c.dc - c0)] = -1;
+    owner_[static_cast<std::size_t>(o.cell.row + c.dr - r0) * box_cols_ + (o.cell.col + c.dc - c0)] = -1;
   // Keep the tracks whose predicted footprint the object covers enough of.
   std::size_t kept = 0;
   for (const Claim& claim : claims_) {
@@ -76,7 +76,7 @@ void ObjectSplitting::findClaims(const Object& o, const std::vector<Track>& trac
     const Index base = tr.last.cell + claim.shift;
     std::size_t covered = 0;
     for (const Object::Cell& c : tr.last.cells) {
-      const int r = base.x() + c.dr - r0, col = base.y() + c.dc - c0;
+      const int r = base.row + c.dr - r0, col = base.col + c.dc - c0;
       covered += r >= 0 && col >= 0 && r < box_rows_ && col < box_cols_ &&
                  owner_[static_cast<std::size_t>(r) * box_cols_ + col] != -2;
     }
@@ -91,7 +91,7 @@ bool ObjectSplitting::assignCells(const std::vector<Track>& tracks) {
     const Track& tr = tracks[static_cast<std::size_t>(claims_[k].track)];
     const Index base = tr.last.cell + claims_[k].shift;
     for (const Object::Cell& c : tr.last.cells) {
-      const int r = base.x() + c.dr - box_lo_.x(), col = base.y() + c.dc - box_lo_.y();
+      const int r = base.row + c.dr - box_lo_.row, col = base.col + c.dc - box_lo_.col;
       if (r < 0 || col < 0 || r >= box_rows_ || col >= box_cols_) continue;
       int& w = owner_[static_cast<std::size_t>(r) * box_cols_ + col];
       if (w == -1) w = static_cast<int>(k);
@@ -131,13 +131,13 @@ void ObjectSplitting::makeShare(const GridGeometry& grid, const Object& o, int c
   Index lo(std::numeric_limits<int>::max(), std::numeric_limits<int>::max()), hi(-1, -1);
   for (const Object::Cell& cell : o.cells) {
     top = std::max(top, cell.h);
-    const Index at(o.cell.x() + cell.dr, o.cell.y() + cell.dc);
-    if (owner_[static_cast<std::size_t>(at.x() - box_lo_.x()) * box_cols_ + (at.y() - box_lo_.y())] != c) continue;
+    const Index at(o.cell.row + cell.dr, o.cell.col + cell.dc);
+    if (owner_[static_cast<std::size_t>(at.row - box_lo_.row) * box_cols_ + (at.col - box_lo_.col)] != c) continue;
     const Position p = grid.cellCentre(at);
     sum += Eigen::Vector3d(p.x(), p.y(), cell.h);
     share_top = std::max(share_top, cell.h);
     lo = lo.min(at), hi = hi.max(at);
-    out.cells.push_back({at.x(), at.y(), cell.h});  // absolute for now
+    out.cells.push_back({at.row, at.col, cell.h});  // absolute for now
   }
   if (out.cells.empty()) return;
   const std::size_t count = out.cells.size();
@@ -149,7 +149,7 @@ void ObjectSplitting::makeShare(const GridGeometry& grid, const Object& o, int c
   Index ci;
   if (!grid.index(out.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
   out.cell = ci;
-  for (Object::Cell& cell : out.cells) cell.dr -= ci.x(), cell.dc -= ci.y();
+  for (Object::Cell& cell : out.cells) cell.dr -= ci.row, cell.dc -= ci.col;
   describeTop(grid, top_tolerance, out);
 }
 

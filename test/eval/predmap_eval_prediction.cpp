@@ -72,8 +72,8 @@ const Track* trackOf(const predmap_eval::ScenarioRun& run, std::size_t i) {
     const Object& o = p.objects()[k];
     std::size_t on = 0;
     for (const Object::Cell& c : o.cells) {
-      const Index at(o.cell.x() + c.dr, o.cell.y() + c.dc);
-      on += truth.geometry().contains(at) && truth.data()(at.x(), at.y()) == label;
+      const Index at(o.cell.row + c.dr, o.cell.col + c.dc);
+      on += truth.geometry().contains(at) && truth.data()(at.row, at.col) == label;
     }
     if (2 * on > o.cells.size() && on > best_cells) {
       best_cells = on;

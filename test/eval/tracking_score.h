@@ -81,7 +81,7 @@ private:
     std::map<std::uint32_t, int> votes;
     const auto& L = truth.data();
     for (const auto& c : o.cells) {
-      const int r = o.cell.x() + c.dr, col = o.cell.y() + c.dc;
+      const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
       std::uint32_t seen[5];
       int n = 0;
       const int dr[5] = {0, 1, -1, 0, 0}, dc[5] = {0, 0, 0, 1, -1};

@@ -30,11 +30,11 @@ TEST(GridGeometry, WorldToCellAndBack) {
   EXPECT_FLOAT_EQ(g.length().y(), 2.f);
   Index i;
   ASSERT_TRUE(g.index(Position(1.f, -2.f), i));  // min corner belongs to cell (0, 0)
-  EXPECT_EQ(i.x(), 0);
-  EXPECT_EQ(i.y(), 0);
+  EXPECT_EQ(i.row, 0);
+  EXPECT_EQ(i.col, 0);
   ASSERT_TRUE(g.index(Position(2.7f, -0.9f), i));
-  EXPECT_EQ(i.x(), 2);  // row from y: (-0.9 + 2) / 0.5 = 2.2
-  EXPECT_EQ(i.y(), 3);  // col from x: (2.7 - 1) / 0.5 = 3.4
+  EXPECT_EQ(i.row, 2);  // row from y: (-0.9 + 2) / 0.5 = 2.2
+  EXPECT_EQ(i.col, 3);  // col from x: (2.7 - 1) / 0.5 = 3.4
   const Position c = g.cellCentre(i);
   EXPECT_FLOAT_EQ(c.x(), 2.75f);
   EXPECT_FLOAT_EQ(c.y(), -0.75f);
@@ -43,8 +43,8 @@ TEST(GridGeometry, WorldToCellAndBack) {
     for (int col = 0; col < g.cols(); ++col) {
       Index back;
       ASSERT_TRUE(g.index(g.cellCentre(Index(r, col)), back));
-      EXPECT_EQ(back.x(), r);
-      EXPECT_EQ(back.y(), col);
+      EXPECT_EQ(back.row, r);
+      EXPECT_EQ(back.col, col);
     }
 }
 
@@ -55,7 +55,7 @@ TEST(GridGeometry, OutsideAndNonFinitePositionsHaveNoCell) {
   EXPECT_FALSE(g.index(Position(-0.01f, 0.5f), i));
   EXPECT_FALSE(g.index(Position(0.5f, std::nanf("")), i));
   EXPECT_FALSE(g.index(Position(std::numeric_limits<float>::infinity(), 0.5f), i));
-  EXPECT_EQ(i.x(), 7);  // untouched
+  EXPECT_EQ(i.row, 7);  // untouched
   EXPECT_FALSE(g.contains(Index(2, 0)));
   EXPECT_TRUE(g.contains(Index(1, 1)));
 }

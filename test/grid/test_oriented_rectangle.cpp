@@ -44,9 +44,9 @@ TEST(OrientedRectangle, CellsMatchABruteForceOnRandomRectangles) {
     const int n = forEachCellIn(g, r, [&](const Index& i) {
       ASSERT_TRUE(g.contains(i));
       // Row by row, columns ascending.
-      ASSERT_TRUE(i.x() > last_row || (i.x() == last_row && i.y() > last_col));
-      last_row = i.x(), last_col = i.y();
-      got.insert({i.x(), i.y()});
+      ASSERT_TRUE(i.row > last_row || (i.row == last_row && i.col > last_col));
+      last_row = i.row, last_col = i.col;
+      got.insert({i.row, i.col});
     });
     ASSERT_EQ(n, static_cast<int>(got.size()));
     // Every cell whose centre is inside by more than rounding is visited; none outside.
@@ -121,7 +121,7 @@ TEST(OrientedRectangle, HullCellsMatchABruteForce) {
       for (int i = 0; i < n; ++i) pts.push_back(Position(-0.1f + 1.2f * uni(rng), -0.1f + 1.f * uni(rng)));
     }
     std::set<std::pair<int, int>> got;
-    forEachCellInHull(g, pts.data(), static_cast<int>(pts.size()), [&](const Index& i) { got.insert({i.x(), i.y()}); });
+    forEachCellInHull(g, pts.data(), static_cast<int>(pts.size()), [&](const Index& i) { got.insert({i.row, i.col}); });
     // Brute force: a centre is in the hull iff it lies left of every line through two of
     // the points that has all of them on its left (the hull's edges, counter-clockwise).
     for (int row = 0; row < g.rows(); ++row)

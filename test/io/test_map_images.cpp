@@ -100,8 +100,8 @@ TEST(MapImages, PlanFeetAreDrawnOverThePredictions) {
   Index left, right;
   ASSERT_TRUE(g.index(Position(1.0f, 0.1f), left));
   ASSERT_TRUE(g.index(Position(1.0f, -0.1f), right));
-  EXPECT_EQ(pixel(img, left.x(), left.y()), (Rgb{230, 40, 230}));
-  EXPECT_EQ(pixel(img, right.x(), right.y()), (Rgb{255, 255, 255}));
+  EXPECT_EQ(pixel(img, left.row, left.col), (Rgb{230, 40, 230}));
+  EXPECT_EQ(pixel(img, right.row, right.col), (Rgb{255, 255, 255}));
   // The rectangle is the foot's: 0.21 m along x, 0.13 m along y, nothing beyond.
   int changed = 0;
   for (int r = 0; r < g.rows(); ++r)

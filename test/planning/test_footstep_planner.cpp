@@ -237,8 +237,8 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   HeightGrid heights = sim::renderTopView(sim::Scene(), sim::gapScenario().grid).heights;
   Index c;
   ASSERT_TRUE(heights.geometry().index(Position(3.0f, 0.f), c));
-  for (int r = c.x() - 20; r <= c.x() + 20; ++r)
-    for (int k = c.y() - 20; k <= c.y() + 20; ++k) heights(r, k) = HeightGrid::kUnknown;
+  for (int r = c.row - 20; r <= c.row + 20; ++r)
+    for (int k = c.col - 20; k <= c.col + 20; ++k) heights(r, k) = HeightGrid::kUnknown;
   PipelineConfig config;
   config.grid = heights.geometry();
   Pipeline pipeline(config);

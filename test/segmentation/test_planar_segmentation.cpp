@@ -42,8 +42,8 @@ TEST(PlanarSegmentation, FlatFloorIsOnePlanarSegmentBorderIncluded) {
   EXPECT_NEAR(s.deviation, 0.f, 1e-5f);
   EXPECT_NEAR(s.centroid.x(), 0.8f, 1e-4f);
   EXPECT_NEAR(s.centroid.z(), 0.25f, 1e-5f);
-  EXPECT_EQ(s.min_cell.x(), 0);
-  EXPECT_EQ(s.max_cell.y(), 79);
+  EXPECT_EQ(s.min_cell.row, 0);
+  EXPECT_EQ(s.max_cell.col, 79);
   EXPECT_TRUE((r.labels.data() == 1u).all());
   EXPECT_TRUE((r.classes.data() == CellClass::Planar).all());
 }

@@ -24,7 +24,7 @@ Object block(int r0, int c0, int rows, int cols, float height) {
   Eigen::Vector2f sum = Eigen::Vector2f::Zero();
   for (int r = r0; r < r0 + rows; ++r)
     for (int c = c0; c < c0 + cols; ++c) {
-      o.cells.push_back({r - o.cell.x(), c - o.cell.y(), height});
+      o.cells.push_back({r - o.cell.row, c - o.cell.col, height});
       sum += kGrid.cellCentre(Index(r, c));
     }
   sum /= static_cast<float>(o.cells.size());
@@ -41,7 +41,7 @@ Object merged(const std::vector<Object>& parts) {
   Object o = parts[0];
   for (std::size_t k = 1; k < parts.size(); ++k)
     for (const Object::Cell& c : parts[k].cells)
-      o.cells.push_back({parts[k].cell.x() + c.dr - o.cell.x(), parts[k].cell.y() + c.dc - o.cell.y(), c.h});
+      o.cells.push_back({parts[k].cell.row + c.dr - o.cell.row, parts[k].cell.col + c.dc - o.cell.col, c.h});
   for (const Object& p : parts) {
     o.min = o.min.cwiseMin(p.min);
     o.max = o.max.cwiseMax(p.max);

@@ -49,7 +49,7 @@ public:
 
   /// True if the cell index lies in the grid.
   bool contains(const Index& i) const {
-    return i.x() >= 0 && i.x() < rows_ && i.y() >= 0 && i.y() < cols_;
+    return i.row >= 0 && i.row < rows_ && i.col >= 0 && i.col < cols_;
   }
   /// The cell that contains position p; false (and index untouched) if p is outside or not
   /// finite.
@@ -62,12 +62,12 @@ public:
   }
   /// Centre of cell i in the map frame (defined for any i, also outside the grid).
   Position cellCentre(const Index& i) const {
-    return Position(origin_.x() + (i.y() + 0.5f) * resolution_,
-                    origin_.y() + (i.x() + 0.5f) * resolution_);
+    return Position(origin_.x() + (i.col + 0.5f) * resolution_,
+                    origin_.y() + (i.row + 0.5f) * resolution_);
   }
   /// Row-major linear offset of cell i.
   std::size_t offset(const Index& i) const {
-    return static_cast<std::size_t>(i.x()) * cols_ + i.y();
+    return static_cast<std::size_t>(i.row) * cols_ + i.col;
   }
 
   bool operator==(const GridGeometry& o) const {

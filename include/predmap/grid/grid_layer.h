@@ -49,8 +49,8 @@ public:
 
   T& operator()(int row, int col) { return data_(row, col); }
   const T& operator()(int row, int col) const { return data_(row, col); }
-  T& operator()(const Index& i) { return data_(i.x(), i.y()); }
-  const T& operator()(const Index& i) const { return data_(i.x(), i.y()); }
+  T& operator()(const Index& i) { return data_(i.row, i.col); }
+  const T& operator()(const Index& i) const { return data_(i.row, i.col); }
 
   /// Pointer to the first cell of a row (cols() contiguous values).
   T* row(int r) { return data_.data() + static_cast<std::size_t>(r) * cols(); }
