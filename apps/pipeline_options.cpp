@@ -22,7 +22,7 @@ const char* const kPipelineHelp =
     "  --min-planar-cells N   smaller regions are non-planar (default 50)\n"
     "Objects and tracking:\n"
     "  --min-area M2 --max-area M2   object size range (default 0.005 1.5)\n"
-    "  --min-height M         objects rise this far above the floor (default 0.03)\n"
+    "  --min-rise M           objects rise this far above the floor (default 0.03)\n"
     "  --static-distance M    tracks that move less are static (default 0.03)\n"
     "Prediction maps:\n"
     "  --time-step S          seconds between maps (default 0.5)\n"
@@ -45,7 +45,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
       {"--max-deviation", {0, 1, [&](double v) { c.segmentation.max_deviation = v; }}},
       {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
       {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},
-      {"--min-height", {0, 10, [&](double v) { c.detection.min_height = v; }}},
+      {"--min-rise", {0, 10, [&](double v) { c.detection.min_rise = v; }}},
       {"--static-distance", {0, 100, [&](double v) { c.motion.static_distance = v; }}},
       {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
       {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},
@@ -71,7 +71,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
     grid.origin = Eigen::Vector2f(static_cast<float>(v[0]), static_cast<float>(v[1]));
   } else if (a == "--band") {
     const auto v = args.numbers(a, 2, -1000, 1000);
-    c.min_height = static_cast<float>(v[0]), c.max_height = static_cast<float>(v[1]);
+    c.height_band_min = static_cast<float>(v[0]), c.height_band_max = static_cast<float>(v[1]);
   } else if (a == "--no-median") {
     c.median_filter = false;
   } else {

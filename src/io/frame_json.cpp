@@ -46,7 +46,7 @@ void writeObject(std::ostream& o, const Object& obj, const Track* track, const P
   writeJsonArray(o, model.origin, 2);
   o << ", \"direction\": ";
   writeJsonArray(o, model.direction, 2);
-  o << ", \"A\": " << JsonNumber{model.A} << ", \"B\": " << JsonNumber{model.B}
+  o << ", \"half_acceleration\": " << JsonNumber{model.half_acceleration} << ", \"initial_speed\": " << JsonNumber{model.initial_speed}
     << ", \"stop_time\": " << JsonNumber{model.t_ref + model.stop_tau} << "},\n     \"predictions\": [";
   // The set's placements for dynamic objects; static ones stay where they are.
   const PredictionMapSet::PredictedObject* po = nullptr;

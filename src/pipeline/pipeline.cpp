@@ -12,8 +12,8 @@ namespace predmap {
 
 Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
   if (config.grid.size() == 0) throw Error("Pipeline: config.grid has no cells");
-  if (!(config.min_height < config.max_height))
-    throw Error("Pipeline: config.min_height must be below config.max_height");
+  if (!(config.height_band_min < config.height_band_max))
+    throw Error("Pipeline: config.height_band_min must be below config.height_band_max");
   segmentation_.setParameters(config.segmentation);
   detection_.setParameters(config.detection);
   splitting_.setParameters(config.splitting);
@@ -103,7 +103,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   times_.median = lap();
   const HeightGrid* raster = nullptr;
   if (map_ && config_.shadow_filling) {
-    raster = &map_->heightRaster(config_.grid, config_.min_height, config_.max_height);
+    raster = &map_->heightRaster(config_.grid, config_.height_band_min, config_.height_band_max);
     shadow_.fill(filtered_, *raster, filled_);
   } else {
     filled_.reset(config_.grid, 0);
@@ -147,7 +147,7 @@ bool Pipeline::confirmedStatic(const Track& track) const {
   if (track.model.kind != MotionModel::Kind::Static || track.history.empty()) return false;
   const double span = track.history.back().stamp - track.history.front().stamp;
   return span >= config_.mapping.confirm_static ||
-         static_cast<int>(track.history.size()) >= config_.tracker.f_max;
+         static_cast<int>(track.history.size()) >= config_.tracker.full_rate_samples;
 }
 
 void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
@@ -172,7 +172,7 @@ void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
       for (int r = r0; r <= r1; ++r) std::fill(exclude_.row(r) + c0, exclude_.row(r) + c1 + 1, std::uint8_t{1});
     }
   }
-  map_->integrateHeights(measured_, &exclude_, sensor_origin, config_.min_height, config_.max_height, m.integration);
+  map_->integrateHeights(measured_, &exclude_, sensor_origin, config_.height_band_min, config_.height_band_max, m.integration);
   ++integrated_frames_;
 }
 

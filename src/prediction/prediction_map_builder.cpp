@@ -21,7 +21,7 @@ void PredictionMapBuilder::setParameters(const Parameters& p) {
     detail::throwInvalid(w, "max_growth", p.max_growth, "must be in [0, 10] m");
   if (!(p.attach_tolerance >= 0.f) || !std::isfinite(p.attach_tolerance))
     detail::throwInvalid(w, "attach_tolerance", p.attach_tolerance, "must be finite and >= 0");
-  if (p.max_unseen < 0) detail::throwInvalid(w, "max_unseen", p.max_unseen, "must be >= 0");
+  if (p.predict_unseen_frames < 0) detail::throwInvalid(w, "predict_unseen_frames", p.predict_unseen_frames, "must be >= 0");
   params_ = p;
 }
 
@@ -39,7 +39,7 @@ void PredictionMapBuilder::checkGrid(const Parameters& p, const GridGeometry& g)
 
 namespace {
 
-bool predicted(const Track& t, int max_unseen) { return t.model.dynamic() && t.unseen <= max_unseen; }
+bool predicted(const Track& t, int predict_unseen_frames) { return t.model.dynamic() && t.unseen <= predict_unseen_frames; }
 
 // The support plane's height at p, or NaN without a usable plane (no support, or a
 // vertical or undefined plane).
@@ -70,14 +70,14 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
   out.base_class_ = seg.classes;
   const Segment* support = seg.largestPlanar();
   for (const Track& t : tracks)
-    if (predicted(t, params_.max_unseen) && t.unseen == 0) removeObject(t.last, raster, support, out);
+    if (predicted(t, params_.predict_unseen_frames) && t.unseen == 0) removeObject(t.last, raster, support, out);
   edt_.compute(out.base_label_, params_.inflation_radius, out.base_edge_);
   out.objects_.clear();
   out.placements_.clear();
   out.window_distance_.clear();
   out.window_height_.clear();
   for (const Track& t : tracks)
-    if (predicted(t, params_.max_unseen)) addTemplate(t, support, stamp, out);
+    if (predicted(t, params_.predict_unseen_frames)) addTemplate(t, support, stamp, out);
   markOccupancy(out);
 }
 

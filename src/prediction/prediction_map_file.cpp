@@ -95,7 +95,7 @@ void putModel(Writer& w, const MotionModel& m) {
   w.put(static_cast<std::uint8_t>(m.physics));
   w.put(m.t_ref), w.put(m.since);
   w.putArray(m.origin.data(), 2), w.putArray(m.direction.data(), 2);
-  w.put(m.A), w.put(m.B), w.put(m.stop_tau), w.put(m.rms_along), w.put(m.rms_across);
+  w.put(m.half_acceleration), w.put(m.initial_speed), w.put(m.stop_tau), w.put(m.rms_along), w.put(m.rms_across);
   w.put(static_cast<std::int32_t>(m.frames));
   w.putArray(m.inv_normal.data(), 9);
   w.put(m.sigma_along), w.put(m.view_sigma), w.put(m.uncertainty_sigmas);
@@ -113,7 +113,7 @@ MotionModel getModel(Reader& r) {
   m.physics = static_cast<MotionModel::Physics>(physics);
   m.t_ref = r.get<double>("t_ref"), m.since = r.get<double>("since");
   r.getArray(m.origin.data(), 2, "model origin"), r.getArray(m.direction.data(), 2, "model direction");
-  m.A = r.get<double>("A"), m.B = r.get<double>("B"), m.stop_tau = r.get<double>("stop_tau");
+  m.half_acceleration = r.get<double>("half_acceleration"), m.initial_speed = r.get<double>("initial_speed"), m.stop_tau = r.get<double>("stop_tau");
   m.rms_along = r.get<double>("rms_along"), m.rms_across = r.get<double>("rms_across");
   m.frames = r.get<std::int32_t>("frames");
   r.getArray(m.inv_normal.data(), 9, "inv_normal");

@@ -16,7 +16,7 @@ Eigen::Vector2f MotionModel::predict(double t) const {
     case Kind::None:
     case Kind::Static: return origin;
     case Kind::Linear:
-    case Kind::Parabolic: return origin + direction * static_cast<float>(A * tau * tau + B * tau);
+    case Kind::Parabolic: return origin + direction * static_cast<float>(half_acceleration * tau * tau + initial_speed * tau);
   }
   return origin;
 }
@@ -24,7 +24,7 @@ Eigen::Vector2f MotionModel::predict(double t) const {
 Eigen::Vector2f MotionModel::velocity(double t) const {
   const double tau = t - t_ref;
   if (!dynamic() || tau >= stop_tau) return Eigen::Vector2f::Zero();
-  return direction * static_cast<float>(2.0 * A * tau + B);
+  return direction * static_cast<float>(2.0 * half_acceleration * tau + initial_speed);
 }
 
 float MotionModel::uncertainty(double t) const {
@@ -297,26 +297,26 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   if (linear) {
     m.physics = MotionModel::Physics::None;
     m.kind = MotionModel::Kind::Linear;
-    m.A = 0.0;
-    m.B = lin[0];
+    m.half_acceleration = 0.0;
+    m.initial_speed = lin[0];
     C = lin[1];
     m.rms_along = std::sqrt(rss2 / count);
     m.sigma_along = count > 2 ? std::sqrt(rss2 / (count - 2)) : 0.0;
     m.inv_normal.topLeftCorner<2, 2>() = inv2;
   } else {
     m.kind = MotionModel::Kind::Parabolic;
-    m.A = par[0];
-    m.B = par[1];
+    m.half_acceleration = par[0];
+    m.initial_speed = par[1];
     C = par[2];
     m.rms_along = std::sqrt(rss3 / count);
     m.sigma_along = std::sqrt(noise3);
     m.inv_normal = inv3;
     // Decelerating (acceleration against the velocity): rest at the turning point. A
     // turning point already in the past means the object stopped: it rests from now.
-    if (m.A * m.B < 0.0) m.stop_tau = std::max(0.0, -m.B / (2.0 * m.A));
-    else if (m.B < 0.0 && m.A <= 0.0) m.stop_tau = 0.0;  // moving backwards along the fit: at rest
+    if (m.half_acceleration * m.initial_speed < 0.0) m.stop_tau = std::max(0.0, -m.initial_speed / (2.0 * m.half_acceleration));
+    else if (m.initial_speed < 0.0 && m.half_acceleration <= 0.0) m.stop_tau = 0.0;  // moving backwards along the fit: at rest
   }
-  if (m.kind == MotionModel::Kind::Linear && m.B < 0.0) m.B = 0.0;  // oriented along the motion
+  if (m.kind == MotionModel::Kind::Linear && m.initial_speed < 0.0) m.initial_speed = 0.0;  // oriented along the motion
   m.direction = dir.cast<float>();
   m.origin = (mean + dir * C).cast<float>();
 }

@@ -13,7 +13,7 @@ void ObjectDetection::setParameters(const Parameters& p) {
     detail::throwInvalid("ObjectDetection", "min_area", p.min_area, "must be >= 0");
   if (!(p.max_area >= p.min_area) || !std::isfinite(p.max_area))
     detail::throwInvalid("ObjectDetection", "max_area", p.max_area, "must be finite and >= min_area");
-  if (!std::isfinite(p.min_height)) detail::throwInvalid("ObjectDetection", "min_height", p.min_height, "must be finite");
+  if (!std::isfinite(p.min_rise)) detail::throwInvalid("ObjectDetection", "min_rise", p.min_rise, "must be finite");
   if (!(p.split_height >= 0.f) || !std::isfinite(p.split_height))
     detail::throwInvalid("ObjectDetection", "split_height", p.split_height, "must be finite and >= 0");
   if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
@@ -77,7 +77,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
       top_above = std::max(top_above, cand.above);
       scratch_.push_back({r, c, h});
     }
-    if (top_above < params_.min_height) continue;
+    if (top_above < params_.min_rise) continue;
     if (found == objects.size()) objects.emplace_back();
     Object& o = objects[found++];
     o.stamp = stamp;
@@ -165,7 +165,7 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
                                      const Eigen::Vector3f& base) {
   const GridGeometry& g = grid.geometry();
   if (slot_.size() != g.size()) slot_.assign(g.size(), kNone);
-  const float connect = 0.5f * params_.min_height;
+  const float connect = 0.5f * params_.min_rise;
   const float cell_area = g.resolution() * g.resolution();
   const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res, y0 = g.origin().y() + 0.5f * res;
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols());

@@ -9,7 +9,7 @@ namespace predmap {
 
 void ObjectSplitting::setParameters(const Parameters& p) {
   if (p.min_frames < 1) detail::throwInvalid("ObjectSplitting", "min_frames", p.min_frames, "must be >= 1");
-  if (p.max_unseen < 0) detail::throwInvalid("ObjectSplitting", "max_unseen", p.max_unseen, "must be >= 0");
+  if (p.claim_unseen_frames < 0) detail::throwInvalid("ObjectSplitting", "claim_unseen_frames", p.claim_unseen_frames, "must be >= 0");
   if (!(p.min_cover > 0.f && p.min_cover <= 1.f))
     detail::throwInvalid("ObjectSplitting", "min_cover", p.min_cover, "must be in (0, 1]");
   params_ = p;
@@ -47,7 +47,7 @@ void ObjectSplitting::findClaims(const Object& o, const std::vector<Track>& trac
   // is rasterized.
   for (std::size_t t = 0; t < tracks.size(); ++t) {
     const Track& tr = tracks[t];
-    if (tr.unseen > params_.max_unseen || static_cast<int>(tr.history.size()) < params_.min_frames ||
+    if (tr.unseen > params_.claim_unseen_frames || static_cast<int>(tr.history.size()) < params_.min_frames ||
         tr.last.cells.empty())
       continue;
     const Eigen::Vector2f move = ObjectTracker::expectedPosition(tr, stamp) - tr.history.back().position;

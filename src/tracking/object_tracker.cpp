@@ -16,11 +16,11 @@ ObjectTracker::ObjectTracker(const Parameters& p, const MotionPredictor::Paramet
 }
 
 void ObjectTracker::setParameters(const Parameters& p) {
-  if (!(p.a > 0.0) || !std::isfinite(p.a)) detail::throwInvalid("ObjectTracker", "a", p.a, "must be > 0");
-  if (!(p.k > 0.0) || !std::isfinite(p.k)) detail::throwInvalid("ObjectTracker", "k", p.k, "must be > 0");
-  if (!(p.min_score >= 0.0 && p.min_score < p.a))
+  if (!(p.score_scale > 0.0) || !std::isfinite(p.score_scale)) detail::throwInvalid("ObjectTracker", "score_scale", p.score_scale, "must be > 0");
+  if (!(p.score_falloff > 0.0) || !std::isfinite(p.score_falloff)) detail::throwInvalid("ObjectTracker", "score_falloff", p.score_falloff, "must be > 0");
+  if (!(p.min_score >= 0.0 && p.min_score < p.score_scale))
     detail::throwInvalid("ObjectTracker", "min_score", p.min_score, "must be in [0, a)");
-  if (p.f_max < 1) detail::throwInvalid("ObjectTracker", "f_max", p.f_max, "must be >= 1");
+  if (p.full_rate_samples < 1) detail::throwInvalid("ObjectTracker", "full_rate_samples", p.full_rate_samples, "must be >= 1");
   if (!(p.history_seconds >= 0.0) || !std::isfinite(p.history_seconds))
     detail::throwInvalid("ObjectTracker", "history_seconds", p.history_seconds, "must be finite and >= 0");
   if (!(p.history_spacing > 0.0) || !std::isfinite(p.history_spacing))
@@ -31,7 +31,7 @@ void ObjectTracker::setParameters(const Parameters& p) {
     detail::throwInvalid("ObjectTracker", "flat_top_share", p.flat_top_share, "must be in [0, 1]");
   if (!(p.view_bias_scale >= 0.f) || !std::isfinite(p.view_bias_scale))
     detail::throwInvalid("ObjectTracker", "view_bias_scale", p.view_bias_scale, "must be finite and >= 0");
-  if (p.max_unseen < 0) detail::throwInvalid("ObjectTracker", "max_unseen", p.max_unseen, "must be >= 0");
+  if (p.keep_unseen_frames < 0) detail::throwInvalid("ObjectTracker", "keep_unseen_frames", p.keep_unseen_frames, "must be >= 0");
   if (p.gating_min_pairs < 0)
     detail::throwInvalid("ObjectTracker", "gating_min_pairs", p.gating_min_pairs, "must be >= 0");
   if (!(p.gate_interval > 0.0) || !std::isfinite(p.gate_interval))
@@ -52,9 +52,9 @@ void ObjectTracker::assignDense(const std::vector<Object>& objects) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < m; ++j) {
       const float r2 = (points_[i] - expected_[j]).squaredNorm();
-      cost_(i, j) = params_.a - params_.a * std::exp(-k_[j] * r2);
+      cost_(i, j) = params_.score_scale - params_.score_scale * std::exp(-k_[j] * r2);
     }
-  solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
+  solver_.solve(cost_, 0.5 * (params_.score_scale - params_.min_score), result_);
   row_to_col_ = result_.row_to_col;
 }
 
@@ -70,7 +70,7 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
   row_to_col_.assign(n, -1);
   // Candidate pairs: within the radius where S = a exp(-k r^2) falls to min_score (the
   // widest gate for the search, each track's own for the pairs).
-  const double gate = params_.min_score > 0.0 ? std::log(params_.a / params_.min_score)
+  const double gate = params_.min_score > 0.0 ? std::log(params_.score_scale / params_.min_score)
                                               : std::numeric_limits<double>::infinity();
   const double r2 = gate / *std::min_element(k_.begin(), k_.end());
   std::vector<float> tracks_xy(2 * static_cast<std::size_t>(m)), objects_xy(2 * static_cast<std::size_t>(n));
@@ -105,14 +105,14 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     const auto& rows = members.first;
     const auto& cols = members.second;
     // Pairs outside the gate cost a, which is more than leaving both unassigned.
-    cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.a);
+    cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.score_scale);
     for (std::size_t r = 0; r < rows.size(); ++r)
       for (std::size_t c = 0; c < cols.size(); ++c) {
         const float d2 = (points_[rows[r]] - expected_[cols[c]]).squaredNorm();
         const double k = k_[cols[c]];
-        if (d2 <= gate / k) cost_(r, c) = params_.a - params_.a * std::exp(-k * d2);
+        if (d2 <= gate / k) cost_(r, c) = params_.score_scale - params_.score_scale * std::exp(-k * d2);
       }
-    solver_.solve(cost_, 0.5 * (params_.a - params_.min_score), result_);
+    solver_.solve(cost_, 0.5 * (params_.score_scale - params_.min_score), result_);
     for (std::size_t r = 0; r < rows.size(); ++r)
       if (result_.row_to_col[r] >= 0) row_to_col_[rows[r]] = cols[result_.row_to_col[r]];
   }
@@ -124,17 +124,17 @@ void ObjectTracker::classify(Track& t, const Object& o) const {
   t.flat_detections += o.top_share >= params_.flat_top_share;
   if (t.max_height > params_.passive_max_height) t.motion_class = MotionClass::Free;
   else t.motion_class = 2 * t.flat_detections >= t.detections ? MotionClass::Sliding : MotionClass::Rolling;
-  // A running mean of the squared distance over the first f_max detections, then an
+  // A running mean of the squared distance over the first full_rate_samples detections, then an
   // exponential one with the same memory. An object without a top (top_share 0) says nothing.
   if (o.top_share > 0.f) {
     const float d2 = (o.top_centre - o.centroid.head<2>()).squaredNorm();
-    const float w = 1.f / static_cast<float>(std::min(t.detections, params_.f_max));
+    const float w = 1.f / static_cast<float>(std::min(t.detections, params_.full_rate_samples));
     t.view_bias = std::sqrt(t.view_bias * t.view_bias + w * (d2 - t.view_bias * t.view_bias));
   }
 }
 
 std::size_t ObjectTracker::historyCapacity() const {
-  return static_cast<std::size_t>(params_.f_max) +
+  return static_cast<std::size_t>(params_.full_rate_samples) +
          static_cast<std::size_t>(std::ceil(params_.history_seconds / params_.history_spacing)) + 2;
 }
 
@@ -143,11 +143,11 @@ void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) con
   // The sample that just left the full-rate part stays only if history_spacing after the
   // older one before it; the oldest go once history_seconds old. The history's size is
   // then bounded by historyCapacity().
-  const std::ptrdiff_t leaving = static_cast<std::ptrdiff_t>(h.size()) - params_.f_max - 1;
+  const std::ptrdiff_t leaving = static_cast<std::ptrdiff_t>(h.size()) - params_.full_rate_samples - 1;
   if (leaving >= 1 && h[leaving].stamp - h[leaving - 1].stamp < params_.history_spacing - 1e-9)
     h.erase(h.begin() + leaving);
   std::size_t old = 0;
-  while (old + static_cast<std::size_t>(params_.f_max) < h.size() &&
+  while (old + static_cast<std::size_t>(params_.full_rate_samples) < h.size() &&
          sample.stamp - h[old].stamp > params_.history_seconds + 1e-9)
     ++old;
   h.erase(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(old));
@@ -172,7 +172,7 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   for (int j = 0; j < m; ++j) {
     const Track& t = tracks_[static_cast<std::size_t>(j)];
     expected_[static_cast<std::size_t>(j)] = expectedPosition(t, stamp);
-    k_[static_cast<std::size_t>(j)] = t.model.dynamic() ? params_.k : params_.k / (stretch * stretch);
+    k_[static_cast<std::size_t>(j)] = t.model.dynamic() ? params_.score_falloff : params_.score_falloff / (stretch * stretch);
   }
   points_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) points_[static_cast<std::size_t>(i)] = objects[i].trackedPoint(params_.flat_top_share);
@@ -213,7 +213,7 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   new_index.assign(tracks_.size(), -1);
   std::size_t kept = 0;
   for (std::size_t j = 0; j < tracks_.size(); ++j) {
-    if (!seen[j] && ++tracks_[j].unseen > params_.max_unseen) continue;
+    if (!seen[j] && ++tracks_[j].unseen > params_.keep_unseen_frames) continue;
     new_index[j] = static_cast<int>(kept);
     if (kept != j) tracks_[kept] = std::move(tracks_[j]);
     ++kept;

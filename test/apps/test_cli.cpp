@@ -129,8 +129,8 @@ TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
   ASSERT_EQ(configs.size(), 3u);
   for (const predmap::PipelineConfig& c : configs) {
     EXPECT_EQ(c.grid, predmap::GridGeometry(predmap::Position(1.f, -1.f), 0.03f, 100, 150));
-    EXPECT_FLOAT_EQ(c.min_height, -0.5f);
-    EXPECT_FLOAT_EQ(c.max_height, 2.f);
+    EXPECT_FLOAT_EQ(c.height_band_min, -0.5f);
+    EXPECT_FLOAT_EQ(c.height_band_max, 2.f);
     EXPECT_FALSE(c.median_filter);
     EXPECT_FLOAT_EQ(c.segmentation.max_slope_deg, 30.f);
     EXPECT_DOUBLE_EQ(c.prediction.time_step, 0.25);

@@ -157,7 +157,7 @@ std::vector<double> stoppingPoints(InputPath path, int window_frames, int& lost)
         if (std::getenv("PREDMAP_EVAL_VERBOSE"))
           std::fprintf(stderr, "%s mu %.1f v %.1f heading %.1f: model %d (prior %d), deceleration %.2f m/s^2 (true %.2f), error %.3f m\n",
                        predmap_eval::pathName(path), mu, v, heading, static_cast<int>(track->model.kind),
-                       static_cast<int>(track->model.physics), -2.0 * track->model.A, mu * sim::Simulation::kGravity,
+                       static_cast<int>(track->model.physics), -2.0 * track->model.half_acceleration, mu * sim::Simulation::kGravity,
                        errors.back());
         if (std::getenv("PREDMAP_EVAL_VERBOSE") && errors.back() > 0.15)
           for (const TrackSample& s : track->history)

@@ -48,6 +48,21 @@ TEST(GridGeometry, WorldToCellAndBack) {
     }
 }
 
+// Index's fields are row and col (not Eigen's x and y, whose x was the row), and the few
+// operations a bounding box needs work field by field.
+TEST(Index, RowAndColArithmetic) {
+  constexpr Index a(2, 7), b(5, -1);
+  static_assert(Index::Zero() == Index(0, 0));
+  EXPECT_EQ(a + b, Index(7, 6));
+  EXPECT_EQ(b - a, Index(3, -8));
+  EXPECT_EQ(a.min(b), Index(2, -1));
+  EXPECT_EQ(a.max(b), Index(5, 7));
+  EXPECT_EQ((a + b) / 2, Index(3, 3));
+  EXPECT_EQ(a - 2, Index(0, 5));
+  EXPECT_EQ(a + 1, Index(3, 8));
+  EXPECT_NE(a, b);
+}
+
 TEST(GridGeometry, OutsideAndNonFinitePositionsHaveNoCell) {
   const GridGeometry g(Position(0.f, 0.f), 1.f, 2, 2);
   Index i(7, 7);

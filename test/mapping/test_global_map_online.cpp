@@ -226,7 +226,7 @@ TEST(PipelineOnlineMap, MovingObjectsStayOutAndRestingOnesJoin) {
   predmap_test::runCamera(pipeline, sc, 45, 15.0, 0.002f);
   ASSERT_TRUE(pipeline.globalMap()) << "the pipeline started a map";
   EXPECT_EQ(pipeline.integratedFrames(), 23u);
-  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.min_height, config.max_height);
+  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.height_band_min, config.height_band_max);
   const auto at = [&](float x, float y) {
     Index i = Index::Zero();
     EXPECT_TRUE(sc.grid.index(Position(x, y), i));
@@ -255,7 +255,7 @@ TEST(PipelineOnlineMap, ABallRollingIntoItsOwnShadowNeverEntersTheMap) {
   config.grid = sc.grid;
   Pipeline pipeline(config);
   predmap_test::runCamera(pipeline, sc, 30, 30.0, 0.002f);
-  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.min_height, config.max_height);
+  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.height_band_min, config.height_band_max);
   for (const double t : {0.0, 0.2, 0.4, 0.6}) {
     const Eigen::Vector3f p = sim.sceneAt(t).objects[1].position;
     Index i = Index::Zero();

@@ -125,7 +125,7 @@ TEST(Pipeline, RejectsBadInputAndKeepsItsState) {
   EXPECT_EQ(raw_after.countKnown(), raw_before.countKnown());
   EXPECT_NO_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 2.0));
   PipelineConfig c = configFor(sc);
-  c.min_height = 3.f;
+  c.height_band_min = 3.f;
   EXPECT_THROW(Pipeline{c}, Error);
   c = configFor(sc);
   c.prediction.maps = -1;

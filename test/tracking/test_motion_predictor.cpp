@@ -46,7 +46,7 @@ TEST(MotionPredictor, ExactParabolaAndStoppingPointWithoutNoise) {
   MotionModel m;
   MotionPredictor().fit(h, m);
   ASSERT_EQ(m.kind, MotionModel::Kind::Parabolic);
-  EXPECT_NEAR(m.A, -0.5 * mu * g, 1e-3);
+  EXPECT_NEAR(m.half_acceleration, -0.5 * mu * g, 1e-3);
   EXPECT_NEAR(m.direction.x(), 1.f, 1e-5f);
   const float stop = 1.f + v * v / (2.f * mu * g);
   EXPECT_NEAR(m.stopPoint().x(), stop, 1e-3f);
@@ -206,8 +206,8 @@ TEST(MotionPredictor, PassiveObjectsDecelerateWithTheirPrior) {
   EXPECT_EQ(m.physics, MotionModel::Physics::Rolling);
   EXPECT_EQ(m.kind, MotionModel::Kind::Parabolic);
   EXPECT_TRUE(std::isfinite(m.stop_tau)) << "a passive ball stops";
-  EXPECT_GT(-2.0 * m.A, 0.0);  // decelerating, gently: a rolling ball's, not a box's
-  EXPECT_LT(-2.0 * m.A, 0.2);
+  EXPECT_GT(-2.0 * m.half_acceleration, 0.0);  // decelerating, gently: a rolling ball's, not a box's
+  EXPECT_LT(-2.0 * m.half_acceleration, 0.2);
   MotionPredictor().fit(ball, m, MotionClass::Free);
   EXPECT_EQ(m.kind, MotionModel::Kind::Linear);
   EXPECT_EQ(m.physics, MotionModel::Physics::None);

@@ -286,7 +286,7 @@ TEST(ObjectTracker, GatedAssociationEqualsDense) {
   }
 }
 
-// Twelve seconds of a slow box at 30 fps: the history holds the last f_max samples at the
+// Twelve seconds of a slow box at 30 fps: the history holds the last full_rate_samples samples at the
 // full rate and one per history_spacing before them, back to history_seconds, so its size
 // is bounded; its motion class follows its height and the shape of its top.
 TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
@@ -303,12 +303,12 @@ TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
   }
   const Track& t = tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[0])];
   const TrackHistory& h = t.history;
-  ASSERT_GE(h.size(), static_cast<std::size_t>(p.f_max));
-  EXPECT_LE(h.size(), static_cast<std::size_t>(p.f_max + p.history_seconds / p.history_spacing + 2));
+  ASSERT_GE(h.size(), static_cast<std::size_t>(p.full_rate_samples));
+  EXPECT_LE(h.size(), static_cast<std::size_t>(p.full_rate_samples + p.history_seconds / p.history_spacing + 2));
   EXPECT_LE(h.back().stamp - h.front().stamp, p.history_seconds + 1e-9);
   EXPECT_GE(h.back().stamp - h.front().stamp, p.history_seconds - p.history_spacing - 1e-9);
   for (std::size_t k = 1; k < h.size(); ++k) {
-    if (k + p.f_max >= h.size()) EXPECT_NEAR(h[k].stamp - h[k - 1].stamp, 1.0 / 30.0, 1e-9) << k;
+    if (k + p.full_rate_samples >= h.size()) EXPECT_NEAR(h[k].stamp - h[k - 1].stamp, 1.0 / 30.0, 1e-9) << k;
     else EXPECT_GE(h[k].stamp - h[k - 1].stamp, p.history_spacing - 1e-9) << k;
   }
   EXPECT_EQ(t.motion_class, MotionClass::Sliding);

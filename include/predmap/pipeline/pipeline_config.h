@@ -46,7 +46,7 @@ struct PipelineConfig {
   /// robot at the origin looking along +x, the paper's map size.
   GridGeometry grid{Position(0.5f, -2.f), 0.02f, 200, 200};
   /// Points outside this band of map-frame heights are dropped by the projection, m.
-  float min_height = -1.f, max_height = 2.5f;
+  float height_band_min = -1.f, height_band_max = 2.5f;
   /// The 3x3 median filter (off only for noise-free input such as the simulator's).
   bool median_filter = true;
   /// Fill unknown cells from the global map (when one is set) and use its raster for the

@@ -21,7 +21,7 @@ namespace predmap {
 ///    the supporting plane joins the support's segment; others become non-planar.
 /// 2. The base map's edge distances: to the nearest cell with a differently labelled
 ///    4-neighbour, capped at inflation_radius (EdgeDistance).
-/// 3. Per dynamic track (seen within max_unseen frames), a footprint template: its cells'
+/// 3. Per dynamic track (seen within predict_unseen_frames frames), a footprint template: its cells'
 ///    heights and a window of distances to the footprint, computed once; then per map k a
 ///    placement: the shift to its predicted position at t0 + k dt and a growth radius,
 ///    uncertainty_scale times the motion model's uncertainty at that time (capped at
@@ -44,7 +44,7 @@ public:
     /// they stay unknown.
     bool fill_from_support = true;
     /// Dynamic tracks missed for up to this many frames are still predicted.
-    int max_unseen = 1;
+    int predict_unseen_frames = 1;
   };
 
   PredictionMapBuilder() = default;

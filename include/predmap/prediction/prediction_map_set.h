@@ -184,7 +184,7 @@ public:
   ///     per object: i32 track id, f32 centroid[3], f32 top, i32 window origin[2],
   ///       i32 window rows, cols, u64 window offset, u64 first placement, and its motion
   ///       model: u8 kind, u8 physics, f64 t_ref, since, f32 origin[2], direction[2],
-  ///       f64 A, B, stop_tau, rms_along, rms_across, i32 frames, f64 inv_normal[9]
+  ///       f64 half_acceleration, initial_speed, stop_tau, rms_along, rms_across, i32 frames, f64 inv_normal[9]
   ///       (column-major), f64 sigma_along, view_sigma, uncertainty_sigmas
   ///     per placement: f32 position[2], i32 shift[2], f32 growth, growth_cells
   ///     f32 template distances, then f32 template heights (template cells each)

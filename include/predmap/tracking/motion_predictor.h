@@ -48,7 +48,11 @@ struct MotionModel {
   double since = 0.0;  ///< stamp of the oldest sample the fit used (where the motion began)
   Eigen::Vector2f origin = Eigen::Vector2f::Zero();      ///< fitted position at t_ref
   Eigen::Vector2f direction = Eigen::Vector2f::UnitX();  ///< unit, along the motion
-  double A = 0.0, B = 0.0;  ///< s(tau) = A tau^2 + B tau along direction, tau = t - t_ref
+  /// The distance along direction is s(tau) = half_acceleration tau^2 + initial_speed tau,
+  /// tau = t - t_ref (the paper's s = A tau^2 + B tau: A is half the acceleration, m/s^2,
+  /// negative when decelerating; B the speed at t_ref, m/s).
+  double half_acceleration = 0.0;
+  double initial_speed = 0.0;
   /// Decelerating motions rest from tau = stop_tau on (at the stopping point); +inf if not.
   double stop_tau = std::numeric_limits<double>::infinity();
   double rms_along = 0.0;   ///< residual of the chosen fit along the direction (static: >= noise_floor), m

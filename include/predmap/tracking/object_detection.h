@@ -52,7 +52,7 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 /// Turns a segmentation into objects. The supporting surface is the largest planar
 /// segment (the floor or a table). Every other segment smaller than max_area is a
 /// candidate; touching candidates larger together than max_area are floor or wall, and the
-/// cells of the others are candidate cells. Candidate cells that rise at least min_height / 2
+/// cells of the others are candidate cells. Candidate cells that rise at least min_rise / 2
 /// above the support ("raised") and touch (4-neighbourhood) form one object, since a box is
 /// a planar top plus a non-planar rim; a low candidate cell (a rim on the floor, or the
 /// floor between two close objects, which the normals' windows make non-planar) joins the
@@ -60,7 +60,7 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 /// middle), or none, so it never bridges two objects into one. Of the parts so kept
 /// apart within one group of touching segments, those lower than split_height stay with
 /// the group's largest part. An object is kept when its area is in [min_area, max_area]
-/// and it rises at least min_height above the support.
+/// and it rises at least min_rise above the support.
 class ObjectDetection {
 public:
   using Ptr = std::shared_ptr<ObjectDetection>;
@@ -68,7 +68,7 @@ public:
   struct Parameters {
     float min_area = 0.005f;   ///< m^2: smaller is noise (0.005 m^2 = 12 cells at 2 cm)
     float max_area = 1.5f;     ///< m^2: larger is floor or wall
-    float min_height = 0.03f;  ///< m above the support
+    float min_rise = 0.03f;  ///< m above the support
     /// Parts of one group of touching segments that the low cells keep apart are separate
     /// objects when they rise this far above the support, m; a lower part (the fringe of
     /// a depth camera's striped far floor, a bit of rim) stays with the group's largest.
@@ -110,7 +110,7 @@ private:
   struct Candidate {
     std::uint32_t cell, r, c, segment;  // offset, row, column, segment id
     float above;                        // height above the support
-    bool raised;                        // above >= min_height / 2
+    bool raised;                        // above >= min_rise / 2
   };
   std::vector<Candidate> cand_;              // per k
   std::vector<std::uint32_t> parent_;        // per k: union-find over candidates (kNone: unplaced)

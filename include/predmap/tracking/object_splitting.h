@@ -15,7 +15,7 @@ namespace predmap {
 /// Runs between ObjectDetection and ObjectTracker. A ball that rolls against a box, or two
 /// people who walk side by side, are one connected region of the height map and so one
 /// detection; the tracks of both were separate until then. For each detection, the
-/// established tracks (seen for min_frames, last seen at most max_unseen frames ago) whose
+/// established tracks (seen for min_frames, last seen at most claim_unseen_frames frames ago) whose
 /// predicted footprint (the last detection's cells moved to where the track is expected at
 /// the new stamp) the detection covers by at least min_cover claim it together: every cell
 /// goes to the footprint it lies in, and the cells in none or in several to the nearest
@@ -31,7 +31,7 @@ public:
   struct Parameters {
     bool enabled = true;
     int min_frames = 10;     ///< samples a track's history needs before it claims a share
-    int max_unseen = 1;      ///< frames since a claiming track was last detected
+    int claim_unseen_frames = 1;      ///< frames since a claiming track was last detected
     float min_cover = 0.5f;  ///< share of the predicted footprint the detection must cover
   };
 

@@ -15,7 +15,7 @@ namespace predmap {
 /// One tracked object.
 struct Track {
   int id = 0;                 ///< stable over the track's life, never reused
-  /// Oldest first: the last f_max samples, and before them one per history_spacing
+  /// Oldest first: the last full_rate_samples samples, and before them one per history_spacing
   /// back to history_seconds (the motion model fits the whole motion, not a window).
   TrackHistory history;
   Object last;                ///< the latest detection
@@ -28,7 +28,7 @@ struct Track {
   /// the shape it showed in most detections (a flat top slides, a dome rolls).
   MotionClass motion_class = MotionClass::Free;
   /// The RMS distance between the two estimates of its centre, its top's centre and its
-  /// cells' centroid, over its last f_max detections, m. They agree when the object is
+  /// cells' centroid, over its last full_rate_samples detections, m. They agree when the object is
   /// seen whole and part when the camera sees only its near side (a ball's centroid leans
   /// toward the camera by about a third of its radius), so this is how far the tracked point
   /// may be from the true centre; the motion model's uncertainty carries it (view_sigma).
@@ -37,24 +37,27 @@ struct Track {
 
 /// Associates each frame's objects with the tracks of the previous frames.
 ///
-/// The score of an object o and a track p is S = a exp(-k r^2) (r: the distance on the
+/// The score of an object o and a track p is S = score_scale exp(-score_falloff r^2) (the
+/// paper's S = a exp(-k r^2); r: the distance on the
 /// floor plane from the object's tracked point (Object::trackedPoint: the centre of its top
 /// when that is a flat top seen well, else its centroid)
 /// to where the track's motion model predicts it at the new stamp; for a static or new
 /// track, its last tracked point). The globally best
 /// assignment maximizes the total score; pairs with S below min_score are never
 /// associated, so objects can appear (new tracks) and disappear (tracks end after
-/// max_unseen frames without a detection). Solved by Assignment on cost a - S with
-/// non-assignment cost (a - min_score) / 2.
+/// keep_unseen_frames frames without a detection). Solved by Assignment on cost
+/// score_scale - S with non-assignment cost (score_scale - min_score) / 2.
 class ObjectTracker {
 public:
   using Ptr = std::shared_ptr<ObjectTracker>;
 
   struct Parameters {
-    double a = 1.0;             ///< score scale
-    double k = 50.0;            ///< 1/m^2: S = a / e at r = 0.14 m
-    double min_score = 0.1;     ///< pairs below (r > 0.21 m for the defaults) are not associated
-    int f_max = 30;             ///< the latest samples kept at the full rate (1 s at 30 fps)
+    double score_scale = 1.0;    ///< the score of a perfect match (the paper's a)
+    double score_falloff = 50.0;  ///< 1/m^2 (the paper's k): S = score_scale / e at r = 0.14 m
+    double min_score = 0.1;      ///< pairs below (r > 0.21 m for the defaults) are not associated
+    /// The latest samples kept at the full rate, and the detections view_bias averages over
+    /// (the paper's f_max; 1 s at 30 fps).
+    int full_rate_samples = 30;
     /// Older samples are kept one per history_spacing, back to history_seconds, s.
     double history_seconds = 10.0;
     double history_spacing = 0.1;
@@ -70,14 +73,14 @@ public:
     /// two thirds of the balls, through the simulated head camera: docs/results.md,
     /// "Calibrated uncertainty").
     float view_bias_scale = 2.f;
-    int max_unseen = 5;         ///< frames a track survives without a detection
+    int keep_unseen_frames = 5;  ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
     /// tree over where the tracks are looked for (radius where S = min_score) and the
     /// assignment is solved per connected group of candidates: near n log n plus small solves.
     long gating_min_pairs = 1024;
-    /// The frame interval k is sized for, s. A track without a motion model (new, or
+    /// The frame interval score_falloff is sized for, s. A track without a motion model (new, or
     /// static) is looked for at its last tracked point, so at a longer interval (a lower
-    /// frame rate, a dropped frame) its gate grows with the interval: k / (interval /
+    /// frame rate, a dropped frame) its gate grows with the interval: score_falloff / (interval /
     /// gate_interval)^2. A new box seen at 7.5 fps moves four times as far per frame.
     double gate_interval = 1.0 / 30.0;
   };

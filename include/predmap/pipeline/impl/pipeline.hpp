@@ -24,7 +24,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   if (!p) {  // first cycle, or a new point type
     auto fresh = std::make_unique<Projector<PointT>>();
     fresh->projection.setGridGeometry(config_.grid);
-    fresh->projection.setHeightBand(config_.min_height, config_.max_height);
+    fresh->projection.setHeightBand(config_.height_band_min, config_.height_band_max);
     p = fresh.get();
     projector_ = std::move(fresh);
   }
