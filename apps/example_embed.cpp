@@ -7,6 +7,7 @@
 #include <predmap/filters/median_filter_3x3.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/pipeline/pipeline.h>
+#include <predmap/planning/foothold.h>
 
 #include <iostream>
 #include <thread>
@@ -46,10 +47,10 @@ int main(int argc, char** argv) {
               << "), " << pipeline.segmentation().segments.size() << " segments, " << maps->mapCount() << " maps\n";
 
     // 3. What a footstep planner asks, at the time it expects to take the step.
-    predmap::PredictionMapSet::Foot foot;  // 0.21 x 0.13 m
+    predmap::Sole foot;  // 0.21 x 0.13 m
     foot.centre = predmap::Position(1.2f, 0.f);
     const double when = maps->stamp() + 2.0;
-    const auto hold = maps->checkFoothold(foot, when, 0.02f);
+    const auto hold = predmap::checkFoothold(*maps, foot, when, 0.02f);
     std::cout << "foothold at (1.2, 0) in 2 s: " << (hold.ok() ? "yes" : "no") << ", map " << hold.map
               << ", height " << hold.height << " m; free for the next 5 s: "
               << (maps->isFree(foot.centre, maps->stamp(), maps->stamp() + 5.0) ? "yes" : "no") << "\n";

@@ -45,6 +45,7 @@ predmap_layer(core
   prediction/prediction_map_set.cpp
   prediction/prediction_map_file.cpp
   prediction/prediction_map_builder.cpp
+  planning/foothold.cpp
   planning/footstep_planner.cpp
 )
 target_include_directories(predmap_layer_core PRIVATE ${PREDMAP_FLANN_INCLUDE_DIR})
@@ -124,7 +125,7 @@ set(PREDMAP_HEADERS_core
   tracking/object_splitting.h tracking/object_tracker.h
   prediction/edge_distance.h prediction/prediction_map_builder.h
   prediction/prediction_map_set.h
-  planning/footstep.h planning/footstep_planner.h
+  planning/foothold.h planning/footstep.h planning/footstep_planner.h
   PARENT_SCOPE)
 set(PREDMAP_HEADERS_mapping mapping/global_map.h mapping/impl/global_map.hpp PARENT_SCOPE)
 set(PREDMAP_HEADERS_pcl

@@ -27,8 +27,8 @@ float wrapAngle(float a) {
 }
 
 // The foot rectangle of a placement.
-PredictionMapSet::Foot footRect(const Footstep& f, const FootstepPlanner::Parameters& p) {
-  return PredictionMapSet::Foot(Position(f.x, f.y), f.yaw, p.robot);
+Sole footRect(const Footstep& f, const FootstepPlanner::Parameters& p) {
+  return Sole(Position(f.x, f.y), f.yaw, p.robot);
 }
 
 }  // namespace
@@ -207,8 +207,8 @@ bool FootstepPlanner::swingClear(const PredictionMapSet& maps, const Footstep& f
   // most r (1 - cos(dyaw / 2)): 2 mm for one turn (0.3 rad), 7 mm for two, inside the 3 cm
   // growth.
   const float grow = params_.edge_margin + 0.5f * g.resolution();
-  const OrientedRectangle start = PredictionMapSet::Foot(a, from.yaw, params_.robot).grown(grow);
-  const OrientedRectangle end = PredictionMapSet::Foot(b, to.yaw, params_.robot).grown(grow);
+  const OrientedRectangle start = Sole(a, from.yaw, params_.robot).grown(grow);
+  const OrientedRectangle end = Sole(b, to.yaw, params_.robot).grown(grow);
   if (!start.insideOf(g) || !end.insideOf(g)) return false;  // out of the map: anything may be there
   Position corners[8];
   std::copy_n(start.corners().begin(), 4, corners);
@@ -240,7 +240,7 @@ bool FootstepPlanner::standClear(const PredictionMapSet& maps, const Footstep& f
   const std::uint64_t mask = maps.mapMask(t_land, t_lift);
   // The cells the sole touches.
   const OrientedRectangle sole =
-      PredictionMapSet::Foot(Position(foot.x, foot.y), foot.yaw, params_.robot).grown(0.5f * g.resolution());
+      Sole(Position(foot.x, foot.y), foot.yaw, params_.robot).grown(0.5f * g.resolution());
   bool clear = true;
   forEachCellIn(g, sole, [&](const Index& i) { return clear = !(maps.occupancy(i) & mask); });
   return clear;
@@ -366,8 +366,8 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   }
   for (Footstep* f : {&sl, &sr}) {
     if (feet) break;  // given, not checked
-    const auto r = maps.checkFoothold(footRect(*f, params_), mapTime(start_time), margin);
-    if (!r.ok() && r.reason != PredictionMapSet::FootholdResult::Reason::NearEdge) {
+    const auto r = checkFoothold(maps, footRect(*f, params_), mapTime(start_time), margin);
+    if (!r.ok() && r.reason != FootholdResult::Reason::NearEdge) {
       plan.status = Plan::Status::StartNotFoothold;
       plan.reason = "the start is not a foothold (a foot is not on known planar ground; a robot's own feet: "
                     "plan from them with planFromFeet)";
@@ -375,10 +375,10 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
     }
     f->z = std::isfinite(r.height) ? r.height : maps.height(Position(f->x, f->y), start_time);
   }
-  using Reason = PredictionMapSet::FootholdResult::Reason;
+  using Reason = FootholdResult::Reason;
   const auto goalFits = [&](const Footstep& l, const Footstep& r, Reason* why) {
     for (const Footstep* f : {&l, &r}) {
-      const auto res = maps.checkFoothold(footRect(*f, params_), maps.horizon(), 0.f);
+      const auto res = checkFoothold(maps, footRect(*f, params_), maps.horizon(), 0.f);
       if (!res.ok()) {
         if (why) *why = res.reason;
         return false;
@@ -480,7 +480,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
             corners_ok = k.cls == CellClass::Planar && !k.dynamic && k.label == centre.label && k.edge_distance >= margin;
           }
         if (!corners_ok) continue;
-        const auto r = maps.checkFoothold(footRect(n.stance, params_), mapTime(t_land), margin);
+        const auto r = checkFoothold(maps, footRect(n.stance, params_), mapTime(t_land), margin);
         if (!r.ok() || std::abs(r.height - cur.stance.z) > params_.robot.max_step_height) continue;
         n.stance.z = r.height;
         if (!standClear(maps, n.stance, t_land, t_land + params_.robot.step_duration)) continue;

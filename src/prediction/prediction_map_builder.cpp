@@ -52,7 +52,7 @@ float supportHeight(const Segment* support, const Position& p) {
 
 void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResult& seg,
                                  const std::vector<Track>& tracks, const HeightGrid* raster,
-                                 double stamp, PredictionMapSet& out) {
+                                 double stamp, PredictionMapSet& set) {
   const GridGeometry& g = grid.geometry();
   if (seg.labels.geometry() != g || seg.classes.geometry() != g)
     throw Error("PredictionMapBuilder::build: the segmentation's grid is not the height grid's");
@@ -60,55 +60,57 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
     throw Error("PredictionMapBuilder::build: the global map raster's grid is not the height grid's");
   if (!std::isfinite(stamp)) detail::throwInvalid("PredictionMapBuilder::build", "stamp", stamp, "must be finite");
   checkGrid(params_, g);
-  out.t0_ = stamp;
-  out.dt_ = params_.time_step;
-  out.maps_ = params_.maps + 1;
-  out.inflation_radius_ = params_.inflation_radius;
+  PredictionMapSet::Data out = set.release();  // its storage, refilled
+  out.t0 = stamp;
+  out.dt = params_.time_step;
+  out.maps = params_.maps + 1;
+  out.inflation_radius = params_.inflation_radius;
   // Layer assignment keeps the set's storage when the size is unchanged.
-  out.base_height_ = grid;
-  out.base_label_ = seg.labels;
-  out.base_class_ = seg.classes;
+  out.base_height = grid;
+  out.base_label = seg.labels;
+  out.base_class = seg.classes;
   const Segment* support = seg.largestPlanar();
   for (const Track& t : tracks)
     if (predicted(t, params_.predict_unseen_frames) && t.unseen == 0) removeObject(t.last, raster, support, out);
-  edt_.compute(out.base_label_, params_.inflation_radius, out.base_edge_);
-  out.objects_.clear();
-  out.placements_.clear();
-  out.window_distance_.clear();
-  out.window_height_.clear();
+  edt_.compute(out.base_label, params_.inflation_radius, out.base_edge);
+  out.objects.clear();
+  out.placements.clear();
+  out.window_distance.clear();
+  out.window_height.clear();
   for (const Track& t : tracks)
     if (predicted(t, params_.predict_unseen_frames)) addTemplate(t, support, stamp, out);
   markOccupancy(out);
+  set.assign(std::move(out));
 }
 
 void PredictionMapBuilder::removeObject(const Object& o, const HeightGrid* raster,
-                                        const Segment* support, PredictionMapSet& out) const {
-  const GridGeometry& g = out.geometry();
+                                        const Segment* support, PredictionMapSet::Data& out) const {
+  const GridGeometry& g = out.base_height.geometry();
   for (const Object::Cell& cell : o.cells) {
     const Index i = o.cell + Index(cell.dr, cell.dc);
     if (!g.contains(i)) continue;
     const float on_support = supportHeight(support, g.cellCentre(i));
     float h = raster ? (*raster)(i) : HeightGrid::kUnknown;
     if (!std::isfinite(h) && params_.fill_from_support) h = on_support;
-    out.base_height_(i) = h;
+    out.base_height(i) = h;
     if (!std::isfinite(h)) {
-      out.base_label_(i) = 0;
-      out.base_class_(i) = CellClass::Unknown;
+      out.base_label(i) = 0;
+      out.base_class(i) = CellClass::Unknown;
     } else if (std::abs(h - on_support) <= params_.attach_tolerance) {  // false without a plane (NaN)
-      out.base_label_(i) = support->id;
-      out.base_class_(i) = CellClass::Planar;
+      out.base_label(i) = support->id;
+      out.base_class(i) = CellClass::Planar;
     } else {
-      out.base_label_(i) = PredictionMapSet::kFilledLabel;
-      out.base_class_(i) = CellClass::NonPlanar;
+      out.base_label(i) = PredictionMapSet::kFilledLabel;
+      out.base_class(i) = CellClass::NonPlanar;
     }
   }
 }
 
 void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, double stamp,
-                                       PredictionMapSet& out) {
+                                       PredictionMapSet::Data& out) {
   const Object& o = t.last;
   const MotionModel& m = t.model;
-  const GridGeometry& g = out.geometry();
+  const GridGeometry& g = out.base_height.geometry();
   const float res = g.resolution();
   // The footprint: the object's cells above its support. Its segments also hold the ring of
   // floor cells around it (their 3x3 normals see the object's side); those are floor, and
@@ -125,10 +127,10 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   po.track_id = t.id;
   po.model = m;
   po.centroid = o.centroid;
-  po.first_placement = out.placements_.size();
+  po.first_placement = out.placements.size();
   const Eigen::Vector2f seen_at = m.predict(m.t_ref);
   float max_growth_cells = 0.f;
-  for (int k = 0; k < out.maps_; ++k) {
+  for (int k = 0; k < out.maps; ++k) {
     const double tk = stamp + k * params_.time_step;
     PredictionMapSet::Placement pl;
     const Eigen::Vector2f disp = m.predict(tk) - seen_at;
@@ -138,7 +140,7 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
     pl.growth = std::isfinite(u) ? std::min(u, params_.max_growth) : params_.max_growth;
     pl.growth_cells = pl.growth / res;
     max_growth_cells = std::max(max_growth_cells, pl.growth_cells);
-    out.placements_.push_back(pl);
+    out.placements.push_back(pl);
   }
   // The template window: the footprint's bounding box plus the largest growth, the
   // inflation radius and a cell of slack, so that distances at its rim never matter.
@@ -153,28 +155,28 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   po.window_rows = hi.row - lo.row + 1 + 2 * margin;
   po.window_cols = hi.col - lo.col + 1 + 2 * margin;
   po.window_origin = o.cell + lo - margin;
-  po.window_offset = out.window_distance_.size();
+  po.window_offset = out.window_distance.size();
   const std::size_t n = static_cast<std::size_t>(po.window_rows) * po.window_cols;
   seeds_.assign(n, 0);
-  out.window_height_.resize(po.window_offset + n, HeightGrid::kUnknown);
+  out.window_height.resize(po.window_offset + n, HeightGrid::kUnknown);
   for (const Object::Cell& c : footprint_) {
     const std::size_t local = static_cast<std::size_t>(c.dr - lo.row + margin) * po.window_cols + (c.dc - lo.col + margin);
     seeds_[local] = 1;
-    float& h = out.window_height_[po.window_offset + local];
+    float& h = out.window_height[po.window_offset + local];
     h = std::isnan(h) ? c.h : std::max(h, c.h);
   }
-  out.window_distance_.resize(po.window_offset + n);
+  out.window_distance.resize(po.window_offset + n);
   edt_.compute(seeds_.data(), po.window_rows, po.window_cols, margin,
-               out.window_distance_.data() + po.window_offset);
-  out.objects_.push_back(po);
+               out.window_distance.data() + po.window_offset);
+  out.objects.push_back(po);
 }
 
-void PredictionMapBuilder::markOccupancy(PredictionMapSet& out) const {
-  const GridGeometry& g = out.geometry();
-  out.occupancy_.reset(g, 0);
-  for (const PredictionMapSet::PredictedObject& o : out.objects_) {
-    for (int k = 0; k < out.maps_; ++k) {
-      const PredictionMapSet::Placement& pl = out.placements_[o.first_placement + k];
+void PredictionMapBuilder::markOccupancy(PredictionMapSet::Data& out) const {
+  const GridGeometry& g = out.base_height.geometry();
+  out.occupancy.reset(g, 0);
+  for (const PredictionMapSet::PredictedObject& o : out.objects) {
+    for (int k = 0; k < out.maps; ++k) {
+      const PredictionMapSet::Placement& pl = out.placements[o.first_placement + k];
       const std::uint64_t bit = std::uint64_t{1} << k;
       // Only cells within the growth of the footprint can be covered: skip the margin.
       const int skip = static_cast<int>(std::ceil(params_.inflation_radius / g.resolution())) + 1;
@@ -182,8 +184,8 @@ void PredictionMapBuilder::markOccupancy(PredictionMapSet& out) const {
       const int r0 = std::max(skip, -origin.row), r1 = std::min(o.window_rows - skip, g.rows() - origin.row);
       const int c0 = std::max(skip, -origin.col), c1 = std::min(o.window_cols - skip, g.cols() - origin.col);
       for (int r = r0; r < r1; ++r) {
-        const float* d = out.window_distance_.data() + o.window_offset + static_cast<std::size_t>(r) * o.window_cols;
-        std::uint64_t* occ = out.occupancy_.row(origin.row + r) + origin.col;
+        const float* d = out.window_distance.data() + o.window_offset + static_cast<std::size_t>(r) * o.window_cols;
+        std::uint64_t* occ = out.occupancy.row(origin.row + r) + origin.col;
         for (int c = c0; c < c1; ++c) occ[c] |= d[c] <= pl.growth_cells ? bit : 0u;
       }
     }

@@ -128,20 +128,20 @@ void PredictionMapSet::save(std::ostream& out) const {
   Writer w;
   w.putArray(kMagic, sizeof(kMagic));
   w.put(kVersion), w.put(kByteOrder);
-  w.put(t0_), w.put(dt_), w.put(static_cast<std::int32_t>(maps_)), w.put(inflation_radius_);
+  w.put(d_.t0), w.put(d_.dt), w.put(static_cast<std::int32_t>(d_.maps)), w.put(d_.inflation_radius);
   const GridGeometry& g = geometry();
   w.put(g.origin().x()), w.put(g.origin().y()), w.put(g.resolution());
   w.put(static_cast<std::int32_t>(g.rows())), w.put(static_cast<std::int32_t>(g.cols()));
-  w.put(static_cast<std::uint64_t>(objects_.size()));
-  w.put(static_cast<std::uint64_t>(placements_.size()));
-  w.put(static_cast<std::uint64_t>(window_distance_.size()));
+  w.put(static_cast<std::uint64_t>(d_.objects.size()));
+  w.put(static_cast<std::uint64_t>(d_.placements.size()));
+  w.put(static_cast<std::uint64_t>(d_.window_distance.size()));
   const std::size_t n = g.size();
-  w.putArray(base_height_.data().data(), n);
-  w.putArray(base_label_.data().data(), n);
-  w.putArray(base_class_.data().data(), n);
-  w.putArray(base_edge_.data().data(), n);
-  w.putArray(occupancy_.data().data(), n);
-  for (const PredictedObject& o : objects_) {
+  w.putArray(d_.base_height.data().data(), n);
+  w.putArray(d_.base_label.data().data(), n);
+  w.putArray(d_.base_class.data().data(), n);
+  w.putArray(d_.base_edge.data().data(), n);
+  w.putArray(d_.occupancy.data().data(), n);
+  for (const PredictedObject& o : d_.objects) {
     w.put(static_cast<std::int32_t>(o.track_id));
     w.putArray(o.centroid.data(), 3);
     w.put(o.top);
@@ -150,13 +150,13 @@ void PredictionMapSet::save(std::ostream& out) const {
     w.put(static_cast<std::uint64_t>(o.window_offset)), w.put(static_cast<std::uint64_t>(o.first_placement));
     putModel(w, o.model);
   }
-  for (const Placement& p : placements_) {
+  for (const Placement& p : d_.placements) {
     w.putArray(p.position.data(), 2);
     w.put(static_cast<std::int32_t>(p.shift.row)), w.put(static_cast<std::int32_t>(p.shift.col));
     w.put(p.growth), w.put(p.growth_cells);
   }
-  w.putArray(window_distance_.data(), window_distance_.size());
-  w.putArray(window_height_.data(), window_height_.size());
+  w.putArray(d_.window_distance.data(), d_.window_distance.size());
+  w.putArray(d_.window_height.data(), d_.window_height.size());
   std::string& buf = w.buffer();
   const std::uint64_t hash = fnv1a(buf.data(), buf.size());
   w.put(hash);
@@ -195,17 +195,17 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
   if (fnv1a(data.data(), data.size() - sizeof(stored)) != stored)
     r.error("the hash does not match: the file is corrupt or truncated");
 
-  auto set = std::make_shared<PredictionMapSet>();
-  set->t0_ = r.get<double>("t0");
-  set->dt_ = r.get<double>("dt");
-  set->maps_ = r.get<std::int32_t>("maps");
-  set->inflation_radius_ = r.get<float>("inflation radius");
-  if (!std::isfinite(set->t0_)) r.error("t0 is not finite");
-  if (!(set->dt_ >= kMinTimeStep) || !(set->dt_ <= kMaxTimeStep))
-    r.error("dt " + std::to_string(set->dt_) + " s is outside [0.001, 60] s");
-  if (set->maps_ < 1 || set->maps_ > kMaxMaps)
-    r.error("maps " + std::to_string(set->maps_) + " is outside [1, " + std::to_string(kMaxMaps) + "]");
-  if (!(set->inflation_radius_ >= 0.f) || !std::isfinite(set->inflation_radius_))
+  Data d;
+  d.t0 = r.get<double>("t0");
+  d.dt = r.get<double>("dt");
+  d.maps = r.get<std::int32_t>("maps");
+  d.inflation_radius = r.get<float>("inflation radius");
+  if (!std::isfinite(d.t0)) r.error("t0 is not finite");
+  if (!(d.dt >= kMinTimeStep) || !(d.dt <= kMaxTimeStep))
+    r.error("dt " + std::to_string(d.dt) + " s is outside [0.001, 60] s");
+  if (d.maps < 1 || d.maps > kMaxMaps)
+    r.error("maps " + std::to_string(d.maps) + " is outside [1, " + std::to_string(kMaxMaps) + "]");
+  if (!(d.inflation_radius >= 0.f) || !std::isfinite(d.inflation_radius))
     r.error("inflation radius is not finite and >= 0");
   const float ox = r.get<float>("origin x"), oy = r.get<float>("origin y"), res = r.get<float>("resolution");
   const std::int32_t rows = r.get<std::int32_t>("rows"), cols = r.get<std::int32_t>("cols");
@@ -221,24 +221,24 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
   const std::size_t n = g.size();
   constexpr std::size_t kCellBytes = 4 + 4 + 1 + 4 + 8;
   if (n > r.remaining() / kCellBytes) r.error("truncated: " + std::to_string(n) + " cells do not fit in the file");
-  if (n_objects > r.remaining() / 100 || n_placements != n_objects * static_cast<std::uint64_t>(set->maps_) ||
+  if (n_objects > r.remaining() / 100 || n_placements != n_objects * static_cast<std::uint64_t>(d.maps) ||
       n_window > r.remaining() / 8)
     r.error("counts out of range: " + std::to_string(n_objects) + " objects, " + std::to_string(n_placements) +
-            " placements for " + std::to_string(set->maps_) + " maps, " + std::to_string(n_window) + " template cells");
-  set->base_height_.reset(g), set->base_label_.reset(g), set->base_class_.reset(g);
-  set->base_edge_.reset(g), set->occupancy_.reset(g);
-  r.getArray(set->base_height_.data().data(), n, "the height layer");
-  r.getArray(set->base_label_.data().data(), n, "the label layer");
-  r.getArray(set->base_class_.data().data(), n, "the class layer");
+            " placements for " + std::to_string(d.maps) + " maps, " + std::to_string(n_window) + " template cells");
+  d.base_height.reset(g), d.base_label.reset(g), d.base_class.reset(g);
+  d.base_edge.reset(g), d.occupancy.reset(g);
+  r.getArray(d.base_height.data().data(), n, "the height layer");
+  r.getArray(d.base_label.data().data(), n, "the label layer");
+  r.getArray(d.base_class.data().data(), n, "the class layer");
   for (std::size_t i = 0; i < n; ++i)
-    if (static_cast<std::uint8_t>(set->base_class_.data().data()[i]) > static_cast<std::uint8_t>(CellClass::NonPlanar))
+    if (static_cast<std::uint8_t>(d.base_class.data().data()[i]) > static_cast<std::uint8_t>(CellClass::NonPlanar))
       r.error("cell " + std::to_string(i) + " has class " +
-              std::to_string(static_cast<int>(set->base_class_.data().data()[i])) + ", not one of 0-2");
-  r.getArray(set->base_edge_.data().data(), n, "the edge distance layer");
-  r.getArray(set->occupancy_.data().data(), n, "the occupancy layer");
-  set->objects_.resize(n_objects);
+              std::to_string(static_cast<int>(d.base_class.data().data()[i])) + ", not one of 0-2");
+  r.getArray(d.base_edge.data().data(), n, "the edge distance layer");
+  r.getArray(d.occupancy.data().data(), n, "the occupancy layer");
+  d.objects.resize(n_objects);
   for (std::size_t k = 0; k < n_objects; ++k) {
-    PredictedObject& o = set->objects_[k];
+    PredictedObject& o = d.objects[k];
     o.track_id = r.get<std::int32_t>("track id");
     r.getArray(o.centroid.data(), 3, "centroid");
     o.top = r.get<float>("top");
@@ -247,16 +247,11 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
     o.window_origin = Index(wr, wc);
     o.window_rows = r.get<std::int32_t>("window rows"), o.window_cols = r.get<std::int32_t>("window cols");
     const auto offset = r.get<std::uint64_t>("window offset"), first = r.get<std::uint64_t>("first placement");
-    const std::uint64_t cells = static_cast<std::uint64_t>(std::max(0, o.window_rows)) * std::max(0, o.window_cols);
-    if (o.window_rows <= 0 || o.window_cols <= 0 || offset > n_window || cells > n_window - offset)
-      r.error("object " + std::to_string(k) + ": its template window lies outside the template cells");
-    if (first > n_placements || static_cast<std::uint64_t>(set->maps_) > n_placements - first)
-      r.error("object " + std::to_string(k) + ": its placements lie outside the placements");
-    o.window_offset = offset, o.first_placement = first;
+    o.window_offset = offset, o.first_placement = first;  // checked by assign() below
     o.model = getModel(r);
   }
-  set->placements_.resize(n_placements);
-  for (Placement& p : set->placements_) {
+  d.placements.resize(n_placements);
+  for (Placement& p : d.placements) {
     r.getArray(p.position.data(), 2, "placement position");
     const std::int32_t sr = r.get<std::int32_t>("placement shift"), sc = r.get<std::int32_t>("placement shift");
     if (!offsetOk(sr) || !offsetOk(sc)) r.error("a placement's shift is out of range");
@@ -264,13 +259,17 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
     p.growth = r.get<float>("growth"), p.growth_cells = r.get<float>("growth cells");
     if (!(p.growth_cells >= 0.f && p.growth_cells <= 1e6f)) r.error("a placement's growth is out of range");
   }
-  set->window_distance_.resize(n_window), set->window_height_.resize(n_window);
-  r.getArray(set->window_distance_.data(), n_window, "the template distances");
-  r.getArray(set->window_height_.data(), n_window, "the template heights");
+  d.window_distance.resize(n_window), d.window_height.resize(n_window);
+  r.getArray(d.window_distance.data(), n_window, "the template distances");
+  r.getArray(d.window_height.data(), n_window, "the template heights");
   if (r.remaining() < sizeof(std::uint64_t)) r.error("truncated: the fields run into the hash");
   if (r.remaining() > sizeof(std::uint64_t))
     r.error(std::to_string(r.remaining() - sizeof(std::uint64_t)) + " bytes after the last field");
-  return set;
+  try {
+    return std::make_shared<const PredictionMapSet>(std::move(d));
+  } catch (const Error& e) {
+    r.error(e.what());  // the parts disagree: the file names them
+  }
 }
 
 PredictionMapSet::ConstPtr PredictionMapSet::load(const std::string& path) {

@@ -4,7 +4,7 @@
 // that the fuzzer reaches the range checks behind it. Only predmap::Error may come out.
 #include <predmap/common/error.h>
 #include <predmap/common/fnv1a.h>
-#include <predmap/prediction/prediction_map_set.h>
+#include <predmap/planning/foothold.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -32,12 +32,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   predmap::DistanceGrid d;
   predmap::LabelGrid l;
   for (int k = 0; k < set->mapCount(); ++k) set->materialize(k, &h, &c, &d, &l);
-  const predmap::PredictionMapSet::Foot foot{g.centre(), 0.3f};
+  const predmap::Sole foot{g.centre(), 0.3f};
   double first = 0.0, last = 0.0;
   for (int k = 0; k < set->mapCount(); ++k) {
     const double t = set->mapTime(k);
     try {
-      set->checkFoothold(foot, t, 0.5f * set->inflationRadius());
+      checkFoothold(*set, foot, t, 0.5f * set->inflationRadius());
       set->isFree(g.centre(), t, set->horizon());
     } catch (const predmap::Error&) {
     }

@@ -3,6 +3,7 @@
 #include <predmap/common/error.h>
 #include <predmap/common/fnv1a.h>
 #include <predmap/pipeline/pipeline.h>
+#include <predmap/planning/foothold.h>
 #include <predmap/sim/scenarios.h>
 #include <predmap/sim/simulation.h>
 #include <predmap/sim/top_view.h>
@@ -92,9 +93,9 @@ TEST(PredictionMapFile, RoundTripIsBitExact) {
     }
     for (int k = 0; k < set->mapCount(); ++k) EXPECT_EQ(set->placement(a, k).growth, back->placement(b, k).growth);
   }
-  const PredictionMapSet::Foot foot{Position(1.f, 0.f), 0.f};
+  const Sole foot{Position(1.f, 0.f), 0.f};
   for (double t = set->stamp(); t <= set->horizon(); t += 0.5)
-    EXPECT_EQ(back->checkFoothold(foot, t, 0.02f).reason, set->checkFoothold(foot, t, 0.02f).reason);
+    EXPECT_EQ(checkFoothold(*back, foot, t, 0.02f).reason, checkFoothold(*set, foot, t, 0.02f).reason);
 }
 
 TEST(PredictionMapFile, SavesAndLoadsFiles) {

@@ -3,6 +3,7 @@
 // query API's rounding, clamping and interval answers.
 #include <predmap/common/error.h>
 #include <predmap/pipeline/pipeline.h>
+#include <predmap/planning/foothold.h>
 #include <predmap/sim/scenarios.h>
 #include <predmap/sim/simulation.h>
 #include <predmap/sim/top_view.h>
@@ -11,6 +12,7 @@
 
 #include <iomanip>
 #include <iostream>
+#include <random>
 
 using namespace predmap;
 
@@ -205,31 +207,127 @@ TEST(PredictionMapSet, FootholdChecks) {
   Pipeline pipeline(paperConfig(sc));
   const auto set = runSequence(sc, 0.3, pipeline);
   const double t0 = set->stamp();
-  using Reason = PredictionMapSet::FootholdResult::Reason;
-  PredictionMapSet::Foot foot;
+  using Reason = FootholdResult::Reason;
+  Sole foot;
   foot.centre = Position(1.0f, 0.0f);  // open floor
-  auto r = set->checkFoothold(foot, t0, 0.02f);
+  auto r = checkFoothold(*set, foot, t0, 0.02f);
   EXPECT_TRUE(r.ok());
   EXPECT_NEAR(r.height, 0.f, 0.005f);
   foot.centre = sc.scene.objects[0].position.head<2>();  // on the flat box (0.5 x 0.4, yaw 0.3)
   foot.yaw = 0.3f;
-  r = set->checkFoothold(foot, t0, 0.02f);
+  r = checkFoothold(*set, foot, t0, 0.02f);
   EXPECT_TRUE(r.ok()) << static_cast<int>(r.reason);
   EXPECT_NEAR(r.height, 0.1f, 0.01f);
   foot.centre += Eigen::Vector2f(0.2f * std::cos(0.3f), 0.2f * std::sin(0.3f));  // half off its edge
-  r = set->checkFoothold(foot, t0, 0.02f);
+  r = checkFoothold(*set, foot, t0, 0.02f);
   EXPECT_TRUE(r.reason == Reason::NotPlanar || r.reason == Reason::MixedSegments) << static_cast<int>(r.reason);
   foot.centre = Position(1.0f, 0.0f);
   foot.yaw = 0.f;
-  EXPECT_TRUE(set->isFoothold(foot, t0, set->inflationRadius()));
-  EXPECT_THROW(set->checkFoothold(foot, t0, set->inflationRadius() + 0.01f), Error);  // never passes
-  EXPECT_THROW(set->checkFoothold(foot, t0, -0.01f), Error);
+  EXPECT_TRUE(isFoothold(*set, foot, t0, set->inflationRadius()));
+  EXPECT_THROW(checkFoothold(*set, foot, t0, set->inflationRadius() + 0.01f), Error);  // never passes
+  EXPECT_THROW(checkFoothold(*set, foot, t0, -0.01f), Error);
   foot.centre = sc.scene.objects[2].position.head<2>() + Eigen::Vector2f(0.3f, 0.f);  // beside the cylinder
-  EXPECT_EQ(set->checkFoothold(foot, t0, 0.14f).reason, Reason::NearEdge);
+  EXPECT_EQ(checkFoothold(*set, foot, t0, 0.14f).reason, Reason::NearEdge);
   foot.centre = sc.scene.objects[5].position.head<2>();  // the ball
-  EXPECT_EQ(set->checkFoothold(foot, 0.0, 0.02f).reason, Reason::Dynamic);
+  EXPECT_EQ(checkFoothold(*set, foot, 0.0, 0.02f).reason, Reason::Dynamic);
   foot.centre = Position(4.45f, 1.95f);
-  EXPECT_EQ(set->checkFoothold(foot, t0, 0.02f).reason, Reason::OutsideMap);
+  EXPECT_EQ(checkFoothold(*set, foot, t0, 0.02f).reason, Reason::OutsideMap);
+}
+
+// The foothold test reads the base map directly where no placement's window reaches
+// (placementsTouch): over random soles, near and far from the moving objects, in every
+// map, it agrees with a brute force over cell(i, k).
+TEST(PredictionMapSet, FootholdFastPathAgreesWithTheCellQueries) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  Pipeline pipeline(paperConfig(sc));
+  const auto set = runSequence(sc, 0.5, pipeline);
+  ASSERT_FALSE(set->objects().empty());
+  const GridGeometry& g = set->geometry();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> x(g.origin().x(), g.origin().x() + g.length().x());
+  std::uniform_real_distribution<float> y(g.origin().y(), g.origin().y() + g.length().y());
+  std::uniform_real_distribution<float> yaw(-3.2f, 3.2f);
+  int touching = 0, ok = 0;
+  for (int n = 0; n < 3000; ++n) {
+    const int k = n % set->mapCount();
+    const double t = set->mapTime(k);
+    Sole sole(Position(x(rng), y(rng)), yaw(rng));
+    if (n % 2 == 0) {  // half of them near an object's placement
+      const auto& o = set->objects()[static_cast<std::size_t>(n / 2) % set->objects().size()];
+      sole.centre = set->placement(o, k).position + Position(x(rng), y(rng)).cwiseProduct(Position(0.1f, 0.1f));
+    }
+    const FootholdResult r = checkFoothold(*set, sole, t, 0.02f);
+    if (r.reason == FootholdResult::Reason::OutsideMap) continue;
+    // The same cells (forEachCellIn is tested against a brute force in test_oriented_rectangle),
+    // each through cell(i, k).
+    FootholdResult::Reason worst = FootholdResult::Reason::Ok;
+    std::uint32_t label = 0;
+    bool first = true;
+    double sum = 0.0;
+    int count = 0;
+    forEachCellIn(g, sole, [&](const Index& i) {
+        const auto s = set->cell(i, k);
+        using R = FootholdResult::Reason;
+        R why = R::Ok;
+        if (s.cls == CellClass::Unknown) why = R::Unknown;
+        else if (s.dynamic) why = R::Dynamic;
+        else if (s.cls != CellClass::Planar) why = R::NotPlanar;
+        else if (!first && s.label != label) why = R::MixedSegments;
+        else if (s.edge_distance < 0.02f) why = R::NearEdge;
+        if (first && s.cls == CellClass::Planar) label = s.label, first = false;
+        if (why != R::Ok && (worst == R::Ok || why < worst)) worst = why;
+        sum += s.height;
+        ++count;
+      });
+    ASSERT_GT(count, 0);
+    Index centre;
+    g.index(sole.centre, centre);
+    touching += set->placementsTouch(centre, centre, k);
+    ASSERT_EQ(r.reason, worst) << n;
+    if (!r.ok()) continue;
+    ++ok;
+    EXPECT_FLOAT_EQ(r.height, static_cast<float>(sum / count)) << n;
+  }
+  EXPECT_GT(ok, 100);
+  EXPECT_GT(touching, 0);
+}
+
+// A set is made from a Data whose parts it checks against each other; release() hands the
+// storage back for refilling and assign() takes it again, answering as before.
+TEST(PredictionMapSet, DataThatDisagreesIsAnError) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  Pipeline pipeline(paperConfig(sc));
+  const auto built = runSequence(sc, 0.5, pipeline);
+  ASSERT_FALSE(built->objects().empty());
+  PredictionMapSet set = *built;
+  const PredictionMapSet::Data good = set.release();
+  EXPECT_EQ(set.mapCount(), 0);  // empty after release
+  set.assign(good);
+  EXPECT_EQ(set.mapCount(), built->mapCount());
+  const Position ball = built->objects()[0].centroid.head<2>();
+  for (int k = 0; k < set.mapCount(); ++k) EXPECT_EQ(set.at(ball, set.mapTime(k)).dynamic, built->at(ball, built->mapTime(k)).dynamic);
+  const auto rejects = [&](const char* what, auto&& damage) {
+    PredictionMapSet::Data d = good;
+    damage(d);
+    PredictionMapSet s;
+    EXPECT_THROW(s.assign(std::move(d)), Error) << what;
+    EXPECT_EQ(s.mapCount(), 0) << what;
+    d = good;
+    damage(d);
+    EXPECT_THROW(PredictionMapSet from(std::move(d)), Error) << what;
+  };
+  rejects("t0", [](auto& d) { d.t0 = NAN; });
+  rejects("dt", [](auto& d) { d.dt = 0.0; });
+  rejects("maps", [](auto& d) { d.maps = 65; });
+  rejects("no maps", [](auto& d) { d.maps = 0; });
+  rejects("inflation", [](auto& d) { d.inflation_radius = -1.f; });
+  rejects("label grid", [](auto& d) { d.base_label.reset(GridGeometry(Position(0.f, 0.f), 0.02f, 3, 3)); });
+  rejects("occupancy grid", [](auto& d) { d.occupancy = GridLayer<std::uint64_t>(); });
+  rejects("template sizes", [](auto& d) { d.window_height.pop_back(); });
+  rejects("placements", [](auto& d) { d.placements.pop_back(); });
+  rejects("window", [](auto& d) { d.objects[0].window_offset = d.window_distance.size(); });
+  rejects("window rows", [](auto& d) { d.objects[0].window_rows = 0; });
+  rejects("first placement", [](auto& d) { d.objects[0].first_placement = d.placements.size(); });
 }
 
 TEST(PredictionMapBuilder, RejectsBadParametersAndInputs) {
@@ -258,5 +356,5 @@ TEST(PredictionMapBuilder, RejectsBadParametersAndInputs) {
   PredictionMapBuilder().build(grid, seg, {}, nullptr, 1.0, out);
   EXPECT_EQ(out.mapCount(), 21);
   EXPECT_TRUE(out.objects().empty());
-  EXPECT_TRUE(out.isFoothold(PredictionMapSet::Foot{Position(0.1f, 0.1f), 0.f, 0.1f, 0.06f}, 5.0, 0.f));
+  EXPECT_TRUE(isFoothold(out, Sole{Position(0.1f, 0.1f), 0.f, 0.1f, 0.06f}, 5.0, 0.f));
 }

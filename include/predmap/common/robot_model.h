@@ -1,7 +1,7 @@
 #pragma once
 /// \file robot_model.h
 /// \brief RobotModel: the walking robot the maps are queried for and the plans are made
-/// for, in one place: the planner, the prediction maps' foothold queries and the
+/// for, in one place: the planner, the foothold tests and the
 /// simulator's execution check all read it.
 
 namespace predmap {

@@ -3,6 +3,7 @@
 /// \brief FootstepPlanner: time-aware A* over biped footsteps on a PredictionMapSet; each
 /// step is checked in the map of the time the robot is expected to take it.
 #include <predmap/common/robot_model.h>
+#include <predmap/planning/foothold.h>
 #include <predmap/planning/footstep.h>
 #include <predmap/prediction/prediction_map_set.h>
 
@@ -20,7 +21,7 @@ namespace predmap {
 /// at start_time + k * step_duration and is checked in the map of that time (mode
 /// Prediction) or in the current map (mode Static: the baseline that ignores prediction):
 /// - foothold: the whole foot rectangle on one planar segment, edge_margin from its edges,
-///   not covered by a dynamic object (PredictionMapSet::checkFoothold), within
+///   not covered by a dynamic object (checkFoothold in foothold.h), within
 ///   max_step_height of the stance foot's height, so the robot can step onto flat objects;
 ///   and no predicted dynamic object reaches its cells while it stands (until the other foot
 ///   has swung: the occupancy bits of the maps bracketing that interval);

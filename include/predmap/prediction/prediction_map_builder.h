@@ -68,9 +68,9 @@ public:
 
 private:
   void removeObject(const Object& o, const HeightGrid* raster, const Segment* support,
-                    PredictionMapSet& out) const;
-  void addTemplate(const Track& t, const Segment* support, double stamp, PredictionMapSet& out);
-  void markOccupancy(PredictionMapSet& out) const;
+                    PredictionMapSet::Data& out) const;
+  void addTemplate(const Track& t, const Segment* support, double stamp, PredictionMapSet::Data& out);
+  void markOccupancy(PredictionMapSet::Data& out) const;
 
   Parameters params_;
   EdgeDistance edt_;

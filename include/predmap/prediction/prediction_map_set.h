@@ -2,9 +2,7 @@
 /// \file prediction_map_set.h
 /// \brief PredictionMapSet: the maps of one cycle for t0, t0 + dt, ..., t0 + K dt, as an
 /// immutable snapshot that planners query by (x, y, t).
-#include <predmap/common/robot_model.h>
 #include <predmap/grid/grid_layer.h>
-#include <predmap/grid/oriented_rectangle.h>
 #include <predmap/tracking/motion_predictor.h>
 
 #include <Eigen/Core>
@@ -15,8 +13,6 @@
 #include <vector>
 
 namespace predmap {
-
-class PredictionMapBuilder;
 
 /// The maps of one cycle: map 0 is the current one (time t0, the objects where they were
 /// seen), map k the prediction for t0 + k dt, k = 1..K.
@@ -30,7 +26,10 @@ class PredictionMapBuilder;
 /// bitmask over the maps answers interval queries without touching the maps.
 ///
 /// Once published (std::shared_ptr<const PredictionMapSet>) a set is never modified, so
-/// any number of threads may query it while the next one is built.
+/// any number of threads may query it while the next one is built. A set is made from a
+/// Data (PredictionMapBuilder does, and load()), whose parts the set checks against each
+/// other; a pool refills a set it owns through release() and assign(), keeping the storage.
+/// Foothold tests over these queries are planning's (planning/foothold.h).
 class PredictionMapSet {
 public:
   using Ptr = std::shared_ptr<PredictionMapSet>;
@@ -83,35 +82,45 @@ public:
     float edge_distance = 0.f;  ///< m, capped at inflationRadius()
     bool dynamic = false;       ///< covered by a predicted dynamic object
   };
-  /// A foot's sole: centre, yaw (of its length axis from the x axis), length x width; by
-  /// default the size of RobotModel's foot.
-  struct Foot : OrientedRectangle {
-    Foot() : Foot(Position::Zero(), 0.f) {}
-    Foot(const Position& c, float yaw_rad, const RobotModel& robot = RobotModel())
-        : Foot(c, yaw_rad, robot.foot_length, robot.foot_width) {}
-    Foot(const Position& c, float yaw_rad, float length_m, float width_m)
-        : OrientedRectangle{c, yaw_rad, length_m, width_m} {}
-  };
-  struct FootholdResult {
-    /// Ok, then from the most severe to the least.
-    enum class Reason { Ok, OutsideMap, Unknown, Dynamic, NotPlanar, MixedSegments, NearEdge };
-    Reason reason = Reason::Ok;
-    bool ok() const { return reason == Reason::Ok; }
-    float height = HeightGrid::kUnknown;  ///< mean height under the foot (if ok)
-    std::uint32_t label = 0;              ///< the segment it stands on (if ok)
-    int map = 0;
+  /// Everything a set holds. The base layers share one grid; per object, its template
+  /// window lies in window_distance and window_height (of equal size) and its mapCount()
+  /// placements in placements, first_placement on.
+  struct Data {
+    double t0 = 0.0;
+    double dt = 0.5;  ///< the time step, in [kMinTimeStep, kMaxTimeStep]
+    int maps = 0;     ///< K + 1, in [1, kMaxMaps]
+    float inflation_radius = 0.f;  ///< m; edge distances are capped there
+    HeightGrid base_height;
+    LabelGrid base_label;
+    ClassGrid base_class;
+    DistanceGrid base_edge;
+    GridLayer<std::uint64_t> occupancy;  ///< bit k: a placement of map k covers the cell
+    std::vector<PredictedObject> objects;
+    std::vector<Placement> placements;
+    std::vector<float> window_distance;  ///< cells, per template cell
+    std::vector<float> window_height;    ///< NaN outside the footprint
   };
 
+  /// An empty set (no maps: a planner rejects it).
   PredictionMapSet() = default;
+  /// Takes data over; throws predmap::Error as assign() does.
+  explicit PredictionMapSet(Data data) { assign(std::move(data)); }
+  /// Replaces the contents with data. Throws predmap::Error naming the disagreement (and
+  /// leaves the set empty) if t0 is not finite, dt, maps or the inflation radius is out of
+  /// range, a layer's grid is not the heights', or the objects' windows or placements lie
+  /// outside their arrays.
+  void assign(Data data);
+  /// Moves the contents out, so that their storage can be refilled; the set is empty then.
+  Data release();
 
-  const GridGeometry& geometry() const { return base_height_.geometry(); }
-  double stamp() const { return t0_; }
-  double timeStep() const { return dt_; }
+  const GridGeometry& geometry() const { return d_.base_height.geometry(); }
+  double stamp() const { return d_.t0; }
+  double timeStep() const { return d_.dt; }
   /// K + 1: the current map and K predictions.
-  int mapCount() const { return maps_; }
-  double horizon() const { return t0_ + (maps_ - 1) * dt_; }
-  double mapTime(int k) const { return t0_ + k * dt_; }
-  float inflationRadius() const { return inflation_radius_; }
+  int mapCount() const { return d_.maps; }
+  double horizon() const { return d_.t0 + (d_.maps - 1) * d_.dt; }
+  double mapTime(int k) const { return d_.t0 + k * d_.dt; }
+  float inflationRadius() const { return d_.inflation_radius; }
 
   /// The map for time t: the nearest map time (ties round up), clamped to [0, K]; before
   /// t0 the current map, past the horizon the last map, flagged. NaN gives map 0 with
@@ -127,19 +136,24 @@ public:
   CellClass cellClass(const Position& p, double t) const { return at(p, t).cls; }
   float edgeDistance(const Position& p, double t) const { return at(p, t).edge_distance; }
 
-  /// Whether the foot rectangle is a safe foothold at time t: every cell whose centre lies
-  /// in it is known, planar, not covered by a dynamic object, of one segment, and at least
-  /// edge_margin from an edge. The reason is the most severe failure over the cells, in
-  /// the order of Reason. Throws predmap::Error if edge_margin is negative or above the
-  /// inflation radius (distances are capped there, so it could never pass).
-  FootholdResult checkFoothold(const Foot& foot, double t, float edge_margin) const;
-  bool isFoothold(const Foot& foot, double t, float edge_margin) const {
-    return checkFoothold(foot, t, edge_margin).ok();
+  /// Whether a placement of map k covers any cell of the box [lo, hi] (inclusive) with
+  /// its template window: where none does, cell(i, k) is baseCell(i), which a scan over
+  /// many cells (a foothold test) reads directly.
+  bool placementsTouch(const Index& lo, const Index& hi, int k) const;
+  /// The base map's state of cell i (inside the grid): cell(i, k) without the objects.
+  CellState baseCell(const Index& i) const {
+    const std::size_t off = geometry().offset(i);
+    CellState s;
+    s.height = d_.base_height.data().data()[off];
+    s.label = d_.base_label.data().data()[off];
+    s.cls = d_.base_class.data().data()[off];
+    s.edge_distance = d_.base_edge.data().data()[off];
+    return s;
   }
 
   /// Bit k is set if a predicted dynamic object covers the cell in map k (0 outside).
   std::uint64_t occupancy(const Index& i) const {
-    return geometry().contains(i) ? occupancy_.data().data()[geometry().offset(i)] : 0u;
+    return geometry().contains(i) ? d_.occupancy.data().data()[geometry().offset(i)] : 0u;
   }
   /// The bits of the maps from the one at or before t1 to the one at or after t2 (clamped
   /// to the maps; past the horizon the last map counts): occupancy(i) & mapMask(t1, t2)
@@ -154,19 +168,19 @@ public:
   /// false (first, last untouched) if none does.
   bool occupiedInterval(const Position& p, double& first, double& last) const;
 
-  const std::vector<PredictedObject>& objects() const { return objects_; }
+  const std::vector<PredictedObject>& objects() const { return d_.objects; }
   const Placement& placement(const PredictedObject& o, int k) const {
-    return placements_[o.first_placement + k];
+    return d_.placements[o.first_placement + k];
   }
 
   /// Writes map k in full (any of the outputs may be nullptr).
   void materialize(int k, HeightGrid* height, ClassGrid* classes, DistanceGrid* edge_distance,
                    LabelGrid* labels = nullptr) const;
   /// The base map: the static scene with the dynamic objects removed.
-  const HeightGrid& baseHeights() const { return base_height_; }
-  const ClassGrid& baseClasses() const { return base_class_; }
-  const LabelGrid& baseLabels() const { return base_label_; }
-  const DistanceGrid& baseEdgeDistance() const { return base_edge_; }
+  const HeightGrid& baseHeights() const { return d_.base_height; }
+  const ClassGrid& baseClasses() const { return d_.base_class; }
+  const LabelGrid& baseLabels() const { return d_.base_label; }
+  const DistanceGrid& baseEdgeDistance() const { return d_.base_edge; }
 
   /// Bytes held by the set's layers and templates.
   std::size_t memoryBytes() const;
@@ -202,21 +216,9 @@ public:
   static ConstPtr load(std::istream& in, const std::string& name = "stream");
 
 private:
-  friend class PredictionMapBuilder;
   void applyPlacements(const Index& i, int k, CellState& s) const;
 
-  double t0_ = 0.0, dt_ = 0.5;
-  int maps_ = 0;
-  float inflation_radius_ = 0.f;
-  HeightGrid base_height_;
-  LabelGrid base_label_;
-  ClassGrid base_class_;
-  DistanceGrid base_edge_;
-  GridLayer<std::uint64_t> occupancy_;
-  std::vector<PredictedObject> objects_;
-  std::vector<Placement> placements_;
-  std::vector<float> window_distance_;  // cells, per template cell
-  std::vector<float> window_height_;    // NaN outside the footprint
+  Data d_;
 };
 
 }  // namespace predmap
