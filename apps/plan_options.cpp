@@ -20,6 +20,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     else if (a == "--observe") o.observe = args.number(a, 0, 600);
     else if (a == "--fps") o.fps = args.number(a, 0.01, 1000);
     else if (a == "--budget") o.planner.time_budget_ms = args.number(a, 1, 600000);
+    else if (a == "--expansions") o.planner.max_expansions = static_cast<long>(args.integer(a, 1, 100000000));
     else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
     else if (a == "--static") o.planner.mode = predmap::FootstepPlanner::Mode::Static;
     else if (parseMappingOption(a, args, o.mapping, o.config.mapping)) continue;

@@ -46,7 +46,10 @@ predmap_layer(core
   prediction/prediction_map_file.cpp
   prediction/prediction_map_builder.cpp
   planning/foothold.cpp
+  planning/footstep_heuristic.cpp
   planning/footstep_planner.cpp
+  planning/footstep_search.cpp
+  planning/step_validator.cpp
 )
 target_include_directories(predmap_layer_core PRIVATE ${PREDMAP_FLANN_INCLUDE_DIR})
 # By name, not path: the installed package then asks the linker for -llz4 wherever it is.
@@ -125,7 +128,8 @@ set(PREDMAP_HEADERS_core
   tracking/object_splitting.h tracking/object_tracker.h
   prediction/edge_distance.h prediction/prediction_map_builder.h
   prediction/prediction_map_set.h
-  planning/foothold.h planning/footstep.h planning/footstep_planner.h
+  planning/foothold.h planning/footstep.h planning/footstep_heuristic.h planning/footstep_planner.h
+  planning/step_validator.h
   PARENT_SCOPE)
 set(PREDMAP_HEADERS_mapping mapping/global_map.h mapping/impl/global_map.hpp PARENT_SCOPE)
 set(PREDMAP_HEADERS_pcl

@@ -109,6 +109,9 @@ if [ -n "$plan" ]; then
   expect_exit 1 "predmap_plan goal not planar" "$plan" --scenario gap --goal 2.2 0.9 0 --out "$work/plan4"
   check 'grep -q "planar region" "$work/out.txt"' "the reason is printed"
   expect_exit 2 "predmap_plan zero budget" "$plan" --scenario gap --budget 0 --out "$work/plan5"
+  expect_exit 2 "predmap_plan zero expansions" "$plan" --scenario gap --expansions 0 --out "$work/plan5"
+  expect_exit 1 "predmap_plan with too few expansions" "$plan" --scenario gap --expansions 5 --out "$work/plan5"
+  check 'grep -q "no path within the budget (5 expansions" "$work/out.txt"' "the budget is an expansion count"
   expect_exit 0 "predmap_plan --help" "$plan" --help
   expect_exit 0 "predmap_plan --pcd with a seeded global map" "$plan" --pcd "$pcd" --fps 15 --global-map "$work/map1.bt" --start 1.0 0 0 --goal 2.0 0 0 --out "$work/plan6" --save-global-map "$work/plan6.bt"
   expect_exit 0 "predmap_plan --pcd from the default start, whose feet the camera does not see" "$plan" --pcd "$pcd" --poses "$pcd/poses.txt" --out "$work/plan8"

@@ -29,8 +29,6 @@ FootstepPlanner::Parameters testParameters(FootstepPlanner::Mode mode) {
   FootstepPlanner::Parameters p;
   p.mode = mode;
   p.initial_weight = p.heuristic_weight = 6.f;
-  p.time_budget_ms = 1e6;
-  p.max_expansions = 60000;
   return p;
 }
 
@@ -189,7 +187,21 @@ TEST(FootstepPlanner, BadInput) {
   tiny.max_expansions = 3;
   p = FootstepPlanner(tiny).plan(set, taskStart(), {3.65f, -1.2f, 0.f});
   EXPECT_EQ(p.status, Plan::Status::BudgetExhausted);
-  EXPECT_NE(p.reason.find("budget"), std::string::npos);
+  EXPECT_EQ(p.expansions, 3);
+  EXPECT_NE(p.reason.find("budget (3 expansions"), std::string::npos) << p.reason;
+  // The default budget is the expansion count alone (no wall-clock limit), so a plan is the
+  // same on every machine: twice the same plan, step for step.
+  EXPECT_TRUE(std::isinf(FootstepPlanner::Parameters().time_budget_ms));
+  const Plan a = FootstepPlanner().plan(set, taskStart(), {3.65f, -1.2f, 0.f});
+  const Plan b = FootstepPlanner().plan(set, taskStart(), {3.65f, -1.2f, 0.f});
+  ASSERT_TRUE(a.found()) << a.reason;
+  EXPECT_EQ(a.expansions, b.expansions);
+  ASSERT_EQ(a.footsteps.size(), b.footsteps.size());
+  for (std::size_t i = 0; i < a.footsteps.size(); ++i) EXPECT_EQ(a.footsteps[i].x, b.footsteps[i].x) << i;
+  // A wall-clock limit stays available; an infinite one is the default, a NaN an error.
+  bad = {};
+  bad.time_budget_ms = NAN;
+  EXPECT_THROW(FootstepPlanner{bad}, Error);
 }
 
 // Through the camera (fig5, the default head camera, 12 frames): the cells under the

@@ -5,40 +5,34 @@
 #include <predmap/common/robot_model.h>
 #include <predmap/planning/foothold.h>
 #include <predmap/planning/footstep.h>
+#include <predmap/planning/footstep_heuristic.h>
+#include <predmap/planning/step_validator.h>
 #include <predmap/prediction/prediction_map_set.h>
 
-#include <functional>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
 
 namespace predmap {
 
-/// Anytime weighted A* over footstep placements.
+struct FootstepSearchProblem;  // src/planning/footstep_search.h
+
+/// Anytime weighted A* over footstep placements, in three parts: the search (open and
+/// closed sets, expansion: src/planning/footstep_search.h), the StepValidator (each
+/// step's foothold, stand and swing checks in the map of its time) and the
+/// FootstepHeuristic (steps along a 2D shortest path to the goal).
 ///
 /// State: the stance foot (side, position, yaw) and the step index; a step swings the
 /// other foot to a placement relative to the stance foot from the action set. Step k lands
 /// at start_time + k * step_duration and is checked in the map of that time (mode
-/// Prediction) or in the current map (mode Static: the baseline that ignores prediction):
-/// - foothold: the whole foot rectangle on one planar segment, edge_margin from its edges,
-///   not covered by a dynamic object (checkFoothold in foothold.h), within
-///   max_step_height of the stance foot's height, so the robot can step onto flat objects;
-///   and no predicted dynamic object reaches its cells while it stands (until the other foot
-///   has swung: the occupancy bits of the maps bracketing that interval);
-/// - swing: along the straight line from the foot's previous placement, every cell under
-///   the sole (grown by edge_margin, as the map knows outlines only to a cell) is at most max_step_height above the higher
-///   placement (it can step over low obstacles), and no predicted dynamic object covers it
-///   in the maps bracketing the swing.
-/// Heuristic: a 2D shortest-path distance from the goal (Dial's algorithm on a 5-7
-/// chamfer metric) over the cells a foot can stand on or pass over, in metres divided by
-/// the longest reach of a step and by the metric's worst excess over the Euclidean
-/// distance; cells that cannot reach the goal are pruned at once. Walls: the rims of
-/// obstacles taller than max_step_height, and the dynamic objects of the current map
-/// (Static mode) or of the last map (Prediction mode: objects predicted to come to rest).
-/// The search is weighted anyway, so the latter trades admissibility for guidance.
-/// Closed set: (side, cell, yaw bin, step index), the step index capped at the first step
-/// past the horizon (after it every map is the last one); in Static mode the step index is
-/// left out (every step sees the same map).
+/// Prediction) or in the current map (mode Static: the baseline that ignores prediction).
+/// Closed set: (side, 4 cm position bin, yaw bin of 2 pi / 16, step index), the step index
+/// capped at the first step past the horizon (after it every map is the last one); in
+/// Static mode the step index is left out (every step sees the same map).
+///
+/// The budget is an expansion count, so that a plan is the same on every machine; a
+/// wall-clock limit is available too (time_budget_ms).
 class FootstepPlanner {
 public:
   using Ptr = std::shared_ptr<FootstepPlanner>;
@@ -53,13 +47,17 @@ public:
     RobotModel robot;  ///< feet, stance, step limits and duration (a REEM-C-sized humanoid)
     float edge_margin = 0.02f;      ///< distance of a foothold from segment edges, m
     float goal_tolerance = 0.15f;   ///< the feet's midpoint within this of the goal, m
-    double time_budget_ms = 1000.0;  ///< search time limit (anytime: a plan found earlier is improved until it)
+    /// The search's budget over all its passes (anytime: a plan found earlier is improved
+    /// until it runs out): 60 000 expansions take 0.1-0.5 s on one core.
+    long max_expansions = 60000;
+    /// An optional wall-clock limit, ms (none by default: plans then do not depend on the
+    /// machine's speed).
+    double time_budget_ms = std::numeric_limits<double>::infinity();
     /// Anytime weighted A* (f = g + w h): a first search with w = initial_weight finds a
     /// plan fast; searches with w halved, down to heuristic_weight, improve it while the
     /// budget lasts (each plan costs at most w times the optimum; w = 1 is plain A*).
     float initial_weight = 6.f;
     float heuristic_weight = 1.5f;
-    long max_expansions = 200000;
     Mode mode = Mode::Prediction;
     /// Empty: the default set (forward up to max_step_length, back, sideways, turns).
     std::vector<Action> actions;
@@ -101,30 +99,24 @@ public:
   static std::vector<Action> defaultActions(const Parameters& p);
 
 private:
-  struct Node;
   /// plan() and planFromFeet(): feet == nullptr places and checks the feet of start.
   Plan planImpl(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const Footstep* feet,
                 const RobotPose& goal, double start_time);
-  void buildHeuristic(const PredictionMapSet& maps, const RobotPose& goal);
-  bool swingClear(const PredictionMapSet& maps, const Footstep& from, const Footstep& to, float stance_z,
-                  double t_lift, double t_land) const;
-  bool standClear(const PredictionMapSet& maps, const Footstep& foot, double t_land, double t_lift) const;
+  void checkInputs(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal,
+                   double start_time) const;
+  bool startFeet(const PredictionMapSet& maps, const RobotPose& start, const Footstep* feet, double start_time,
+                 Footstep& left, Footstep& right) const;
+  bool goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r, FootholdResult::Reason* why) const;
+  /// Empty if the goal's feet fit, else why not and the nearest goal that fits.
+  std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal) const;
+  void fillProblem(const PredictionMapSet& maps, const RobotPose& goal, double start_time,
+                   FootstepSearchProblem& p) const;
+  static void explainFailure(Plan::Status last, Plan& plan);
 
   Parameters params_;
   std::vector<Action> actions_;
-  // Summed-area tables over the map, (rows + 1) x (cols + 1), for O(1) "is there anything
-  // in this box" tests that let most swing and stance checks skip their sampling.
-  struct AreaCount {
-    std::vector<int> sum;
-    int cols = 0;
-    void build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag);
-    int count(int r0, int c0, int r1, int c1) const;  // inclusive, clipped by the caller
-  };
-  void buildAreaCounts(const PredictionMapSet& maps);
-  bool boxHas(const AreaCount& a, const GridGeometry& g, Eigen::Vector2f lo, Eigen::Vector2f hi) const;
-  std::vector<float> heuristic_;  // metres to the goal per cell (inf: cannot reach it)
-  AreaCount tall_;      // cells higher than the lowest one plus max_step_height
-  AreaCount occupied_;  // cells a predicted object covers in some map (Static: in the current one)
+  FootstepHeuristic heuristic_;  // rebuilt per plan, its storage kept
+  StepValidator validator_;      // ditto
 };
 
 }  // namespace predmap

@@ -1,0 +1,70 @@
+#pragma once
+/// \file step_validator.h
+/// \brief StepValidator: whether one footstep can be taken, each check in the map of the
+/// time the step happens (the planner's successor test).
+#include <predmap/common/robot_model.h>
+#include <predmap/planning/footstep.h>
+#include <predmap/prediction/prediction_map_set.h>
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace predmap {
+
+/// Tests a step of the swing foot from swing_from, past the stance foot, to a landing:
+/// - foothold: the sole on one planar segment, edge_margin from its edges, not covered by
+///   a dynamic object (checkFoothold), within max_step_height of the stance foot's height;
+///   a cheap test of the centre cell and the four corners rejects most candidates first;
+/// - stand: no predicted dynamic object reaches the sole's cells while it stands, until
+///   the other foot has swung (the occupancy bits of the maps bracketing that interval);
+/// - swing: every cell of the hull the sole (grown by edge_margin, as the map knows
+///   outlines only to a cell) sweeps is at most max_step_height above the highest of the
+///   three feet, and no predicted dynamic object covers it in the maps bracketing the swing.
+/// In static mode every test uses the current map (the baseline that ignores prediction).
+///
+/// prepare() builds summed-area tables of the tall and the occupied cells, so that most
+/// stand and swing tests are answered by a box count; its storage is kept between sets.
+class StepValidator {
+public:
+  /// For the set maps (kept by reference until the next prepare). edge_margin (>= 0) is
+  /// the footholds' distance from segment edges, at most the set's inflation radius (where
+  /// edge distances are capped), and the growth of the swept sole.
+  void prepare(const PredictionMapSet& maps, const RobotModel& robot, float edge_margin, bool predict);
+
+  /// The map time a step at time t is checked in: t, or the set's stamp in static mode.
+  double mapTime(double t) const { return predict_ ? t : maps_->stamp(); }
+
+  /// The step lifting the swing foot from swing_from at t_lift and landing it at landing
+  /// (x, y, yaw) at t_land, while stance stands. On true, landing.z is its foothold height.
+  bool accept(const Footstep& stance, const Footstep& swing_from, Footstep& landing, double t_lift,
+              double t_land) const;
+
+  /// The swing part alone: the sole's sweep from from to to clears everything (stance_z:
+  /// the standing foot's height).
+  bool swingClear(const Footstep& from, const Footstep& to, float stance_z, double t_lift, double t_land) const;
+  /// The stand part alone: no predicted object reaches the sole of foot during [t_land, t_lift].
+  bool standClear(const Footstep& foot, double t_land, double t_lift) const;
+
+private:
+  // A summed-area table over the map, (rows + 1) x (cols + 1), for O(1) "is there anything
+  // in this box" tests.
+  struct AreaCount {
+    std::vector<int> sum;
+    int cols = 0;
+    void build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag);
+    int count(int r0, int c0, int r1, int c1) const;  // inclusive, clipped by the caller
+    bool any(const GridGeometry& g, const Position& lo, const Position& hi) const;  // in a metric box
+  };
+  bool cornersFit(const Footstep& landing, const PredictionMapSet::CellState& centre, double t) const;
+
+  const PredictionMapSet* maps_ = nullptr;
+  RobotModel robot_;
+  float edge_margin_ = 0.f;  // the swing's growth
+  float margin_ = 0.f;       // the footholds': edge_margin_, capped at the inflation radius
+  bool predict_ = true;
+  AreaCount tall_;      // cells higher than the lowest one plus max_step_height
+  AreaCount occupied_;  // cells a predicted object covers in some map (static: in the current one)
+};
+
+}  // namespace predmap

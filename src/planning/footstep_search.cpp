@@ -1,0 +1,106 @@
+#include "footstep_search.h"
+
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <unordered_set>
+
+namespace predmap {
+
+namespace {
+constexpr int kYawBins = 16;         // closed-set resolution of the stance yaw
+constexpr float kStateCell = 0.04f;  // ... and of its position, m
+
+// Into [-pi, pi); the search's angles stay within a few turns, so a loop beats atan2.
+float wrapAngle(float a) {
+  const float two_pi = 2.f * static_cast<float>(M_PI);
+  while (a >= static_cast<float>(M_PI)) a -= two_pi;
+  while (a < -static_cast<float>(M_PI)) a += two_pi;
+  return a;
+}
+}  // namespace
+
+// Closed set key: (side, position bin, yaw bin, step index capped at step_cap).
+std::uint64_t FootstepSearch::key(const Node& n) const {
+  // Position bins of kStateCell (coarser than the map: footholds 1-2 cm apart are the
+  // same choice to the search, and the state space shrinks by the square).
+  const auto bx = static_cast<std::uint64_t>(std::floor((n.stance.x - p_.grid.origin().x()) / kStateCell));
+  const auto by = static_cast<std::uint64_t>(std::floor((n.stance.y - p_.grid.origin().y()) / kStateCell));
+  const int yaw_bin = static_cast<int>(std::lround((wrapAngle(n.stance.yaw) + M_PI) / (2 * M_PI) * kYawBins)) % kYawBins;
+  return (bx << 40) | (by << 20) | (static_cast<std::uint64_t>(yaw_bin) << 12) |
+         (static_cast<std::uint64_t>(std::min(std::max(n.step, 0), p_.step_cap)) << 1) |
+         static_cast<std::uint64_t>(n.stance.foot);
+}
+
+// The feet's midpoint within goal_tolerance of the goal, heading within 0.5 rad.
+bool FootstepSearch::atGoal(const Node& n, const Node& parent) const {
+  const Eigen::Vector2f mid = 0.5f * Eigen::Vector2f(n.stance.x + parent.stance.x, n.stance.y + parent.stance.y);
+  return (mid - Eigen::Vector2f(p_.goal.x, p_.goal.y)).norm() <= p_.goal_tolerance &&
+         std::abs(wrapAngle(n.stance.yaw - p_.goal.yaw)) <= 0.5f;
+}
+
+void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, Plan& best) {
+  if (best.found() && cost >= best.cost) return;
+  std::vector<Footstep> rev;
+  for (int i = id; i >= 0; i = nodes[i].parent) {
+    rev.push_back(nodes[i].stance);
+    if (nodes[i].parent < 0) rev.push_back(nodes[i].swing_from);
+  }
+  best.footsteps.assign(rev.rbegin(), rev.rend());
+  best.cost = cost;
+  best.status = Plan::Status::Found;
+}
+
+Plan::Status FootstepSearch::run(float w, Plan& best) const {
+  const FootstepHeuristic& h = *p_.heuristic;
+  std::vector<Node> nodes;
+  nodes.reserve(1 << 15);
+  using Item = std::pair<float, int>;  // f, node
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  std::unordered_set<std::uint64_t> closed;
+  closed.reserve(1 << 14);
+  for (const auto& [stance, other] : {std::pair<Footstep, Footstep>{p_.left, p_.right}, {p_.right, p_.left}}) {
+    Node n;
+    n.stance = stance;
+    n.swing_from = other;
+    nodes.push_back(n);
+    open.push({w * h.steps(stance), static_cast<int>(nodes.size()) - 1});
+  }
+  while (!open.empty()) {
+    if (best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms) return Plan::Status::BudgetExhausted;
+    const int id = open.top().second;
+    open.pop();
+    if (best.found() && nodes[id].g + h.steps(nodes[id].stance) >= best.cost) continue;
+    if (!closed.insert(key(nodes[id])).second) continue;
+    ++best.expansions;
+    const Node cur = nodes[id];
+    const Foot swing_side = cur.swing_from.foot;
+    const float sign = swing_side == Foot::Left ? 1.f : -1.f;
+    const double t_lift = p_.start_time + cur.step * p_.step_duration;
+    const double t_land = t_lift + p_.step_duration;
+    const float cy = std::cos(cur.stance.yaw), sy = std::sin(cur.stance.yaw);
+    for (const FootstepPlanner::Action& a : *p_.actions) {
+      Node n;
+      n.parent = id;
+      n.step = cur.step + 1;
+      n.g = cur.g + a.cost;
+      n.swing_from = cur.stance;
+      const float lx = a.dx, ly = sign * (p_.stance_width + a.dy);
+      n.stance = {swing_side, cur.stance.x + cy * lx - sy * ly, cur.stance.y + sy * lx + cy * ly, 0.f,
+                  wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
+      const float hn = h.steps(n.stance);
+      if (std::isinf(hn) || closed.count(key(n))) continue;
+      if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land)) continue;
+      nodes.push_back(n);
+      const int nid = static_cast<int>(nodes.size()) - 1;
+      if (atGoal(n, cur)) {
+        trace(nodes, nid, n.g, best);
+        return Plan::Status::Found;
+      }
+      open.push({n.g + w * hn, nid});
+    }
+  }
+  return Plan::Status::Unreachable;
+}
+
+}  // namespace predmap

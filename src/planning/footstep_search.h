@@ -1,0 +1,63 @@
+#pragma once
+// FootstepSearch: one weighted A* pass over footstep states (open and closed sets,
+// expansion), the part of FootstepPlanner that knows nothing of maps: the successor test
+// is the StepValidator's, the estimate the FootstepHeuristic's.
+#include <predmap/planning/footstep_heuristic.h>
+#include <predmap/planning/footstep_planner.h>
+#include <predmap/planning/step_validator.h>
+
+#include <chrono>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace predmap {
+
+/// What every pass of the search shares: the start feet (z known), the goal, the parts,
+/// the limits.
+struct FootstepSearchProblem {
+  Footstep left, right;
+  RobotPose goal;
+  double start_time = 0.0;
+  const std::vector<FootstepPlanner::Action>* actions = nullptr;
+  const FootstepHeuristic* heuristic = nullptr;
+  const StepValidator* validator = nullptr;
+  GridGeometry grid;         // for the closed set's position bins
+  float stance_width = 0.2f;
+  double step_duration = 0.8;
+  float goal_tolerance = 0.15f;
+  int step_cap = 0;          // steps past it see the same map (0: the step is not part of the state)
+  long max_expansions = 0;   // over all passes, counted in Plan::expansions
+  double time_budget_ms = 0.0;  // over all passes, from started
+  std::chrono::steady_clock::time_point started;
+};
+
+class FootstepSearch {
+public:
+  using Problem = FootstepSearchProblem;
+
+  explicit FootstepSearch(const Problem& p) : p_(p) {}
+
+  /// One pass with f = g + w h: Found (the plan goes into best if it is cheaper),
+  /// Unreachable, or BudgetExhausted. Nodes that cannot beat best's cost are not expanded.
+  Plan::Status run(float w, Plan& best) const;
+
+  double elapsedMs() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p_.started).count();
+  }
+
+private:
+  struct Node {
+    Footstep stance, swing_from;  // the foot standing, and where the other one will lift from
+    int parent = -1;
+    int step = 0;  // steps taken: the stance foot landed at start_time + step * duration
+    float g = 0.f;
+  };
+  std::uint64_t key(const Node& n) const;
+  bool atGoal(const Node& n, const Node& parent) const;
+  static void trace(const std::vector<Node>& nodes, int id, float cost, Plan& best);
+
+  const Problem& p_;
+};
+
+}  // namespace predmap
