@@ -29,9 +29,11 @@ double parseNumber(const std::string& option, const std::string& text, double mi
   return v;
 }
 
-long long parseInteger(const std::string& option, const std::string& text, long long min, long long max) {
+long long parseInteger(const std::string& option, const std::string& text, long long min,
+                       long long max) {
   const double v = parseNumber(option, text, static_cast<double>(min), static_cast<double>(max));
-  if (v != std::floor(v)) throw predmap::Error(option + " = '" + text.substr(0, 40) + "' is not a whole number");
+  if (v != std::floor(v))
+    throw predmap::Error(option + " = '" + text.substr(0, 40) + "' is not a whole number");
   return static_cast<long long>(v);  // in range: checked above against min and max
 }
 
@@ -48,7 +50,8 @@ std::vector<double> ArgReader::numbers(const std::string& option, int n, double 
   } else {
     for (int k = 0; k < n && !done(); ++k) parts.push_back(next());
   }
-  if (static_cast<int>(parts.size()) != n) throw predmap::Error(option + " needs " + std::to_string(n) + " values");
+  if (static_cast<int>(parts.size()) != n)
+    throw predmap::Error(option + " needs " + std::to_string(n) + " values");
   std::vector<double> v;
   for (const auto& p : parts) v.push_back(parseNumber(option, p, min, max));
   return v;

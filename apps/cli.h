@@ -17,7 +17,8 @@ namespace predmap_apps {
 /// finite, or lies outside [min, max].
 double parseNumber(const std::string& option, const std::string& text, double min, double max);
 /// The same for a whole number (no fraction, no exponent that leaves one).
-long long parseInteger(const std::string& option, const std::string& text, long long min, long long max);
+long long parseInteger(const std::string& option, const std::string& text, long long min,
+                       long long max);
 
 /// Reads argv left to right. Every accessor throws predmap::Error naming the option.
 class ArgReader {

@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
     predmap::HeightGridProjection<pcl::PointXYZ> projection;
     projection.setInputCloud(cloud);
     projection.setSensorPose(pose);
-    projection.setGridGeometry(predmap::GridGeometry(predmap::Position(0.5f, -2.f), 0.02f, 200, 200));
+    projection.setGridGeometry(
+        predmap::GridGeometry(predmap::Position(0.5f, -2.f), 0.02f, 200, 200));
     predmap::HeightGrid grid;
     projection.filter(grid);
     predmap::MedianFilter3x3().filter(grid, grid);
@@ -37,23 +38,27 @@ int main(int argc, char** argv) {
     predmap::PipelineConfig config;  // defaults for every stage
     predmap::Pipeline pipeline(config);
     std::thread planner([&pipeline] {
-      for (int i = 0; i < 100 && !pipeline.latest(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      for (int i = 0; i < 100 && !pipeline.latest(); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
     });
     predmap::PredictionMapSet::ConstPtr maps;
-    for (int frame = 0; frame < 3; ++frame) maps = pipeline.update<pcl::PointXYZ>(cloud, pose, frame / 30.0);
+    for (int frame = 0; frame < 3; ++frame)
+      maps = pipeline.update<pcl::PointXYZ>(cloud, pose, frame / 30.0);
     planner.join();
     const predmap::StageTimes& t = pipeline.timings();
-    std::cout << "cycle: " << t.total << " ms (segmentation " << t.segmentation << ", prediction " << t.prediction
-              << "), " << pipeline.segmentation().segments.size() << " segments, " << maps->mapCount() << " maps\n";
+    std::cout << "cycle: " << t.total << " ms (segmentation " << t.segmentation << ", prediction "
+              << t.prediction << "), " << pipeline.segmentation().segments.size() << " segments, "
+              << maps->mapCount() << " maps\n";
 
     // 3. What a footstep planner asks, at the time it expects to take the step.
     predmap::Sole foot;  // 0.21 x 0.13 m
     foot.centre = predmap::Position(1.2f, 0.f);
     const double when = maps->stamp() + 2.0;
     const auto hold = predmap::checkFoothold(*maps, foot, when, 0.02f);
-    std::cout << "foothold at (1.2, 0) in 2 s: " << (hold.ok() ? "yes" : "no") << ", map " << hold.map
-              << ", height " << hold.height << " m; free for the next 5 s: "
-              << (maps->isFree(foot.centre, maps->stamp(), maps->stamp() + 5.0) ? "yes" : "no") << "\n";
+    std::cout << "foothold at (1.2, 0) in 2 s: " << (hold.ok() ? "yes" : "no") << ", map "
+              << hold.map << ", height " << hold.height << " m; free for the next 5 s: "
+              << (maps->isFree(foot.centre, maps->stamp(), maps->stamp() + 5.0) ? "yes" : "no")
+              << "\n";
   } catch (const std::exception& e) {
     std::cerr << "example_embed: error: " << e.what() << "\n";
     return 2;

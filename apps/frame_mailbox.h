@@ -28,7 +28,8 @@ public:
   }
   /// From the pipeline's thread: the newest cloud, or nullptr after the timeout or close();
   /// posted is when it was posted (for latency).
-  Cloud::ConstPtr take(std::chrono::milliseconds timeout, std::chrono::steady_clock::time_point& posted) {
+  Cloud::ConstPtr take(std::chrono::milliseconds timeout,
+                       std::chrono::steady_clock::time_point& posted) {
     std::unique_lock<std::mutex> lock(mutex_);
     ready_.wait_for(lock, timeout, [&] { return pending_ || closed_; });
     posted = posted_;

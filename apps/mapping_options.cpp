@@ -17,18 +17,22 @@ const char* const kMappingHelp =
 
 namespace {
 bool hasMapExtension(const std::string& path) {
-  const auto ends = [&](const char* e) { return path.size() > 3 && path.compare(path.size() - 3, 3, e) == 0; };
+  const auto ends = [&](const char* e) {
+    return path.size() > 3 && path.compare(path.size() - 3, 3, e) == 0;
+  };
   return ends(".bt") || ends(".ot");
 }
 }  // namespace
 
-bool parseMappingOption(const std::string& a, ArgReader& args, MappingOptions& m, predmap::GlobalMapping& config) {
+bool parseMappingOption(const std::string& a, ArgReader& args, MappingOptions& m,
+                        predmap::GlobalMapping& config) {
   if (a == "--global-map") {
     m.load = args.value(a);
   } else if (a == "--save-global-map") {
     m.save = args.value(a);
     if (!hasMapExtension(m.save))
-      throw predmap::Error("--save-global-map = '" + m.save.substr(0, 200) + "': the file must end in .bt or .ot");
+      throw predmap::Error("--save-global-map = '" + m.save.substr(0, 200) +
+                           "': the file must end in .bt or .ot");
   } else if (a == "--no-online-map") {
     config.enabled = false;
   } else if (a == "--map-every") {
@@ -47,7 +51,9 @@ void loadGlobalMap(const MappingOptions& m, predmap::Pipeline& pipeline) {
 bool saveGlobalMap(const MappingOptions& m, const predmap::Pipeline& pipeline) {
   if (m.save.empty()) return false;
   if (!pipeline.globalMap()) {
-    std::fprintf(stderr, "note: no global map to save to '%s' (online mapping off and none given)\n", m.save.c_str());
+    std::fprintf(stderr,
+                 "note: no global map to save to '%s' (online mapping off and none given)\n",
+                 m.save.c_str());
     return false;
   }
   writeAtomically(m.save, [&](const std::string& tmp) { pipeline.globalMap()->save(tmp); });

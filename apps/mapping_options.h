@@ -20,7 +20,8 @@ extern const char* const kMappingHelp;
 /// Consumes option a (and its value) if it is one of the mapping options; false if not.
 /// Throws predmap::Error naming the option for a bad value (a save path that is not .bt or
 /// .ot, a rate out of range).
-bool parseMappingOption(const std::string& a, ArgReader& args, MappingOptions& m, predmap::GlobalMapping& config);
+bool parseMappingOption(const std::string& a, ArgReader& args, MappingOptions& m,
+                        predmap::GlobalMapping& config);
 
 /// Loads --global-map into the pipeline (an error names the file, or the voxel size that
 /// does not fit the grid); nothing without one.

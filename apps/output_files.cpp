@@ -2,19 +2,21 @@
 
 #include <predmap/common/error.h>
 
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 
 namespace predmap_apps {
 
-void writeAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
+void writeAtomically(const std::string& path,
+                     const std::function<void(const std::string& tmp)>& write) {
   // The temporary name keeps the extension (some writers choose a format by it).
   const fs::path p(path);
-  const fs::path tmp = p.parent_path() / (".tmp" + std::to_string(::getpid()) + "." + p.filename().string());
+  const fs::path tmp =
+      p.parent_path() / (".tmp" + std::to_string(::getpid()) + "." + p.filename().string());
   std::error_code ec;
   try {
     write(tmp.string());

@@ -9,7 +9,8 @@ namespace predmap_apps {
 
 /// Calls write(tmp) to write a file at the temporary path tmp, then renames it to path.
 /// On any failure tmp is removed and predmap::Error names path.
-void writeAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write);
+void writeAtomically(const std::string& path,
+                     const std::function<void(const std::string& tmp)>& write);
 
 /// Writes text to path atomically.
 void writeTextAtomically(const std::string& path, const std::string& text);

@@ -8,7 +8,8 @@
 
 namespace predmap_apps {
 
-PcdReplayGrabber::PcdReplayGrabber(std::vector<std::string> files, float rate_hz, bool loop, bool stop_on_bad_frame)
+PcdReplayGrabber::PcdReplayGrabber(std::vector<std::string> files, float rate_hz, bool loop,
+                                   bool stop_on_bad_frame)
     : files_(std::move(files)), rate_(rate_hz), loop_(loop), stop_on_bad_frame_(stop_on_bad_frame) {
   if (files_.empty()) throw predmap::Error("PcdReplayGrabber: no files to replay");
   if (!(rate_hz > 0.f)) throw predmap::Error("PcdReplayGrabber: the rate must be > 0");
@@ -76,7 +77,8 @@ bool PcdReplayGrabber::publishFile(std::size_t index) {
 
 void PcdReplayGrabber::replay() {
   using Clock = std::chrono::steady_clock;
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_));
   auto next = Clock::now();
   do {
     for (std::size_t i = 0; i < files_.size(); ++i) {

@@ -24,7 +24,8 @@ public:
   using Cloud = pcl::PointCloud<pcl::PointXYZ>;
   using Callback = void(const Cloud::ConstPtr&);
 
-  PcdReplayGrabber(std::vector<std::string> files, float rate_hz, bool loop, bool stop_on_bad_frame);
+  PcdReplayGrabber(std::vector<std::string> files, float rate_hz, bool loop,
+                   bool stop_on_bad_frame);
   ~PcdReplayGrabber() override;
 
   void start() override;

@@ -83,7 +83,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
 void finishPipelineOptions(const GridOptions& grid, predmap::PipelineConfig& config) {
   config.grid = predmap::GridGeometry(grid.origin, static_cast<float>(grid.resolution), grid.rows,
                                       grid.cols);  // validates
-  predmap::Pipeline check(config);  // validates every stage's parameters
+  predmap::Pipeline check(config);                 // validates every stage's parameters
 }
 
 }  // namespace predmap_apps

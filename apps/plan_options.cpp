@@ -11,24 +11,39 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
   constexpr double kFar = 1e6;  // metres or radians: finite, beyond any real map
   for (ArgReader args(argc, argv); !args.done();) {
     const std::string a = args.next();
-    if (a == "--scenario") o.scenario = args.value(a);
-    else if (a == "--pcd") o.pcd = args.value(a);
-    else if (a == "--maps") o.maps = args.value(a);
-    else if (a == "--poses") o.poses_file = args.value(a);
-    else if (a == "--out") o.out = args.value(a);
-    else if (a == "--seed") o.seed = static_cast<std::uint32_t>(args.integer(a, 0, 4294967295LL));
-    else if (a == "--observe") o.observe = args.number(a, 0, 600);
-    else if (a == "--fps") o.fps = args.number(a, 0.01, 1000);
-    else if (a == "--budget") o.planner.time_budget_ms = args.number(a, 1, 600000);
-    else if (a == "--expansions") o.planner.max_expansions = static_cast<long>(args.integer(a, 1, 100000000));
-    else if (a == "--stop-on-bad-frame") o.stop_on_bad_frame = true;
-    else if (a == "--static") o.planner.mode = predmap::FootstepPlanner::Mode::Static;
-    else if (parseMappingOption(a, args, o.mapping, o.config.mapping)) continue;
-    else if (parsePipelineOption(a, args, grid, o.config)) pipeline_given = true;
+    if (a == "--scenario")
+      o.scenario = args.value(a);
+    else if (a == "--pcd")
+      o.pcd = args.value(a);
+    else if (a == "--maps")
+      o.maps = args.value(a);
+    else if (a == "--poses")
+      o.poses_file = args.value(a);
+    else if (a == "--out")
+      o.out = args.value(a);
+    else if (a == "--seed")
+      o.seed = static_cast<std::uint32_t>(args.integer(a, 0, 4294967295LL));
+    else if (a == "--observe")
+      o.observe = args.number(a, 0, 600);
+    else if (a == "--fps")
+      o.fps = args.number(a, 0.01, 1000);
+    else if (a == "--budget")
+      o.planner.time_budget_ms = args.number(a, 1, 600000);
+    else if (a == "--expansions")
+      o.planner.max_expansions = static_cast<long>(args.integer(a, 1, 100000000));
+    else if (a == "--stop-on-bad-frame")
+      o.stop_on_bad_frame = true;
+    else if (a == "--static")
+      o.planner.mode = predmap::FootstepPlanner::Mode::Static;
+    else if (parseMappingOption(a, args, o.mapping, o.config.mapping))
+      continue;
+    else if (parsePipelineOption(a, args, grid, o.config))
+      pipeline_given = true;
     else if (a == "--start" || a == "--goal") {
       const auto v = args.numbers(a, 3, -kFar, kFar);
       predmap::RobotPose& p = a == "--start" ? o.start : o.goal;
-      p.x = static_cast<float>(v[0]), p.y = static_cast<float>(v[1]), p.yaw = static_cast<float>(v[2]);
+      p.x = static_cast<float>(v[0]), p.y = static_cast<float>(v[1]),
+      p.yaw = static_cast<float>(v[2]);
     } else {
       throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
     }
@@ -38,11 +53,13 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
   if (!o.poses_file.empty() && o.pcd.empty()) throw predmap::Error("--poses needs --pcd");
   if (o.pcd.empty() && (!o.mapping.load.empty() || !o.mapping.save.empty()))
-    throw predmap::Error("--global-map and --save-global-map need --pcd (a scenario is planned on top views, "
-                         "saved maps as they are)");
+    throw predmap::Error(
+        "--global-map and --save-global-map need --pcd (a scenario is planned on top views, "
+        "saved maps as they are)");
   if (pipeline_given && o.pcd.empty())
-    throw predmap::Error("the grid and threshold options need --pcd (a scenario has its own grid, saved maps "
-                         "are planned as they are)");
+    throw predmap::Error(
+        "the grid and threshold options need --pcd (a scenario has its own grid, saved maps "
+        "are planned as they are)");
   if (!o.pcd.empty()) finishPipelineOptions(grid, o.config);
   predmap::FootstepPlanner check(o.planner);  // validates the budget
   return o;

@@ -18,7 +18,7 @@ struct PlanOptions {
   bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted
   predmap::RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
   predmap::FootstepPlanner::Parameters planner;
-  MappingOptions mapping;            // --pcd: the global map's file options
+  MappingOptions mapping;  // --pcd: the global map's file options
   /// --pcd: the pipeline, from predmap_process's grid and threshold options (config.mapping
   /// from the mapping options); validated.
   predmap::PipelineConfig config;

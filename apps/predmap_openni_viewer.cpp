@@ -72,25 +72,29 @@ std::shared_ptr<pcl::Grabber> makeGrabber(const Options& o) {
   if (o.source == Options::Source::Replay) {
     std::vector<std::string> files;
     for (const auto& f : predmap_apps::pcdFilesIn(o.path, "--replay")) files.push_back(f.string());
-    return std::make_shared<predmap_apps::PcdReplayGrabber>(files, o.rate, o.loop, o.stop_on_bad_frame);
+    return std::make_shared<predmap_apps::PcdReplayGrabber>(files, o.rate, o.loop,
+                                                            o.stop_on_bad_frame);
   }
   if (o.source == Options::Source::Oni) {
-    if (!predmap_apps::isRegularFile(o.path)) throw predmap::Error("--oni '" + o.path + "' is not a file");
+    if (!predmap_apps::isRegularFile(o.path))
+      throw predmap::Error("--oni '" + o.path + "' is not a file");
     return std::make_shared<pcl::ONIGrabber>(o.path, o.loop, true);
   }
   try {
     return std::make_shared<pcl::io::OpenNI2Grabber>();
   } catch (const std::exception& e) {
-    throw predmap::Error(std::string("no OpenNI device found (") + e.what() +
-                         "); connect one, or replay a recording with --replay DIR (e.g. pcd/fig5) or --oni FILE");
+    throw predmap::Error(
+        std::string("no OpenNI device found (") + e.what() +
+        "); connect one, or replay a recording with --replay DIR (e.g. pcd/fig5) or --oni FILE");
   }
 }
 
 Eigen::Isometry3f fixedPose(const Options& o) {
-  Eigen::Isometry3f pose = predmap::sim::DepthCamera::headPose(0.f, 0.f, o.height, 0.f,
-                                                               static_cast<float>(o.pitch_deg * M_PI / 180.0));
+  Eigen::Isometry3f pose = predmap::sim::DepthCamera::headPose(
+      0.f, 0.f, o.height, 0.f, static_cast<float>(o.pitch_deg * M_PI / 180.0));
   pose.linear() = pose.linear() * Eigen::AngleAxisf(static_cast<float>(o.roll_deg * M_PI / 180.0),
-                                                    Eigen::Vector3f::UnitZ()).toRotationMatrix();
+                                                    Eigen::Vector3f::UnitZ())
+                                      .toRotationMatrix();
   return pose;
 }
 
@@ -106,8 +110,8 @@ struct Shared {
 // The pipeline thread: takes the newest cloud, runs the cycle, publishes.
 // The pipeline is built by run() (so that a bad --global-map is the program's error) and
 // owned by this thread from then on.
-void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::FrameMailbox& mailbox, Shared& shared,
-                 std::atomic<bool>& stop) {
+void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::FrameMailbox& mailbox,
+                 Shared& shared, std::atomic<bool>& stop) {
   bool have_pose = false;
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   const auto start = Clock::now();
@@ -126,7 +130,8 @@ void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::Fr
         have_pose = true;
       }
       const auto now = Clock::now();
-      const auto set = pipeline.update<pcl::PointXYZ>(cloud, pose, std::chrono::duration<double>(now - start).count());
+      const auto set = pipeline.update<pcl::PointXYZ>(
+          cloud, pose, std::chrono::duration<double>(now - start).count());
       std::lock_guard<std::mutex> lock(shared.mutex);
       shared.set = set;
       ++shared.processed;
@@ -134,7 +139,8 @@ void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::Fr
       shared.latency_ms = std::chrono::duration<double, std::milli>(Clock::now() - posted).count();
       shared.max_latency_ms = std::max(shared.max_latency_ms, shared.latency_ms);
       const double dt = std::chrono::duration<double>(now - last).count();
-      if (shared.processed > 1 && dt > 0) shared.fps = shared.fps == 0 ? 1.0 / dt : 0.8 * shared.fps + 0.2 / dt;
+      if (shared.processed > 1 && dt > 0)
+        shared.fps = shared.fps == 0 ? 1.0 / dt : 0.8 * shared.fps + 0.2 / dt;
       last = now;
     } catch (const std::exception& e) {
       std::cerr << "predmap_openni_viewer: frame skipped: " << e.what() << "\n";
@@ -144,8 +150,8 @@ void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::Fr
   }
   try {
     if (predmap_apps::saveGlobalMap(o.mapping, pipeline))
-      std::cerr << "predmap_openni_viewer: global map (" << pipeline.integratedFrames() << " frames integrated) saved to "
-                << o.mapping.save << "\n";
+      std::cerr << "predmap_openni_viewer: global map (" << pipeline.integratedFrames()
+                << " frames integrated) saved to " << o.mapping.save << "\n";
   } catch (const std::exception& e) {
     std::cerr << "predmap_openni_viewer: error: " << e.what() << "\n";
   }
@@ -164,7 +170,8 @@ void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMa
       const float h = set.baseHeights()(r, c);
       if (!std::isfinite(h)) continue;
       const predmap::Position p = g.cellCentre(predmap::Index(r, c));
-      const std::uint8_t* rgb = edges.rgb.data() + 3 * (static_cast<std::size_t>(g.rows() - 1 - r) * edges.width + c);
+      const std::uint8_t* rgb =
+          edges.rgb.data() + 3 * (static_cast<std::size_t>(g.rows() - 1 - r) * edges.width + c);
       pcl::PointXYZRGB q;
       q.x = p.x(), q.y = p.y(), q.z = h;
       q.r = rgb[0], q.g = rgb[1], q.b = rgb[2];
@@ -179,10 +186,12 @@ void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMa
       const auto& pl = set.placement(o, k);
       const double t = static_cast<double>(k) / last;
       pcl::PointXYZ c(pl.position.x(), pl.position.y(), o.top);
-      viewer.addSphere(c, 0.04 + 0.5 * pl.growth, 1.0 - t, 0.3, t, "obj" + std::to_string(o.track_id) + "_" + std::to_string(k));
+      viewer.addSphere(c, 0.04 + 0.5 * pl.growth, 1.0 - t, 0.3, t,
+                       "obj" + std::to_string(o.track_id) + "_" + std::to_string(k));
     }
     pcl::PointXYZ label(o.centroid.x(), o.centroid.y(), o.top + 0.15f);
-    viewer.addText3D("#" + std::to_string(o.track_id), label, 0.08, 1, 1, 1, "id" + std::to_string(o.track_id));
+    viewer.addText3D("#" + std::to_string(o.track_id), label, 0.08, 1, 1, 1,
+                     "id" + std::to_string(o.track_id));
   }
 }
 
@@ -213,12 +222,14 @@ struct Worker {
 
 // Shows a new cycle: redraws the window, or prints the status line and writes PNGs.
 // Returns true when the run is complete (the screenshot taken).
-bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer, const predmap::PredictionMapSet& set,
-          long processed, double fps, double cycle, double latency, long dropped) {
+bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer,
+          const predmap::PredictionMapSet& set, long processed, double fps, double cycle,
+          double latency, long dropped) {
   char status[200];
-  std::snprintf(status, sizeof status,
-                "frame %ld: %.1f fps, cycle %.2f ms, latency %.1f ms, dropped %ld, %zu moving objects", processed, fps,
-                cycle, latency, dropped, set.objects().size());
+  std::snprintf(
+      status, sizeof status,
+      "frame %ld: %.1f fps, cycle %.2f ms, latency %.1f ms, dropped %ld, %zu moving objects",
+      processed, fps, cycle, latency, dropped, set.objects().size());
   if (!viewer) {
     std::printf("%s\n", status);
     std::fflush(stdout);
@@ -227,7 +238,8 @@ bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer, const pre
   }
   draw(*viewer, set);
   // draw() removed every shape, the status text too.
-  if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status")) viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
+  if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status"))
+    viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
   if (o.screenshot.empty() || processed < 8) return false;
   viewer->spinOnce(100);
   viewer->saveScreenshot(o.screenshot);
@@ -238,14 +250,17 @@ int run(const Options& o) {
   // VTK aborts the process when it cannot open a window: say so in one line instead.
   const char* display = std::getenv("DISPLAY");
   if (!o.headless && (!display || !*display))
-    throw predmap::Error("window mode needs a display and DISPLAY is not set: use --headless, or run under "
-                         "xvfb-run");
+    throw predmap::Error(
+        "window mode needs a display and DISPLAY is not set: use --headless, or run under "
+        "xvfb-run");
   predmap::Pipeline pipeline(o.config);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   const std::shared_ptr<pcl::Grabber> grabber = makeGrabber(o);
   const auto* replay = dynamic_cast<const predmap_apps::PcdReplayGrabber*>(grabber.get());
   predmap_apps::FrameMailbox mailbox;
-  std::function<void(const Cloud::ConstPtr&)> callback = [&mailbox](const Cloud::ConstPtr& c) { mailbox.post(c); };
+  std::function<void(const Cloud::ConstPtr&)> callback = [&mailbox](const Cloud::ConstPtr& c) {
+    mailbox.post(c);
+  };
   grabber->registerCallback(callback);
   Shared shared;
   std::unique_ptr<pcl::visualization::PCLVisualizer> viewer;
@@ -257,8 +272,8 @@ int run(const Options& o) {
   }
   {
     Worker worker(*grabber, mailbox);
-    worker.thread =
-        std::thread(runPipeline, std::cref(o), std::ref(pipeline), std::ref(mailbox), std::ref(shared), std::ref(worker.stop));
+    worker.thread = std::thread(runPipeline, std::cref(o), std::ref(pipeline), std::ref(mailbox),
+                                std::ref(shared), std::ref(worker.stop));
     grabber->start();
     const auto start = Clock::now();
     long shown = 0;
@@ -274,27 +289,34 @@ int run(const Options& o) {
       double fps, cycle, latency;
       {
         std::lock_guard<std::mutex> lock(shared.mutex);
-        set = shared.set, processed = shared.processed, errors = shared.errors, fps = shared.fps, cycle = shared.cycle_ms;
+        set = shared.set, processed = shared.processed, errors = shared.errors, fps = shared.fps,
+        cycle = shared.cycle_ms;
         latency = shared.latency_ms;
       }
       if (set && processed != shown) {
         shown = processed;
-        done = show(o, viewer.get(), *set, processed, fps, cycle, latency, mailbox.dropped()) || done;
+        done =
+            show(o, viewer.get(), *set, processed, fps, cycle, latency, mailbox.dropped()) || done;
       }
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       if (o.max_frames > 0 && processed >= o.max_frames) done = true;
       if (o.timeout > 0 && elapsed > o.timeout) done = true;
       // A replay ends when its grabber has gone through the files and every posted frame
       // was processed, dropped or skipped.
-      if (replay && replay->finished() && processed + errors + mailbox.dropped() >= mailbox.received()) done = true;
-      if (o.source == Options::Source::Oni && !o.loop && !grabber->isRunning() && elapsed > 1.0) done = true;
+      if (replay && replay->finished() &&
+          processed + errors + mailbox.dropped() >= mailbox.received())
+        done = true;
+      if (o.source == Options::Source::Oni && !o.loop && !grabber->isRunning() && elapsed > 1.0)
+        done = true;
     }
   }  // the worker stops and joins here
   const long bad_files = replay ? replay->badFrames() : 0;
   if (o.headless) {
     if (shared.set) writePngs(o, *shared.set, shared.processed);
-    std::printf("done: %ld frames processed, %ld dropped, %ld skipped, %ld unreadable, max latency %.1f ms\n",
-                shared.processed, mailbox.dropped(), shared.errors, bad_files, shared.max_latency_ms);
+    std::printf(
+        "done: %ld frames processed, %ld dropped, %ld skipped, %ld unreadable, max latency %.1f "
+        "ms\n",
+        shared.processed, mailbox.dropped(), shared.errors, bad_files, shared.max_latency_ms);
   }
   if (replay && !replay->failure().empty()) throw predmap::Error(replay->failure());
   return 0;

@@ -22,8 +22,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -34,7 +34,8 @@ namespace {
 
 void printHelp(const char* argv0) {
   std::printf(
-      "Usage: %s (--scenario NAME [--seed S] | --pcd DIR [--fps F] | --maps FILE) --out DIR [options]\n"
+      "Usage: %s (--scenario NAME [--seed S] | --pcd DIR [--fps F] | --maps FILE) --out DIR "
+      "[options]\n"
       "Observes a scene with the pipeline, plans a footstep path over the last cycle's\n"
       "prediction maps, prints it, and writes DIR/plan.json and DIR/plan.png.\n\n"
       "  --scenario NAME    a simulator scenario (fig5, gap, oncoming, crossing, random), seen\n"
@@ -42,7 +43,8 @@ void printHelp(const char* argv0) {
       "                     simulator's truth and any collision reported\n"
       "  --seed S           the random scenario's seed (default 1)\n"
       "  --observe T        seconds of observation before planning (default 1)\n"
-      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default 30);\n"
+      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default "
+      "30);\n"
       "  --poses FILE       with --pcd: stamps and poses, 'stamp x y z qx qy qz qw' per file (as\n"
       "                     predmap_sim writes poses.txt); overrides --fps and the VIEWPOINTs\n"
       "                     an unreadable file is skipped with a message and counted\n"
@@ -92,8 +94,8 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
   if (!o.poses_file.empty()) {
     poses = predmap_apps::readPosesFile(o.poses_file);
     if (poses.size() != files.size())
-      throw Error("poses file '" + o.poses_file + "' has " + std::to_string(poses.size()) + " poses for " +
-                  std::to_string(files.size()) + " PCD files in '" + dir + "'");
+      throw Error("poses file '" + o.poses_file + "' has " + std::to_string(poses.size()) +
+                  " poses for " + std::to_string(files.size()) + " PCD files in '" + dir + "'");
   }
   Pipeline pipeline(o.config);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
@@ -115,14 +117,18 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
       ++skipped;
     }
   }
-  if (!set) throw Error("no frame of '" + dir + "' could be processed (" + std::to_string(skipped) + " skipped)");
-  if (skipped) std::cerr << "predmap_plan: " << skipped << " of " << files.size() << " frames skipped\n";
+  if (!set)
+    throw Error("no frame of '" + dir + "' could be processed (" + std::to_string(skipped) +
+                " skipped)");
+  if (skipped)
+    std::cerr << "predmap_plan: " << skipped << " of " << files.size() << " frames skipped\n";
   predmap_apps::saveGlobalMap(o.mapping, pipeline);
   return set;
 }
 
 // The feet either side of the --start pose, their heights from the map's support.
-Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set, const Options& o) {
+Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set,
+                       const Options& o) {
   const auto [left, right] = FootstepPlanner::feetAt(o.start, o.planner.robot.stance_width, NAN);
   return planner.planFromFeet(set, left, right, o.goal, set->stamp());
 }
@@ -140,18 +146,21 @@ const char* statusName(Plan::Status s) {
 void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResult* exec) {
   using predmap::JsonNumber;
   std::ostringstream o;
-  o << "{\n  \"status\": \"" << statusName(plan.status) << "\", \"reason\": " << predmap::jsonString(plan.reason)
+  o << "{\n  \"status\": \"" << statusName(plan.status)
+    << "\", \"reason\": " << predmap::jsonString(plan.reason)
     << ",\n  \"cost\": " << JsonNumber{plan.cost} << ", \"expansions\": " << plan.expansions
     << ", \"planning_ms\": " << JsonNumber{plan.planning_ms};
   if (exec)
-    o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false") << ", \"what\": "
-      << predmap::jsonString(exec->what) << ", \"time\": " << JsonNumber{exec->time} << "}";
+    o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false")
+      << ", \"what\": " << predmap::jsonString(exec->what)
+      << ", \"time\": " << JsonNumber{exec->time} << "}";
   o << ",\n  \"footsteps\": [";
   for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
     const Footstep& f = plan.footsteps[k];
     o << (k ? ",\n" : "\n") << "    {\"foot\": \"" << (f.foot == Foot::Left ? "left" : "right")
-      << "\", \"x\": " << JsonNumber{f.x} << ", \"y\": " << JsonNumber{f.y} << ", \"z\": " << JsonNumber{f.z}
-      << ", \"yaw\": " << JsonNumber{f.yaw} << ", \"time\": " << JsonNumber{f.time} << "}";
+      << "\", \"x\": " << JsonNumber{f.x} << ", \"y\": " << JsonNumber{f.y}
+      << ", \"z\": " << JsonNumber{f.z} << ", \"yaw\": " << JsonNumber{f.yaw}
+      << ", \"time\": " << JsonNumber{f.time} << "}";
   }
   o << "\n  ]\n}\n";
   predmap_apps::writeTextAtomically(path.string(), o.str());
@@ -179,23 +188,27 @@ int main(int argc, char** argv) {
     FootstepPlanner planner(o.planner);
     // From a recording the start is the robot's own feet, which its head camera does not
     // see: taken as given. A scenario's top view sees them: checked as footholds.
-    const Plan plan = o.scenario.empty() ? planFromStartFeet(planner, set, o) : planner.plan(set, o.start, o.goal);
+    const Plan plan = o.scenario.empty() ? planFromStartFeet(planner, set, o)
+                                         : planner.plan(set, o.start, o.goal);
     sim::ExecutionResult exec;
-    if (plan.found() && !o.scenario.empty()) exec = sim::executePlan(sc.scene, plan.footsteps, o.planner.robot);
+    if (plan.found() && !o.scenario.empty())
+      exec = sim::executePlan(sc.scene, plan.footsteps, o.planner.robot);
     fs::create_directories(o.out);
-    writeJson(fs::path(o.out) / "plan.json", plan, o.scenario.empty() || !plan.found() ? nullptr : &exec);
+    writeJson(fs::path(o.out) / "plan.json", plan,
+              o.scenario.empty() || !plan.found() ? nullptr : &exec);
     const RgbImage image = renderPlan(*set, plan, o.planner.robot);
     predmap_apps::writeAtomically((fs::path(o.out) / "plan.png").string(),
                                   [&](const std::string& tmp) { savePng(tmp, image); });
     std::printf("%s: %s, %zu footsteps, cost %.2f, %ld expansions, %.1f ms\n",
                 o.planner.mode == FootstepPlanner::Mode::Static ? "static" : "prediction",
-                plan.found() ? "found" : plan.reason.c_str(), plan.footsteps.size(), plan.cost, plan.expansions,
-                plan.planning_ms);
+                plan.found() ? "found" : plan.reason.c_str(), plan.footsteps.size(), plan.cost,
+                plan.expansions, plan.planning_ms);
     for (const Footstep& f : plan.footsteps)
-      std::printf("  %-5s x %6.3f y %6.3f z %5.3f yaw %6.3f t %5.2f\n", f.foot == Foot::Left ? "left" : "right", f.x,
-                  f.y, f.z, f.yaw, f.time);
+      std::printf("  %-5s x %6.3f y %6.3f z %5.3f yaw %6.3f t %5.2f\n",
+                  f.foot == Foot::Left ? "left" : "right", f.x, f.y, f.z, f.yaw, f.time);
     if (plan.found() && !o.scenario.empty())
-      std::printf("execution against the simulator: %s\n", exec.collided ? ("collision: " + exec.what).c_str() : "no collision");
+      std::printf("execution against the simulator: %s\n",
+                  exec.collided ? ("collision: " + exec.what).c_str() : "no collision");
     std::printf("wrote %s/plan.json and %s/plan.png\n", o.out.c_str(), o.out.c_str());
     return plan.found() ? 0 : 1;
   });

@@ -16,8 +16,8 @@
 #include <predmap/pipeline/pipeline.h>
 
 #include <cstdio>
-#include <sstream>
 #include <iostream>
+#include <sstream>
 
 namespace fs = std::filesystem;
 using predmap_apps::Options;
@@ -25,20 +25,21 @@ using predmap_apps::Options;
 namespace {
 
 // The sensor pose of frame i by the option that chose it.
-Eigen::Isometry3f framePose(const Options& o, std::size_t i, const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                            const fs::path& file) {
+Eigen::Isometry3f framePose(const Options& o, std::size_t i,
+                            const pcl::PointCloud<pcl::PointXYZ>& cloud, const fs::path& file) {
   if (!o.poses.empty()) return o.poses[i].pose;
   if (o.has_pose) return o.pose;
   if (o.level) return predmap::estimateLevelPose(cloud).pose;
   const Eigen::Isometry3f pose = predmap::viewpointPose(cloud);
   if (!predmap::hasViewpoint(cloud))
-    std::cerr << "warning: " << file.string()
-              << " has an identity VIEWPOINT: heights are in the sensor frame; pass --pose or --level\n";
+    std::cerr
+        << "warning: " << file.string()
+        << " has an identity VIEWPOINT: heights are in the sensor frame; pass --pose or --level\n";
   return pose;
 }
 
-void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::PredictionMapSet& set,
-                bool save_maps) {
+void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
+                const predmap::PredictionMapSet& set, bool save_maps) {
   using predmap_apps::writeAtomically;
   fs::create_directories(dir);
   const auto file = [&](const char* name) { return (dir / name).string(); };
@@ -53,7 +54,8 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::
   };
   png("height.png", predmap::renderHeights(p.heights()));
   png("classes.png", predmap::renderClasses(p.segmentation().classes));
-  png("edges.png", predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(), std::max(set.inflationRadius(), 1e-3f)));
+  png("edges.png", predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(),
+                                        std::max(set.inflationRadius(), 1e-3f)));
   png("predictions.png", predmap::renderPredictions(set));
   if (save_maps) writeAtomically(file("maps.bin"), [&](const std::string& tmp) { set.save(tmp); });
 }
@@ -61,11 +63,14 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p, const predmap::
 void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
   using predmap::JsonNumber;
   o << "\"projection\": " << JsonNumber{t.projection} << ", \"median\": " << JsonNumber{t.median}
-    << ", \"shadow_filling\": " << JsonNumber{t.shadow_filling} << ", \"hole_filling\": " << JsonNumber{t.hole_filling}
-    << ", \"normals\": " << JsonNumber{t.normals} << ", \"segmentation\": " << JsonNumber{t.segmentation}
-    << ", \"detection\": " << JsonNumber{t.detection} << ", \"tracking\": " << JsonNumber{t.tracking}
-    << ", \"prediction\": " << JsonNumber{t.prediction} << ", \"mapping\": " << JsonNumber{t.mapping}
-    << ", \"total\": " << JsonNumber{t.total};
+    << ", \"shadow_filling\": " << JsonNumber{t.shadow_filling}
+    << ", \"hole_filling\": " << JsonNumber{t.hole_filling}
+    << ", \"normals\": " << JsonNumber{t.normals}
+    << ", \"segmentation\": " << JsonNumber{t.segmentation}
+    << ", \"detection\": " << JsonNumber{t.detection}
+    << ", \"tracking\": " << JsonNumber{t.tracking}
+    << ", \"prediction\": " << JsonNumber{t.prediction}
+    << ", \"mapping\": " << JsonNumber{t.mapping} << ", \"total\": " << JsonNumber{t.total};
 }
 
 // summary.json: the processed frames with their stage times, the skipped ones with the
@@ -78,21 +83,24 @@ public:
                 const predmap::PredictionMapSet& set) {
     std::ostringstream s;
     s << "    {\"frame\": " << i << ", \"file\": " << predmap::jsonString(file.filename().string())
-      << ", \"stamp\": " << predmap::JsonNumber{stamp} << ", \"segments\": " << p.segmentation().segments.size()
-      << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.objects().size() << ", \"ms\": {";
+      << ", \"stamp\": " << predmap::JsonNumber{stamp}
+      << ", \"segments\": " << p.segmentation().segments.size()
+      << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.objects().size()
+      << ", \"ms\": {";
     writeTimes(s, p.timings());
     s << "}}";
     frames_.push_back(s.str());
   }
   void addSkipped(std::size_t i, const fs::path& file, const std::string& why) {
-    skipped_.push_back("    {\"frame\": " + std::to_string(i) + ", \"file\": " +
-                       predmap::jsonString(file.filename().string()) + ", \"error\": " +
-                       predmap::jsonString(why) + "}");
+    skipped_.push_back("    {\"frame\": " + std::to_string(i) +
+                       ", \"file\": " + predmap::jsonString(file.filename().string()) +
+                       ", \"error\": " + predmap::jsonString(why) + "}");
   }
   /// The global map's part of the run: frames integrated, left out for pose jumps, voxels.
   void setMapping(const predmap::Pipeline& p, const std::string& saved) {
     std::ostringstream s;
-    s << "{\"integrated_frames\": " << p.integratedFrames() << ", \"jumped_frames\": " << p.jumpedFrames()
+    s << "{\"integrated_frames\": " << p.integratedFrames()
+      << ", \"jumped_frames\": " << p.jumpedFrames()
       << ", \"nodes\": " << (p.globalMap() ? p.globalMap()->size() : 0)
       << ", \"saved\": " << (saved.empty() ? "null" : predmap::jsonString(saved)) << "}";
     mapping_ = s.str();
@@ -144,7 +152,8 @@ int run(const Options& o) {
       double stamp = 0.0;
       predmap::PredictionMapSet::ConstPtr set;
       std::string why;
-      const std::string progress = "[" + std::to_string(i + 1) + "/" + std::to_string(o.files.size()) + "] " +
+      const std::string progress = "[" + std::to_string(i + 1) + "/" +
+                                   std::to_string(o.files.size()) + "] " +
                                    o.files[i].filename().string() + ": ";
       if (!processFrame(o, i, pipeline, stamp, set, why)) {
         // A single input file that is bad is the run's error, in one line.
@@ -158,9 +167,10 @@ int run(const Options& o) {
       writeFrame(fs::path(o.out) / name, pipeline, *set, o.save_maps);
       summary.addFrame(i, o.files[i], stamp, pipeline, *set);
       std::cerr << progress << pipeline.heights().countKnown() << " known cells, "
-                << pipeline.segmentation().segments.size() << " segments, " << pipeline.objects().size()
-                << " objects (" << set->objects().size() << " dynamic), cycle " << pipeline.timings().total
-                << " ms -> " << (fs::path(o.out) / name).string() << "\n";
+                << pipeline.segmentation().segments.size() << " segments, "
+                << pipeline.objects().size() << " objects (" << set->objects().size()
+                << " dynamic), cycle " << pipeline.timings().total << " ms -> "
+                << (fs::path(o.out) / name).string() << "\n";
     }
     if (summary.processed() == 0) throw predmap::Error("no frame could be processed (all skipped)");
     const bool saved = predmap_apps::saveGlobalMap(o.mapping, pipeline);
@@ -172,7 +182,8 @@ int run(const Options& o) {
   }
   summary.write("");
   if (summary.skipped() > 0)
-    std::cerr << "predmap_process: " << summary.skipped() << " of " << o.files.size() << " frames skipped\n";
+    std::cerr << "predmap_process: " << summary.skipped() << " of " << o.files.size()
+              << " frames skipped\n";
   return 0;
 }
 

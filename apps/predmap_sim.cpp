@@ -41,7 +41,8 @@ void printHelp(const char* argv0) {
       "  cloud_NNNN.pcd    organized 640x480 (or 320x240) PointXYZ in the camera optical frame\n"
       "                    (binary_compressed; the camera pose is the PCD VIEWPOINT)\n"
       "  poses.txt         one line per frame: stamp x y z qx qy qz qw (camera in map frame)\n"
-      "  ground_truth/labels_NNNN.pcd  ground-truth grid (organized PointXYZL over the scenario's grid:\n"
+      "  ground_truth/labels_NNNN.pcd  ground-truth grid (organized PointXYZL over the scenario's "
+      "grid:\n"
       "                    cell centre, true height, label 0 = floor, i = object i)\n"
       "  ground_truth.json scenario, objects, per-frame poses and object states, and each\n"
       "                    object's true trajectory to 10 s past the last frame\n"
@@ -112,17 +113,19 @@ void writeLabels(const std::string& path, const sim::TopView& v) {
 // The JSON head: scenario, grid and objects.
 void writeHeader(std::ostream& j, const sim::Scenario& sc, const Options& o) {
   const GridGeometry& g = sc.grid;
-  j << "{\n  \"scenario\": " << jsonString(sc.name) << ",\n  \"description\": " << jsonString(sc.description)
-    << ",\n  \"seed\": " << o.seed << ",\n  \"fps\": " << JsonNumber{o.fps} << ",\n  \"frames\": " << o.frames
-    << ",\n  \"noise\": " << JsonNumber{o.noise} << ",\n  \"grid\": {\"origin\": "
-    << vec({g.origin().x(), g.origin().y()}) << ", \"resolution\": " << JsonNumber{g.resolution()}
-    << ", \"rows\": " << g.rows() << ", \"cols\": " << g.cols() << "},\n  \"start\": "
-    << vec({sc.start.x(), sc.start.y()}) << ",\n  \"goal\": " << vec({sc.goal.x(), sc.goal.y()})
-    << ",\n  \"objects\": [";
+  j << "{\n  \"scenario\": " << jsonString(sc.name)
+    << ",\n  \"description\": " << jsonString(sc.description) << ",\n  \"seed\": " << o.seed
+    << ",\n  \"fps\": " << JsonNumber{o.fps} << ",\n  \"frames\": " << o.frames
+    << ",\n  \"noise\": " << JsonNumber{o.noise}
+    << ",\n  \"grid\": {\"origin\": " << vec({g.origin().x(), g.origin().y()})
+    << ", \"resolution\": " << JsonNumber{g.resolution()} << ", \"rows\": " << g.rows()
+    << ", \"cols\": " << g.cols() << "},\n  \"start\": " << vec({sc.start.x(), sc.start.y()})
+    << ",\n  \"goal\": " << vec({sc.goal.x(), sc.goal.y()}) << ",\n  \"objects\": [";
   for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
     const sim::Primitive& p = sc.scene.objects[i];
     j << (i ? "," : "") << "\n    {\"id\": " << i + 1 << ", \"shape\": \"" << shapeName(p.shape)
-      << "\", \"size\": " << vec({p.size.x(), p.size.y(), p.size.z()}) << ", \"yaw\": " << JsonNumber{p.yaw}
+      << "\", \"size\": " << vec({p.size.x(), p.size.y(), p.size.z()})
+      << ", \"yaw\": " << JsonNumber{p.yaw}
       << ", \"planar_top\": " << (p.planarTop() ? "true" : "false") << ", \"motion\": \""
       << motionName(p.motion.type) << "\", \"friction\": " << JsonNumber{p.motion.friction} << "}";
   }
@@ -133,7 +136,8 @@ void run(const Options& o) {
   const sim::Scenario sc = sim::scenarioByName(o.scenario, o.seed);
   const fs::path out(o.out);
   std::error_code exists_ec, empty_ec;
-  if (fs::exists(out, exists_ec) && !(fs::is_directory(out, exists_ec) && fs::is_empty(out, empty_ec) && !empty_ec))
+  if (fs::exists(out, exists_ec) &&
+      !(fs::is_directory(out, exists_ec) && fs::is_empty(out, empty_ec) && !empty_ec))
     throw Error("--out '" + o.out + "' exists and is not an empty directory");
   const fs::path tmp = out.string() + ".partial";
   std::error_code ec;
@@ -166,16 +170,16 @@ void run(const Options& o) {
       savePcd((tmp / name).string(), cloud);
       std::snprintf(name, sizeof name, "ground_truth/labels_%04d.pcd", f);
       writeLabels((tmp / name).string(), sim::renderTopView(scene, sc.grid));
-      poses << stamp << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' '
-            << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
+      poses << stamp << ' ' << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y()
+            << ' ' << q.z() << ' ' << q.w() << '\n';
       json << (f ? "," : "") << "\n    {\"index\": " << f << ", \"stamp\": " << JsonNumber{stamp}
            << ", \"camera\": " << vec({t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()})
            << ", \"labels\": \"" << name << "\", \"objects\": [";
       for (std::size_t i = 0; i < scene.objects.size(); ++i) {
         const sim::Primitive& p = scene.objects[i];
-        json << (i ? ", " : "") << "{\"id\": " << i + 1 << ", \"position\": "
-             << vec({p.position.x(), p.position.y(), p.position.z()}) << ", \"velocity\": "
-             << vec({p.motion.velocity.x(), p.motion.velocity.y()})
+        json << (i ? ", " : "") << "{\"id\": " << i + 1
+             << ", \"position\": " << vec({p.position.x(), p.position.y(), p.position.z()})
+             << ", \"velocity\": " << vec({p.motion.velocity.x(), p.motion.velocity.y()})
              << ", \"footprint\": " << footprint(p, p.position) << "}";
       }
       json << "]}";
@@ -197,7 +201,8 @@ void run(const Options& o) {
     json << "\n  ]\n}\n";
     poses.close();
     json.close();
-    if (!poses || !json) throw Error("cannot write poses.txt or ground_truth.json in '" + tmp.string() + "'");
+    if (!poses || !json)
+      throw Error("cannot write poses.txt or ground_truth.json in '" + tmp.string() + "'");
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

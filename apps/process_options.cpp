@@ -27,7 +27,8 @@ void printProcessHelp(const char* argv0) {
       "Sensor pose (map frame; the first that applies):\n"
       "  --poses FILE           'stamp x y z qx qy qz qw' per line, one per input file (as\n"
       "                         predmap_sim writes poses.txt); also gives the time stamps\n"
-      "  --pose x y z roll pitch yaw   one pose for every frame (metres, radians; also x,y,z,r,p,y)\n"
+      "  --pose x y z roll pitch yaw   one pose for every frame (metres, radians; also "
+      "x,y,z,r,p,y)\n"
       "  --level                estimate a level pose from the dominant plane (the floor)\n"
       "  default                the PCD's VIEWPOINT\n"
       "Time stamps:\n"
@@ -65,7 +66,8 @@ namespace {
 Eigen::Isometry3f poseFromXyzRpy(const std::vector<double>& v) {
   Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
   T.translation() = Eigen::Vector3f(v[0], v[1], v[2]);
-  T.linear() = (Eigen::AngleAxisf(v[5], Eigen::Vector3f::UnitZ()) * Eigen::AngleAxisf(v[4], Eigen::Vector3f::UnitY()) *
+  T.linear() = (Eigen::AngleAxisf(v[5], Eigen::Vector3f::UnitZ()) *
+                Eigen::AngleAxisf(v[4], Eigen::Vector3f::UnitY()) *
                 Eigen::AngleAxisf(v[3], Eigen::Vector3f::UnitX()))
                    .toRotationMatrix();
   return T;
@@ -87,7 +89,8 @@ std::vector<StampedPose> readPosesFile(const std::string& path) {
   std::vector<StampedPose> poses;
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#')
+    if (line.find_first_not_of(" \t\r") == std::string::npos ||
+        line[line.find_first_not_of(" \t")] == '#')
       continue;
     std::istringstream s(line);
     double v[8];
@@ -98,10 +101,12 @@ std::vector<StampedPose> readPosesFile(const std::string& path) {
       throw predmap::Error("poses file '" + path + "' line " + std::to_string(n) +
                            ": expected 'stamp x y z qx qy qz qw' with finite numbers");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    if (q.norm() < 1e-6) throw predmap::Error("poses file '" + path + "' line " + std::to_string(n) + ": zero quaternion");
+    if (q.norm() < 1e-6)
+      throw predmap::Error("poses file '" + path + "' line " + std::to_string(n) +
+                           ": zero quaternion");
     if (!poses.empty() && !(v[0] > poses.back().stamp))
-      throw predmap::Error("poses file '" + path + "' line " + std::to_string(n) + ": stamp " + std::to_string(v[0]) +
-                           " does not increase");
+      throw predmap::Error("poses file '" + path + "' line " + std::to_string(n) + ": stamp " +
+                           std::to_string(v[0]) + " does not increase");
     StampedPose p;
     p.stamp = v[0];
     p.pose.translation() = Eigen::Vector3f(v[1], v[2], v[3]);
@@ -124,7 +129,8 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
     } else if (a == "--fps") {
       o.fps = args.number(a, 0.01, 1000);
     } else if (a == "--maps") {
-      c.prediction.maps = static_cast<int>(args.integer(a, 0, predmap::PredictionMapSet::kMaxMaps - 1));
+      c.prediction.maps =
+          static_cast<int>(args.integer(a, 0, predmap::PredictionMapSet::kMaxMaps - 1));
     } else if (a == "--out") {
       o.out = args.value(a);
     } else if (a == "--poses") {

@@ -3,8 +3,8 @@
 
 #include <predmap/filters/height_grid_projection.h>
 #include <predmap/pipeline/pipeline.h>
-#include <predmap/sim/simulation.h>
 #include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -23,7 +23,7 @@ inline std::string realDataDir() {
   return env;
 }
 
-#define PREDMAP_REQUIRE_REAL_DATA(dir)                                                  \
+#define PREDMAP_REQUIRE_REAL_DATA(dir)                                                 \
   const std::string dir = predmap_test::realDataDir();                                 \
   if (dir.empty())                                                                     \
   GTEST_SKIP() << "PREDMAP_REAL_DATA is unset or not a directory; skipping real-data " \
@@ -56,8 +56,9 @@ inline predmap::HeightGrid projectScenario(const predmap::sim::Scenario& sc,
 /// Runs the scenario's first `frames` frames at fps through the simulated head camera
 /// (640x480; depth noise sigma = noise z^2, a new seed per frame) and the pipeline, with the
 /// pipeline's own grid config; returns the last snapshot.
-inline predmap::PredictionMapSet::ConstPtr runCamera(predmap::Pipeline& pipeline, const predmap::sim::Scenario& sc,
-                                                     int frames, double fps, float noise = 0.f) {
+inline predmap::PredictionMapSet::ConstPtr runCamera(predmap::Pipeline& pipeline,
+                                                     const predmap::sim::Scenario& sc, int frames,
+                                                     double fps, float noise = 0.f) {
   const predmap::sim::Simulation sim(sc.scene);
   predmap::sim::DepthCamera camera;
   predmap::sim::DepthNoise n;

@@ -7,7 +7,8 @@
 namespace predmap {
 
 void HoleFilling::setParameters(const Parameters& p) {
-  if (p.max_gap < 0 || p.max_gap > 64) detail::throwInvalid("HoleFilling", "max_gap", p.max_gap, "must be in [0, 64]");
+  if (p.max_gap < 0 || p.max_gap > 64)
+    detail::throwInvalid("HoleFilling", "max_gap", p.max_gap, "must be in [0, 64]");
   if (!(p.max_step >= 0.f) || !std::isfinite(p.max_step))
     detail::throwInvalid("HoleFilling", "max_step", p.max_step, "must be finite and >= 0");
   params_ = p;
@@ -65,7 +66,8 @@ std::size_t HoleFilling::fill(HeightGrid& grid) {
       const int gap = c - last - 1;
       if (last < 0 || gap > max_gap || !(std::abs(h[c] - h[last]) <= max_step)) return;
       const float h0 = h[last], step = (h[c] - h0) / (gap + 1);
-      for (int k = 1; k <= gap; ++k) h[last + k] = h0 + k * step, sp[last + k] = static_cast<std::uint8_t>(gap + 1);
+      for (int k = 1; k <= gap; ++k)
+        h[last + k] = h0 + k * step, sp[last + k] = static_cast<std::uint8_t>(gap + 1);
       filled += static_cast<std::size_t>(gap);
     });
   }
@@ -89,9 +91,12 @@ std::size_t HoleFilling::fill(HeightGrid& grid) {
         const std::size_t i = static_cast<std::size_t>(last + k) * cols + c;
         float& cell = grid.data().data()[i];
         const float v = h0 + k * step;
-        if (span_[i] == 0) cell = v, span_[i] = span, ++filled;
-        else if (span < span_[i]) cell = v, span_[i] = span;
-        else if (span == span_[i]) cell = 0.5f * (cell + v);
+        if (span_[i] == 0)
+          cell = v, span_[i] = span, ++filled;
+        else if (span < span_[i])
+          cell = v, span_[i] = span;
+        else if (span == span_[i])
+          cell = 0.5f * (cell + v);
       }
     });
     for (int c = 0; c < cols; ++c) last_row[c] = known[c] ? r : last_row[c];

@@ -22,9 +22,9 @@ inline float med3(float a, float b, float c) {
 // Sorts every column triple of rows up/md/dn once (each is shared by three windows) and
 // counts its unknown cells.
 PREDMAP_SIMD_CLONES
-void sortColumns(const float* __restrict up, const float* __restrict md,
-                 const float* __restrict dn, float* __restrict lo, float* __restrict mi,
-                 float* __restrict hi, int* __restrict unknown, int cols) {
+void sortColumns(const float* __restrict up, const float* __restrict md, const float* __restrict dn,
+                 float* __restrict lo, float* __restrict mi, float* __restrict hi,
+                 int* __restrict unknown, int cols) {
   for (int c = 0; c < cols; ++c) {
     float a = up[c], b = md[c], d = dn[c];
     unknown[c] = (a != a) + (b != b) + (d != d);
@@ -42,10 +42,9 @@ void sortColumns(const float* __restrict up, const float* __restrict md,
 // centre and unknown cells, which need the scalar median of their known cells. Returns
 // the number of flagged windows.
 PREDMAP_SIMD_CLONES
-int mergeColumns(const float* __restrict lo, const float* __restrict mi,
-                 const float* __restrict hi, const int* __restrict unknown,
-                 const float* __restrict md, float* __restrict out, int* __restrict fix,
-                 int cols) {
+int mergeColumns(const float* __restrict lo, const float* __restrict mi, const float* __restrict hi,
+                 const int* __restrict unknown, const float* __restrict md, float* __restrict out,
+                 int* __restrict fix, int cols) {
   int flagged = 0;
   for (int c = 0; c < cols; ++c) {
     const float mx = std::max(std::max(lo[c], lo[c + 1]), lo[c + 2]);
@@ -120,7 +119,8 @@ void MedianFilter3x3::fixPartialWindows(const HeightGrid& in, HeightGrid& out) {
   Windows v = {};
   for (std::size_t start = 0; start < partial_.size(); start += kLanes) {
     const int n = static_cast<int>(std::min<std::size_t>(kLanes, partial_.size() - start));
-    for (int l = 0; l < n; ++l) gatherWindow(in, partial_[start + l].row, partial_[start + l].col, v, l);
+    for (int l = 0; l < n; ++l)
+      gatherWindow(in, partial_[start + l].row, partial_[start + l].col, v, l);
     median9(v);
     for (int l = 0; l < n; ++l) out(partial_[start + l]) = v[4][l];
   }

@@ -7,8 +7,10 @@ GridGeometry::GridGeometry(const Position& origin, float resolution, int rows, i
                            std::int64_t max_cells)
     : origin_(origin), resolution_(resolution), rows_(rows), cols_(cols) {
   constexpr const char* where = "GridGeometry";
-  if (!std::isfinite(origin.x())) detail::throwInvalid(where, "origin.x", origin.x(), "is not finite");
-  if (!std::isfinite(origin.y())) detail::throwInvalid(where, "origin.y", origin.y(), "is not finite");
+  if (!std::isfinite(origin.x()))
+    detail::throwInvalid(where, "origin.x", origin.x(), "is not finite");
+  if (!std::isfinite(origin.y()))
+    detail::throwInvalid(where, "origin.y", origin.y(), "is not finite");
   if (!(resolution > 0.f) || !std::isfinite(resolution))
     detail::throwInvalid(where, "resolution", resolution, "must be finite and > 0");
   if (resolution < kMinResolution || resolution > kMaxResolution)
@@ -22,14 +24,13 @@ GridGeometry::GridGeometry(const Position& origin, float resolution, int rows, i
                          ("exceeds max_cells = " + std::to_string(max_cells)).c_str());
 }
 
-GridGeometry GridGeometry::centredOn(const Position& centre, float resolution, int rows,
-                                     int cols, std::int64_t max_cells) {
+GridGeometry GridGeometry::centredOn(const Position& centre, float resolution, int rows, int cols,
+                                     std::int64_t max_cells) {
   // Validate through the constructor first so that a bad resolution is reported as such
   // instead of producing a NaN origin.
   GridGeometry g(Position::Zero(), resolution, rows, cols, max_cells);
   if (!centre.allFinite())
-    detail::throwInvalid("GridGeometry::centredOn", "centre", centre.transpose(),
-                         "is not finite");
+    detail::throwInvalid("GridGeometry::centredOn", "centre", centre.transpose(), "is not finite");
   return GridGeometry(centre - 0.5f * g.length(), resolution, rows, cols, max_cells);
 }
 

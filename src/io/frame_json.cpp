@@ -34,20 +34,24 @@ void writeSegments(std::ostream& o, const SegmentationResult& seg) {
   o << "\n  ],\n";
 }
 
-void writeObject(std::ostream& o, const Object& obj, const Track* track, const PredictionMapSet& set) {
+void writeObject(std::ostream& o, const Object& obj, const Track* track,
+                 const PredictionMapSet& set) {
   const MotionModel model = track ? track->model : MotionModel();
   o << "    {\"track_id\": " << (track ? track->id : 0) << ", \"segments\": ";
   writeJsonArray(o, obj.segments, static_cast<int>(obj.segments.size()));
   o << ", \"centroid\": ";
   writeJsonArray(o, obj.centroid, 3);
   o << ", \"area\": " << JsonNumber{obj.area} << ", \"height\": " << JsonNumber{obj.height}
-    << ", \"dynamic\": " << (model.dynamic() ? "true" : "false") << ",\n     \"motion\": {\"model\": \""
-    << modelName(model.kind) << "\", \"t_ref\": " << JsonNumber{model.t_ref} << ", \"origin\": ";
+    << ", \"dynamic\": " << (model.dynamic() ? "true" : "false")
+    << ",\n     \"motion\": {\"model\": \"" << modelName(model.kind)
+    << "\", \"t_ref\": " << JsonNumber{model.t_ref} << ", \"origin\": ";
   writeJsonArray(o, model.origin, 2);
   o << ", \"direction\": ";
   writeJsonArray(o, model.direction, 2);
-  o << ", \"half_acceleration\": " << JsonNumber{model.half_acceleration} << ", \"initial_speed\": " << JsonNumber{model.initial_speed}
-    << ", \"stop_time\": " << JsonNumber{model.t_ref + model.stop_tau} << "},\n     \"predictions\": [";
+  o << ", \"half_acceleration\": " << JsonNumber{model.half_acceleration}
+    << ", \"initial_speed\": " << JsonNumber{model.initial_speed}
+    << ", \"stop_time\": " << JsonNumber{model.t_ref + model.stop_tau}
+    << "},\n     \"predictions\": [";
   // The set's placements for dynamic objects; static ones stay where they are.
   const PredictionMapSet::PredictedObject* po = nullptr;
   for (const auto& p : set.objects())
@@ -55,22 +59,24 @@ void writeObject(std::ostream& o, const Object& obj, const Track* track, const P
   for (int k = 0; k < set.mapCount(); ++k) {
     const Eigen::Vector2f at = po ? set.placement(*po, k).position : obj.centroid.head<2>();
     const float growth = po ? set.placement(*po, k).growth : 0.f;
-    o << (k ? ", " : "") << "{\"t\": " << JsonNumber{set.mapTime(k)} << ", \"x\": " << JsonNumber{at.x()}
-      << ", \"y\": " << JsonNumber{at.y()} << ", \"growth\": " << JsonNumber{growth} << '}';
+    o << (k ? ", " : "") << "{\"t\": " << JsonNumber{set.mapTime(k)}
+      << ", \"x\": " << JsonNumber{at.x()} << ", \"y\": " << JsonNumber{at.y()}
+      << ", \"growth\": " << JsonNumber{growth} << '}';
   }
   o << "]}";
 }
 
 }  // namespace
 
-void writeFrameJson(std::ostream& o, const SegmentationResult& seg, const std::vector<Object>& objects,
-                    const ObjectTracker& tracker, const PredictionMapSet& set) {
+void writeFrameJson(std::ostream& o, const SegmentationResult& seg,
+                    const std::vector<Object>& objects, const ObjectTracker& tracker,
+                    const PredictionMapSet& set) {
   const GridGeometry& g = set.geometry();
   o << std::setprecision(std::numeric_limits<float>::max_digits10);
   o << "{\n  \"stamp\": " << JsonNumber{set.stamp()} << ",\n  \"grid\": {\"origin\": ";
   writeJsonArray(o, g.origin(), 2);
-  o << ", \"resolution\": " << g.resolution() << ", \"rows\": " << g.rows() << ", \"cols\": " << g.cols()
-    << "},\n";
+  o << ", \"resolution\": " << g.resolution() << ", \"rows\": " << g.rows()
+    << ", \"cols\": " << g.cols() << "},\n";
   writeSegments(o, seg);
   o << "  \"maps\": {\"count\": " << set.mapCount() << ", \"time_step\": " << set.timeStep()
     << ", \"times\": [";

@@ -39,7 +39,8 @@ RgbImage renderHeights(const HeightGrid& grid, float min_z, float max_z) {
   for (int r = 0; r < grid.rows(); ++r) {
     const float* h = grid.row(r);
     // Image row 0 is the top, i.e. the largest y: flip.
-    std::uint8_t* out = img.rgb.data() + 3 * static_cast<std::size_t>(grid.rows() - 1 - r) * img.width;
+    std::uint8_t* out =
+        img.rgb.data() + 3 * static_cast<std::size_t>(grid.rows() - 1 - r) * img.width;
     for (int c = 0; c < grid.cols(); ++c) {
       if (!std::isfinite(h[c])) continue;
       const auto col = ramp((h[c] - min_z) / (max_z - min_z));

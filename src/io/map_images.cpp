@@ -20,12 +20,14 @@ Rgb classColour(CellClass c) {
 
 // Red (t = 0) -> yellow -> cyan -> blue (t = 1).
 Rgb timeColour(float t) {
-  static constexpr float stops[4][3] = {{230, 30, 30}, {240, 220, 40}, {40, 200, 220}, {40, 60, 220}};
+  static constexpr float stops[4][3] = {
+      {230, 30, 30}, {240, 220, 40}, {40, 200, 220}, {40, 60, 220}};
   t = std::clamp(t, 0.f, 1.f) * 3.f;
   const int i = std::min(static_cast<int>(t), 2);
   const float f = t - i;
   Rgb c;
-  for (int k = 0; k < 3; ++k) c[k] = static_cast<std::uint8_t>(stops[i][k] + f * (stops[i + 1][k] - stops[i][k]) + 0.5f);
+  for (int k = 0; k < 3; ++k)
+    c[k] = static_cast<std::uint8_t>(stops[i][k] + f * (stops[i + 1][k] - stops[i][k]) + 0.5f);
   return c;
 }
 

@@ -27,7 +27,8 @@ void readPcdBlob(const std::string& path, pcl::PCLPointCloud2& blob, Eigen::Vect
   if (size == 0) throw Error(what + "the file is empty");
   const PcdLimits limits;
   if (size > limits.max_file_bytes)
-    throw Error(what + "the file is larger than " + std::to_string(limits.max_file_bytes >> 20) + " MiB");
+    throw Error(what + "the file is larger than " + std::to_string(limits.max_file_bytes >> 20) +
+                " MiB");
   // Mapped, not copied: the page cache's pages are shared, so a frame costs few page faults.
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(what + "it cannot be opened (" + std::strerror(errno) + ")");
@@ -48,8 +49,7 @@ void writePcdBlob(const std::string& path, const pcl::PCLPointCloud2& blob,
   pcl::PCDWriter writer;
   try {
     if (writer.writeBinaryCompressed(path, blob, origin, orientation) == 0) return;
-  } catch (const pcl::PCLException&) {
-  }
+  } catch (const pcl::PCLException&) {}
   throw Error("cannot write PCD file '" + path + "'");
 }
 

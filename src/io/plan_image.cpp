@@ -13,7 +13,8 @@ RgbImage renderPlan(const PredictionMapSet& set, const Plan& plan, const RobotMo
                                     static_cast<std::uint8_t>(f.foot == Foot::Left ? 230 : 255)};
     // The cells under the sole (one pixel per cell, row 0 at the image's bottom).
     forEachCellIn(g, Sole(Position(f.x, f.y), f.yaw, robot), [&](const Index& i) {
-      std::uint8_t* p = img.rgb.data() + 3 * (static_cast<std::size_t>(g.rows() - 1 - i.row) * img.width + i.col);
+      std::uint8_t* p =
+          img.rgb.data() + 3 * (static_cast<std::size_t>(g.rows() - 1 - i.row) * img.width + i.col);
       p[0] = colour[0], p[1] = colour[1], p[2] = colour[2];
     });
   }

@@ -40,7 +40,7 @@ struct GlobalMap::Impl {
   struct Column {
     int top = -1;  // z key of the measured surface's voxel (of the mean below)
     float max = -std::numeric_limits<float>::infinity();  // the highest cell in range
-    float sum = 0.f;  // the cells near max
+    float sum = 0.f;                                      // the cells near max
     int n = 0;
     bool missed = false;  // one of its voxels took a miss
   };
@@ -55,9 +55,10 @@ struct GlobalMap::Impl {
     bool empty() const { return r0 > r1 || c0 > c1; }
   };
   struct WindowKeys {
-    int key_x0 = 0, key_y0 = 0;           // the keys of cell column 0 and row 0
-    std::vector<int> col_key, row_key;    // per cell column (row): its x (y) key
-    std::vector<int> first_col, last_col;  // per x key - key_x0: its cell columns (first > last: none)
+    int key_x0 = 0, key_y0 = 0;         // the keys of cell column 0 and row 0
+    std::vector<int> col_key, row_key;  // per cell column (row): its x (y) key
+    std::vector<int> first_col,
+        last_col;  // per x key - key_x0: its cell columns (first > last: none)
     std::vector<int> first_row, last_row;
     void build(const GridGeometry& g, const octomap::OcTree& tree);
     int keysX() const { return static_cast<int>(first_col.size()); }
@@ -85,13 +86,15 @@ struct GlobalMap::Impl {
   void updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top);
   /// Writes the top z key (-1 none) and its height (NaN: looked up) to the raster cells of
   /// a voxel column.
-  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top, float height = HeightGrid::kUnknown);
+  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top,
+                   float height = HeightGrid::kUnknown);
   /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
   int windowTop(int kx, int ky) const;
   /// Whether the ray from the sensor o through the voxel centre p ends on a surface that
   /// heights measured behind p (the sensor saw through p); false where it leaves the grid
   /// or crosses more than a few unknown cells first.
-  bool seenThrough(const HeightGrid& heights, const Eigen::Vector3d& o, const Eigen::Vector3d& p, double res);
+  bool seenThrough(const HeightGrid& heights, const Eigen::Vector3d& o, const Eigen::Vector3d& p,
+                   double res);
   /// The z keys of the band [raster_min_z, raster_max_z] (voxel centres inside it).
   int bandTopKey() const;
   int bandBottomKey() const;

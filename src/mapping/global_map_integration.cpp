@@ -21,13 +21,17 @@ constexpr int kKeyOffset = 32768;  // OcTree's tree_max_val for 16 levels
 
 }  // namespace
 
-GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& heights, const MaskGrid* exclude,
-                                                        const Eigen::Vector3f& sensor_origin, float min_z,
-                                                        float max_z, const Integration& params) {
-  if (!sensor_origin.allFinite()) throw Error("GlobalMap::integrateHeights: the sensor origin is not finite");
+GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& heights,
+                                                        const MaskGrid* exclude,
+                                                        const Eigen::Vector3f& sensor_origin,
+                                                        float min_z, float max_z,
+                                                        const Integration& params) {
+  if (!sensor_origin.allFinite())
+    throw Error("GlobalMap::integrateHeights: the sensor origin is not finite");
   if (heights.size() == 0) throw Error("GlobalMap::integrateHeights: the height grid has no cells");
   if (exclude && (exclude->geometry() != heights.geometry() || exclude->size() != heights.size()))
-    throw Error("GlobalMap::integrateHeights: the exclude mask's geometry is not the height grid's");
+    throw Error(
+        "GlobalMap::integrateHeights: the exclude mask's geometry is not the height grid's");
   if (!std::isfinite(min_z) || !std::isfinite(max_z) || !(min_z < max_z) ||
       (static_cast<double>(max_z) - min_z) / resolution() > 4096.0) {
     std::ostringstream s;
@@ -36,7 +40,8 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
     throw Error(s.str());
   }
   if (!(params.clear_margin >= 0.f) || !std::isfinite(params.clear_margin))
-    detail::throwInvalid("GlobalMap::integrateHeights", "clear_margin", params.clear_margin, "must be finite and >= 0");
+    detail::throwInvalid("GlobalMap::integrateHeights", "clear_margin", params.clear_margin,
+                         "must be finite and >= 0");
   heightRaster(heights.geometry(), min_z, max_z);  // the cache for this window and band
   Impl& m = *impl_;
   octomap::OcTree& tree = m.tree;
@@ -46,16 +51,19 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
 
   // 1. One hit per voxel column: the voxel of the mean of the cells near its highest one.
   octomap::OcTreeKey k0, k1;
-  const Position p0 = g.cellCentre(Index(0, 0)), p1 = g.cellCentre(Index(g.rows() - 1, g.cols() - 1));
-  if (!tree.coordToKeyChecked(p0.x(), p0.y(), min_z, k0) || !tree.coordToKeyChecked(p1.x(), p1.y(), max_z, k1))
-    throw Error("GlobalMap::integrateHeights: the grid or the band lies outside the map's key range");
+  const Position p0 = g.cellCentre(Index(0, 0)),
+                 p1 = g.cellCentre(Index(g.rows() - 1, g.cols() - 1));
+  if (!tree.coordToKeyChecked(p0.x(), p0.y(), min_z, k0) ||
+      !tree.coordToKeyChecked(p1.x(), p1.y(), max_z, k1))
+    throw Error(
+        "GlobalMap::integrateHeights: the grid or the band lies outside the map's key range");
   const Impl::WindowKeys& w = m.keys;  // built with the raster above
   const int nx = w.keysX(), ny = w.keysY();
   k0[0] = static_cast<octomap::key_type>(w.key_x0);
   k0[1] = static_cast<octomap::key_type>(w.key_y0);
   m.columns.assign(static_cast<std::size_t>(nx) * ny, Impl::Column());
-  const double max_range2 =
-      params.max_range > 0 ? params.max_range * params.max_range : std::numeric_limits<double>::infinity();
+  const double max_range2 = params.max_range > 0 ? params.max_range * params.max_range
+                                                 : std::numeric_limits<double>::infinity();
   // Two passes: the column's highest cell, then the mean of the cells near it. On a flat
   // surface that is every cell of the column (the mean of the cells in the highest voxel
   // alone would lean up wherever noise straddles a voxel border); at a step, the top side.
@@ -65,13 +73,16 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
       const float* h = heights.row(r);
       const std::uint8_t* ex = exclude ? exclude->row(r) : nullptr;
       const float y = g.cellCentre(Index(r, 0)).y() - sensor_origin.y();
-      Impl::Column* row_columns = m.columns.data() + static_cast<std::size_t>(w.row_key[r] - w.key_y0) * nx;
+      Impl::Column* row_columns =
+          m.columns.data() + static_cast<std::size_t>(w.row_key[r] - w.key_y0) * nx;
       for (int c = 0; c < g.cols(); ++c) {
         if (!(h[c] >= min_z && h[c] <= max_z) || (ex && ex[c])) continue;  // also NaN
         Impl::Column& col = row_columns[w.col_key[c] - w.key_x0];
         if (pass == 0) {
-          const float x = g.cellCentre(Index(r, c)).x() - sensor_origin.x(), z = h[c] - sensor_origin.z();
-          if (static_cast<double>(x * x + y * y + z * z) <= max_range2) col.max = std::max(col.max, h[c]);
+          const float x = g.cellCentre(Index(r, c)).x() - sensor_origin.x(),
+                      z = h[c] - sensor_origin.z();
+          if (static_cast<double>(x * x + y * y + z * z) <= max_range2)
+            col.max = std::max(col.max, h[c]);
         } else if (h[c] >= col.max - near_top && h[c] <= col.max) {
           col.sum += h[c];
           ++col.n;
@@ -95,11 +106,13 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
       const double measured = col.sum / col.n;
       for (int kz = top; kz >= bottom_key; --kz) {
         if ((kz - kKeyOffset) * res <= measured + params.clear_margin) break;  // at the surface
-        const octomap::OcTreeKey key(static_cast<octomap::key_type>(kx), static_cast<octomap::key_type>(ky),
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(kx),
+                                     static_cast<octomap::key_type>(ky),
                                      static_cast<octomap::key_type>(kz));
         const octomap::OcTreeNode* node = tree.search(key);
         if (!node || !tree.isNodeOccupied(node)) continue;
-        const Eigen::Vector3d centre(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]), tree.keyToCoord(key[2]));
+        const Eigen::Vector3d centre(tree.keyToCoord(key[0]), tree.keyToCoord(key[1]),
+                                     tree.keyToCoord(key[2]));
         if (m.seenThrough(heights, o, centre, res)) m.misses.push_back(key);
       }
     }
@@ -129,7 +142,8 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
     for (int x = 0; x < nx; ++x) {
       const Impl::Column& col = m.columns[static_cast<std::size_t>(y) * nx + x];
       if (col.n == 0) continue;
-      const auto kx = static_cast<octomap::key_type>(k0[0] + x), ky = static_cast<octomap::key_type>(k0[1] + y);
+      const auto kx = static_cast<octomap::key_type>(k0[0] + x),
+                 ky = static_cast<octomap::key_type>(k0[1] + y);
       const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(col.top));
       Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n);
       bool occupied = true;  // a saturated voxel: the hit changes nothing in the tree
@@ -151,13 +165,16 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
 int GlobalMap::Impl::windowTop(int kx, int ky) const {
   const int lx = kx - keys.key_x0, ly = ky - keys.key_y0;
   if (lx < 0 || ly < 0 || lx >= keys.keysX() || ly >= keys.keysY()) return -1;
-  const int c = keys.first_col[static_cast<std::size_t>(lx)], r = keys.first_row[static_cast<std::size_t>(ly)];
-  if (c > keys.last_col[static_cast<std::size_t>(lx)] || r > keys.last_row[static_cast<std::size_t>(ly)]) return -1;
+  const int c = keys.first_col[static_cast<std::size_t>(lx)],
+            r = keys.first_row[static_cast<std::size_t>(ly)];
+  if (c > keys.last_col[static_cast<std::size_t>(lx)] ||
+      r > keys.last_row[static_cast<std::size_t>(ly)])
+    return -1;
   return top_key[static_cast<std::size_t>(r) * raster.cols() + c];
 }
 
-bool GlobalMap::Impl::seenThrough(const HeightGrid& heights, const Eigen::Vector3d& o, const Eigen::Vector3d& p,
-                                  double res) {
+bool GlobalMap::Impl::seenThrough(const HeightGrid& heights, const Eigen::Vector3d& o,
+                                  const Eigen::Vector3d& p, double res) {
   Eigen::Vector3d d = p - o;
   if (!(d.z() < 0.0)) return false;  // seen from below or level: the ray beyond rises
   d.normalize();
@@ -173,7 +190,8 @@ bool GlobalMap::Impl::seenThrough(const HeightGrid& heights, const Eigen::Vector
     const Eigen::Vector3d q = p + s * d;
     if (q.z() < min_z) return false;
     Index cell;
-    if (!g.index(Position(static_cast<float>(q.x()), static_cast<float>(q.y())), cell)) return false;
+    if (!g.index(Position(static_cast<float>(q.x()), static_cast<float>(q.y())), cell))
+      return false;
     const float h = heights(cell);
     if (std::isnan(h)) {
       if (++unknown > kMaxUnknown) return false;

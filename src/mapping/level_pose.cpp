@@ -1,10 +1,10 @@
 // levelPoseFromPlane, and estimateLevelPose instantiated for PCL's XYZ point types (define
 // PCL_NO_PRECOMPILE to use custom point types instead).
-#include <predmap/mapping/impl/level_pose.hpp>
 #include <predmap/mapping/level_pose.h>
+#include <predmap/mapping/impl/level_pose.hpp>
 
-#include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>
+#include <pcl/impl/instantiate.hpp>
 
 #include <cmath>
 

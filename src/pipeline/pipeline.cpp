@@ -1,9 +1,9 @@
 #include <predmap/common/error.h>
-#include <predmap/pipeline/impl/pipeline.hpp>
 #include <predmap/pipeline/pipeline.h>
+#include <predmap/pipeline/impl/pipeline.hpp>
 
-#include <pcl/impl/instantiate.hpp>
 #include <pcl/point_types.h>
+#include <pcl/impl/instantiate.hpp>
 
 #include <chrono>
 #include <sstream>
@@ -23,16 +23,20 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
   PredictionMapBuilder::checkGrid(config.prediction, config.grid);
   const GlobalMapping& m = config.mapping;
   if (m.enabled) {
-    if (!(m.resolution >= config.grid.resolution() / 4 && m.resolution <= 10 * config.grid.resolution()))
+    if (!(m.resolution >= config.grid.resolution() / 4 &&
+          m.resolution <= 10 * config.grid.resolution()))
       detail::throwInvalid("Pipeline", "config.mapping.resolution", m.resolution,
                            "must be within [a quarter of a cell, 10 cells]");
     if (m.every < 1 || m.every > 100000)
       detail::throwInvalid("Pipeline", "config.mapping.every", m.every, "must be in [1, 100000]");
     if (!(m.exclude_margin >= 0.f && m.exclude_margin <= 1.f))
-      detail::throwInvalid("Pipeline", "config.mapping.exclude_margin", m.exclude_margin, "must be in [0, 1] m");
+      detail::throwInvalid("Pipeline", "config.mapping.exclude_margin", m.exclude_margin,
+                           "must be in [0, 1] m");
     if (!(m.confirm_static >= 0.0 && m.confirm_static <= 60.0))
-      detail::throwInvalid("Pipeline", "config.mapping.confirm_static", m.confirm_static, "must be in [0, 60] s");
-    if (!(m.max_jump > 0.f) || !(m.max_jump_deg > 0.f) || !std::isfinite(m.max_jump) || !std::isfinite(m.max_jump_deg))
+      detail::throwInvalid("Pipeline", "config.mapping.confirm_static", m.confirm_static,
+                           "must be in [0, 60] s");
+    if (!(m.max_jump > 0.f) || !(m.max_jump_deg > 0.f) || !std::isfinite(m.max_jump) ||
+        !std::isfinite(m.max_jump_deg))
       throw Error("Pipeline: config.mapping.max_jump and max_jump_deg must be finite and > 0");
     GlobalMap(m.resolution).setOccupancy(m.occupancy);  // throws for a bad model
   }
@@ -43,8 +47,9 @@ void Pipeline::setGlobalMap(GlobalMap::Ptr map) {
     const double cell = config_.grid.resolution();
     if (!(map->resolution() >= cell / 4 && map->resolution() <= 10 * cell)) {
       std::ostringstream s;
-      s << "Pipeline::setGlobalMap: the map's voxels (" << map->resolution() << " m) do not fit the grid's " << cell
-        << " m cells: they must be within [" << cell / 4 << ", " << 10 * cell << "] m";
+      s << "Pipeline::setGlobalMap: the map's voxels (" << map->resolution()
+        << " m) do not fit the grid's " << cell << " m cells: they must be within [" << cell / 4
+        << ", " << 10 * cell << "] m";
       throw Error(s.str());
     }
   }
@@ -57,8 +62,10 @@ bool Pipeline::shouldIntegrate(const Eigen::Isometry3f& pose) {
   bool jumped = false;
   if (has_last_pose_) {
     const Eigen::Isometry3f delta = last_pose_.inverse() * pose;
-    const float angle = Eigen::AngleAxisf(delta.linear()).angle() * 180.f / static_cast<float>(M_PI);
-    jumped = delta.translation().norm() > config_.mapping.max_jump || angle > config_.mapping.max_jump_deg;
+    const float angle =
+        Eigen::AngleAxisf(delta.linear()).angle() * 180.f / static_cast<float>(M_PI);
+    jumped = delta.translation().norm() > config_.mapping.max_jump ||
+             angle > config_.mapping.max_jump_deg;
   }
   last_pose_ = pose;
   has_last_pose_ = true;
@@ -116,7 +123,8 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   segmentation_.segment(filtered_, n_, seg_);
   times_.segmentation = lap();
   detection_.detect(filtered_, seg_, stamp, objects_);
-  splitting_.split(config_.grid, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance, objects_);
+  splitting_.split(config_.grid, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance,
+                   objects_);
   times_.detection = lap();
   tracker_.update(objects_, stamp);
   last_stamp_ = stamp;
@@ -138,8 +146,9 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
     integrate(integrate_from->translation());
     times_.mapping = lap();
   }
-  times_.total = times_.projection + times_.median + times_.shadow_filling + times_.hole_filling + times_.normals +
-                 times_.segmentation + times_.detection + times_.tracking + times_.prediction + times_.mapping;
+  times_.total = times_.projection + times_.median + times_.shadow_filling + times_.hole_filling +
+                 times_.normals + times_.segmentation + times_.detection + times_.tracking +
+                 times_.prediction + times_.mapping;
   return snapshot;
 }
 
@@ -167,12 +176,16 @@ void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
     if (t >= 0 && confirmedStatic(tracker_.tracks()[static_cast<std::size_t>(t)])) continue;
     const Object& o = objects_[i];
     for (const Object::Cell& c : o.cells) {
-      const int r0 = std::max(0, o.cell.row + c.dr - grow), r1 = std::min(g.rows() - 1, o.cell.row + c.dr + grow);
-      const int c0 = std::max(0, o.cell.col + c.dc - grow), c1 = std::min(g.cols() - 1, o.cell.col + c.dc + grow);
-      for (int r = r0; r <= r1; ++r) std::fill(exclude_.row(r) + c0, exclude_.row(r) + c1 + 1, std::uint8_t{1});
+      const int r0 = std::max(0, o.cell.row + c.dr - grow),
+                r1 = std::min(g.rows() - 1, o.cell.row + c.dr + grow);
+      const int c0 = std::max(0, o.cell.col + c.dc - grow),
+                c1 = std::min(g.cols() - 1, o.cell.col + c.dc + grow);
+      for (int r = r0; r <= r1; ++r)
+        std::fill(exclude_.row(r) + c0, exclude_.row(r) + c1 + 1, std::uint8_t{1});
     }
   }
-  map_->integrateHeights(measured_, &exclude_, sensor_origin, config_.height_band_min, config_.height_band_max, m.integration);
+  map_->integrateHeights(measured_, &exclude_, sensor_origin, config_.height_band_min,
+                         config_.height_band_max, m.integration);
   ++integrated_frames_;
 }
 
@@ -193,8 +206,8 @@ void Pipeline::reset() {
 }  // namespace predmap
 
 #ifndef PCL_NO_PRECOMPILE
-#define PCL_INSTANTIATE_PipelineUpdate(T)                                                      \
-  template predmap::PredictionMapSet::ConstPtr predmap::Pipeline::update<T>(                   \
+#define PCL_INSTANTIATE_PipelineUpdate(T)                                    \
+  template predmap::PredictionMapSet::ConstPtr predmap::Pipeline::update<T>( \
       const typename pcl::PointCloud<T>::ConstPtr&, const Eigen::Isometry3f&, double);
 PCL_INSTANTIATE(PipelineUpdate, PCL_XYZ_POINT_TYPES)
 #endif

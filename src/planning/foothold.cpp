@@ -5,7 +5,8 @@
 
 namespace predmap {
 
-FootholdResult checkFoothold(const PredictionMapSet& maps, const Sole& sole, double t, float edge_margin) {
+FootholdResult checkFoothold(const PredictionMapSet& maps, const Sole& sole, double t,
+                             float edge_margin) {
   using Reason = FootholdResult::Reason;
   using CellState = PredictionMapSet::CellState;
   if (!(edge_margin >= 0.f) || edge_margin > maps.inflationRadius() + 1e-6f)
@@ -36,11 +37,16 @@ FootholdResult checkFoothold(const PredictionMapSet& maps, const Sole& sole, dou
   const auto test = [&](const Index& i) {
     const CellState s = near_object ? maps.cell(i, result.map) : maps.baseCell(i);
     Reason r = Reason::Ok;
-    if (s.cls == CellClass::Unknown) r = Reason::Unknown;
-    else if (s.dynamic) r = Reason::Dynamic;
-    else if (s.cls != CellClass::Planar) r = Reason::NotPlanar;
-    else if (!first && s.label != result.label) r = Reason::MixedSegments;
-    else if (s.edge_distance < edge_margin) r = Reason::NearEdge;
+    if (s.cls == CellClass::Unknown)
+      r = Reason::Unknown;
+    else if (s.dynamic)
+      r = Reason::Dynamic;
+    else if (s.cls != CellClass::Planar)
+      r = Reason::NotPlanar;
+    else if (!first && s.label != result.label)
+      r = Reason::MixedSegments;
+    else if (s.edge_distance < edge_margin)
+      r = Reason::NearEdge;
     if (first && s.cls == CellClass::Planar) result.label = s.label, first = false;
     if (r != Reason::Ok && (worst == Reason::Ok || r < worst)) worst = r;
     sum += s.height;

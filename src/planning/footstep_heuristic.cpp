@@ -10,7 +10,8 @@ namespace {
 constexpr float kOctileExcess = 1.0824f;  // the 5-7 metric over Euclidean distance, at worst
 }  // namespace
 
-void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_height, bool predict) {
+void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_height,
+                                  bool predict) {
   const GridGeometry& g = maps.geometry();
   const int rows = g.rows(), cols = g.cols();
   const HeightGrid& h = maps.baseHeights();
@@ -23,7 +24,8 @@ void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_h
   // price of more expansions).
   const std::uint64_t bit = predict ? std::uint64_t{1} << (maps.mapCount() - 1) : 1u;
   for (std::size_t i = 0; i < g.size(); ++i)
-    wall_[i] = (maps.occupancy(Index(static_cast<int>(i) / cols, static_cast<int>(i) % cols)) & bit) != 0;
+    wall_[i] =
+        (maps.occupancy(Index(static_cast<int>(i) / cols, static_cast<int>(i) % cols)) & bit) != 0;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
       const float z = h(r, c);
@@ -32,14 +34,15 @@ void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_h
       for (int dr = -1; dr <= 1; ++dr)
         for (int dc = -1; dc <= 1; ++dc) {
           const int rr = r + dr, cc = c + dc;
-          if (rr >= 0 && rr < rows && cc >= 0 && cc < cols && std::isfinite(h(rr, cc))) lowest = std::min(lowest, h(rr, cc));
+          if (rr >= 0 && rr < rows && cc >= 0 && cc < cols && std::isfinite(h(rr, cc)))
+            lowest = std::min(lowest, h(rr, cc));
         }
       wall_[g.offset(Index(r, c))] |= z - lowest > max_step_height;
     }
 }
 
-void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goal, float max_step_height,
-                              bool predict, float reach, float slack) {
+void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goal,
+                              float max_step_height, bool predict, float reach, float slack) {
   const GridGeometry& g = maps.geometry();
   geometry_ = g;
   reach_ = reach, slack_ = slack;
@@ -82,7 +85,8 @@ void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goa
   metres_.resize(g.size());
   const float unit = g.resolution() / kStraight;
   for (std::size_t i = 0; i < g.size(); ++i)
-    metres_[i] = dist[i] == std::numeric_limits<int>::max() ? std::numeric_limits<float>::infinity() : dist[i] * unit;
+    metres_[i] = dist[i] == std::numeric_limits<int>::max() ? std::numeric_limits<float>::infinity()
+                                                            : dist[i] * unit;
 }
 
 float FootstepHeuristic::steps(const Footstep& f) const {

@@ -31,7 +31,8 @@ std::vector<FootstepPlanner::Action> FootstepPlanner::defaultActions(const Param
   for (const float dx : {-0.1f, 0.f, 0.35f * L, 0.7f * L, 0.85f * L, L})
     for (const float dy : {-0.05f, 0.f, 0.1f, 0.2f})
       for (const float dyaw : {0.f, 0.3f, -0.15f}) {
-        float cost = 1.f + 0.5f * std::abs(dyaw) + (dx < 0.f ? 0.3f : 0.f) + (dy > 0.f ? 0.05f : 0.f);
+        float cost =
+            1.f + 0.5f * std::abs(dyaw) + (dx < 0.f ? 0.3f : 0.f) + (dy > 0.f ? 0.05f : 0.f);
         if (dx == 0.f && dy == 0.f && dyaw == 0.f) cost = 1.1f;  // waiting
         a.push_back({dx, dy, dyaw, cost});
       }
@@ -56,32 +57,37 @@ void FootstepPlanner::setParameters(const Parameters& p) {
     detail::throwInvalid(w, "initial_weight", p.initial_weight, "must be finite and >= 1");
   if (!(p.heuristic_weight >= 1.f) || !std::isfinite(p.heuristic_weight))
     detail::throwInvalid(w, "heuristic_weight", p.heuristic_weight, "must be finite and >= 1");
-  if (p.max_expansions <= 0) detail::throwInvalid(w, "max_expansions", p.max_expansions, "must be > 0");
+  if (p.max_expansions <= 0)
+    detail::throwInvalid(w, "max_expansions", p.max_expansions, "must be > 0");
   if (!(p.edge_margin >= 0.f) || !std::isfinite(p.edge_margin))
     detail::throwInvalid(w, "edge_margin", p.edge_margin, "must be finite and >= 0");
   for (const Action& a : p.actions)
     if (!std::isfinite(a.dx) || !std::isfinite(a.dy) || !std::isfinite(a.dyaw) || !(a.cost >= 1.f))
-      throw Error("FootstepPlanner: an action has a non-finite offset or a cost below 1 (the heuristic counts steps)");
+      throw Error(
+          "FootstepPlanner: an action has a non-finite offset or a cost below 1 (the heuristic "
+          "counts steps)");
   params_ = p;
   actions_ = p.actions.empty() ? defaultActions(p) : p.actions;
 }
 
-std::pair<Footstep, Footstep> FootstepPlanner::feetAt(const RobotPose& pose, float stance_width, float z,
-                                                     double time) {
-  const float lx = -std::sin(pose.yaw) * 0.5f * stance_width, ly = std::cos(pose.yaw) * 0.5f * stance_width;
+std::pair<Footstep, Footstep> FootstepPlanner::feetAt(const RobotPose& pose, float stance_width,
+                                                      float z, double time) {
+  const float lx = -std::sin(pose.yaw) * 0.5f * stance_width,
+              ly = std::cos(pose.yaw) * 0.5f * stance_width;
   return {Footstep{Foot::Left, pose.x + lx, pose.y + ly, z, pose.yaw, time},
           Footstep{Foot::Right, pose.x - lx, pose.y - ly, z, pose.yaw, time}};
 }
 
-Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal,
-                           double start_time) {
+Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps, const RobotPose& start,
+                           const RobotPose& goal, double start_time) {
   return planImpl(maps, start, nullptr, goal, start_time);
 }
 
-Plan FootstepPlanner::planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left, const Footstep& right,
-                                   const RobotPose& goal, double start_time) {
-  if (!std::isfinite(left.x) || !std::isfinite(left.y) || !std::isfinite(left.yaw) || !std::isfinite(right.x) ||
-      !std::isfinite(right.y) || !std::isfinite(right.yaw))
+Plan FootstepPlanner::planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left,
+                                   const Footstep& right, const RobotPose& goal,
+                                   double start_time) {
+  if (!std::isfinite(left.x) || !std::isfinite(left.y) || !std::isfinite(left.yaw) ||
+      !std::isfinite(right.x) || !std::isfinite(right.y) || !std::isfinite(right.yaw))
     throw Error("FootstepPlanner::planFromFeet: a start foot is not finite");
   const Footstep feet[2] = {left, right};
   const RobotPose mid{0.5f * (left.x + right.x), 0.5f * (left.y + right.y), left.yaw};
@@ -114,7 +120,8 @@ namespace {
 // "; the nearest goal whose feet fit: (x, y)" (same heading, within 1 m, on a 2-cell
 // lattice), or that there is none: so that the user can pick a goal the map knows.
 template <typename PlaceFeet, typename Fits>
-std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal, PlaceFeet placeFeet, Fits fits) {
+std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal,
+                            PlaceFeet placeFeet, Fits fits) {
   const float step = 2.f * maps.geometry().resolution(), radius = 1.f;
   const int n = static_cast<int>(radius / step);
   float best = std::numeric_limits<float>::infinity();
@@ -127,14 +134,15 @@ std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal,
       Footstep l, r;
       placeFeet(p, l, r);
       Index unused;
-      if (!maps.geometry().index(Position(l.x, l.y), unused) || !maps.geometry().index(Position(r.x, r.y), unused))
+      if (!maps.geometry().index(Position(l.x, l.y), unused) ||
+          !maps.geometry().index(Position(r.x, r.y), unused))
         continue;
       if (fits(l, r, nullptr)) best = d, found = p;
     }
   if (!std::isfinite(best)) return "; no goal within 1 m has both feet on known planar ground";
   char text[128];
-  std::snprintf(text, sizeof text, "; the nearest goal whose feet fit: (%.2f, %.2f), %.2f m away", found.x, found.y,
-                best);
+  std::snprintf(text, sizeof text, "; the nearest goal whose feet fit: (%.2f, %.2f), %.2f m away",
+                found.x, found.y, best);
   return text;
 }
 }  // namespace
@@ -142,20 +150,25 @@ std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal,
 void FootstepPlanner::checkInputs(const PredictionMapSet::ConstPtr& maps, const RobotPose& start,
                                   const RobotPose& goal, double start_time) const {
   if (!maps) throw Error("FootstepPlanner::plan: no prediction map set");
-  if (maps->mapCount() <= 0) throw Error("FootstepPlanner::plan: the prediction map set has no maps");
-  for (const auto& [name, pose] : {std::pair<const char*, RobotPose>{"start", start}, {"goal", goal}}) {
+  if (maps->mapCount() <= 0)
+    throw Error("FootstepPlanner::plan: the prediction map set has no maps");
+  for (const auto& [name, pose] :
+       {std::pair<const char*, RobotPose>{"start", start}, {"goal", goal}}) {
     Index unused;
     if (!std::isfinite(pose.yaw) || !maps->geometry().index(Position(pose.x, pose.y), unused))
-      throw Error(std::string("FootstepPlanner::plan: the ") + name + " (" + std::to_string(pose.x) + ", " +
-                  std::to_string(pose.y) + ") is outside the map or not finite");
+      throw Error(std::string("FootstepPlanner::plan: the ") + name + " (" +
+                  std::to_string(pose.x) + ", " + std::to_string(pose.y) +
+                  ") is outside the map or not finite");
   }
-  if (!std::isfinite(start_time)) detail::throwInvalid("FootstepPlanner::plan", "start_time", start_time, "must be finite");
+  if (!std::isfinite(start_time))
+    detail::throwInvalid("FootstepPlanner::plan", "start_time", start_time, "must be finite");
 }
 
 // The start feet with their heights: the robot's own (given, not checked; an unknown z is
 // the support height around it), or those of the start pose, which must be footholds.
-bool FootstepPlanner::startFeet(const PredictionMapSet& maps, const RobotPose& start, const Footstep* feet,
-                                double start_time, Footstep& left, Footstep& right) const {
+bool FootstepPlanner::startFeet(const PredictionMapSet& maps, const RobotPose& start,
+                                const Footstep* feet, double start_time, Footstep& left,
+                                Footstep& right) const {
   std::tie(left, right) = feetAt(start, params_.robot.stance_width, 0.f, start_time);
   if (feet) {
     left = feet[0], right = feet[1];
@@ -193,14 +206,16 @@ bool FootstepPlanner::goalFits(const PredictionMapSet& maps, const Footstep& l, 
   return true;
 }
 
-std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const RobotPose& goal) const {
+std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps,
+                                         const RobotPose& goal) const {
   Footstep l, r;
   std::tie(l, r) = feetAt(goal, params_.robot.stance_width);
   FootholdResult::Reason why = FootholdResult::Reason::Ok;
   if (goalFits(maps, l, r, &why)) return {};
-  std::string reason = why == FootholdResult::Reason::Unknown
-                           ? "the goal's cells are unknown (neither seen nor in the global map)"
-                           : "the goal is not on a planar region (its feet do not fit on one planar segment)";
+  std::string reason =
+      why == FootholdResult::Reason::Unknown
+          ? "the goal's cells are unknown (neither seen nor in the global map)"
+          : "the goal is not on a planar region (its feet do not fit on one planar segment)";
   const auto place = [&](const RobotPose& p, Footstep& pl, Footstep& pr) {
     std::tie(pl, pr) = feetAt(p, params_.robot.stance_width);
   };
@@ -220,8 +235,9 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   Plan plan;
   if (!startFeet(maps, start, feet, start_time, problem.left, problem.right)) {
     plan.status = Plan::Status::StartNotFoothold;
-    plan.reason = "the start is not a foothold (a foot is not on known planar ground; a robot's own feet: "
-                  "plan from them with planFromFeet)";
+    plan.reason =
+        "the start is not a foothold (a foot is not on known planar ground; a robot's own feet: "
+        "plan from them with planFromFeet)";
     return plan;
   }
   if (std::string why = goalProblem(maps, goal); !why.empty()) {
@@ -230,7 +246,8 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
     return plan;
   }
   float reach = 0.f;  // the farthest a step moves the stance foot
-  for (const Action& a : actions_) reach = std::max(reach, std::hypot(a.dx, params_.robot.stance_width + a.dy));
+  for (const Action& a : actions_)
+    reach = std::max(reach, std::hypot(a.dx, params_.robot.stance_width + a.dy));
   heuristic_.build(maps, goal, params_.robot.max_step_height, predict, reach,
                    params_.goal_tolerance + 0.5f * params_.robot.stance_width);
   validator_.prepare(maps, params_.robot, params_.edge_margin, predict);
@@ -239,11 +256,13 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   // Anytime: a greedy pass first (a plan fast), then lower weights down to heuristic_weight
   // while the budget lasts, keeping the cheapest plan.
   Plan::Status last = Plan::Status::Unreachable;
-  for (float w = std::max(params_.initial_weight, params_.heuristic_weight);; w = std::max(params_.heuristic_weight, 0.5f * w)) {
+  for (float w = std::max(params_.initial_weight, params_.heuristic_weight);;
+       w = std::max(params_.heuristic_weight, 0.5f * w)) {
     const bool had_plan = plan.found();
     last = search.run(w, plan);
     if (last == Plan::Status::Found) plan.final_weight = w;
-    if (!had_plan && plan.found()) plan.first_plan_ms = search.elapsedMs(), plan.first_plan_expansions = plan.expansions;
+    if (!had_plan && plan.found())
+      plan.first_plan_ms = search.elapsedMs(), plan.first_plan_expansions = plan.expansions;
     if (last != Plan::Status::Found || w <= params_.heuristic_weight) break;
   }
   plan.planning_ms = search.elapsedMs();
@@ -251,8 +270,8 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
   return plan;
 }
 
-void FootstepPlanner::fillProblem(const PredictionMapSet& maps, const RobotPose& goal, double start_time,
-                                  FootstepSearchProblem& p) const {
+void FootstepPlanner::fillProblem(const PredictionMapSet& maps, const RobotPose& goal,
+                                  double start_time, FootstepSearchProblem& p) const {
   p.goal = goal;
   p.start_time = start_time;
   p.actions = &actions_;
@@ -264,8 +283,11 @@ void FootstepPlanner::fillProblem(const PredictionMapSet& maps, const RobotPose&
   p.goal_tolerance = params_.goal_tolerance;
   // Steps beyond the horizon all see the last map; the cap (kept in the key's 11 bits, and
   // computed in double so that a start long before the maps cannot overflow it) merges them.
-  const double steps_to_horizon = std::ceil((maps.horizon() - start_time) / params_.robot.step_duration) + 1.0;
-  p.step_cap = params_.mode == Mode::Prediction ? static_cast<int>(std::clamp(steps_to_horizon, 0.0, 2047.0)) : 0;
+  const double steps_to_horizon =
+      std::ceil((maps.horizon() - start_time) / params_.robot.step_duration) + 1.0;
+  p.step_cap = params_.mode == Mode::Prediction
+                   ? static_cast<int>(std::clamp(steps_to_horizon, 0.0, 2047.0))
+                   : 0;
   p.max_expansions = params_.max_expansions;
   p.time_budget_ms = params_.time_budget_ms;
 }
@@ -273,10 +295,11 @@ void FootstepPlanner::fillProblem(const PredictionMapSet& maps, const RobotPose&
 void FootstepPlanner::explainFailure(Plan::Status last, Plan& plan) {
   plan.status = last;
   if (last == Plan::Status::BudgetExhausted)
-    plan.reason = "no path within the budget (" + std::to_string(plan.expansions) + " expansions, " +
-                  std::to_string(plan.planning_ms) + " ms)";
+    plan.reason = "no path within the budget (" + std::to_string(plan.expansions) +
+                  " expansions, " + std::to_string(plan.planning_ms) + " ms)";
   else
-    plan.reason = "the goal cannot be reached (" + std::to_string(plan.expansions) + " footholds explored)";
+    plan.reason =
+        "the goal cannot be reached (" + std::to_string(plan.expansions) + " footholds explored)";
 }
 
 }  // namespace predmap

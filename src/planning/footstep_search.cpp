@@ -24,9 +24,13 @@ float wrapAngle(float a) {
 std::uint64_t FootstepSearch::key(const Node& n) const {
   // Position bins of kStateCell (coarser than the map: footholds 1-2 cm apart are the
   // same choice to the search, and the state space shrinks by the square).
-  const auto bx = static_cast<std::uint64_t>(std::floor((n.stance.x - p_.grid.origin().x()) / kStateCell));
-  const auto by = static_cast<std::uint64_t>(std::floor((n.stance.y - p_.grid.origin().y()) / kStateCell));
-  const int yaw_bin = static_cast<int>(std::lround((wrapAngle(n.stance.yaw) + M_PI) / (2 * M_PI) * kYawBins)) % kYawBins;
+  const auto bx =
+      static_cast<std::uint64_t>(std::floor((n.stance.x - p_.grid.origin().x()) / kStateCell));
+  const auto by =
+      static_cast<std::uint64_t>(std::floor((n.stance.y - p_.grid.origin().y()) / kStateCell));
+  const int yaw_bin =
+      static_cast<int>(std::lround((wrapAngle(n.stance.yaw) + M_PI) / (2 * M_PI) * kYawBins)) %
+      kYawBins;
   return (bx << 40) | (by << 20) | (static_cast<std::uint64_t>(yaw_bin) << 12) |
          (static_cast<std::uint64_t>(std::min(std::max(n.step, 0), p_.step_cap)) << 1) |
          static_cast<std::uint64_t>(n.stance.foot);
@@ -34,7 +38,8 @@ std::uint64_t FootstepSearch::key(const Node& n) const {
 
 // The feet's midpoint within goal_tolerance of the goal, heading within 0.5 rad.
 bool FootstepSearch::atGoal(const Node& n, const Node& parent) const {
-  const Eigen::Vector2f mid = 0.5f * Eigen::Vector2f(n.stance.x + parent.stance.x, n.stance.y + parent.stance.y);
+  const Eigen::Vector2f mid =
+      0.5f * Eigen::Vector2f(n.stance.x + parent.stance.x, n.stance.y + parent.stance.y);
   return (mid - Eigen::Vector2f(p_.goal.x, p_.goal.y)).norm() <= p_.goal_tolerance &&
          std::abs(wrapAngle(n.stance.yaw - p_.goal.yaw)) <= 0.5f;
 }
@@ -59,7 +64,8 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   std::unordered_set<std::uint64_t> closed;
   closed.reserve(1 << 14);
-  for (const auto& [stance, other] : {std::pair<Footstep, Footstep>{p_.left, p_.right}, {p_.right, p_.left}}) {
+  for (const auto& [stance, other] :
+       {std::pair<Footstep, Footstep>{p_.left, p_.right}, {p_.right, p_.left}}) {
     Node n;
     n.stance = stance;
     n.swing_from = other;
@@ -67,7 +73,8 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     open.push({w * h.steps(stance), static_cast<int>(nodes.size()) - 1});
   }
   while (!open.empty()) {
-    if (best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms) return Plan::Status::BudgetExhausted;
+    if (best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms)
+      return Plan::Status::BudgetExhausted;
     const int id = open.top().second;
     open.pop();
     if (best.found() && nodes[id].g + h.steps(nodes[id].stance) >= best.cost) continue;
@@ -86,8 +93,9 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
       n.g = cur.g + a.cost;
       n.swing_from = cur.stance;
       const float lx = a.dx, ly = sign * (p_.stance_width + a.dy);
-      n.stance = {swing_side, cur.stance.x + cy * lx - sy * ly, cur.stance.y + sy * lx + cy * ly, 0.f,
-                  wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
+      n.stance = {
+          swing_side, cur.stance.x + cy * lx - sy * ly,          cur.stance.y + sy * lx + cy * ly,
+          0.f,        wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
       const float hn = h.steps(n.stance);
       if (std::isinf(hn) || closed.count(key(n))) continue;
       if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land)) continue;

@@ -22,12 +22,12 @@ struct FootstepSearchProblem {
   const std::vector<FootstepPlanner::Action>* actions = nullptr;
   const FootstepHeuristic* heuristic = nullptr;
   const StepValidator* validator = nullptr;
-  GridGeometry grid;         // for the closed set's position bins
+  GridGeometry grid;  // for the closed set's position bins
   float stance_width = 0.2f;
   double step_duration = 0.8;
   float goal_tolerance = 0.15f;
-  int step_cap = 0;          // steps past it see the same map (0: the step is not part of the state)
-  long max_expansions = 0;   // over all passes, counted in Plan::expansions
+  int step_cap = 0;         // steps past it see the same map (0: the step is not part of the state)
+  long max_expansions = 0;  // over all passes, counted in Plan::expansions
   double time_budget_ms = 0.0;  // over all passes, from started
   std::chrono::steady_clock::time_point started;
 };
@@ -43,7 +43,8 @@ public:
   Plan::Status run(float w, Plan& best) const;
 
   double elapsedMs() const {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p_.started).count();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p_.started)
+        .count();
   }
 
 private:

@@ -8,29 +8,36 @@
 
 namespace predmap {
 
-void StepValidator::AreaCount::build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag) {
+void StepValidator::AreaCount::build(const GridGeometry& g,
+                                     const std::function<bool(std::size_t)>& flag) {
   cols = g.cols() + 1;
   sum.assign(static_cast<std::size_t>(g.rows() + 1) * cols, 0);
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c)
-      sum[(r + 1) * cols + c + 1] = flag(static_cast<std::size_t>(r) * g.cols() + c) + sum[r * cols + c + 1] +
-                                    sum[(r + 1) * cols + c] - sum[r * cols + c];
+      sum[(r + 1) * cols + c + 1] = flag(static_cast<std::size_t>(r) * g.cols() + c) +
+                                    sum[r * cols + c + 1] + sum[(r + 1) * cols + c] -
+                                    sum[r * cols + c];
 }
 
 int StepValidator::AreaCount::count(int r0, int c0, int r1, int c1) const {
-  return sum[(r1 + 1) * cols + c1 + 1] - sum[r0 * cols + c1 + 1] - sum[(r1 + 1) * cols + c0] + sum[r0 * cols + c0];
+  return sum[(r1 + 1) * cols + c1 + 1] - sum[r0 * cols + c1 + 1] - sum[(r1 + 1) * cols + c0] +
+         sum[r0 * cols + c0];
 }
 
-bool StepValidator::AreaCount::any(const GridGeometry& g, const Position& lo, const Position& hi) const {
+bool StepValidator::AreaCount::any(const GridGeometry& g, const Position& lo,
+                                   const Position& hi) const {
   const float res = g.resolution();
   const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - g.origin().x()) / res)));
   const int r0 = std::max(0, static_cast<int>(std::floor((lo.y() - g.origin().y()) / res)));
-  const int c1 = std::min(g.cols() - 1, static_cast<int>(std::floor((hi.x() - g.origin().x()) / res)));
-  const int r1 = std::min(g.rows() - 1, static_cast<int>(std::floor((hi.y() - g.origin().y()) / res)));
+  const int c1 =
+      std::min(g.cols() - 1, static_cast<int>(std::floor((hi.x() - g.origin().x()) / res)));
+  const int r1 =
+      std::min(g.rows() - 1, static_cast<int>(std::floor((hi.y() - g.origin().y()) / res)));
   return r0 <= r1 && c0 <= c1 && count(r0, c0, r1, c1) > 0;
 }
 
-void StepValidator::prepare(const PredictionMapSet& maps, const RobotModel& robot, float edge_margin, bool predict) {
+void StepValidator::prepare(const PredictionMapSet& maps, const RobotModel& robot,
+                            float edge_margin, bool predict) {
   maps_ = &maps;
   robot_ = robot;
   edge_margin_ = edge_margin;
@@ -47,43 +54,49 @@ void StepValidator::prepare(const PredictionMapSet& maps, const RobotModel& robo
   tall_.build(g, [&](std::size_t i) { return std::isfinite(h[i]) && h[i] > low; });
   const std::uint64_t bits = predict ? ~std::uint64_t{0} : 1u;
   occupied_.build(g, [&](std::size_t i) {
-    return (maps.occupancy(Index(static_cast<int>(i / g.cols()), static_cast<int>(i % g.cols()))) & bits) != 0;
+    return (maps.occupancy(Index(static_cast<int>(i / g.cols()), static_cast<int>(i % g.cols()))) &
+            bits) != 0;
   });
 }
 
 // The four corners of the sole (half a cell inside, so they are the corner cells): the
 // same segment as the centre, planar, off the edges.
-bool StepValidator::cornersFit(const Footstep& landing, const PredictionMapSet::CellState& centre, double t) const {
+bool StepValidator::cornersFit(const Footstep& landing, const PredictionMapSet::CellState& centre,
+                               double t) const {
   const float res = maps_->geometry().resolution();
   const float ca = std::cos(landing.yaw), sa = std::sin(landing.yaw);
   for (const float u : {-0.5f, 0.5f})
     for (const float v : {-0.5f, 0.5f}) {
       const float lu = u * robot_.foot_length - (u > 0 ? 1.f : -1.f) * 0.5f * res;
       const float lv = v * robot_.foot_width - (v > 0 ? 1.f : -1.f) * 0.5f * res;
-      const auto k = maps_->at(Position(landing.x + ca * lu - sa * lv, landing.y + sa * lu + ca * lv), t);
-      if (!(k.cls == CellClass::Planar && !k.dynamic && k.label == centre.label && k.edge_distance >= margin_))
+      const auto k =
+          maps_->at(Position(landing.x + ca * lu - sa * lv, landing.y + sa * lu + ca * lv), t);
+      if (!(k.cls == CellClass::Planar && !k.dynamic && k.label == centre.label &&
+            k.edge_distance >= margin_))
         return false;
     }
   return true;
 }
 
-bool StepValidator::accept(const Footstep& stance, const Footstep& swing_from, Footstep& landing, double t_lift,
-                           double t_land) const {
+bool StepValidator::accept(const Footstep& stance, const Footstep& swing_from, Footstep& landing,
+                           double t_lift, double t_land) const {
   const double t = mapTime(t_land);
   // Cheap rejection first: the centre cell alone fails most candidates; then the corners,
   // then the whole sole.
   const auto centre = maps_->at(Position(landing.x, landing.y), t);
-  if (centre.cls != CellClass::Planar || centre.dynamic || centre.edge_distance < margin_) return false;
+  if (centre.cls != CellClass::Planar || centre.dynamic || centre.edge_distance < margin_)
+    return false;
   if (!cornersFit(landing, centre, t)) return false;
-  const auto r = checkFoothold(*maps_, Sole(Position(landing.x, landing.y), landing.yaw, robot_), t, margin_);
+  const auto r =
+      checkFoothold(*maps_, Sole(Position(landing.x, landing.y), landing.yaw, robot_), t, margin_);
   if (!r.ok() || std::abs(r.height - stance.z) > robot_.max_step_height) return false;
   landing.z = r.height;
   return standClear(landing, t_land, t_land + robot_.step_duration) &&
          swingClear(swing_from, landing, stance.z, t_lift, t_land);
 }
 
-bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float stance_z, double t_lift,
-                               double t_land) const {
+bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float stance_z,
+                               double t_lift, double t_land) const {
   const PredictionMapSet& maps = *maps_;
   const GridGeometry& g = maps.geometry();
   const float top = std::max({from.z, to.z, stance_z}) + robot_.max_step_height;
@@ -93,7 +106,8 @@ bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float s
   const Eigen::Vector2f a(from.x, from.y), b(to.x, to.y);
   // Nothing tall and nothing predicted anywhere near the swept area: clear.
   {
-    const float reach = 0.5f * std::hypot(robot_.foot_length, robot_.foot_width) + edge_margin_ + g.resolution();
+    const float reach =
+        0.5f * std::hypot(robot_.foot_length, robot_.foot_width) + edge_margin_ + g.resolution();
     const Eigen::Vector2f lo = a.cwiseMin(b).array() - reach, hi = a.cwiseMax(b).array() + reach;
     if (!tall_.any(g, lo, hi) && !occupied_.any(g, lo, hi)) return true;
   }
@@ -105,7 +119,8 @@ bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float s
   const float grow = edge_margin_ + 0.5f * g.resolution();
   const OrientedRectangle start = Sole(a, from.yaw, robot_).grown(grow);
   const OrientedRectangle end = Sole(b, to.yaw, robot_).grown(grow);
-  if (!start.insideOf(g) || !end.insideOf(g)) return false;  // out of the map: anything may be there
+  if (!start.insideOf(g) || !end.insideOf(g))
+    return false;  // out of the map: anything may be there
   Position corners[8];
   std::copy_n(start.corners().begin(), 4, corners);
   std::copy_n(end.corners().begin(), 4, corners + 4);
@@ -114,11 +129,13 @@ bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float s
   const float* heights = maps.baseHeights().data().data();
   bool clear = true;
   forEachRowSpanInHull(g, corners, 8, [&](int row, int c0, int c1) {
-    const bool tall = tall_.count(row, c0, row, c1) > 0, occupied = occupied_.count(row, c0, row, c1) > 0;
+    const bool tall = tall_.count(row, c0, row, c1) > 0,
+               occupied = occupied_.count(row, c0, row, c1) > 0;
     for (int c = c0; c <= c1 && (tall || occupied); ++c) {
       const Index i(row, c);
       const float z = heights[g.offset(i)];
-      if ((occupied && (maps.occupancy(i) & mask)) || (tall && std::isfinite(z) && z > top)) return clear = false;
+      if ((occupied && (maps.occupancy(i) & mask)) || (tall && std::isfinite(z) && z > top))
+        return clear = false;
     }
     return true;
   });
@@ -134,7 +151,8 @@ bool StepValidator::standClear(const Footstep& foot, double t_land, double t_lif
   if (!occupied_.any(g, c.array() - reach, c.array() + reach)) return true;
   const std::uint64_t mask = maps.mapMask(t_land, t_lift);
   // The cells the sole touches.
-  const OrientedRectangle sole = Sole(Position(foot.x, foot.y), foot.yaw, robot_).grown(0.5f * g.resolution());
+  const OrientedRectangle sole =
+      Sole(Position(foot.x, foot.y), foot.yaw, robot_).grown(0.5f * g.resolution());
   bool clear = true;
   forEachCellIn(g, sole, [&](const Index& i) { return clear = !(maps.occupancy(i) & mask); });
   return clear;

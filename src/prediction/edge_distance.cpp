@@ -30,8 +30,8 @@ void EdgeDistance::edges(const LabelGrid& labels, MaskGrid& edges) {
   const int rows = labels.rows(), cols = labels.cols();
   edges.reset(labels.geometry(), 0);
   for (int r = 0; r < rows; ++r)
-    edgeRow(labels.row(r), r > 0 ? labels.row(r - 1) : nullptr, r + 1 < rows ? labels.row(r + 1) : nullptr,
-            cols, edges.row(r));
+    edgeRow(labels.row(r), r > 0 ? labels.row(r - 1) : nullptr,
+            r + 1 < rows ? labels.row(r + 1) : nullptr, cols, edges.row(r));
 }
 
 namespace {
@@ -62,9 +62,11 @@ void rowPass16(const std::uint16_t* __restrict padded, int cols, int cap, float 
     const std::uint16_t* left = padded + cap - o;
     const std::uint16_t* right = padded + cap + o;
     for (int c = 0; c < cols; ++c)
-      best[c] = std::min<std::uint16_t>(best[c], static_cast<std::uint16_t>(o2 + std::min(left[c], right[c])));
+      best[c] = std::min<std::uint16_t>(
+          best[c], static_cast<std::uint16_t>(o2 + std::min(left[c], right[c])));
   }
-  for (int c = 0; c < cols; ++c) out[c] = std::min(std::sqrt(static_cast<float>(best[c])) * scale, limit);
+  for (int c = 0; c < cols; ++c)
+    out[c] = std::min(std::sqrt(static_cast<float>(best[c])) * scale, limit);
 }
 
 constexpr int kMaxIntegerCap = 180;  // 181^2 + 180^2 < 65536, and 181 fits 8 bits
@@ -76,7 +78,8 @@ namespace {
 // Vertical distance (in cells, capped at far) to the nearest seed in the column: a
 // top-down and a bottom-up sweep, each streaming whole rows of 8-bit values.
 PREDMAP_SIMD_CLONES
-void verticalPass8(const std::uint8_t* seeds, int rows, int cols, std::uint8_t far, std::uint8_t* v) {
+void verticalPass8(const std::uint8_t* seeds, int rows, int cols, std::uint8_t far,
+                   std::uint8_t* v) {
   // Branch-free (a seed masks the value to 0), so that GCC vectorizes the byte loops.
   for (int c = 0; c < cols; ++c) v[c] = far & static_cast<std::uint8_t>(-(seeds[c] == 0));
   for (int r = 1; r < rows; ++r) {
@@ -92,7 +95,8 @@ void verticalPass8(const std::uint8_t* seeds, int rows, int cols, std::uint8_t f
   for (int r = rows - 2; r >= 0; --r) {
     std::uint8_t* __restrict row = v + static_cast<std::size_t>(r) * cols;
     const std::uint8_t* __restrict down = row + cols;
-    for (int c = 0; c < cols; ++c) row[c] = std::min<std::uint8_t>(row[c], static_cast<std::uint8_t>(down[c] + 1));
+    for (int c = 0; c < cols; ++c)
+      row[c] = std::min<std::uint8_t>(row[c], static_cast<std::uint8_t>(down[c] + 1));
   }
 }
 
@@ -106,13 +110,15 @@ std::uint8_t rowMin(const std::uint8_t* v, int cols) {
 
 }  // namespace
 
-void EdgeDistance::compute(const std::uint8_t* seeds, int rows, int cols, int cap_cells, float* out) {
+void EdgeDistance::compute(const std::uint8_t* seeds, int rows, int cols, int cap_cells,
+                           float* out) {
   computeScaled(seeds, rows, cols, cap_cells, 1.f, static_cast<float>(cap_cells), out);
 }
 
-void EdgeDistance::computeScaled(const std::uint8_t* seeds, int rows, int cols, int cap_cells, float scale,
-                                 float limit, float* out) {
-  if (cap_cells < 0) detail::throwInvalid("EdgeDistance::compute", "cap_cells", cap_cells, "must be >= 0");
+void EdgeDistance::computeScaled(const std::uint8_t* seeds, int rows, int cols, int cap_cells,
+                                 float scale, float limit, float* out) {
+  if (cap_cells < 0)
+    detail::throwInvalid("EdgeDistance::compute", "cap_cells", cap_cells, "must be >= 0");
   if (rows <= 0 || cols <= 0) return;
   const std::size_t n = static_cast<std::size_t>(rows) * cols;
   const float cap_f = static_cast<float>(cap_cells);
@@ -121,7 +127,8 @@ void EdgeDistance::computeScaled(const std::uint8_t* seeds, int rows, int cols, 
     const auto far = static_cast<std::uint8_t>(cap_cells + 1);
     v8_.resize(n);
     verticalPass8(seeds, rows, cols, far, v8_.data());
-    padded16_.assign(static_cast<std::size_t>(cols) + 2 * cap_cells, static_cast<std::uint16_t>(far * far));
+    padded16_.assign(static_cast<std::size_t>(cols) + 2 * cap_cells,
+                     static_cast<std::uint16_t>(far * far));
     best16_.resize(cols);
     for (int r = 0; r < rows; ++r) {
       const std::uint8_t* v = v8_.data() + static_cast<std::size_t>(r) * cols;
@@ -167,16 +174,18 @@ void EdgeDistance::compute(const LabelGrid& labels, float radius, DistanceGrid& 
     detail::throwInvalid("EdgeDistance::compute", "radius", radius, "must be finite and >= 0");
   const float res = labels.geometry().resolution();
   edges(labels, edges_);
-  if (out.geometry() != labels.geometry() || out.size() != labels.size()) out.reset(labels.geometry(), 0.f);
+  if (out.geometry() != labels.geometry() || out.size() != labels.size())
+    out.reset(labels.geometry(), 0.f);
   const double cap_cells = std::ceil(static_cast<double>(radius) / res);
   if (cap_cells > kMaxCapCells) {  // also keeps the cast below defined
     std::ostringstream s;
-    s << "EdgeDistance::compute: radius = " << radius << " m is " << cap_cells << " cells at resolution " << res
-      << " m; at most " << kMaxCapCells;
+    s << "EdgeDistance::compute: radius = " << radius << " m is " << cap_cells
+      << " cells at resolution " << res << " m; at most " << kMaxCapCells;
     throw Error(s.str());
   }
   const int cap = static_cast<int>(cap_cells);
-  computeScaled(edges_.data().data(), labels.rows(), labels.cols(), cap, res, radius, out.data().data());
+  computeScaled(edges_.data().data(), labels.rows(), labels.cols(), cap, res, radius,
+                out.data().data());
 }
 
 }  // namespace predmap

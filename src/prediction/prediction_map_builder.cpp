@@ -11,9 +11,11 @@ void PredictionMapBuilder::setParameters(const Parameters& p) {
   const char* w = "PredictionMapBuilder";
   if (p.maps < 0 || p.maps >= PredictionMapSet::kMaxMaps)
     detail::throwInvalid(w, "maps", p.maps, "must be in [0, 63] (one occupancy bit per map)");
-  if (!(p.time_step >= PredictionMapSet::kMinTimeStep) || !(p.time_step <= PredictionMapSet::kMaxTimeStep))
+  if (!(p.time_step >= PredictionMapSet::kMinTimeStep) ||
+      !(p.time_step <= PredictionMapSet::kMaxTimeStep))
     detail::throwInvalid(w, "time_step", p.time_step, "must be in [0.001, 60] s");
-  if (!(p.inflation_radius >= 0.f) || !std::isfinite(p.inflation_radius) || p.inflation_radius > 10.f)
+  if (!(p.inflation_radius >= 0.f) || !std::isfinite(p.inflation_radius) ||
+      p.inflation_radius > 10.f)
     detail::throwInvalid(w, "inflation_radius", p.inflation_radius, "must be in [0, 10] m");
   if (!(p.uncertainty_scale >= 0.f) || !std::isfinite(p.uncertainty_scale))
     detail::throwInvalid(w, "uncertainty_scale", p.uncertainty_scale, "must be finite and >= 0");
@@ -21,7 +23,8 @@ void PredictionMapBuilder::setParameters(const Parameters& p) {
     detail::throwInvalid(w, "max_growth", p.max_growth, "must be in [0, 10] m");
   if (!(p.attach_tolerance >= 0.f) || !std::isfinite(p.attach_tolerance))
     detail::throwInvalid(w, "attach_tolerance", p.attach_tolerance, "must be finite and >= 0");
-  if (p.predict_unseen_frames < 0) detail::throwInvalid(w, "predict_unseen_frames", p.predict_unseen_frames, "must be >= 0");
+  if (p.predict_unseen_frames < 0)
+    detail::throwInvalid(w, "predict_unseen_frames", p.predict_unseen_frames, "must be >= 0");
   params_ = p;
 }
 
@@ -31,21 +34,25 @@ void PredictionMapBuilder::checkGrid(const Parameters& p, const GridGeometry& g)
   const double res = g.resolution();
   if (p.inflation_radius / res > kMaxRadiusCells || p.max_growth / res > kMaxRadiusCells) {
     std::ostringstream s;
-    s << "PredictionMapBuilder: inflation_radius = " << p.inflation_radius << " m and max_growth = " << p.max_growth
-      << " m must each span at most " << kMaxRadiusCells << " cells of the grid's resolution " << res << " m";
+    s << "PredictionMapBuilder: inflation_radius = " << p.inflation_radius
+      << " m and max_growth = " << p.max_growth << " m must each span at most " << kMaxRadiusCells
+      << " cells of the grid's resolution " << res << " m";
     throw Error(s.str());
   }
 }
 
 namespace {
 
-bool predicted(const Track& t, int predict_unseen_frames) { return t.model.dynamic() && t.unseen <= predict_unseen_frames; }
+bool predicted(const Track& t, int predict_unseen_frames) {
+  return t.model.dynamic() && t.unseen <= predict_unseen_frames;
+}
 
 // The support plane's height at p, or NaN without a usable plane (no support, or a
 // vertical or undefined plane).
 float supportHeight(const Segment* support, const Position& p) {
   if (!support || !(support->plane[2] > 0.f)) return HeightGrid::kUnknown;
-  return -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) / support->plane[2];
+  return -(support->plane[0] * p.x() + support->plane[1] * p.y() + support->plane[3]) /
+         support->plane[2];
 }
 
 }  // namespace
@@ -57,8 +64,10 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
   if (seg.labels.geometry() != g || seg.classes.geometry() != g)
     throw Error("PredictionMapBuilder::build: the segmentation's grid is not the height grid's");
   if (raster && raster->geometry() != g)
-    throw Error("PredictionMapBuilder::build: the global map raster's grid is not the height grid's");
-  if (!std::isfinite(stamp)) detail::throwInvalid("PredictionMapBuilder::build", "stamp", stamp, "must be finite");
+    throw Error(
+        "PredictionMapBuilder::build: the global map raster's grid is not the height grid's");
+  if (!std::isfinite(stamp))
+    detail::throwInvalid("PredictionMapBuilder::build", "stamp", stamp, "must be finite");
   checkGrid(params_, g);
   PredictionMapSet::Data out = set.release();  // its storage, refilled
   out.t0 = stamp;
@@ -71,7 +80,8 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
   out.base_class = seg.classes;
   const Segment* support = seg.largestPlanar();
   for (const Track& t : tracks)
-    if (predicted(t, params_.predict_unseen_frames) && t.unseen == 0) removeObject(t.last, raster, support, out);
+    if (predicted(t, params_.predict_unseen_frames) && t.unseen == 0)
+      removeObject(t.last, raster, support, out);
   edt_.compute(out.base_label, params_.inflation_radius, out.base_edge);
   out.objects.clear();
   out.placements.clear();
@@ -96,7 +106,8 @@ void PredictionMapBuilder::removeObject(const Object& o, const HeightGrid* raste
     if (!std::isfinite(h)) {
       out.base_label(i) = 0;
       out.base_class(i) = CellClass::Unknown;
-    } else if (std::abs(h - on_support) <= params_.attach_tolerance) {  // false without a plane (NaN)
+    } else if (std::abs(h - on_support) <=
+               params_.attach_tolerance) {  // false without a plane (NaN)
       out.base_label(i) = support->id;
       out.base_class(i) = CellClass::Planar;
     } else {
@@ -135,7 +146,8 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
     PredictionMapSet::Placement pl;
     const Eigen::Vector2f disp = m.predict(tk) - seen_at;
     pl.position = o.centroid.head<2>() + disp;
-    pl.shift = Index(static_cast<int>(std::lround(disp.y() / res)), static_cast<int>(std::lround(disp.x() / res)));
+    pl.shift = Index(static_cast<int>(std::lround(disp.y() / res)),
+                     static_cast<int>(std::lround(disp.x() / res)));
     const float u = params_.uncertainty_scale * m.uncertainty(tk);
     pl.growth = std::isfinite(u) ? std::min(u, params_.max_growth) : params_.max_growth;
     pl.growth_cells = pl.growth / res;
@@ -160,7 +172,8 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   seeds_.assign(n, 0);
   out.window_height.resize(po.window_offset + n, HeightGrid::kUnknown);
   for (const Object::Cell& c : footprint_) {
-    const std::size_t local = static_cast<std::size_t>(c.dr - lo.row + margin) * po.window_cols + (c.dc - lo.col + margin);
+    const std::size_t local = static_cast<std::size_t>(c.dr - lo.row + margin) * po.window_cols +
+                              (c.dc - lo.col + margin);
     seeds_[local] = 1;
     float& h = out.window_height[po.window_offset + local];
     h = std::isnan(h) ? c.h : std::max(h, c.h);
@@ -181,10 +194,13 @@ void PredictionMapBuilder::markOccupancy(PredictionMapSet::Data& out) const {
       // Only cells within the growth of the footprint can be covered: skip the margin.
       const int skip = static_cast<int>(std::ceil(params_.inflation_radius / g.resolution())) + 1;
       const Index origin = o.window_origin + pl.shift;
-      const int r0 = std::max(skip, -origin.row), r1 = std::min(o.window_rows - skip, g.rows() - origin.row);
-      const int c0 = std::max(skip, -origin.col), c1 = std::min(o.window_cols - skip, g.cols() - origin.col);
+      const int r0 = std::max(skip, -origin.row),
+                r1 = std::min(o.window_rows - skip, g.rows() - origin.row);
+      const int c0 = std::max(skip, -origin.col),
+                c1 = std::min(o.window_cols - skip, g.cols() - origin.col);
       for (int r = r0; r < r1; ++r) {
-        const float* d = out.window_distance.data() + o.window_offset + static_cast<std::size_t>(r) * o.window_cols;
+        const float* d = out.window_distance.data() + o.window_offset +
+                         static_cast<std::size_t>(r) * o.window_cols;
         std::uint64_t* occ = out.occupancy.row(origin.row + r) + origin.col;
         for (int c = c0; c < c1; ++c) occ[c] |= d[c] <= pl.growth_cells ? bit : 0u;
       }

@@ -95,7 +95,8 @@ void putModel(Writer& w, const MotionModel& m) {
   w.put(static_cast<std::uint8_t>(m.physics));
   w.put(m.t_ref), w.put(m.since);
   w.putArray(m.origin.data(), 2), w.putArray(m.direction.data(), 2);
-  w.put(m.half_acceleration), w.put(m.initial_speed), w.put(m.stop_tau), w.put(m.rms_along), w.put(m.rms_across);
+  w.put(m.half_acceleration), w.put(m.initial_speed), w.put(m.stop_tau), w.put(m.rms_along),
+      w.put(m.rms_across);
   w.put(static_cast<std::int32_t>(m.frames));
   w.putArray(m.inv_normal.data(), 9);
   w.put(m.sigma_along), w.put(m.view_sigma), w.put(m.uncertainty_sigmas);
@@ -112,8 +113,10 @@ MotionModel getModel(Reader& r) {
   m.kind = static_cast<MotionModel::Kind>(kind);
   m.physics = static_cast<MotionModel::Physics>(physics);
   m.t_ref = r.get<double>("t_ref"), m.since = r.get<double>("since");
-  r.getArray(m.origin.data(), 2, "model origin"), r.getArray(m.direction.data(), 2, "model direction");
-  m.half_acceleration = r.get<double>("half_acceleration"), m.initial_speed = r.get<double>("initial_speed"), m.stop_tau = r.get<double>("stop_tau");
+  r.getArray(m.origin.data(), 2, "model origin"),
+      r.getArray(m.direction.data(), 2, "model direction");
+  m.half_acceleration = r.get<double>("half_acceleration"),
+  m.initial_speed = r.get<double>("initial_speed"), m.stop_tau = r.get<double>("stop_tau");
   m.rms_along = r.get<double>("rms_along"), m.rms_across = r.get<double>("rms_across");
   m.frames = r.get<std::int32_t>("frames");
   r.getArray(m.inv_normal.data(), 9, "inv_normal");
@@ -145,9 +148,12 @@ void PredictionMapSet::save(std::ostream& out) const {
     w.put(static_cast<std::int32_t>(o.track_id));
     w.putArray(o.centroid.data(), 3);
     w.put(o.top);
-    w.put(static_cast<std::int32_t>(o.window_origin.row)), w.put(static_cast<std::int32_t>(o.window_origin.col));
-    w.put(static_cast<std::int32_t>(o.window_rows)), w.put(static_cast<std::int32_t>(o.window_cols));
-    w.put(static_cast<std::uint64_t>(o.window_offset)), w.put(static_cast<std::uint64_t>(o.first_placement));
+    w.put(static_cast<std::int32_t>(o.window_origin.row)),
+        w.put(static_cast<std::int32_t>(o.window_origin.col));
+    w.put(static_cast<std::int32_t>(o.window_rows)),
+        w.put(static_cast<std::int32_t>(o.window_cols));
+    w.put(static_cast<std::uint64_t>(o.window_offset)),
+        w.put(static_cast<std::uint64_t>(o.first_placement));
     putModel(w, o.model);
   }
   for (const Placement& p : d_.placements) {
@@ -161,7 +167,8 @@ void PredictionMapSet::save(std::ostream& out) const {
   const std::uint64_t hash = fnv1a(buf.data(), buf.size());
   w.put(hash);
   out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-  if (!out) throw Error("PredictionMapSet::save: writing " + std::to_string(buf.size()) + " bytes failed");
+  if (!out)
+    throw Error("PredictionMapSet::save: writing " + std::to_string(buf.size()) + " bytes failed");
 }
 
 void PredictionMapSet::save(const std::string& path) const {
@@ -183,11 +190,14 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
   Reader r(data, name);
   char magic[sizeof(kMagic)];
   r.getArray(magic, sizeof(magic), "the magic");
-  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) r.error("not a prediction map file (no PREDMAPS magic)");
+  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0)
+    r.error("not a prediction map file (no PREDMAPS magic)");
   const auto version = r.get<std::uint32_t>("the version");
   if (version != kVersion)
-    r.error("format version " + std::to_string(version) + ", this library reads version " + std::to_string(kVersion));
-  if (r.get<std::uint32_t>("the byte order mark") != kByteOrder) r.error("written with another byte order");
+    r.error("format version " + std::to_string(version) + ", this library reads version " +
+            std::to_string(kVersion));
+  if (r.get<std::uint32_t>("the byte order mark") != kByteOrder)
+    r.error("written with another byte order");
   // The hash first: a corrupt count must not size anything.
   if (data.size() < r.position() + sizeof(std::uint64_t)) r.error("truncated: no hash");
   std::uint64_t stored;
@@ -207,7 +217,8 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
     r.error("maps " + std::to_string(d.maps) + " is outside [1, " + std::to_string(kMaxMaps) + "]");
   if (!(d.inflation_radius >= 0.f) || !std::isfinite(d.inflation_radius))
     r.error("inflation radius is not finite and >= 0");
-  const float ox = r.get<float>("origin x"), oy = r.get<float>("origin y"), res = r.get<float>("resolution");
+  const float ox = r.get<float>("origin x"), oy = r.get<float>("origin y"),
+              res = r.get<float>("resolution");
   const std::int32_t rows = r.get<std::int32_t>("rows"), cols = r.get<std::int32_t>("cols");
   GridGeometry g;
   try {
@@ -220,18 +231,22 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
   const auto n_window = r.get<std::uint64_t>("the template cell count");
   const std::size_t n = g.size();
   constexpr std::size_t kCellBytes = 4 + 4 + 1 + 4 + 8;
-  if (n > r.remaining() / kCellBytes) r.error("truncated: " + std::to_string(n) + " cells do not fit in the file");
-  if (n_objects > r.remaining() / 100 || n_placements != n_objects * static_cast<std::uint64_t>(d.maps) ||
+  if (n > r.remaining() / kCellBytes)
+    r.error("truncated: " + std::to_string(n) + " cells do not fit in the file");
+  if (n_objects > r.remaining() / 100 ||
+      n_placements != n_objects * static_cast<std::uint64_t>(d.maps) ||
       n_window > r.remaining() / 8)
-    r.error("counts out of range: " + std::to_string(n_objects) + " objects, " + std::to_string(n_placements) +
-            " placements for " + std::to_string(d.maps) + " maps, " + std::to_string(n_window) + " template cells");
+    r.error("counts out of range: " + std::to_string(n_objects) + " objects, " +
+            std::to_string(n_placements) + " placements for " + std::to_string(d.maps) + " maps, " +
+            std::to_string(n_window) + " template cells");
   d.base_height.reset(g), d.base_label.reset(g), d.base_class.reset(g);
   d.base_edge.reset(g), d.occupancy.reset(g);
   r.getArray(d.base_height.data().data(), n, "the height layer");
   r.getArray(d.base_label.data().data(), n, "the label layer");
   r.getArray(d.base_class.data().data(), n, "the class layer");
   for (std::size_t i = 0; i < n; ++i)
-    if (static_cast<std::uint8_t>(d.base_class.data().data()[i]) > static_cast<std::uint8_t>(CellClass::NonPlanar))
+    if (static_cast<std::uint8_t>(d.base_class.data().data()[i]) >
+        static_cast<std::uint8_t>(CellClass::NonPlanar))
       r.error("cell " + std::to_string(i) + " has class " +
               std::to_string(static_cast<int>(d.base_class.data().data()[i])) + ", not one of 0-2");
   r.getArray(d.base_edge.data().data(), n, "the edge distance layer");
@@ -242,22 +257,28 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
     o.track_id = r.get<std::int32_t>("track id");
     r.getArray(o.centroid.data(), 3, "centroid");
     o.top = r.get<float>("top");
-    const std::int32_t wr = r.get<std::int32_t>("window origin row"), wc = r.get<std::int32_t>("window origin col");
-    if (!offsetOk(wr) || !offsetOk(wc)) r.error("object " + std::to_string(k) + ": its window origin is out of range");
+    const std::int32_t wr = r.get<std::int32_t>("window origin row"),
+                       wc = r.get<std::int32_t>("window origin col");
+    if (!offsetOk(wr) || !offsetOk(wc))
+      r.error("object " + std::to_string(k) + ": its window origin is out of range");
     o.window_origin = Index(wr, wc);
-    o.window_rows = r.get<std::int32_t>("window rows"), o.window_cols = r.get<std::int32_t>("window cols");
-    const auto offset = r.get<std::uint64_t>("window offset"), first = r.get<std::uint64_t>("first placement");
+    o.window_rows = r.get<std::int32_t>("window rows"),
+    o.window_cols = r.get<std::int32_t>("window cols");
+    const auto offset = r.get<std::uint64_t>("window offset"),
+               first = r.get<std::uint64_t>("first placement");
     o.window_offset = offset, o.first_placement = first;  // checked by assign() below
     o.model = getModel(r);
   }
   d.placements.resize(n_placements);
   for (Placement& p : d.placements) {
     r.getArray(p.position.data(), 2, "placement position");
-    const std::int32_t sr = r.get<std::int32_t>("placement shift"), sc = r.get<std::int32_t>("placement shift");
+    const std::int32_t sr = r.get<std::int32_t>("placement shift"),
+                       sc = r.get<std::int32_t>("placement shift");
     if (!offsetOk(sr) || !offsetOk(sc)) r.error("a placement's shift is out of range");
     p.shift = Index(sr, sc);
     p.growth = r.get<float>("growth"), p.growth_cells = r.get<float>("growth cells");
-    if (!(p.growth_cells >= 0.f && p.growth_cells <= 1e6f)) r.error("a placement's growth is out of range");
+    if (!(p.growth_cells >= 0.f && p.growth_cells <= 1e6f))
+      r.error("a placement's growth is out of range");
   }
   d.window_distance.resize(n_window), d.window_height.resize(n_window);
   r.getArray(d.window_distance.data(), n_window, "the template distances");
@@ -274,7 +295,8 @@ PredictionMapSet::ConstPtr PredictionMapSet::load(std::istream& in, const std::s
 
 PredictionMapSet::ConstPtr PredictionMapSet::load(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error("PredictionMapSet::load: '" + path + "' is a directory");
+  if (std::filesystem::is_directory(path, ec))
+    throw Error("PredictionMapSet::load: '" + path + "' is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("PredictionMapSet::load: cannot open '" + path + "'");
   return load(in, path);

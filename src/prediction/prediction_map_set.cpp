@@ -12,27 +12,32 @@ void PredictionMapSet::assign(Data data) {
   if (!std::isfinite(data.t0)) detail::throwInvalid(w, "t0", data.t0, "must be finite");
   if (!(data.dt >= kMinTimeStep && data.dt <= kMaxTimeStep))
     detail::throwInvalid(w, "dt", data.dt, "must be in [0.001, 60] s");
-  if (data.maps < 1 || data.maps > kMaxMaps) detail::throwInvalid(w, "maps", data.maps, "must be in [1, 64]");
+  if (data.maps < 1 || data.maps > kMaxMaps)
+    detail::throwInvalid(w, "maps", data.maps, "must be in [1, 64]");
   if (!(data.inflation_radius >= 0.f) || !std::isfinite(data.inflation_radius))
     detail::throwInvalid(w, "inflation_radius", data.inflation_radius, "must be finite and >= 0");
   const GridGeometry& g = data.base_height.geometry();
-  if (data.base_label.geometry() != g || data.base_class.geometry() != g || data.base_edge.geometry() != g ||
-      data.occupancy.geometry() != g)
+  if (data.base_label.geometry() != g || data.base_class.geometry() != g ||
+      data.base_edge.geometry() != g || data.occupancy.geometry() != g)
     throw Error("PredictionMapSet: the base layers are not all on one grid");
   if (data.window_distance.size() != data.window_height.size())
     throw Error("PredictionMapSet: the template distances and heights differ in size");
   if (data.placements.size() != data.objects.size() * static_cast<std::size_t>(data.maps))
     throw Error("PredictionMapSet: " + std::to_string(data.placements.size()) + " placements for " +
-                std::to_string(data.objects.size()) + " objects in " + std::to_string(data.maps) + " maps");
+                std::to_string(data.objects.size()) + " objects in " + std::to_string(data.maps) +
+                " maps");
   for (std::size_t k = 0; k < data.objects.size(); ++k) {
     const PredictedObject& o = data.objects[k];
-    const std::size_t cells = static_cast<std::size_t>(std::max(0, o.window_rows)) * std::max(0, o.window_cols);
+    const std::size_t cells =
+        static_cast<std::size_t>(std::max(0, o.window_rows)) * std::max(0, o.window_cols);
     if (o.window_rows <= 0 || o.window_cols <= 0 || o.window_offset > data.window_distance.size() ||
         cells > data.window_distance.size() - o.window_offset)
-      throw Error("PredictionMapSet: object " + std::to_string(k) + "'s template window lies outside the template cells");
+      throw Error("PredictionMapSet: object " + std::to_string(k) +
+                  "'s template window lies outside the template cells");
     if (o.first_placement > data.placements.size() ||
         static_cast<std::size_t>(data.maps) > data.placements.size() - o.first_placement)
-      throw Error("PredictionMapSet: object " + std::to_string(k) + "'s placements lie outside the placements");
+      throw Error("PredictionMapSet: object " + std::to_string(k) +
+                  "'s placements lie outside the placements");
   }
   d_ = std::move(data);
 }
@@ -116,8 +121,8 @@ bool PredictionMapSet::placementsTouch(const Index& lo, const Index& hi, int k) 
   if (k < 0 || k >= d_.maps) return false;
   for (const PredictedObject& o : d_.objects) {
     const Index origin = o.window_origin + d_.placements[o.first_placement + k].shift;
-    if (lo.row < origin.row + o.window_rows && hi.row >= origin.row && lo.col < origin.col + o.window_cols &&
-        hi.col >= origin.col)
+    if (lo.row < origin.row + o.window_rows && hi.row >= origin.row &&
+        lo.col < origin.col + o.window_cols && hi.col >= origin.col)
       return true;
   }
   return false;
@@ -125,8 +130,8 @@ bool PredictionMapSet::placementsTouch(const Index& lo, const Index& hi, int k) 
 
 std::uint64_t PredictionMapSet::mapMask(double t1, double t2) const {
   if (std::isnan(t1) || std::isnan(t2) || t2 < t1)
-    throw Error("PredictionMapSet: the interval [" + std::to_string(t1) + ", " + std::to_string(t2) +
-                "] is not an interval");
+    throw Error("PredictionMapSet: the interval [" + std::to_string(t1) + ", " +
+                std::to_string(t2) + "] is not an interval");
   const int last = d_.maps - 1;
   const auto clampIndex = [&](double x) {
     return static_cast<int>(std::clamp(x, 0.0, static_cast<double>(std::max(last, 0))));
@@ -156,7 +161,8 @@ bool PredictionMapSet::occupiedInterval(const Position& p, double& first, double
 
 void PredictionMapSet::materialize(int k, HeightGrid* height, ClassGrid* classes,
                                    DistanceGrid* edge_distance, LabelGrid* labels) const {
-  if (k < 0 || k >= d_.maps) detail::throwInvalid("PredictionMapSet::materialize", "k", k, "is not a map index");
+  if (k < 0 || k >= d_.maps)
+    detail::throwInvalid("PredictionMapSet::materialize", "k", k, "is not a map index");
   if (height) *height = d_.base_height;
   if (classes) *classes = d_.base_class;
   if (edge_distance) *edge_distance = d_.base_edge;
@@ -165,8 +171,10 @@ void PredictionMapSet::materialize(int k, HeightGrid* height, ClassGrid* classes
   for (const PredictedObject& o : d_.objects) {
     const Placement& pl = d_.placements[o.first_placement + k];
     const Index origin = o.window_origin + pl.shift;
-    for (int r = std::max(0, origin.row); r < std::min(geometry().rows(), origin.row + o.window_rows); ++r)
-      for (int c = std::max(0, origin.col); c < std::min(geometry().cols(), origin.col + o.window_cols); ++c) {
+    for (int r = std::max(0, origin.row);
+         r < std::min(geometry().rows(), origin.row + o.window_rows); ++r)
+      for (int c = std::max(0, origin.col);
+           c < std::min(geometry().cols(), origin.col + o.window_cols); ++c) {
         const CellState s = cell(Index(r, c), k);
         if (height) (*height)(r, c) = s.height;
         if (classes) (*classes)(r, c) = s.cls;
@@ -181,7 +189,8 @@ std::size_t PredictionMapSet::memoryBytes() const {
   return sizeof(*this) +
          cells * (sizeof(float) + sizeof(std::uint32_t) + sizeof(CellClass) + sizeof(float) +
                   sizeof(std::uint64_t)) +
-         d_.objects.capacity() * sizeof(PredictedObject) + d_.placements.capacity() * sizeof(Placement) +
+         d_.objects.capacity() * sizeof(PredictedObject) +
+         d_.placements.capacity() * sizeof(Placement) +
          (d_.window_distance.capacity() + d_.window_height.capacity()) * sizeof(float);
 }
 

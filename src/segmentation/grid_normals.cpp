@@ -14,9 +14,9 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // One interior row; plain restrict pointers so that the loop vectorizes.
 PREDMAP_SIMD_CLONES
-void normalsRow(const float* __restrict dn, const float* __restrict md,
-                const float* __restrict up, float* __restrict nx, float* __restrict ny,
-                float* __restrict nz, int cols, float k) {
+void normalsRow(const float* __restrict dn, const float* __restrict md, const float* __restrict up,
+                float* __restrict nx, float* __restrict ny, float* __restrict nz, int cols,
+                float k) {
   for (int c = 1; c < cols - 1; ++c) {
     const float right = dn[c + 1] + md[c + 1] + up[c + 1];
     const float left = dn[c - 1] + md[c - 1] + up[c - 1];
@@ -51,7 +51,8 @@ void fillRow(GridLayer<float>& layer, int r, float v) {
 }  // namespace
 
 void GridNormals::setMinKnown(int n) {
-  if (n < 3 || n > 9) detail::throwInvalid("GridNormals::setMinKnown", "min_known", n, "must be in [3, 9]");
+  if (n < 3 || n > 9)
+    detail::throwInvalid("GridNormals::setMinKnown", "min_known", n, "must be in [3, 9]");
   min_known_ = n;
 }
 
@@ -112,10 +113,15 @@ void GridNormals::fillPartialWindows(const HeightGrid& grid, NormalGrid& normals
       // | sxx sxy sx | |a|   |sxz|
       // | sxy syy sy | |b| = |syz|
       // | sx  sy  n  | |h|   |sz |
-      const double det = sxx * (syy * n - sy * sy) - sxy * (sxy * n - sy * sx) + sx * (sxy * sy - syy * sx);
+      const double det =
+          sxx * (syy * n - sy * sy) - sxy * (sxy * n - sy * sx) + sx * (sxy * sy - syy * sx);
       if (!(std::abs(det) > 1e-6)) continue;  // all known cells on one line
-      const double a = (sxz * (syy * n - sy * sy) - sxy * (syz * n - sy * sz) + sx * (syz * sy - syy * sz)) / det;
-      const double b = (sxx * (syz * n - sz * sy) - sxz * (sxy * n - sy * sx) + sx * (sxy * sz - syz * sx)) / det;
+      const double a =
+          (sxz * (syy * n - sy * sy) - sxy * (syz * n - sy * sz) + sx * (syz * sy - syy * sz)) /
+          det;
+      const double b =
+          (sxx * (syz * n - sz * sy) - sxz * (sxy * n - sy * sx) + sx * (sxy * sz - syz * sx)) /
+          det;
       const float gx = static_cast<float>(a) * inv_res, gy = static_cast<float>(b) * inv_res;
       const float inv = 1.f / std::sqrt(gx * gx + gy * gy + 1.f);
       nx[c] = -gx * inv;

@@ -65,17 +65,23 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
   if (!(p.max_deviation >= 0.f) || !std::isfinite(p.max_deviation))
     detail::throwInvalid("PlanarSegmentation", "max_deviation", p.max_deviation, "must be >= 0");
   if (p.min_planar_cells < 1)
-    detail::throwInvalid("PlanarSegmentation", "min_planar_cells", p.min_planar_cells, "must be >= 1");
+    detail::throwInvalid("PlanarSegmentation", "min_planar_cells", p.min_planar_cells,
+                         "must be >= 1");
   if (!(p.attach_tolerance >= 0.f) || !std::isfinite(p.attach_tolerance))
-    detail::throwInvalid("PlanarSegmentation", "attach_tolerance", p.attach_tolerance, "must be >= 0");
+    detail::throwInvalid("PlanarSegmentation", "attach_tolerance", p.attach_tolerance,
+                         "must be >= 0");
   if (p.min_plateau_cells < 0)
-    detail::throwInvalid("PlanarSegmentation", "min_plateau_cells", p.min_plateau_cells, "must be >= 0");
+    detail::throwInvalid("PlanarSegmentation", "min_plateau_cells", p.min_plateau_cells,
+                         "must be >= 0");
   if (!(p.plateau_step > 0.f) || !std::isfinite(p.plateau_step))
-    detail::throwInvalid("PlanarSegmentation", "plateau_step", p.plateau_step, "must be finite and > 0");
+    detail::throwInvalid("PlanarSegmentation", "plateau_step", p.plateau_step,
+                         "must be finite and > 0");
   if (!(p.plateau_reach >= 0.f) || !(p.plateau_reach <= 1.f))
-    detail::throwInvalid("PlanarSegmentation", "plateau_reach", p.plateau_reach, "must be in [0, 1] m");
+    detail::throwInvalid("PlanarSegmentation", "plateau_reach", p.plateau_reach,
+                         "must be in [0, 1] m");
   if (!(p.plateau_rim_share > 0.f) || !(p.plateau_rim_share <= 1.f))
-    detail::throwInvalid("PlanarSegmentation", "plateau_rim_share", p.plateau_rim_share, "must be in (0, 1]");
+    detail::throwInvalid("PlanarSegmentation", "plateau_rim_share", p.plateau_rim_share,
+                         "must be in (0, 1]");
   checkAngle("plateau_max_tilt_deg", p.plateau_max_tilt_deg);
   params_ = p;
   cos_seed_ = std::cos(p.seed_angle_deg * kDegToRad);
@@ -86,12 +92,12 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
 
 namespace {
 enum CellFlag : std::uint8_t {
-  kEligible = 1,      // has a normal within max_slope of vertical and a finite height
+  kEligible = 1,  // has a normal within max_slope of vertical and a finite height
   kHasNormal = 2,
-  kGrowRight = 4,     // normal within grow_angle of the next column's
-  kGrowDown = 8,      // ... of the next row's
-  kSeedRight = 16,    // normal within seed_angle of the next column's
-  kSeedDown = 32,     // ... of the next row's
+  kGrowRight = 4,   // normal within grow_angle of the next column's
+  kGrowDown = 8,    // ... of the next row's
+  kSeedRight = 16,  // normal within seed_angle of the next column's
+  kSeedDown = 32,   // ... of the next row's
 };
 
 // Queue entries pack (row << 16 | col); bit 31 marks a leaf attached from another leaf.
@@ -110,8 +116,9 @@ void rowFlags(const float* __restrict h, const float* __restrict nx, const float
     const bool has_normal = nz[c] == nz[c];
     const bool eligible = (nz[c] >= cos_slope) & (h[c] - h[c] == 0.f);
     const float down = nx[c] * dx[c] + ny[c] * dy[c] + nz[c] * dz[c];
-    f[c] = static_cast<std::uint8_t>(eligible * kEligible + has_normal * kHasNormal +
-                                     (down >= cos_grow) * kGrowDown + (down >= cos_seed) * kSeedDown);
+    f[c] =
+        static_cast<std::uint8_t>(eligible * kEligible + has_normal * kHasNormal +
+                                  (down >= cos_grow) * kGrowDown + (down >= cos_seed) * kSeedDown);
   }
   for (int c = 0; c + 1 < cols; ++c) {
     const float right = nx[c] * nx[c + 1] + ny[c] * ny[c + 1] + nz[c] * nz[c + 1];
@@ -122,10 +129,11 @@ void rowFlags(const float* __restrict h, const float* __restrict nx, const float
 // How many of a row's cells labelled id lie more than above over z + dz c (an integer
 // count, so that the loop vectorizes; a float max would not, for NaN's sake).
 PREDMAP_SIMD_CLONES
-int raisedInRow(const float* __restrict h, const std::uint32_t* __restrict label, std::uint32_t id, float z,
-                float dz, float above, int n) {
+int raisedInRow(const float* __restrict h, const std::uint32_t* __restrict label, std::uint32_t id,
+                float z, float dz, float above, int n) {
   int count = 0;
-  for (int c = 0; c < n; ++c) count += (label[c] == id) & (h[c] - (z + dz * static_cast<float>(c)) > above);
+  for (int c = 0; c < n; ++c)
+    count += (label[c] == id) & (h[c] - (z + dz * static_cast<float>(c)) > above);
   return count;
 }
 }  // namespace
@@ -150,8 +158,10 @@ bool PlanarSegmentation::isSeed(int rows, int cols, int r, int c, bool relaxed) 
   if (r == 0 || c == 0 || r + 1 >= rows || c + 1 >= cols) return false;
   const std::uint8_t* f = flags_.data();
   const std::size_t i = static_cast<std::size_t>(r) * cols + c;
-  const std::uint8_t right = relaxed ? kGrowRight : kSeedRight, down = relaxed ? kGrowDown : kSeedDown;
-  return (f[i] & kEligible) && (f[i] & right) && (f[i - 1] & right) && (f[i] & down) && (f[i - cols] & down);
+  const std::uint8_t right = relaxed ? kGrowRight : kSeedRight,
+                     down = relaxed ? kGrowDown : kSeedDown;
+  return (f[i] & kEligible) && (f[i] & right) && (f[i - 1] & right) && (f[i] & down) &&
+         (f[i - cols] & down);
 }
 
 void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, bool planar,
@@ -161,7 +171,8 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
   // The plane-fit sums, in one tight pass over the segment's cells (kept out of the
   // breadth-first search, where they would not stay in registers).
   PlaneSums s;
-  s.accumulate(rc_.data(), out.cells.data() + seg.first_cell, grid.data().data(), seg.cell_count, res);
+  s.accumulate(rc_.data(), out.cells.data() + seg.first_cell, grid.data().data(), seg.cell_count,
+               res);
   seg.area = seg.cell_count * res * res;
   seg.centroid = Eigen::Vector3f(static_cast<float>(s.x / s.n) + g.origin().x(),
                                  static_cast<float>(s.y / s.n) + g.origin().y(),
@@ -183,8 +194,9 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
       const double norm = std::sqrt(1.0 + abc[0] * abc[0] + abc[1] * abc[1]);
       seg.deviation = static_cast<float>(std::sqrt(rss / s.n) / norm);
       const double c0 = abc[2] - abc[0] * g.origin().x() - abc[1] * g.origin().y();
-      seg.plane = Eigen::Vector4f(static_cast<float>(-abc[0] / norm), static_cast<float>(-abc[1] / norm),
-                                  static_cast<float>(1.0 / norm), static_cast<float>(-c0 / norm));
+      seg.plane =
+          Eigen::Vector4f(static_cast<float>(-abc[0] / norm), static_cast<float>(-abc[1] / norm),
+                          static_cast<float>(1.0 / norm), static_cast<float>(-c0 / norm));
     }
   }
   if (planar && !(seg.deviation <= params_.max_deviation)) planar = false;
@@ -195,13 +207,14 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
   seg.cls = planar ? CellClass::Planar : CellClass::NonPlanar;
 }
 
-bool PlanarSegmentation::isRaisedPlateau(const HeightGrid& grid, const Segment& seg, const SegmentationResult& out,
-                                         bool unknown_falls) const {
+bool PlanarSegmentation::isRaisedPlateau(const HeightGrid& grid, const Segment& seg,
+                                         const SegmentationResult& out, bool unknown_falls) const {
   // rc_[0, cell_count) holds the segment's cells (packed) while it is being finished.
   const int rows = grid.rows(), cols = grid.cols();
   const float* h = grid.data().data();
   const std::uint32_t* label = out.labels.data().data();
-  const int reach = std::max(1, static_cast<int>(std::lround(params_.plateau_reach / grid.geometry().resolution())));
+  const int reach = std::max(
+      1, static_cast<int>(std::lround(params_.plateau_reach / grid.geometry().resolution())));
   const float below = seg.centroid.z() - params_.plateau_step;
   int sides = 0, falling = 0;
   for (std::uint32_t k = 0; k < seg.cell_count; ++k) {
@@ -253,7 +266,9 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
     // The host plane's height over cell (r, c): z0 + zr r + zc c (n.p + d = 0 solved for z).
     const Eigen::Vector4f pl = host.plane;
     const float res = g.resolution();
-    const float z0 = -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) / pl[2];
+    const float z0 =
+        -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) /
+        pl[2];
     const float zc = -pl[0] * res / pl[2], zr = -pl[1] * res / pl[2];
     raised_.clear();
     const int c0 = host.min_cell.col, c1 = host.max_cell.col;
@@ -261,7 +276,9 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
       const std::size_t row = static_cast<std::size_t>(r) * cols;
       const float zrow = z0 + zr * r;
       // A vectorized pass first (most rows hold no raised cell), then the cells.
-      if (raisedInRow(h + row + c0, label + row + c0, host.id, zrow + zc * c0, zc, above, c1 - c0 + 1) == 0) continue;
+      if (raisedInRow(h + row + c0, label + row + c0, host.id, zrow + zc * c0, zc, above,
+                      c1 - c0 + 1) == 0)
+        continue;
       for (int c = c0; c <= c1; ++c)
         if (label[row + c] == host.id && h[row + c] - (zrow + zc * c) > above)
           raised_.push_back(static_cast<std::uint32_t>(row + c));
@@ -271,8 +288,8 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
   }
 }
 
-void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_index, const Eigen::Vector3f& plane,
-                                   SegmentationResult& out) {
+void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_index,
+                                   const Eigen::Vector3f& plane, SegmentationResult& out) {
   constexpr std::uint32_t kRejected = 0xfffffff0u;  // a raised component that stays in the host
   const int rows = grid.rows(), cols = grid.cols();
   const float* h = grid.data().data();
@@ -311,13 +328,15 @@ void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_inde
       for (std::size_t q = begin; q < parts_.size(); ++q) {
         const std::uint32_t i = parts_[q];
         sum += h[i];
-        rise += h[i] - (plane[0] + plane[1] * static_cast<float>(i / cols) + plane[2] * static_cast<float>(i % cols));
+        rise += h[i] - (plane[0] + plane[1] * static_cast<float>(i / cols) +
+                        plane[2] * static_cast<float>(i % cols));
       }
       part.centroid.z() = static_cast<float>(sum / part.cell_count);
       // A step stands a whole plateau_step out of the plane, not only its noisiest cells.
       // Unknown cells do not count in the rim here: next to a camera's shadows and beyond
       // its range, a patch of far floor that noise lifts would otherwise qualify.
-      keep = rise >= params_.plateau_step * part.cell_count && isRaisedPlateau(grid, part, out, false);
+      keep =
+          rise >= params_.plateau_step * part.cell_count && isRaisedPlateau(grid, part, out, false);
     }
     if (!keep) {
       for (std::size_t q = begin; q < parts_.size(); ++q) label[parts_[q]] = kRejected;
@@ -352,8 +371,7 @@ void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_inde
 }
 
 void PlanarSegmentation::packCells(const std::uint32_t* cells, std::uint32_t count, int cols) {
-  for (std::uint32_t k = 0; k < count; ++k)
-    rc_[k] = (cells[k] / cols) << 16 | (cells[k] % cols);
+  for (std::uint32_t k = 0; k < count; ++k) rc_[k] = (cells[k] / cols) << 16 | (cells[k] % cols);
 }
 
 void PlanarSegmentation::growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out) {
@@ -427,7 +445,8 @@ void PlanarSegmentation::growNonPlanar(const HeightGrid& grid, int seed, Segment
     label[i] = seg.id;
     // Plain stores into storage sized for the whole grid: no capacity checks per cell.
     cells[cursor_] = i;
-    queued[cursor_ - seg.first_cell] = static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
+    queued[cursor_ - seg.first_cell] =
+        static_cast<std::uint32_t>(r) << 16 | static_cast<std::uint32_t>(c) | mark;
     ++cursor_;
   };
   take(static_cast<std::uint32_t>(seed), seed / cols, seed % cols);
@@ -438,7 +457,8 @@ void PlanarSegmentation::growNonPlanar(const HeightGrid& grid, int seed, Segment
     if (c > 0 && label[i - 1] == 0 && std::isfinite(h[i - 1])) take(i - 1, r, c - 1);
     if (c + 1 < cols && label[i + 1] == 0 && std::isfinite(h[i + 1])) take(i + 1, r, c + 1);
     if (r > 0 && label[i - cols] == 0 && std::isfinite(h[i - cols])) take(i - cols, r - 1, c);
-    if (r + 1 < rows && label[i + cols] == 0 && std::isfinite(h[i + cols])) take(i + cols, r + 1, c);
+    if (r + 1 < rows && label[i + cols] == 0 && std::isfinite(h[i + cols]))
+      take(i + cols, r + 1, c);
   }
   seg.cell_count = static_cast<std::uint32_t>(cursor_ - seg.first_cell);
   finishSegment(grid, seg, false, out);

@@ -42,15 +42,16 @@ PixelBox pixelBox(const Primitive& p, const Eigen::Isometry3f& T_camera_map,
     const float u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
     u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
-  auto clampTo = [](float x, int n) { return static_cast<int>(std::clamp(x, -1.f, static_cast<float>(n))); };
+  auto clampTo = [](float x, int n) {
+    return static_cast<int>(std::clamp(x, -1.f, static_cast<float>(n)));
+  };
   return {clampTo(std::floor(u0) - 1, k.width), clampTo(std::ceil(u1) + 1, k.width),
           clampTo(std::floor(v0) - 1, k.height), clampTo(std::ceil(v1) + 1, k.height)};
 }
 }  // namespace
 
 void DepthCamera::render(const Scene& scene, const Eigen::Isometry3f& T_map_camera,
-                         pcl::PointCloud<pcl::PointXYZ>& cloud,
-                         std::vector<int>* hit_ids) const {
+                         pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<int>* hit_ids) const {
   const CameraIntrinsics& k = intrinsics_;
   cloud.resize(static_cast<std::size_t>(k.width), static_cast<std::size_t>(k.height));
   cloud.is_dense = false;

@@ -13,7 +13,8 @@ bool footprintContains(const Primitive& o, const Eigen::Vector2f& p) {
     case Primitive::Shape::Cylinder: return d.norm() <= o.size.x();
     case Primitive::Shape::Box: {
       const float c = std::cos(o.yaw), s = std::sin(o.yaw);
-      return std::abs(c * d.x() + s * d.y()) <= 0.5f * o.size.x() && std::abs(-s * d.x() + c * d.y()) <= 0.5f * o.size.y();
+      return std::abs(c * d.x() + s * d.y()) <= 0.5f * o.size.x() &&
+             std::abs(-s * d.x() + c * d.y()) <= 0.5f * o.size.y();
     }
     default: return false;  // ramps are terrain
   }
@@ -25,14 +26,16 @@ namespace {
 // most this far apart, its edges included.
 constexpr float kSoleSpacing = 0.02f;  // m
 
-std::vector<Eigen::Vector2f> footPoints(const Eigen::Vector2f& c, float yaw, float length, float width) {
+std::vector<Eigen::Vector2f> footPoints(const Eigen::Vector2f& c, float yaw, float length,
+                                        float width) {
   std::vector<Eigen::Vector2f> pts;
   const Eigen::Vector2f ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
   const int nl = static_cast<int>(std::ceil(length / kSoleSpacing));
   const int nw = static_cast<int>(std::ceil(width / kSoleSpacing));
   for (int i = 0; i <= nl; ++i)
     for (int j = 0; j <= nw; ++j)
-      pts.push_back(c + (length * (static_cast<float>(i) / nl - 0.5f)) * ax + (width * (static_cast<float>(j) / nw - 0.5f)) * ay);
+      pts.push_back(c + (length * (static_cast<float>(i) / nl - 0.5f)) * ax +
+                    (width * (static_cast<float>(j) / nw - 0.5f)) * ay);
   return pts;
 }
 
@@ -55,26 +58,26 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
     return s;
   };
   const auto name = [&](const Scene& now, std::size_t i) {
-    return std::string(now.objects[i].motion.type == Motion::Type::Static ? "static" : "moving") + " object " +
-           std::to_string(i);
+    return std::string(now.objects[i].motion.type == Motion::Type::Static ? "static" : "moving") +
+           " object " + std::to_string(i);
   };
   for (std::size_t k = 2; k < steps.size(); ++k) {
     const Footstep& to = steps[k];
     const Footstep& from = steps[k - 2];
     // The landing, and the foot standing until the other foot has swung (the next step).
     for (double t = to.time; t <= to.time + robot.step_duration + 1e-9; t += 0.05) {
-    const Scene at = objectAt(t);
-    for (const auto& p : footPoints({to.x, to.y}, to.yaw, robot.foot_length, robot.foot_width))
-      for (std::size_t i = 0; i < at.objects.size(); ++i) {
-        const Primitive& o = at.objects[i];
-        if (!footprintContains(o, p)) continue;
-        const bool moving = o.motion.type != Motion::Type::Static;
-        const float top = o.position.z() + o.halfHeight();
-        if (moving || std::abs(top - to.z) > 0.03f) {
-          result = {true, static_cast<int>(k), t, "foothold on " + name(at, i)};
-          return result;
+      const Scene at = objectAt(t);
+      for (const auto& p : footPoints({to.x, to.y}, to.yaw, robot.foot_length, robot.foot_width))
+        for (std::size_t i = 0; i < at.objects.size(); ++i) {
+          const Primitive& o = at.objects[i];
+          if (!footprintContains(o, p)) continue;
+          const bool moving = o.motion.type != Motion::Type::Static;
+          const float top = o.position.z() + o.halfHeight();
+          if (moving || std::abs(top - to.z) > 0.03f) {
+            result = {true, static_cast<int>(k), t, "foothold on " + name(at, i)};
+            return result;
+          }
         }
-      }
     }
     // The swing, during the step before the landing.
     const float clearance = std::max(from.z, to.z) + robot.max_step_height;
@@ -83,8 +86,10 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
       const float f = static_cast<float>(s) / samples;
       const double t = to.time - robot.step_duration + f * robot.step_duration;
       const Scene now = objectAt(t);
-      const Eigen::Vector2f c = Eigen::Vector2f(from.x, from.y) + f * Eigen::Vector2f(to.x - from.x, to.y - from.y);
-      const float yaw = from.yaw + f * std::atan2(std::sin(to.yaw - from.yaw), std::cos(to.yaw - from.yaw));
+      const Eigen::Vector2f c =
+          Eigen::Vector2f(from.x, from.y) + f * Eigen::Vector2f(to.x - from.x, to.y - from.y);
+      const float yaw =
+          from.yaw + f * std::atan2(std::sin(to.yaw - from.yaw), std::cos(to.yaw - from.yaw));
       for (const auto& p : footPoints(c, yaw, robot.foot_length, robot.foot_width))
         for (std::size_t i = 0; i < now.objects.size(); ++i) {
           const Primitive& o = now.objects[i];

@@ -73,8 +73,8 @@ Scenario oncomingScenario() {
   Scenario s = base("oncoming", "a ball rolls toward the robot; a flat box beside the path");
   auto& o = s.scene.objects;
   o.push_back(Primitive::box({1.8f, 0.45f, 0.05f}, {0.7f, 0.5f, 0.1f}));
-  o.push_back(moving(Primitive::sphere({4.2f, 0.0f, 0.15f}, 0.15f),
-                     Motion::rolling({-0.6f, 0.f}, 0.002f)));
+  o.push_back(
+      moving(Primitive::sphere({4.2f, 0.0f, 0.15f}, 0.15f), Motion::rolling({-0.6f, 0.f}, 0.002f)));
   s.duration = 6.0;
   return s;
 }
@@ -98,7 +98,8 @@ Scenario crossingScenario() {
 namespace {
 // Radius of a primitive's footprint (its bounding circle on the floor).
 float footprintRadius(const Primitive& p) {
-  if (p.shape == Primitive::Shape::Sphere || p.shape == Primitive::Shape::Cylinder) return p.size.x();
+  if (p.shape == Primitive::Shape::Sphere || p.shape == Primitive::Shape::Cylinder)
+    return p.size.x();
   return 0.5f * std::hypot(p.size.x(), p.size.y());
 }
 
@@ -145,7 +146,8 @@ Scenario randomScenario(std::uint32_t seed) {
                    Motion::sliding(u(0.5f, 2.f) * dir, u(0.2f, 0.6f)));
       } else if (kind == 2) {  // rolling ball
         const float r = u(0.08f, 0.2f);
-        p = moving(Primitive::sphere({xy.x(), xy.y(), r}, r), Motion::rolling(u(0.3f, 1.f) * dir, u(0.005f, 0.02f)));
+        p = moving(Primitive::sphere({xy.x(), xy.y(), r}, r),
+                   Motion::rolling(u(0.3f, 1.f) * dir, u(0.005f, 0.02f)));
       } else {  // static cylinder
         const float h = u(0.1f, 0.6f);
         p = Primitive::cylinder({xy.x(), xy.y(), 0.5f * h}, u(0.08f, 0.2f), h);
@@ -158,7 +160,9 @@ Scenario randomScenario(std::uint32_t seed) {
   return s;
 }
 
-std::vector<std::string> scenarioNames() { return {"fig5", "gap", "oncoming", "crossing", "random"}; }
+std::vector<std::string> scenarioNames() {
+  return {"fig5", "gap", "oncoming", "crossing", "random"};
+}
 
 Scenario scenarioByName(const std::string& name, std::uint32_t seed) {
   if (name == "fig5") return fig5Scenario();

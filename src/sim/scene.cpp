@@ -8,8 +8,8 @@ namespace predmap {
 namespace sim {
 
 namespace {
-Primitive make(Primitive::Shape shape, const Eigen::Vector3f& position,
-               const Eigen::Vector3f& size, float yaw) {
+Primitive make(Primitive::Shape shape, const Eigen::Vector3f& position, const Eigen::Vector3f& size,
+               float yaw) {
   Primitive p;
   p.shape = shape;
   p.position = position;
@@ -19,8 +19,7 @@ Primitive make(Primitive::Shape shape, const Eigen::Vector3f& position,
 }
 }  // namespace
 
-Primitive Primitive::box(const Eigen::Vector3f& position, const Eigen::Vector3f& size,
-                         float yaw) {
+Primitive Primitive::box(const Eigen::Vector3f& position, const Eigen::Vector3f& size, float yaw) {
   return make(Shape::Box, position, size, yaw);
 }
 Primitive Primitive::sphere(const Eigen::Vector3f& position, float radius) {
@@ -29,8 +28,7 @@ Primitive Primitive::sphere(const Eigen::Vector3f& position, float radius) {
 Primitive Primitive::cylinder(const Eigen::Vector3f& position, float radius, float height) {
   return make(Shape::Cylinder, position, Eigen::Vector3f(radius, radius, height), 0.f);
 }
-Primitive Primitive::ramp(const Eigen::Vector2f& centre, const Eigen::Vector3f& size,
-                          float yaw) {
+Primitive Primitive::ramp(const Eigen::Vector2f& centre, const Eigen::Vector3f& size, float yaw) {
   return make(Shape::Ramp, Eigen::Vector3f(centre.x(), centre.y(), 0.f), size, yaw);
 }
 
@@ -82,8 +80,8 @@ float firstRoot(float a, float b, float c, float t_min) {
 }
 
 // Clips the ray interval [t_near, t_far] by the half-space n.x <= d0 (in the solid's frame).
-bool clip(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& n,
-          float d0, float& t_near, float& t_far) {
+bool clip(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& n, float d0,
+          float& t_near, float& t_far) {
   const float denom = n.dot(d), dist = d0 - n.dot(o);
   if (denom == 0.f) return dist >= 0.f;
   const float t = dist / denom;
@@ -95,8 +93,8 @@ bool clip(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vecto
 }
 
 // First hit of a ray with a convex solid given as half-spaces n.x <= d0.
-float intersectConvex(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
-                      const Eigen::Vector3f* n, const float* d0, int planes, float t_min) {
+float intersectConvex(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f* n,
+                      const float* d0, int planes, float t_min) {
   float t_near = -std::numeric_limits<float>::infinity();
   float t_far = std::numeric_limits<float>::infinity();
   for (int k = 0; k < planes; ++k)
@@ -105,8 +103,8 @@ float intersectConvex(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
   return t_far > t_min ? t_far : -1.f;
 }
 
-float intersectBox(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
-                   const Eigen::Vector3f& h, float t_min) {
+float intersectBox(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& h,
+                   float t_min) {
   const Eigen::Vector3f n[6] = {Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitX(),
                                 Eigen::Vector3f::UnitY(), -Eigen::Vector3f::UnitY(),
                                 Eigen::Vector3f::UnitZ(), -Eigen::Vector3f::UnitZ()};
@@ -115,8 +113,8 @@ float intersectBox(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
 }
 
 // The wedge in its own frame: |x| <= L/2, |y| <= W/2, z >= 0, z <= (x + L/2) * H / L.
-float intersectRamp(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
-                    const Eigen::Vector3f& size, float t_min) {
+float intersectRamp(const Eigen::Vector3f& o, const Eigen::Vector3f& d, const Eigen::Vector3f& size,
+                    float t_min) {
   const float L = size.x(), W = size.y(), H = size.z();
   const Eigen::Vector3f n[5] = {Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitX(),
                                 Eigen::Vector3f::UnitY(), -Eigen::Vector3f::UnitY(),
@@ -155,15 +153,12 @@ float intersectCylinder(const Eigen::Vector3f& o, const Eigen::Vector3f& d, floa
 
 }  // namespace
 
-float Primitive::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
-                           float t_min) const {
+float Primitive::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min) const {
   const Eigen::Vector3f rel = o - position;
   switch (shape) {
     case Shape::Sphere:
-      return firstRoot(d.squaredNorm(), rel.dot(d), rel.squaredNorm() - size.x() * size.x(),
-                       t_min);
-    case Shape::Cylinder:
-      return intersectCylinder(rel, d, size.x(), 0.5f * size.z(), t_min);
+      return firstRoot(d.squaredNorm(), rel.dot(d), rel.squaredNorm() - size.x() * size.x(), t_min);
+    case Shape::Cylinder: return intersectCylinder(rel, d, size.x(), 0.5f * size.z(), t_min);
     case Shape::Box:
     case Shape::Ramp: {
       // Into the solid's frame: rotate by -yaw about z.
@@ -177,8 +172,8 @@ float Primitive::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d,
   return -1.f;
 }
 
-int Scene::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min,
-                     float t_max, float& t) const {
+int Scene::intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, float t_max,
+                     float& t) const {
   int id = -1;
   t = t_max;
   if (floor && d.z() < 0.f) {

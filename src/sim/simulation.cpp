@@ -22,7 +22,8 @@ void Simulation::stepBody(const Primitive& object, Body& b, float dt) const {
   const float cos_t = 1.f / std::sqrt(1.f + tan_t * tan_t);
   const float sin_t = tan_t * cos_t;
   const float k = m.type == Motion::Type::Rolling ? 5.f / 7.f : 1.f;
-  const Eigen::Vector2f downhill = tan_t > 0.f ? Eigen::Vector2f(-grad / tan_t) : Eigen::Vector2f::Zero();
+  const Eigen::Vector2f downhill =
+      tan_t > 0.f ? Eigen::Vector2f(-grad / tan_t) : Eigen::Vector2f::Zero();
   const Eigen::Vector2f a_gravity = (k * kGravity * sin_t * cos_t) * downhill;
   const float friction = m.friction * kGravity * cos_t * cos_t;
   const float speed = b.v.norm();

@@ -8,7 +8,8 @@ namespace predmap {
 
 void Assignment::solve(const Eigen::MatrixXd& cost, double lambda, AssignmentResult& out) {
   if (!(lambda >= 0.0) || !std::isfinite(lambda))
-    detail::throwInvalid("Assignment::solve", "non_assignment_cost", lambda, "must be finite and >= 0");
+    detail::throwInvalid("Assignment::solve", "non_assignment_cost", lambda,
+                         "must be finite and >= 0");
   if (!cost.allFinite()) throw Error("Assignment::solve: the cost matrix has non-finite entries");
   const int rows = static_cast<int>(cost.rows()), cols = static_cast<int>(cost.cols());
   out.row_to_col.assign(rows, -1);
@@ -44,12 +45,13 @@ void Assignment::solve(const Eigen::MatrixXd& cost, double lambda, AssignmentRes
 
 // Shortest augmenting paths with potentials (the Hungarian algorithm in the form of
 // Jonker-Volgenant), for n <= m: every row gets a column.
-void Assignment::solveRectangular(const Eigen::MatrixXd& a, bool transposed, AssignmentResult& out) {
+void Assignment::solveRectangular(const Eigen::MatrixXd& a, bool transposed,
+                                  AssignmentResult& out) {
   const int n = static_cast<int>(a.rows()), m = static_cast<int>(a.cols());
   const double inf = std::numeric_limits<double>::infinity();
   u_.assign(n + 1, 0.0);
   v_.assign(m + 1, 0.0);
-  p_.assign(m + 1, 0);    // p_[j]: row (1-based) assigned to column j; column 0 is virtual
+  p_.assign(m + 1, 0);  // p_[j]: row (1-based) assigned to column j; column 0 is virtual
   way_.assign(m + 1, 0);
   for (int i = 1; i <= n; ++i) {
     p_[0] = i;

@@ -16,7 +16,9 @@ Eigen::Vector2f MotionModel::predict(double t) const {
     case Kind::None:
     case Kind::Static: return origin;
     case Kind::Linear:
-    case Kind::Parabolic: return origin + direction * static_cast<float>(half_acceleration * tau * tau + initial_speed * tau);
+    case Kind::Parabolic:
+      return origin +
+             direction * static_cast<float>(half_acceleration * tau * tau + initial_speed * tau);
   }
   return origin;
 }
@@ -30,7 +32,8 @@ Eigen::Vector2f MotionModel::velocity(double t) const {
 float MotionModel::uncertainty(double t) const {
   if (kind == Kind::None) return std::numeric_limits<float>::infinity();
   const double fixed = rms_across * rms_across + view_sigma * view_sigma;
-  if (kind == Kind::Static) return static_cast<float>(uncertainty_sigmas * std::sqrt(rms_along * rms_along + fixed));
+  if (kind == Kind::Static)
+    return static_cast<float>(uncertainty_sigmas * std::sqrt(rms_along * rms_along + fixed));
   const double tau = std::min(t - t_ref, stop_tau);
   const Eigen::Vector3d x = kind == Kind::Parabolic ? Eigen::Vector3d(tau * tau, tau, 1.0)
                                                     : Eigen::Vector3d(tau, 1.0, 0.0);
@@ -39,21 +42,25 @@ float MotionModel::uncertainty(double t) const {
 }
 
 void MotionPredictor::setParameters(const Parameters& p) {
-  if (p.min_frames < 2) detail::throwInvalid("MotionPredictor", "min_frames", p.min_frames, "must be >= 2");
+  if (p.min_frames < 2)
+    detail::throwInvalid("MotionPredictor", "min_frames", p.min_frames, "must be >= 2");
   if (!(p.static_distance >= 0.f) || !std::isfinite(p.static_distance))
     detail::throwInvalid("MotionPredictor", "static_distance", p.static_distance, "must be >= 0");
   if (!(p.linear_f_threshold >= 0.f) || !std::isfinite(p.linear_f_threshold))
-    detail::throwInvalid("MotionPredictor", "linear_f_threshold", p.linear_f_threshold, "must be >= 0");
+    detail::throwInvalid("MotionPredictor", "linear_f_threshold", p.linear_f_threshold,
+                         "must be >= 0");
   if (!(p.linear_tolerance >= 0.f) || !std::isfinite(p.linear_tolerance))
     detail::throwInvalid("MotionPredictor", "linear_tolerance", p.linear_tolerance, "must be >= 0");
   if (!(p.uncertainty_sigmas > 0.f) || !std::isfinite(p.uncertainty_sigmas))
-    detail::throwInvalid("MotionPredictor", "uncertainty_sigmas", p.uncertainty_sigmas, "must be > 0");
+    detail::throwInvalid("MotionPredictor", "uncertainty_sigmas", p.uncertainty_sigmas,
+                         "must be > 0");
   if (!(p.window > 0.0) || !std::isfinite(p.window))
     detail::throwInvalid("MotionPredictor", "window", p.window, "must be finite and > 0");
   if (!(p.recency > 0.0) || !std::isfinite(p.recency))
     detail::throwInvalid("MotionPredictor", "recency", p.recency, "must be finite and > 0");
   if (!(p.change_ratio >= 1.f) || !std::isfinite(p.change_ratio))
-    detail::throwInvalid("MotionPredictor", "change_ratio", p.change_ratio, "must be finite and >= 1");
+    detail::throwInvalid("MotionPredictor", "change_ratio", p.change_ratio,
+                         "must be finite and >= 1");
   if (!(p.noise_floor > 0.f) || !std::isfinite(p.noise_floor))
     detail::throwInvalid("MotionPredictor", "noise_floor", p.noise_floor, "must be finite and > 0");
   for (const auto& [name, value, positive] :
@@ -63,7 +70,8 @@ void MotionPredictor::setParameters(const Parameters& p) {
         {"rolling_sigma", p.rolling_sigma, true},
         {"shape_odds", p.shape_odds, true}})
     if (!std::isfinite(value) || !(positive ? value > 0.f : value >= 0.f))
-      detail::throwInvalid("MotionPredictor", name, value, positive ? "must be finite and > 0" : "must be finite and >= 0");
+      detail::throwInvalid("MotionPredictor", name, value,
+                           positive ? "must be finite and > 0" : "must be finite and >= 0");
   params_ = p;
 }
 
@@ -93,7 +101,8 @@ void checkHistory(const TrackHistory& h) {
 template <int P>
 Eigen::Matrix<double, P, 1> newtonLeastSquares(const Eigen::Matrix<double, P, P>& H,
                                                const Eigen::Matrix<double, P, 1>& b, double ss,
-                                               Eigen::Matrix<double, P, P>& inv_normal, double& rss) {
+                                               Eigen::Matrix<double, P, P>& inv_normal,
+                                               double& rss) {
   const Eigen::LDLT<Eigen::Matrix<double, P, P>> ldlt(H);
   inv_normal = ldlt.solve(Eigen::Matrix<double, P, P>::Identity());
   Eigen::Matrix<double, P, 1> theta = Eigen::Matrix<double, P, 1>::Zero();
@@ -117,7 +126,8 @@ void MotionPredictor::fitParabolic(const TrackHistory& history, MotionModel& mod
   fitImpl(history, model, MotionClass::Free, false);
 }
 
-void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, MotionClass cls, bool allow_linear) const {
+void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, MotionClass cls,
+                              bool allow_linear) const {
   checkHistory(h);
   m = MotionModel();
   m.uncertainty_sigmas = params_.uncertainty_sigmas;
@@ -152,7 +162,8 @@ bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) c
     m.kind = MotionModel::Kind::Static;
     m.origin = mean.cast<float>();
     // Never below the noise floor: the centroid of a grid's cells is never exact.
-    m.rms_along = std::max(double(params_.noise_floor), std::sqrt(std::max(0.0, eig.eigenvalues()[1])));
+    m.rms_along =
+        std::max(double(params_.noise_floor), std::sqrt(std::max(0.0, eig.eigenvalues()[1])));
     m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
     m.since = h[w0].stamp;
     m.frames = count;
@@ -166,7 +177,8 @@ bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) c
   for (int k = n - recent; k < n; ++k) rmean += h[k].position.cast<double>();
   rmean /= recent;
   double rspread = 0.0;
-  for (int k = n - recent; k < n; ++k) rspread = std::max(rspread, (h[k].position.cast<double>() - rmean).norm());
+  for (int k = n - recent; k < n; ++k)
+    rspread = std::max(rspread, (h[k].position.cast<double>() - rmean).norm());
   const double window = h.back().stamp - h[w0].stamp;
   const double rwindow = h.back().stamp - h[n - recent].stamp;
   if (rspread > params_.static_distance * rwindow / window) return false;
@@ -246,7 +258,8 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   }
   const Eigen::Vector2d offset = first_moment / wsum;
   const Eigen::Vector2d mean = p_ref + offset;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(second_moment / wsum - offset * offset.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(second_moment / wsum -
+                                                           offset * offset.transpose());
   // Principal axis (total least squares), oriented from the first sample to the last.
   Eigen::Vector2d dir = eig.eigenvectors().col(1);
   if ((h.back().position - h[first].position).cast<double>().dot(dir) < 0.0) dir = -dir;
@@ -279,9 +292,10 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   // falls back to the line below.)
   if (cls != MotionClass::Free && par.allFinite() && std::isfinite(noise3 * inv3(0, 0))) {
     noise3 = std::max(noise3, double(params_.noise_floor) * params_.noise_floor);
-    passivePrior(H3, b3, ss, noise3,
-                 cls == MotionClass::Sliding ? MotionModel::Physics::Sliding : MotionModel::Physics::Rolling, par,
-                 inv3, rss3, m);
+    passivePrior(
+        H3, b3, ss, noise3,
+        cls == MotionClass::Sliding ? MotionModel::Physics::Sliding : MotionModel::Physics::Rolling,
+        par, inv3, rss3, m);
   }
 
   // The line, unless the curvature explains significantly more than the noise: an F test
@@ -290,9 +304,11 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   // A passive object's parabola carries its prior and is kept.
   const double gain = std::max(0.0, rss2 - rss3);
   const bool no_gain = gain <= count * double(params_.linear_tolerance) * params_.linear_tolerance;
-  const double f = count > 3 && rss3 > 0.0 ? gain / (rss3 / (count - 3)) : std::numeric_limits<double>::infinity();
-  const bool linear = !par.allFinite() || (allow_linear && m.physics == MotionModel::Physics::None &&
-                                           (no_gain || f <= params_.linear_f_threshold));
+  const double f = count > 3 && rss3 > 0.0 ? gain / (rss3 / (count - 3))
+                                           : std::numeric_limits<double>::infinity();
+  const bool linear =
+      !par.allFinite() || (allow_linear && m.physics == MotionModel::Physics::None &&
+                           (no_gain || f <= params_.linear_f_threshold));
   double C = 0.0;
   if (linear) {
     m.physics = MotionModel::Physics::None;
@@ -313,17 +329,20 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
     m.inv_normal = inv3;
     // Decelerating (acceleration against the velocity): rest at the turning point. A
     // turning point already in the past means the object stopped: it rests from now.
-    if (m.half_acceleration * m.initial_speed < 0.0) m.stop_tau = std::max(0.0, -m.initial_speed / (2.0 * m.half_acceleration));
-    else if (m.initial_speed < 0.0 && m.half_acceleration <= 0.0) m.stop_tau = 0.0;  // moving backwards along the fit: at rest
+    if (m.half_acceleration * m.initial_speed < 0.0)
+      m.stop_tau = std::max(0.0, -m.initial_speed / (2.0 * m.half_acceleration));
+    else if (m.initial_speed < 0.0 && m.half_acceleration <= 0.0)
+      m.stop_tau = 0.0;  // moving backwards along the fit: at rest
   }
-  if (m.kind == MotionModel::Kind::Linear && m.initial_speed < 0.0) m.initial_speed = 0.0;  // oriented along the motion
+  if (m.kind == MotionModel::Kind::Linear && m.initial_speed < 0.0)
+    m.initial_speed = 0.0;  // oriented along the motion
   m.direction = dir.cast<float>();
   m.origin = (mean + dir * C).cast<float>();
 }
 
-void MotionPredictor::passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss, double noise,
-                                   MotionModel::Physics guess, Eigen::Vector3d& par, Eigen::Matrix3d& inv3,
-                                   double& rss3, MotionModel& m) const {
+void MotionPredictor::passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss,
+                                   double noise, MotionModel::Physics guess, Eigen::Vector3d& par,
+                                   Eigen::Matrix3d& inv3, double& rss3, MotionModel& m) const {
   // The data's quadratic term A (s = A tau^2 + ...) is Gaussian about the truth with
   // variance noise (X^T X)^-1_00; under a prior N(mu, s^2) it is N(mu, v + s^2) (the
   // other terms have flat priors, the same under both hypotheses). The more probable prior
@@ -335,9 +354,10 @@ void MotionPredictor::passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vecto
     double mu, sigma;
   };
   // A = -deceleration / 2 along the motion.
-  const Prior priors[2] = {
-      {MotionModel::Physics::Sliding, -0.5 * params_.sliding_deceleration, 0.5 * params_.sliding_sigma},
-      {MotionModel::Physics::Rolling, -0.5 * params_.rolling_deceleration, 0.5 * params_.rolling_sigma}};
+  const Prior priors[2] = {{MotionModel::Physics::Sliding, -0.5 * params_.sliding_deceleration,
+                            0.5 * params_.sliding_sigma},
+                           {MotionModel::Physics::Rolling, -0.5 * params_.rolling_deceleration,
+                            0.5 * params_.rolling_sigma}};
   const Prior* best = &priors[guess == MotionModel::Physics::Rolling ? 1 : 0];
   double best_ll = -std::numeric_limits<double>::infinity();
   for (const Prior& p : priors) {

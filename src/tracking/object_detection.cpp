@@ -12,12 +12,16 @@ void ObjectDetection::setParameters(const Parameters& p) {
   if (!(p.min_area >= 0.f) || !std::isfinite(p.min_area))
     detail::throwInvalid("ObjectDetection", "min_area", p.min_area, "must be >= 0");
   if (!(p.max_area >= p.min_area) || !std::isfinite(p.max_area))
-    detail::throwInvalid("ObjectDetection", "max_area", p.max_area, "must be finite and >= min_area");
-  if (!std::isfinite(p.min_rise)) detail::throwInvalid("ObjectDetection", "min_rise", p.min_rise, "must be finite");
+    detail::throwInvalid("ObjectDetection", "max_area", p.max_area,
+                         "must be finite and >= min_area");
+  if (!std::isfinite(p.min_rise))
+    detail::throwInvalid("ObjectDetection", "min_rise", p.min_rise, "must be finite");
   if (!(p.split_height >= 0.f) || !std::isfinite(p.split_height))
-    detail::throwInvalid("ObjectDetection", "split_height", p.split_height, "must be finite and >= 0");
+    detail::throwInvalid("ObjectDetection", "split_height", p.split_height,
+                         "must be finite and >= 0");
   if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
-    detail::throwInvalid("ObjectDetection", "flat_top_tolerance", p.flat_top_tolerance, "must be finite and >= 0");
+    detail::throwInvalid("ObjectDetection", "flat_top_tolerance", p.flat_top_tolerance,
+                         "must be finite and >= 0");
   params_ = p;
 }
 
@@ -46,7 +50,9 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   const Segment* support = seg.largestPlanar();
   // The support's height under a point: n.p + d = 0 solved for z.
   Eigen::Vector3f base(0.f, 0.f, 0.f);  // z = base.x x + base.y y + base.z
-  if (support) base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) / support->plane[2];
+  if (support)
+    base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) /
+           support->plane[2];
   mergeTouchingSegments(seg, support);
   markCandidates(grid, seg, base);
   connectRaisedCells(g);
@@ -138,7 +144,8 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
 void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const Segment* support) {
   const GridGeometry& g = seg.labels.geometry();
   auto candidate = [&](std::uint32_t id) {
-    return id != 0 && (!support || id != support->id) && seg.segments[id - 1].area < params_.max_area;
+    return id != 0 && (!support || id != support->id) &&
+           seg.segments[id - 1].area < params_.max_area;
   };
   const std::size_t n = seg.segments.size() + 1;
   for (auto* v : {&seg_parent_, &group_cells_, &principal_}) reserveFor(*v, n);
@@ -148,17 +155,20 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
   // Only the candidates' own cells are visited (not the whole grid): looking right and
   // down from every candidate cell finds every pair of touching candidates.
   const std::uint32_t* l = seg.labels.data().data();
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()), rows = static_cast<std::uint32_t>(g.rows());
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
+                      rows = static_cast<std::uint32_t>(g.rows());
   for (const Segment& s : seg.segments) {
     if (!candidate(s.id)) continue;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
       const std::uint32_t i = *it, c = i % cols, r = i / cols;
       for (const std::uint32_t b : {c + 1 < cols ? l[i + 1] : 0u, r + 1 < rows ? l[i + cols] : 0u})
-        if (b != s.id && candidate(b)) seg_parent_[findRoot(seg_parent_, s.id)] = findRoot(seg_parent_, b);
+        if (b != s.id && candidate(b))
+          seg_parent_[findRoot(seg_parent_, s.id)] = findRoot(seg_parent_, b);
     }
   }
   for (const Segment& s : seg.segments)
-    if (candidate(s.id)) group_cells_[findRoot(seg_parent_, s.id)] += static_cast<std::uint32_t>(s.cell_count);
+    if (candidate(s.id))
+      group_cells_[findRoot(seg_parent_, s.id)] += static_cast<std::uint32_t>(s.cell_count);
 }
 
 void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
@@ -167,19 +177,22 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   if (slot_.size() != g.size()) slot_.assign(g.size(), kNone);
   const float connect = 0.5f * params_.min_rise;
   const float cell_area = g.resolution() * g.resolution();
-  const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res, y0 = g.origin().y() + 0.5f * res;
+  const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
+              y0 = g.origin().y() + 0.5f * res;
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols());
   const float* h = grid.data().data();
   // Touching candidate segments larger together than max_area are floor or wall (a
   // striped far floor, a wall's fringe), not objects: none of their cells is a candidate.
   auto kept = [&](const Segment& s) {
-    return seg_parent_[s.id] != kNone && group_cells_[findRoot(seg_parent_, s.id)] * cell_area <= params_.max_area;
+    return seg_parent_[s.id] != kNone &&
+           group_cells_[findRoot(seg_parent_, s.id)] * cell_area <= params_.max_area;
   };
   std::size_t count = 0;
   for (const Segment& s : seg.segments) count += kept(s) ? s.cell_count : 0;
   // Sized first and written field by field: push_back of a braced Candidate built it on
   // the stack in pieces and read it back whole, a store-forwarding stall per cell.
-  for (auto* v : {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
+  for (auto* v :
+       {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
     reserveFor(*v, count + 1);
   reserveFor(cand_, count);
   reserveFor(part_top_, count);
@@ -205,7 +218,8 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
 }
 
 void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()), rows = static_cast<std::uint32_t>(g.rows());
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
+                      rows = static_cast<std::uint32_t>(g.rows());
   const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
   // Raised cells connect to raised 4-neighbours (looking right and down from each finds
   // every pair). A root is the smallest index of its tree (the later root goes under the
@@ -219,8 +233,10 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
                                   ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone}) {
       if (j == kNone || !cand_[j].raised) continue;
       const std::uint32_t b = findRoot(parent_, j);
-      if (a < b) parent_[b] = a;
-      else if (b < a) parent_[a] = b, a = b;
+      if (a < b)
+        parent_[b] = a;
+      else if (b < a)
+        parent_[a] = b, a = b;
     }
   }
   queue_.clear();
@@ -254,9 +270,10 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
     }
     ++run_cells;
     run_top = std::max(run_top, ck.above);
-    for (const std::uint32_t j : {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
-                                  ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
-                                  ck.r > 0 ? slot_[ck.cell - cols] : kNone})
+    for (const std::uint32_t j :
+         {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
+          ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
+          ck.r > 0 ? slot_[ck.cell - cols] : kNone})
       if (j != kNone && parent_[j] == kNone) {  // only low cells are still unplaced
         parent_[j] = root;
         queue_.push_back(j);

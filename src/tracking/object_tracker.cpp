@@ -11,31 +11,42 @@
 
 namespace predmap {
 
-ObjectTracker::ObjectTracker(const Parameters& p, const MotionPredictor::Parameters& m) : predictor_(m) {
+ObjectTracker::ObjectTracker(const Parameters& p, const MotionPredictor::Parameters& m)
+    : predictor_(m) {
   setParameters(p);
 }
 
 void ObjectTracker::setParameters(const Parameters& p) {
-  if (!(p.score_scale > 0.0) || !std::isfinite(p.score_scale)) detail::throwInvalid("ObjectTracker", "score_scale", p.score_scale, "must be > 0");
-  if (!(p.score_falloff > 0.0) || !std::isfinite(p.score_falloff)) detail::throwInvalid("ObjectTracker", "score_falloff", p.score_falloff, "must be > 0");
+  if (!(p.score_scale > 0.0) || !std::isfinite(p.score_scale))
+    detail::throwInvalid("ObjectTracker", "score_scale", p.score_scale, "must be > 0");
+  if (!(p.score_falloff > 0.0) || !std::isfinite(p.score_falloff))
+    detail::throwInvalid("ObjectTracker", "score_falloff", p.score_falloff, "must be > 0");
   if (!(p.min_score >= 0.0 && p.min_score < p.score_scale))
     detail::throwInvalid("ObjectTracker", "min_score", p.min_score, "must be in [0, a)");
-  if (p.full_rate_samples < 1) detail::throwInvalid("ObjectTracker", "full_rate_samples", p.full_rate_samples, "must be >= 1");
+  if (p.full_rate_samples < 1)
+    detail::throwInvalid("ObjectTracker", "full_rate_samples", p.full_rate_samples, "must be >= 1");
   if (!(p.history_seconds >= 0.0) || !std::isfinite(p.history_seconds))
-    detail::throwInvalid("ObjectTracker", "history_seconds", p.history_seconds, "must be finite and >= 0");
+    detail::throwInvalid("ObjectTracker", "history_seconds", p.history_seconds,
+                         "must be finite and >= 0");
   if (!(p.history_spacing > 0.0) || !std::isfinite(p.history_spacing))
-    detail::throwInvalid("ObjectTracker", "history_spacing", p.history_spacing, "must be finite and > 0");
+    detail::throwInvalid("ObjectTracker", "history_spacing", p.history_spacing,
+                         "must be finite and > 0");
   if (!std::isfinite(p.passive_max_height))
-    detail::throwInvalid("ObjectTracker", "passive_max_height", p.passive_max_height, "must be finite");
+    detail::throwInvalid("ObjectTracker", "passive_max_height", p.passive_max_height,
+                         "must be finite");
   if (!(p.flat_top_share >= 0.f && p.flat_top_share <= 1.f))
     detail::throwInvalid("ObjectTracker", "flat_top_share", p.flat_top_share, "must be in [0, 1]");
   if (!(p.view_bias_scale >= 0.f) || !std::isfinite(p.view_bias_scale))
-    detail::throwInvalid("ObjectTracker", "view_bias_scale", p.view_bias_scale, "must be finite and >= 0");
-  if (p.keep_unseen_frames < 0) detail::throwInvalid("ObjectTracker", "keep_unseen_frames", p.keep_unseen_frames, "must be >= 0");
+    detail::throwInvalid("ObjectTracker", "view_bias_scale", p.view_bias_scale,
+                         "must be finite and >= 0");
+  if (p.keep_unseen_frames < 0)
+    detail::throwInvalid("ObjectTracker", "keep_unseen_frames", p.keep_unseen_frames,
+                         "must be >= 0");
   if (p.gating_min_pairs < 0)
     detail::throwInvalid("ObjectTracker", "gating_min_pairs", p.gating_min_pairs, "must be >= 0");
   if (!(p.gate_interval > 0.0) || !std::isfinite(p.gate_interval))
-    detail::throwInvalid("ObjectTracker", "gate_interval", p.gate_interval, "must be finite and > 0");
+    detail::throwInvalid("ObjectTracker", "gate_interval", p.gate_interval,
+                         "must be finite and > 0");
   params_ = p;
 }
 
@@ -73,7 +84,8 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
   const double gate = params_.min_score > 0.0 ? std::log(params_.score_scale / params_.min_score)
                                               : std::numeric_limits<double>::infinity();
   const double r2 = gate / *std::min_element(k_.begin(), k_.end());
-  std::vector<float> tracks_xy(2 * static_cast<std::size_t>(m)), objects_xy(2 * static_cast<std::size_t>(n));
+  std::vector<float> tracks_xy(2 * static_cast<std::size_t>(m)),
+      objects_xy(2 * static_cast<std::size_t>(n));
   for (int j = 0; j < m; ++j) {
     tracks_xy[2 * j] = expected_[j].x();
     tracks_xy[2 * j + 1] = expected_[j].y();
@@ -93,7 +105,8 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
   std::vector<int> parent(n + m);
   std::iota(parent.begin(), parent.end(), 0);
   for (int i = 0; i < n; ++i)
-    for (const std::size_t j : found[i]) parent[findRoot(parent, i)] = findRoot(parent, n + static_cast<int>(j));
+    for (const std::size_t j : found[i])
+      parent[findRoot(parent, i)] = findRoot(parent, n + static_cast<int>(j));
   std::map<int, std::pair<std::vector<int>, std::vector<int>>> groups;  // root -> (objects, tracks)
   for (int i = 0; i < n; ++i)
     if (!found[i].empty()) groups[findRoot(parent, i)].first.push_back(i);
@@ -105,12 +118,14 @@ void ObjectTracker::assignGated(const std::vector<Object>& objects) {
     const auto& rows = members.first;
     const auto& cols = members.second;
     // Pairs outside the gate cost a, which is more than leaving both unassigned.
-    cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()), params_.score_scale);
+    cost_.setConstant(static_cast<int>(rows.size()), static_cast<int>(cols.size()),
+                      params_.score_scale);
     for (std::size_t r = 0; r < rows.size(); ++r)
       for (std::size_t c = 0; c < cols.size(); ++c) {
         const float d2 = (points_[rows[r]] - expected_[cols[c]]).squaredNorm();
         const double k = k_[cols[c]];
-        if (d2 <= gate / k) cost_(r, c) = params_.score_scale - params_.score_scale * std::exp(-k * d2);
+        if (d2 <= gate / k)
+          cost_(r, c) = params_.score_scale - params_.score_scale * std::exp(-k * d2);
       }
     solver_.solve(cost_, 0.5 * (params_.score_scale - params_.min_score), result_);
     for (std::size_t r = 0; r < rows.size(); ++r)
@@ -122,8 +137,11 @@ void ObjectTracker::classify(Track& t, const Object& o) const {
   t.max_height = std::max(t.max_height, o.height);
   ++t.detections;
   t.flat_detections += o.top_share >= params_.flat_top_share;
-  if (t.max_height > params_.passive_max_height) t.motion_class = MotionClass::Free;
-  else t.motion_class = 2 * t.flat_detections >= t.detections ? MotionClass::Sliding : MotionClass::Rolling;
+  if (t.max_height > params_.passive_max_height)
+    t.motion_class = MotionClass::Free;
+  else
+    t.motion_class =
+        2 * t.flat_detections >= t.detections ? MotionClass::Sliding : MotionClass::Rolling;
   // A running mean of the squared distance over the first full_rate_samples detections, then an
   // exponential one with the same memory. An object without a top (top_share 0) says nothing.
   if (o.top_share > 0.f) {
@@ -143,7 +161,8 @@ void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) con
   // The sample that just left the full-rate part stays only if history_spacing after the
   // older one before it; the oldest go once history_seconds old. The history's size is
   // then bounded by historyCapacity().
-  const std::ptrdiff_t leaving = static_cast<std::ptrdiff_t>(h.size()) - params_.full_rate_samples - 1;
+  const std::ptrdiff_t leaving =
+      static_cast<std::ptrdiff_t>(h.size()) - params_.full_rate_samples - 1;
   if (leaving >= 1 && h[leaving].stamp - h[leaving - 1].stamp < params_.history_spacing - 1e-9)
     h.erase(h.begin() + leaving);
   std::size_t old = 0;
@@ -156,8 +175,8 @@ void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) con
 void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   if (!std::isfinite(stamp) || !(stamp > last_stamp_)) {
     std::ostringstream s;
-    s << "ObjectTracker::update: frame rejected: stamp " << stamp << " s is not after the previous frame's "
-      << last_stamp_ << " s";
+    s << "ObjectTracker::update: frame rejected: stamp " << stamp
+      << " s is not after the previous frame's " << last_stamp_ << " s";
     throw Error(s.str());
   }
   const double interval = std::isfinite(last_stamp_) ? stamp - last_stamp_ : params_.gate_interval;
@@ -172,10 +191,12 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   for (int j = 0; j < m; ++j) {
     const Track& t = tracks_[static_cast<std::size_t>(j)];
     expected_[static_cast<std::size_t>(j)] = expectedPosition(t, stamp);
-    k_[static_cast<std::size_t>(j)] = t.model.dynamic() ? params_.score_falloff : params_.score_falloff / (stretch * stretch);
+    k_[static_cast<std::size_t>(j)] =
+        t.model.dynamic() ? params_.score_falloff : params_.score_falloff / (stretch * stretch);
   }
   points_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) points_[static_cast<std::size_t>(i)] = objects[i].trackedPoint(params_.flat_top_share);
+  for (int i = 0; i < n; ++i)
+    points_[static_cast<std::size_t>(i)] = objects[i].trackedPoint(params_.flat_top_share);
   if (static_cast<long>(n) * m > params_.gating_min_pairs)
     assignGated(objects);
   else
@@ -197,7 +218,8 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     seen[j] = 1;
     // Headroom for the cells, so that an object whose outline grows by a few cells from
     // frame to frame does not reallocate every time.
-    if (t.last.cells.capacity() < objects[i].cells.size()) t.last.cells.reserve(objects[i].cells.size() * 3 / 2);
+    if (t.last.cells.capacity() < objects[i].cells.size())
+      t.last.cells.reserve(objects[i].cells.size() * 3 / 2);
     t.last = objects[i];
     t.unseen = 0;
     classify(t, objects[i]);

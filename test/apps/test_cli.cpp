@@ -34,8 +34,8 @@ std::string errorOf(const std::function<void(int, char**)>& parse, std::vector<s
   return "";
 }
 
-void expectError(const std::function<void(int, char**)>& parse, const std::vector<std::string>& args,
-                 const std::string& names) {
+void expectError(const std::function<void(int, char**)>& parse,
+                 const std::vector<std::string>& args, const std::string& names) {
   const std::string m = errorOf(parse, args);
   ASSERT_FALSE(m.empty()) << "accepted: " << ::testing::PrintToString(args);
   EXPECT_NE(m.find(names), std::string::npos) << m;
@@ -55,7 +55,9 @@ TEST(Cli, NumbersParseCompletelyFiniteAndInRange) {
     parseNumber("--rate", "1e-30", 0.1, 1000);
     FAIL();
   } catch (const predmap::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--rate = '1e-30' is outside [0.1, 1000]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--rate = '1e-30' is outside [0.1, 1000]"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -81,13 +83,18 @@ TEST(Cli, ProcessOptions) {
 }
 
 TEST(Cli, SimPlanViewerOptions) {
-  EXPECT_EQ(errorOf(parseSimOptions, {"--scenario", "gap", "--frames", "3", "--out", "o", "--seed", "4294967295"}), "");
+  EXPECT_EQ(errorOf(parseSimOptions,
+                    {"--scenario", "gap", "--frames", "3", "--out", "o", "--seed", "4294967295"}),
+            "");
   expectError(parseSimOptions, {"--scenario", "gap", "--frames", "abc", "--out", "o"}, "--frames");
-  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "1", "--out", "o", "--seed", "x"}, "--seed");
-  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "1", "--out", "o", "--nope"}, "--nope");
+  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "1", "--out", "o", "--seed", "x"},
+              "--seed");
+  expectError(parseSimOptions, {"--scenario", "gap", "--frames", "1", "--out", "o", "--nope"},
+              "--nope");
   expectError(parseSimOptions, {"--scenario", "gap", "--out", "o"}, "--frames");
   EXPECT_EQ(errorOf(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--goal", "3,0,0"}), "");
-  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--observe", "1e9"}, "--observe");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--observe", "1e9"},
+              "--observe");
   expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--seed", "-1"}, "--seed");
   expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--seed", "1e30"}, "--seed");
   expectError(parsePlanOptions, {"--scenario", "gap", "--pcd", "d", "--out", "o"}, "one of");
@@ -101,9 +108,11 @@ TEST(Cli, SimPlanViewerOptions) {
 // predmap_process, predmap_plan --pcd and the viewer read the grid and threshold options
 // with one parser: the same arguments give the same pipeline.
 TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
-  const std::vector<std::string> same = {"--rows", "100", "--cols", "150", "--resolution", "0.03", "--origin", "1,-1",
-                                         "--band", "-0.5,2", "--max-slope", "30", "--time-step", "0.25",
-                                         "--no-median", "--map-every", "3"};
+  const std::vector<std::string> same = {
+      "--rows",      "100",      "--cols",      "150",    "--resolution",
+      "0.03",        "--origin", "1,-1",        "--band", "-0.5,2",
+      "--max-slope", "30",       "--time-step", "0.25",   "--no-median",
+      "--map-every", "3"};
   const auto with = [&](std::vector<std::string> head) {
     head.insert(head.end(), same.begin(), same.end());
     return head;
@@ -123,9 +132,10 @@ TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
   EXPECT_EQ(errorOf(keep([](int argc, char** argv) { return parsePlanOptions(argc, argv).config; }),
                     with({"--pcd", pcd, "--out", "o"})),
             "");
-  EXPECT_EQ(errorOf(keep([](int argc, char** argv) { return parseViewerOptions(argc, argv).config; }),
-                    with({"--replay", pcd})),
-            "");
+  EXPECT_EQ(
+      errorOf(keep([](int argc, char** argv) { return parseViewerOptions(argc, argv).config; }),
+              with({"--replay", pcd})),
+      "");
   ASSERT_EQ(configs.size(), 3u);
   for (const predmap::PipelineConfig& c : configs) {
     EXPECT_EQ(c.grid, predmap::GridGeometry(predmap::Position(1.f, -1.f), 0.03f, 100, 150));
@@ -137,7 +147,8 @@ TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
     EXPECT_EQ(c.mapping.every, 3);
   }
   // Validated the same way, and only where a pipeline runs on clouds.
-  expectError(parsePlanOptions, {"--pcd", pcd, "--out", "o", "--resolution", "0.001", "--inflation", "1"}, "cells");
+  expectError(parsePlanOptions,
+              {"--pcd", pcd, "--out", "o", "--resolution", "0.001", "--inflation", "1"}, "cells");
   expectError(parseViewerOptions, {"--resolution", "0.001", "--inflation", "1"}, "cells");
   expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--rows", "100"}, "need --pcd");
   expectError(parsePlanOptions, {"--pcd", pcd, "--out", "o", "--rows", "0"}, "--rows");

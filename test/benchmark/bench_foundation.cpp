@@ -49,7 +49,8 @@ void BM_PclProjection(benchmark::State& state) {
     pcl::transformPointCloud(*sceneCloud(), map_cloud, scenario().camera_pose.matrix());
     negated->clear();
     for (const auto& p : map_cloud)
-      if (p.x >= x0 && p.x < x1 && p.y >= y0 && p.y < y1) negated->push_back(pcl::PointXYZ(p.x, p.y, -p.z));
+      if (p.x >= x0 && p.x < x1 && p.y >= y0 && p.y < y1)
+        negated->push_back(pcl::PointXYZ(p.x, p.y, -p.z));
     gm.setInputCloud(negated);
     gm.filter(lowest);
     benchmark::DoNotOptimize(lowest.data());

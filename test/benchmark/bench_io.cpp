@@ -57,11 +57,14 @@ predmap::PredictionMapSet::ConstPtr fig5Maps() {
   const predmap::sim::Simulation sim(sc.scene);
   predmap::PredictionMapSet::ConstPtr set;
   for (int f = 0; f <= 9; ++f)
-    set = pipeline.update(predmap::sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+    set = pipeline.update(predmap::sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights,
+                          f / 30.0);
   return set;
 }
 
-std::string mapsFile() { return (std::filesystem::temp_directory_path() / "predmap_bench_maps.bin").string(); }
+std::string mapsFile() {
+  return (std::filesystem::temp_directory_path() / "predmap_bench_maps.bin").string();
+}
 
 void BM_SavePredictionMaps(benchmark::State& state) {
   const auto set = fig5Maps();

@@ -16,7 +16,8 @@ namespace {
 
 struct Frames {
   std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
-  std::vector<predmap::HeightGrid> grids;  // projected and median-filtered, as the pipeline maps them
+  std::vector<predmap::HeightGrid>
+      grids;  // projected and median-filtered, as the pipeline maps them
 };
 
 // The first 30 frames (1 s at 30 fps) of fig5, rendered once.
@@ -55,7 +56,8 @@ void BM_GlobalMapUpdate(benchmark::State& state) {
   for (const auto& g : f.grids) map.integrateHeights(g, nullptr, origin, -1.f, 2.5f, params);
   std::size_t i = 0, columns = 0, cleared = 0;
   for (auto _ : state) {
-    const auto s = map.integrateHeights(f.grids[i++ % f.grids.size()], nullptr, origin, -1.f, 2.5f, params);
+    const auto s =
+        map.integrateHeights(f.grids[i++ % f.grids.size()], nullptr, origin, -1.f, 2.5f, params);
     columns += s.columns;
     cleared += s.cleared;
   }

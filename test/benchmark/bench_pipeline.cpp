@@ -30,7 +30,8 @@ predmap::GridGeometry gridOfSize(int n) {
 std::shared_ptr<predmap::GlobalMap> staticMap() {
   static const auto map = [] {
     const auto sc = predmap::sim::fig5Scenario();
-    return std::make_shared<predmap::GlobalMap>(predmap::sim::buildStaticMap(sc.scene, {sc.camera_pose}));
+    return std::make_shared<predmap::GlobalMap>(
+        predmap::sim::buildStaticMap(sc.scene, {sc.camera_pose}));
   }();
   return map;
 }
@@ -56,7 +57,8 @@ void accumulate(predmap::StageTimes& sum, const predmap::StageTimes& t) {
   sum.projection += t.projection, sum.median += t.median, sum.shadow_filling += t.shadow_filling;
   sum.hole_filling += t.hole_filling;
   sum.normals += t.normals, sum.segmentation += t.segmentation, sum.detection += t.detection;
-  sum.tracking += t.tracking, sum.prediction += t.prediction, sum.mapping += t.mapping, sum.total += t.total;
+  sum.tracking += t.tracking, sum.prediction += t.prediction, sum.mapping += t.mapping,
+      sum.total += t.total;
 }
 
 // Height grids with 5 mm of Gaussian noise (about what survives projection), one per frame.
@@ -68,7 +70,8 @@ void BM_FullCycle(benchmark::State& state) {
   config.grid = gridOfSize(n);
   std::vector<predmap::HeightGrid> frames;
   for (int f = 0; f <= kWarmup; ++f)
-    frames.push_back(predmap::sim::renderTopView(sim.sceneAt(f / 30.0), config.grid, 0.005f, f + 1).heights);
+    frames.push_back(
+        predmap::sim::renderTopView(sim.sceneAt(f / 30.0), config.grid, 0.005f, f + 1).heights);
   predmap::StageTimes sum;
   predmap::PredictionMapSet::ConstPtr set;
   double cycles = 0;
@@ -78,14 +81,21 @@ void BM_FullCycle(benchmark::State& state) {
     for (int f = 0; f < kWarmup; ++f) pipeline.update(frames[f], f / 30.0);
     const auto start = std::chrono::steady_clock::now();
     set = pipeline.update(frames[kWarmup], kWarmup / 30.0);
-    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    state.SetIterationTime(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     accumulate(sum, pipeline.timings());
     ++cycles;
   }
   addStageCounters(state, sum, cycles, *set);
   state.counters["cells"] = static_cast<double>(n) * n;
 }
-BENCHMARK(BM_FullCycle)->Arg(100)->Arg(200)->Arg(300)->Arg(400)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullCycle)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(300)
+    ->Arg(400)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The depth camera's 640x480 clouds of the same frames, projected into the 200 x 200 grid,
 // as a user runs it: the online global map built from the clouds (integrated every second
@@ -113,7 +123,8 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   for (auto _ : state) {
     predmap::Pipeline pipeline(config);
     if (offline_map) pipeline.setGlobalMap(staticMap());
-    for (int f = 0; f < kWarmup; ++f) pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
+    for (int f = 0; f < kWarmup; ++f)
+      pipeline.update<pcl::PointXYZ>(clouds[f], sc.camera_pose, f / 30.0);
     double seconds = 0;
     const int timed = offline_map ? 1 : 2;
     for (int f = kWarmup; f < kWarmup + timed; ++f) {
@@ -127,7 +138,12 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   }
   addStageCounters(state, sum, cycles, *set);
 }
-BENCHMARK(BM_FullCycleFromCloud)->Arg(1)->Arg(0)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullCycleFromCloud)
+    ->Arg(1)
+    ->Arg(0)
+    ->Arg(2)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 // The cycle must not grow with the map's age: after N frames (the first 30 frames of fig5
 // replayed in a loop at increasing stamps, so the map keeps being integrated and the
@@ -164,7 +180,13 @@ void BM_FullCycleAfterFrames(benchmark::State& state) {
   }
   addStageCounters(state, sum, cycles, *set);
 }
-BENCHMARK(BM_FullCycleAfterFrames)->Arg(10)->Arg(1000)->Arg(10000)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullCycleAfterFrames)
+    ->Arg(10)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
@@ -195,7 +217,9 @@ void BM_FootstepPlan(benchmark::State& state, predmap::sim::Scenario (*make)()) 
   state.counters["found"] = plan.found();
 }
 BENCHMARK_CAPTURE(BM_FootstepPlan, gap, &predmap::sim::gapScenario)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FootstepPlan, crossing, &predmap::sim::crossingScenario)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FootstepPlan, oncoming, &predmap::sim::oncomingScenario)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FootstepPlan, crossing, &predmap::sim::crossingScenario)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FootstepPlan, oncoming, &predmap::sim::oncomingScenario)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

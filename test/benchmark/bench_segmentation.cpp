@@ -39,7 +39,8 @@ void reportQuality(benchmark::State& state, const std::vector<std::uint32_t>& la
   int floor_cells = 0;
   const float* h = measured().data().data();
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (truth.labels.data().data()[i] == 0 && !std::isnan(h[i])) ++floor_cells, ++on_floor[labels[i]];
+    if (truth.labels.data().data()[i] == 0 && !std::isnan(h[i]))
+      ++floor_cells, ++on_floor[labels[i]];
   std::uint32_t floor = 0;
   int most = 0;
   for (const auto& [l, n] : on_floor)
@@ -134,7 +135,9 @@ void BM_PclOrganizedMultiPlane(benchmark::State& state) {
   mps.setAngularThreshold(static_cast<float>(5.0 / 180.0 * M_PI));
   mps.setDistanceThreshold(0.01f);
   mps.setInputCloud(cloud);
-  std::vector<pcl::PlanarRegion<pcl::PointXYZ>, Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>> regions;
+  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
+              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>>
+      regions;
   for (auto _ : state) {
     ne.compute(*normals);
     mps.setInputNormals(normals);

@@ -21,7 +21,8 @@ void BM_Assignment(benchmark::State& state) {
   }
   Eigen::MatrixXd cost(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) cost(i, j) = 1.0 - std::exp(-20.0 * (cur[i] - prev[j]).squaredNorm());
+    for (int j = 0; j < n; ++j)
+      cost(i, j) = 1.0 - std::exp(-20.0 * (cur[i] - prev[j]).squaredNorm());
   predmap::Assignment solver;
   predmap::AssignmentResult r;
   for (auto _ : state) {

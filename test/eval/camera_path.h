@@ -59,7 +59,8 @@ public:
   const predmap::sim::Simulation& simulation() const { return sim_; }
 
 private:
-  static predmap::PipelineConfig withGrid(predmap::PipelineConfig c, const predmap::GridGeometry& g) {
+  static predmap::PipelineConfig withGrid(predmap::PipelineConfig c,
+                                          const predmap::GridGeometry& g) {
     c.grid = g;
     return c;
   }

@@ -32,8 +32,11 @@ public:
   explicit NoiseRobustness(const predmap::PlanarSegmentation::Parameters& params = {})
       : NoiseRobustness(predmap::sim::fig5Scenario(), params) {}
   /// The same protocol on another scenario's scene at time 0 (random scenes: issue 16).
-  NoiseRobustness(const predmap::sim::Scenario& scenario, const predmap::PlanarSegmentation::Parameters& params)
-      : scenario_(scenario), truth_(predmap::sim::renderTopView(scenario_.scene, scenario_.grid)), segmentation_(params) {
+  NoiseRobustness(const predmap::sim::Scenario& scenario,
+                  const predmap::PlanarSegmentation::Parameters& params)
+      : scenario_(scenario),
+        truth_(predmap::sim::renderTopView(scenario_.scene, scenario_.grid)),
+        segmentation_(params) {
     const auto& g = scenario_.grid;
     for (int r = 0; r < g.rows(); ++r)
       for (int c = 0; c < g.cols(); ++c) {
@@ -47,7 +50,8 @@ public:
 
   /// Whether map `seed` at noise sigma is robustly segmented; why receives the reason.
   /// detail receives the failing object's shape and size and its top's segment.
-  bool robust(float sigma, std::uint32_t seed, std::string* why = nullptr, std::string* detail = nullptr) {
+  bool robust(float sigma, std::uint32_t seed, std::string* why = nullptr,
+              std::string* detail = nullptr) {
     noisy_ = truth_.heights;
     std::mt19937 rng(seed);
     std::normal_distribution<float> gauss(0.f, sigma);
@@ -63,7 +67,8 @@ public:
     for (const std::uint32_t i : object_cells_)
       if (label[i] == floor) {
         const std::uint32_t id = truth_.labels.data().data()[i];
-        if (detail) *detail = describe(id, tops_.count(id) ? tops_.at(id) : std::vector<int>(), 0, floor);
+        if (detail)
+          *detail = describe(id, tops_.count(id) ? tops_.at(id) : std::vector<int>(), 0, floor);
         return fail(why, "cell of object " + std::to_string(id) + " in the floor segment");
       }
     for (const auto& [id, cells] : tops_) {
@@ -80,13 +85,15 @@ public:
   const predmap::SegmentationResult& lastResult() const { return result_; }
 
 private:
-  std::string describe(std::uint32_t id, const std::vector<int>& cells, std::uint32_t top, std::uint32_t floor) const {
+  std::string describe(std::uint32_t id, const std::vector<int>& cells, std::uint32_t top,
+                       std::uint32_t floor) const {
     const predmap::sim::Primitive& o = scenario_.scene.objects[id - 1];
-    const char* shape = o.shape == predmap::sim::Primitive::Shape::Box ? "box"
+    const char* shape = o.shape == predmap::sim::Primitive::Shape::Box        ? "box"
                         : o.shape == predmap::sim::Primitive::Shape::Cylinder ? "cylinder"
-                                                                                : "other";
-    std::string d = std::string(shape) + " " + std::to_string(o.size.x()) + " x " + std::to_string(o.size.y()) +
-                    " x " + std::to_string(o.size.z()) + ", top interior " + std::to_string(cells.size()) + " cells";
+                                                                              : "other";
+    std::string d = std::string(shape) + " " + std::to_string(o.size.x()) + " x " +
+                    std::to_string(o.size.y()) + " x " + std::to_string(o.size.z()) +
+                    ", top interior " + std::to_string(cells.size()) + " cells";
     if (top != 0) {
       const predmap::Segment& s = result_.segments[top - 1];
       d += "; its segment " + std::to_string(s.cell_count) + " cells, " +

@@ -43,7 +43,8 @@ std::vector<std::pair<double, Eigen::Isometry3f>> readPoses(const fs::path& file
 }
 
 // Whether the map point p is inside the camera's image and range.
-bool inFootprint(const Eigen::Vector3f& p, const Eigen::Isometry3f& camera, const sim::CameraIntrinsics& k) {
+bool inFootprint(const Eigen::Vector3f& p, const Eigen::Isometry3f& camera,
+                 const sim::CameraIntrinsics& k) {
   const Eigen::Vector3f q = camera.inverse() * p;  // optical frame: z forward
   if (q.z() <= 0.f || q.norm() > k.max_range || q.norm() < k.min_range) return false;
   const float u = k.fx * q.x() / q.z() + k.cx, v = k.fy * q.y() / q.z() + k.cy;
@@ -54,7 +55,8 @@ bool inFootprint(const Eigen::Vector3f& p, const Eigen::Isometry3f& camera, cons
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s SEQ_DIR [--no-hole-filling] [--no-online-map] [bars]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s SEQ_DIR [--no-hole-filling] [--no-online-map] [bars]\n",
+                 argv[0]);
     return 2;
   }
   try {
@@ -62,12 +64,18 @@ int main(int argc, char** argv) {
     PipelineConfig config;
     double min_floor = 0.0, min_known = 0.0, max_segments = 1e9;
     for (int a = 2; a < argc; ++a) {
-      if (!std::strcmp(argv[a], "--no-hole-filling")) config.hole_filling.max_gap = 0;
-      else if (!std::strcmp(argv[a], "--no-online-map")) config.mapping.enabled = false;
-      else if (!std::strcmp(argv[a], "--min-known") && a + 1 < argc) min_known = std::stod(argv[++a]);
-      else if (!std::strcmp(argv[a], "--min-floor") && a + 1 < argc) min_floor = std::stod(argv[++a]);
-      else if (!std::strcmp(argv[a], "--max-segments") && a + 1 < argc) max_segments = std::stod(argv[++a]);
-      else throw Error(std::string("unknown argument '") + argv[a] + "'");
+      if (!std::strcmp(argv[a], "--no-hole-filling"))
+        config.hole_filling.max_gap = 0;
+      else if (!std::strcmp(argv[a], "--no-online-map"))
+        config.mapping.enabled = false;
+      else if (!std::strcmp(argv[a], "--min-known") && a + 1 < argc)
+        min_known = std::stod(argv[++a]);
+      else if (!std::strcmp(argv[a], "--min-floor") && a + 1 < argc)
+        min_floor = std::stod(argv[++a]);
+      else if (!std::strcmp(argv[a], "--max-segments") && a + 1 < argc)
+        max_segments = std::stod(argv[++a]);
+      else
+        throw Error(std::string("unknown argument '") + argv[a] + "'");
     }
     Pipeline pipeline(config);
     const auto poses = readPoses(dir / "poses.txt");
@@ -81,7 +89,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < files.size() && i < poses.size(); ++i) {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
-      const sim::CameraIntrinsics k = cloud->width == 320 ? sim::CameraIntrinsics::qvga() : sim::CameraIntrinsics();
+      const sim::CameraIntrinsics k =
+          cloud->width == 320 ? sim::CameraIntrinsics::qvga() : sim::CameraIntrinsics();
       pipeline.update<pcl::PointXYZ>(cloud, poses[i].second, poses[i].first);
       char name[64];
       std::snprintf(name, sizeof name, "labels_%04zu.pcd", i);
@@ -101,16 +110,21 @@ int main(int argc, char** argv) {
           known += std::isfinite(pipeline.heights()(r, c));
           planar += floor && seg.labels(r, c) == floor->id;
         }
-      const double fk = footprint ? 100.0 * known / footprint : 0, fp = footprint ? 100.0 * planar / footprint : 0;
-      std::printf("%5zu  %9ld  %5.1f%%  %11.1f%%  %8zu\n", i, footprint, fk, fp, seg.segments.size());
+      const double fk = footprint ? 100.0 * known / footprint : 0,
+                   fp = footprint ? 100.0 * planar / footprint : 0;
+      std::printf("%5zu  %9ld  %5.1f%%  %11.1f%%  %8zu\n", i, footprint, fk, fp,
+                  seg.segments.size());
       if (i >= 3) sum_known += fk, sum_floor += fp, sum_segments += seg.segments.size(), ++frames;
     }
     if (!frames) throw Error("fewer than 4 frames");
-    const double floor = sum_floor / frames, segments = sum_segments / frames, known = sum_known / frames;
-    std::printf("frames 3..: mean known %.1f%%, floor planar %.1f%%, segments %.0f\n", known, floor, segments);
+    const double floor = sum_floor / frames, segments = sum_segments / frames,
+                 known = sum_known / frames;
+    std::printf("frames 3..: mean known %.1f%%, floor planar %.1f%%, segments %.0f\n", known, floor,
+                segments);
     if (floor < min_floor || known < min_known || segments > max_segments) {
-      std::printf("FAIL: below the bars (floor planar >= %.1f%%, known >= %.1f%%, segments <= %.0f)\n", min_floor,
-                  min_known, max_segments);
+      std::printf(
+          "FAIL: below the bars (floor planar >= %.1f%%, known >= %.1f%%, segments <= %.0f)\n",
+          min_floor, min_known, max_segments);
       return 1;
     }
     return 0;

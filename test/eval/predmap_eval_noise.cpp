@@ -31,17 +31,28 @@ int main(int argc, char** argv) {
     }
     const std::string name(argv[i], static_cast<std::size_t>(eq - argv[i]));
     const float v = static_cast<float>(std::atof(eq + 1));
-    if (name == "seed") p.seed_angle_deg = v;
-    else if (name == "grow") p.grow_angle_deg = v;
-    else if (name == "slope") p.max_slope_deg = v;
-    else if (name == "deviation") p.max_deviation = v;
-    else if (name == "min_cells") p.min_planar_cells = static_cast<int>(v);
-    else if (name == "attach") p.attach_tolerance = v;
-    else if (name == "plateau_cells") p.min_plateau_cells = static_cast<int>(v);
-    else if (name == "plateau_step") p.plateau_step = v;
-    else if (name == "plateau_reach") p.plateau_reach = v;
-    else if (name == "plateau_share") p.plateau_rim_share = v;
-    else if (name == "plateau_tilt") p.plateau_max_tilt_deg = v;
+    if (name == "seed")
+      p.seed_angle_deg = v;
+    else if (name == "grow")
+      p.grow_angle_deg = v;
+    else if (name == "slope")
+      p.max_slope_deg = v;
+    else if (name == "deviation")
+      p.max_deviation = v;
+    else if (name == "min_cells")
+      p.min_planar_cells = static_cast<int>(v);
+    else if (name == "attach")
+      p.attach_tolerance = v;
+    else if (name == "plateau_cells")
+      p.min_plateau_cells = static_cast<int>(v);
+    else if (name == "plateau_step")
+      p.plateau_step = v;
+    else if (name == "plateau_reach")
+      p.plateau_reach = v;
+    else if (name == "plateau_share")
+      p.plateau_rim_share = v;
+    else if (name == "plateau_tilt")
+      p.plateau_max_tilt_deg = v;
     else {
       std::fprintf(stderr, "predmap_eval_noise: unknown parameter '%s'\n", name.c_str());
       return 2;
@@ -72,7 +83,8 @@ int main(int argc, char** argv) {
         ++ok;
       } else {
         ++reasons[why];
-        if (verbose) std::printf("  sigma %.2f map %u: %s: %s\n", s, seed, why.c_str(), detail.c_str());
+        if (verbose)
+          std::printf("  sigma %.2f map %u: %s: %s\n", s, seed, why.c_str(), detail.c_str());
       }
     }
     std::printf("%.2f %d %d %.4f", s, ok, maps, static_cast<double>(ok) / maps);

@@ -23,14 +23,16 @@ namespace {
 PredictionMapSet::ConstPtr observeThroughCamera(const sim::Scenario& sc, double t0) {
   predmap_eval::ScenarioRun run(sc, predmap_eval::InputPath::Camera);
   PredictionMapSet::ConstPtr set;
-  for (int f = 0; f / 30.0 <= t0 + 1e-9; ++f) set = run.step(f / 30.0, static_cast<std::uint32_t>(f + 1));
+  for (int f = 0; f / 30.0 <= t0 + 1e-9; ++f)
+    set = run.step(f / 30.0, static_cast<std::uint32_t>(f + 1));
   return set;
 }
 
 // The walking task from the feet either side of its start pose.
 Plan planFromTaskFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set,
                       const FootstepPlanner::Parameters& p) {
-  const auto [left, right] = FootstepPlanner::feetAt(predmap_test::taskStart(), p.robot.stance_width, NAN);
+  const auto [left, right] =
+      FootstepPlanner::feetAt(predmap_test::taskStart(), p.robot.stance_width, NAN);
   return planner.planFromFeet(set, left, right, predmap_test::taskGoal(), set->stamp());
 }
 
@@ -40,8 +42,10 @@ int main(int argc, char** argv) {
   bool camera = false;
   std::vector<const char*> numbers;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--camera")) camera = true;
-    else numbers.push_back(argv[i]);
+    if (!std::strcmp(argv[i], "--camera"))
+      camera = true;
+    else
+      numbers.push_back(argv[i]);
   }
   const int n = numbers.size() > 0 ? std::atoi(numbers[0]) : 500;
   const int first = numbers.size() > 1 ? std::atoi(numbers[1]) : 1;
@@ -73,11 +77,14 @@ int main(int argc, char** argv) {
       // The same tasks on both paths: an object on the start or the goal in the true top
       // view is not a walking task; through the camera a goal that is not seen as a
       // foothold (a shadow) is a task without a plan.
-      const Plan plan = camera ? planFromTaskFeet(planner, set, p)
-                               : planner.plan(top, predmap_test::taskStart(), predmap_test::taskGoal());
+      const Plan plan =
+          camera ? planFromTaskFeet(planner, set, p)
+                 : planner.plan(top, predmap_test::taskStart(), predmap_test::taskGoal());
       if (m == 0) {
-        const Plan truth = camera ? planner.plan(top, predmap_test::taskStart(), predmap_test::taskGoal()) : plan;
-        if (truth.status == Plan::Status::StartNotFoothold || truth.status == Plan::Status::GoalNotFoothold) {
+        const Plan truth =
+            camera ? planner.plan(top, predmap_test::taskStart(), predmap_test::taskGoal()) : plan;
+        if (truth.status == Plan::Status::StartNotFoothold ||
+            truth.status == Plan::Status::GoalNotFoothold) {
           skip = true;
           break;
         }
@@ -90,8 +97,8 @@ int main(int argc, char** argv) {
       const sim::ExecutionResult exec = sim::executePlan(sc.scene, plan.footsteps, p.robot);
       const bool hit = exec.collided;
       if (hit && std::getenv("PREDMAP_EVAL_VERBOSE"))
-        std::fprintf(stderr, "seed %d %s: %s at %.2f s (step %d)\n", seed, m == 0 ? "static" : "prediction",
-                     exec.what.c_str(), exec.time, exec.step);
+        std::fprintf(stderr, "seed %d %s: %s at %.2f s (step %d)\n", seed,
+                     m == 0 ? "static" : "prediction", exec.what.c_str(), exec.time, exec.step);
       s.collided += hit;
       s.succeeded += !hit;
       costs[m] = plan.cost;
@@ -106,13 +113,20 @@ int main(int argc, char** argv) {
   }
   double mean_ratio = 0;
   for (double r : ratio) mean_ratio += r / ratio.size();
-  std::printf("random scenarios %d..%d, %s: %d walking tasks (%d skipped: an object on the start or goal)\n", first,
-              first + n - 1, camera ? "through the camera" : "top views", valid, invalid);
-  std::printf("| planner | plans found | collisions in execution | collision rate (of plans) | success (found, no collision) | mean expansions | mean planning ms |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "random scenarios %d..%d, %s: %d walking tasks (%d skipped: an object on the start or "
+      "goal)\n",
+      first, first + n - 1, camera ? "through the camera" : "top views", valid, invalid);
+  std::printf(
+      "| planner | plans found | collisions in execution | collision rate (of plans) | success "
+      "(found, no collision) | mean expansions | mean planning ms "
+      "|\n|---|---|---|---|---|---|---|\n");
   for (const auto& [name, s] : {std::pair<const char*, Stats&>{"static", st}, {"prediction", pr}})
-    std::printf("| %s | %d / %d | %d | %.1f%% | %.1f%% | %.0f | %.1f |\n", name, s.found, valid, s.collided,
-                s.found ? 100.0 * s.collided / s.found : 0.0, valid ? 100.0 * s.succeeded / valid : 0.0,
+    std::printf("| %s | %d / %d | %d | %.1f%% | %.1f%% | %.0f | %.1f |\n", name, s.found, valid,
+                s.collided, s.found ? 100.0 * s.collided / s.found : 0.0,
+                valid ? 100.0 * s.succeeded / valid : 0.0,
                 valid ? double(s.expansions) / valid : 0.0, valid ? s.ms / valid : 0.0);
-  std::printf("path cost ratio prediction / static (both found, %zu tasks): mean %.3f\n", ratio.size(), mean_ratio);
+  std::printf("path cost ratio prediction / static (both found, %zu tasks): mean %.3f\n",
+              ratio.size(), mean_ratio);
   return 0;
 }

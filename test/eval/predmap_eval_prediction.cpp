@@ -1,6 +1,7 @@
 // predmap_eval_prediction: how well the motion prediction matches the simulator's true
 // trajectories, on the true top views and through the simulated head camera, side by side.
-// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--camera-only] [--bars] [--calibration]
+// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--camera-only] [--bars]
+// [--calibration]
 //   SCENES         random scenes for ADE / FDE, seeds 1..SCENES (default 100)
 //   --observe S    how long each scene is observed before predicting, s (default 0.3, the
 //                  paper's Fig. 8 window; longer observations use the whole track)
@@ -96,7 +97,8 @@ void predictRandomScenes(int scenes, int window_frames, InputPath path, Horizons
     const sim::Scenario sc = sim::randomScenario(static_cast<std::uint32_t>(seed));
     predmap_eval::ScenarioRun run(sc, path);
     double t = 0.0;
-    for (int k = 0; k < window_frames; ++k) run.step(t = k / 30.0, static_cast<std::uint32_t>(seed * 1000 + k));
+    for (int k = 0; k < window_frames; ++k)
+      run.step(t = k / 30.0, static_cast<std::uint32_t>(seed * 1000 + k));
     for (std::size_t i = 0; i < sc.scene.objects.size(); ++i) {
       if (sc.scene.objects[i].motion.type == sim::Motion::Type::Static) continue;
       const Track* track = trackOf(run, i);
@@ -105,19 +107,25 @@ void predictRandomScenes(int scenes, int window_frames, InputPath path, Horizons
         double sum = 0.0, last = 0.0;
         int steps = 0;
         for (double dt = 0.1; dt <= out.seconds[h] + 1e-9; dt += 0.1, ++steps) {
-          last = (track->model.predict(t + dt) - run.simulation().state(i, t + dt).position.head<2>()).norm();
+          last =
+              (track->model.predict(t + dt) - run.simulation().state(i, t + dt).position.head<2>())
+                  .norm();
           sum += last;
         }
         out.ade[h].push_back(sum / steps);
         out.fde[h].push_back(last);
-        out.fde_by_motion[sc.scene.objects[i].motion.type == sim::Motion::Type::Rolling][h].push_back(last);
+        out.fde_by_motion[sc.scene.objects[i].motion.type == sim::Motion::Type::Rolling][h]
+            .push_back(last);
         out.inside[h] += last <= track->model.uncertainty(t + out.seconds[h]);
         if (std::getenv("PREDMAP_EVAL_VERBOSE"))
-          std::fprintf(stderr, "%s seed %d object %zu (%s): model %d (prior %d), FDE %.0f s %.3f m (2 sigma %.3f m)\n",
-                       predmap_eval::pathName(path), seed, i,
-                       sc.scene.objects[i].motion.type == sim::Motion::Type::Rolling ? "ball" : "box",
-                       static_cast<int>(track->model.kind), static_cast<int>(track->model.physics), out.seconds[h], last,
-                       track->model.uncertainty(t + out.seconds[h]));
+          std::fprintf(
+              stderr,
+              "%s seed %d object %zu (%s): model %d (prior %d), FDE %.0f s %.3f m (2 sigma %.3f "
+              "m)\n",
+              predmap_eval::pathName(path), seed, i,
+              sc.scene.objects[i].motion.type == sim::Motion::Type::Rolling ? "ball" : "box",
+              static_cast<int>(track->model.kind), static_cast<int>(track->model.physics),
+              out.seconds[h], last, track->model.uncertainty(t + out.seconds[h]));
       }
     }
   }
@@ -155,14 +163,17 @@ std::vector<double> stoppingPoints(InputPath path, int window_frames, int& lost)
         const Eigen::Vector2f rest = run.simulation().state(0, 30.0).position.head<2>();
         errors.push_back((track->model.predict(30.0) - rest).norm());
         if (std::getenv("PREDMAP_EVAL_VERBOSE"))
-          std::fprintf(stderr, "%s mu %.1f v %.1f heading %.1f: model %d (prior %d), deceleration %.2f m/s^2 (true %.2f), error %.3f m\n",
-                       predmap_eval::pathName(path), mu, v, heading, static_cast<int>(track->model.kind),
-                       static_cast<int>(track->model.physics), -2.0 * track->model.half_acceleration, mu * sim::Simulation::kGravity,
+          std::fprintf(stderr,
+                       "%s mu %.1f v %.1f heading %.1f: model %d (prior %d), deceleration %.2f "
+                       "m/s^2 (true %.2f), error %.3f m\n",
+                       predmap_eval::pathName(path), mu, v, heading,
+                       static_cast<int>(track->model.kind), static_cast<int>(track->model.physics),
+                       -2.0 * track->model.half_acceleration, mu * sim::Simulation::kGravity,
                        errors.back());
         if (std::getenv("PREDMAP_EVAL_VERBOSE") && errors.back() > 0.15)
           for (const TrackSample& s : track->history)
-            std::fprintf(stderr, "  %.3f %.4f %.4f  truth %.4f\n", s.stamp, s.position.x(), s.position.y(),
-                         run.simulation().state(0, s.stamp).position.x());
+            std::fprintf(stderr, "  %.3f %.4f %.4f  truth %.4f\n", s.stamp, s.position.x(),
+                         s.position.y(), run.simulation().state(0, s.stamp).position.x());
       }
   return errors;
 }
@@ -173,23 +184,28 @@ int main(int argc, char** argv) {
   int scenes = 100, window_frames = kPaperWindowFrames;
   bool camera_only = false, bars = false, calibration = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--camera-only")) camera_only = true;
+    if (!std::strcmp(argv[i], "--camera-only"))
+      camera_only = true;
     else if (!std::strcmp(argv[i], "--observe") && i + 1 < argc) {
       char* end = nullptr;
       const double seconds = std::strtod(argv[++i], &end);
       if (end == argv[i] || *end || !(seconds >= 0.1 && seconds <= 5.0)) {
-        std::fprintf(stderr, "predmap_eval_prediction: --observe must be in [0.1, 5] s, got '%s'\n", argv[i]);
+        std::fprintf(stderr, "predmap_eval_prediction: --observe must be in [0.1, 5] s, got '%s'\n",
+                     argv[i]);
         return 2;
       }
       window_frames = static_cast<int>(std::lround(seconds * 30.0));
-    }
-    else if (!std::strcmp(argv[i], "--bars")) bars = true;
-    else if (!std::strcmp(argv[i], "--calibration")) calibration = true;
+    } else if (!std::strcmp(argv[i], "--bars"))
+      bars = true;
+    else if (!std::strcmp(argv[i], "--calibration"))
+      calibration = true;
     else {
       char* end = nullptr;
       const long n = std::strtol(argv[i], &end, 10);
       if (end == argv[i] || *end || n <= 0 || n > 100000) {
-        std::fprintf(stderr, "predmap_eval_prediction: SCENES must be an integer in [1, 100000], got '%s'\n", argv[i]);
+        std::fprintf(
+            stderr, "predmap_eval_prediction: SCENES must be an integer in [1, 100000], got '%s'\n",
+            argv[i]);
         return 2;
       }
       scenes = static_cast<int>(n);
@@ -199,38 +215,52 @@ int main(int argc, char** argv) {
   if (camera_only) paths = {InputPath::Camera};
   try {
     const double observed = window_frames / 30.0;
-    std::printf("ADE / FDE over random scenes 1..%d, %.1f s observed at 30 fps (camera: 640 x 480, noise 0.002 z^2)\n",
-                scenes, observed);
-    std::printf("| horizon | path | tracks | ADE median | FDE median | FDE mean | FDE median boxes / balls | within 2 sigma |\n"
-                "|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "ADE / FDE over random scenes 1..%d, %.1f s observed at 30 fps (camera: 640 x 480, noise "
+        "0.002 z^2)\n",
+        scenes, observed);
+    std::printf(
+        "| horizon | path | tracks | ADE median | FDE median | FDE mean | FDE median boxes / balls "
+        "| within 2 sigma |\n"
+        "|---|---|---|---|---|---|---|---|\n");
     std::vector<Horizons> results(paths.size());
-    for (std::size_t p = 0; p < paths.size(); ++p) predictRandomScenes(scenes, window_frames, paths[p], results[p]);
+    for (std::size_t p = 0; p < paths.size(); ++p)
+      predictRandomScenes(scenes, window_frames, paths[p], results[p]);
     const Horizons& camera_fde = results.back();  // the camera path is always the last
     for (int h = 0; h < Horizons::kCount; ++h)
       for (std::size_t p = 0; p < paths.size(); ++p) {
         const Stats a = stats(results[p].ade[h]), f = stats(results[p].fde[h]);
-        const Stats boxes = stats(results[p].fde_by_motion[0][h]), balls = stats(results[p].fde_by_motion[1][h]);
-        std::printf("| %.0f s | %s | %zu | %.3f m | %.3f m | %.3f m | %.3f / %.3f m (%zu / %zu) | %.1f%% |\n",
-                    results[p].seconds[h], predmap_eval::pathName(paths[p]), f.n, a.median, f.median, f.mean,
-                    boxes.median, balls.median, boxes.n, balls.n, 100.0 * results[p].inside[h] / std::max<std::size_t>(1, f.n));
+        const Stats boxes = stats(results[p].fde_by_motion[0][h]),
+                    balls = stats(results[p].fde_by_motion[1][h]);
+        std::printf(
+            "| %.0f s | %s | %zu | %.3f m | %.3f m | %.3f m | %.3f / %.3f m (%zu / %zu) | %.1f%% "
+            "|\n",
+            results[p].seconds[h], predmap_eval::pathName(paths[p]), f.n, a.median, f.median,
+            f.mean, boxes.median, balls.median, boxes.n, balls.n,
+            100.0 * results[p].inside[h] / std::max<std::size_t>(1, f.n));
       }
-    std::printf("\nStopping points of 80 sliding boxes (friction 0.2-0.6, 0.5-2 m/s), %.1f s observed\n", observed);
+    std::printf(
+        "\nStopping points of 80 sliding boxes (friction 0.2-0.6, 0.5-2 m/s), %.1f s observed\n",
+        observed);
     std::printf("| path | boxes tracked | median | worst |\n|---|---|---|---|\n");
     Stats camera;
     for (InputPath path : paths) {
       int lost = 0;
       const Stats s = stats(stoppingPoints(path, window_frames, lost));
-      std::printf("| %s | %zu / %zu | %.3f m | %.3f m |\n", predmap_eval::pathName(path), s.n, s.n + lost, s.median,
-                  s.worst);
+      std::printf("| %s | %zu / %zu | %.3f m | %.3f m |\n", predmap_eval::pathName(path), s.n,
+                  s.n + lost, s.median, s.worst);
       if (path == InputPath::Camera) camera = s;
-      if (path == InputPath::Camera && lost > 0) camera.worst = INFINITY;  // a lost box misses the bar
+      if (path == InputPath::Camera && lost > 0)
+        camera.worst = INFINITY;  // a lost box misses the bar
     }
     int status = 0;
     for (int h = 0; calibration && h < 3; ++h) {  // 1, 2 and 5 s
-      const double share = 100.0 * camera_fde.inside[h] / std::max<std::size_t>(1, camera_fde.fde[h].size());
+      const double share =
+          100.0 * camera_fde.inside[h] / std::max<std::size_t>(1, camera_fde.fde[h].size());
       if (!(share >= 92.0 && share <= 98.0)) {
-        std::fprintf(stderr, "camera: %.1f%% of the tracks within 2 sigma at %.0f s (bar 95 +- 3%%)\n", share,
-                     camera_fde.seconds[h]);
+        std::fprintf(stderr,
+                     "camera: %.1f%% of the tracks within 2 sigma at %.0f s (bar 95 +- 3%%)\n",
+                     share, camera_fde.seconds[h]);
         status = 1;
       }
     }
@@ -238,7 +268,8 @@ int main(int argc, char** argv) {
       const double fde5 = stats(camera_fde.fde[2]).median, fde10 = stats(camera_fde.fde[3]).median;
       if (!(fde5 <= 0.30 && fde10 <= 0.60 && camera.median <= 0.03 && camera.worst <= 0.15)) {
         std::fprintf(stderr,
-                     "camera: FDE median %.3f m at 5 s (bar 0.30), %.3f m at 10 s (bar 0.60); stopping points median "
+                     "camera: FDE median %.3f m at 5 s (bar 0.30), %.3f m at 10 s (bar 0.60); "
+                     "stopping points median "
                      "%.3f m (bar 0.03), worst %.3f m (bar 0.15)\n",
                      fde5, fde10, camera.median, camera.worst);
         status = 1;

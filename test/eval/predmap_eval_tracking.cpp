@@ -43,8 +43,8 @@ double number(int argc, char** argv, int& i, double lo, double hi) {
   char* end = nullptr;
   const double v = std::strtod(argv[++i], &end);
   if (end == argv[i] || *end || !(v >= lo && v <= hi))
-    throw Error(std::string(argv[i - 1]) + " must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                "], got '" + argv[i] + "'");
+    throw Error(std::string(argv[i - 1]) + " must be a number in [" + std::to_string(lo) + ", " +
+                std::to_string(hi) + "], got '" + argv[i] + "'");
   return v;
 }
 
@@ -52,15 +52,24 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--seconds") o.seconds = number(argc, argv, i, 0.1, 60.0);
-    else if (a == "--fps") o.fps = number(argc, argv, i, 1.0, 120.0);
-    else if (a == "--drop") o.drop = number(argc, argv, i, 0.0, 0.9);
-    else if (a == "--random") o.random = static_cast<int>(number(argc, argv, i, 0, 10000));
-    else if (a == "--first-seed") o.first_seed = static_cast<int>(number(argc, argv, i, 1, 1e6));
-    else if (a == "--noise") o.noise = static_cast<float>(number(argc, argv, i, 0.0, 0.1));
-    else if (a == "--min-mota") o.min_mota = number(argc, argv, i, -1e9, 1.0);
-    else if (a == "--max-switches") o.max_switches = static_cast<int>(number(argc, argv, i, 0, 1e9));
-    else if (a == "--camera-only") o.camera_only = true;
+    if (a == "--seconds")
+      o.seconds = number(argc, argv, i, 0.1, 60.0);
+    else if (a == "--fps")
+      o.fps = number(argc, argv, i, 1.0, 120.0);
+    else if (a == "--drop")
+      o.drop = number(argc, argv, i, 0.0, 0.9);
+    else if (a == "--random")
+      o.random = static_cast<int>(number(argc, argv, i, 0, 10000));
+    else if (a == "--first-seed")
+      o.first_seed = static_cast<int>(number(argc, argv, i, 1, 1e6));
+    else if (a == "--noise")
+      o.noise = static_cast<float>(number(argc, argv, i, 0.0, 0.1));
+    else if (a == "--min-mota")
+      o.min_mota = number(argc, argv, i, -1e9, 1.0);
+    else if (a == "--max-switches")
+      o.max_switches = static_cast<int>(number(argc, argv, i, 0, 1e9));
+    else if (a == "--camera-only")
+      o.camera_only = true;
     else if (a == "--presets") {
       if (i + 1 >= argc) throw Error("--presets needs a comma-separated list (or 'none')");
       o.presets.clear();
@@ -71,8 +80,8 @@ Options parse(int argc, char** argv) {
         if (name != "none") o.presets.push_back(name);
         start = end + 1;
       }
-    }
-    else throw Error("unknown option '" + a + "'");
+    } else
+      throw Error("unknown option '" + a + "'");
   }
   return o;
 }
@@ -85,9 +94,12 @@ TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int k = 0; k <= static_cast<int>(o.seconds * o.fps); ++k) {
     if (k > 0 && u(rng) < o.drop) continue;
-    if (verbose) std::fprintf(stderr, "%s %s t = %.3f\n", sc.name.c_str(), predmap_eval::pathName(path), k / o.fps);
+    if (verbose)
+      std::fprintf(stderr, "%s %s t = %.3f\n", sc.name.c_str(), predmap_eval::pathName(path),
+                   k / o.fps);
     run.step(k / o.fps, static_cast<std::uint32_t>(k + 1));
-    scorer.frame(run.truth().labels, run.visibleCells(), run.pipeline().objects(), run.pipeline().tracker());
+    scorer.frame(run.truth().labels, run.visibleCells(), run.pipeline().objects(),
+                 run.pipeline().tracker());
   }
   return scorer.score();
 }
@@ -95,8 +107,8 @@ TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
 void printRow(const std::string& name, const TrackingScore* s, int paths) {
   std::printf("| %s |", name.c_str());
   for (int p = 0; p < paths; ++p)
-    std::printf(" %d | %d | %d | %d | %.3f |", s[p].gt, s[p].misses, s[p].false_positives, s[p].switches,
-                s[p].mota());
+    std::printf(" %d | %d | %d | %d | %.3f |", s[p].gt, s[p].misses, s[p].false_positives,
+                s[p].switches, s[p].mota());
   std::printf("\n");
 }
 
@@ -117,8 +129,9 @@ int main(int argc, char** argv) {
     std::vector<InputPath> paths = {InputPath::TopView, InputPath::Camera};
     if (o.camera_only) paths = {InputPath::Camera};
     const int np = static_cast<int>(paths.size());
-    std::printf("%.1f s per scenario at %.1f fps, %.0f%% of frames dropped; camera noise %.4f z^2\n", o.seconds,
-                o.fps, 100 * o.drop, o.noise);
+    std::printf(
+        "%.1f s per scenario at %.1f fps, %.0f%% of frames dropped; camera noise %.4f z^2\n",
+        o.seconds, o.fps, 100 * o.drop, o.noise);
     std::printf("| scenario |");
     for (InputPath p : paths) {
       const char* n = predmap_eval::pathName(p);

@@ -9,6 +9,7 @@
 #include <predmap/io/pcd_file.h>
 #include <predmap/pipeline/pipeline.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -17,7 +18,6 @@
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -37,7 +37,8 @@ struct Frame {
   Eigen::Isometry3f pose;
 };
 
-std::vector<Frame> loadSequence(const std::string& dir, const std::string& poses_file, double& period) {
+std::vector<Frame> loadSequence(const std::string& dir, const std::string& poses_file,
+                                double& period) {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.path().extension() == ".pcd") files.push_back(e.path());
@@ -49,7 +50,8 @@ std::vector<Frame> loadSequence(const std::string& dir, const std::string& poses
   for (std::size_t i = 0; i < files.size() && std::getline(in, line); ++i) {
     std::istringstream s(line);
     double t, x, y, z, qx, qy, qz, qw;
-    if (!(s >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) throw predmap::Error("bad line in " + poses_file);
+    if (!(s >> t >> x >> y >> z >> qx >> qy >> qz >> qw))
+      throw predmap::Error("bad line in " + poses_file);
     Frame f{std::make_shared<Cloud>(), Eigen::Isometry3f::Identity()};
     predmap::loadPcd(files[i].string(), *f.cloud);
     f.pose.translation() = Eigen::Vector3f(x, y, z);
@@ -83,12 +85,14 @@ int main(int argc, char** argv) {
     predmap::Pipeline pipeline;
     std::vector<double> first, last;
     long rss_after_warmup = 0, rss_max = 0;
-    std::printf("soak: %ld cycles over %zu frames looped, %.1f Hz\n", cycles, frames.size(), 1.0 / period);
+    std::printf("soak: %ld cycles over %zu frames looped, %.1f Hz\n", cycles, frames.size(),
+                1.0 / period);
     for (long i = 0; i < cycles; ++i) {
       const Frame& f = frames[i % frames.size()];
       const auto t0 = std::chrono::steady_clock::now();
       pipeline.update<pcl::PointXYZ>(f.cloud, f.pose, i * period);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i < window) first.push_back(ms);
       if (i >= cycles - window) last.push_back(ms);
       if (i + 1 == window) rss_after_warmup = rssKiB();

@@ -23,7 +23,7 @@ struct RealSegmentation {
   predmap::GridGeometry grid;
   predmap::HeightGrid heights;
   predmap::SegmentationResult result;
-  predmap::LabelGrid truth;  // label of each cell's highest point (mOSD only)
+  predmap::LabelGrid truth;    // label of each cell's highest point (mOSD only)
   std::uint32_t dominant = 0;  // the segment holding most of the dominant plane's cells
 };
 
@@ -61,7 +61,8 @@ RealSegmentation segmentRecording(const pcl::PointCloud<PointT>& cloud, float re
   // The dominant plane's cells: measured heights within 1.5 cm of z = 0.
   std::map<std::uint32_t, int> count;
   for (int i = 0; i < out.heights.data().size(); ++i)
-    if (std::abs(out.heights.data().data()[i]) < 0.015f) ++count[out.result.labels.data().data()[i]];
+    if (std::abs(out.heights.data().data()[i]) < 0.015f)
+      ++count[out.result.labels.data().data()[i]];
   int most = 0;
   for (const auto& [l, k] : count)
     if (l != 0 && k > most) out.dominant = l, most = k;

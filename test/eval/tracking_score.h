@@ -32,7 +32,8 @@ struct TrackingScore {
 class TrackingScorer {
 public:
   /// verbose: every miss, false positive and switch is printed to stderr.
-  explicit TrackingScorer(int min_cells = 20, bool verbose = false) : min_cells_(min_cells), verbose_(verbose) {}
+  explicit TrackingScorer(int min_cells = 20, bool verbose = false)
+      : min_cells_(min_cells), verbose_(verbose) {}
 
   /// One frame: truth = the true top view's labels (0 floor, i + 1 object i); visible_cells[i]
   /// = grid cells in which object i is seen (on the top-view path: its labelled cells).
@@ -49,7 +50,9 @@ public:
         if (owner[k] == label && (best < 0 || objects[k].cells.size() > objects[best].cells.size()))
           best = static_cast<int>(k);
       if (best < 0) {
-        if (verbose_) std::fprintf(stderr, "  miss: object %d (%d cells visible)\n", label - 1, visible_cells[i]);
+        if (verbose_)
+          std::fprintf(stderr, "  miss: object %d (%d cells visible)\n", label - 1,
+                       visible_cells[i]);
         ++score_.misses;
         continue;
       }
@@ -58,7 +61,9 @@ public:
       auto it = last_id_.find(label);
       if (it != last_id_.end() && it->second != id) {
         ++score_.switches;
-        if (verbose_) std::fprintf(stderr, "  switch: object %d from track %d to %d\n", label - 1, it->second, id);
+        if (verbose_)
+          std::fprintf(stderr, "  switch: object %d from track %d to %d\n", label - 1, it->second,
+                       id);
       }
       last_id_[label] = id;
     }
@@ -66,8 +71,9 @@ public:
       if (owner[k] == -1) continue;
       ++score_.false_positives;
       if (verbose_)
-        std::fprintf(stderr, "  false positive: %zu cells at (%.2f, %.2f), %.3f m tall, %s\n", objects[k].cells.size(),
-                     objects[k].centroid.x(), objects[k].centroid.y(), objects[k].height,
+        std::fprintf(stderr, "  false positive: %zu cells at (%.2f, %.2f), %.3f m tall, %s\n",
+                     objects[k].cells.size(), objects[k].centroid.x(), objects[k].centroid.y(),
+                     objects[k].height,
                      owner[k] ? "a second detection of one object" : "on no object");
     }
   }

@@ -49,7 +49,8 @@ TEST(HeightGridProjection, AppliesTheSensorPose) {
   cloud->push_back(makePoint(0.f, 0.f, 1.f));
   // Sensor at (2, 1.5, 2) looking straight down (its z axis = map -z).
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
-  pose.linear() = Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitX()).toRotationMatrix();
+  pose.linear() =
+      Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitX()).toRotationMatrix();
   pose.translation() = Eigen::Vector3f(2.5f, 1.5f, 2.f);
   HeightGridProjection<pcl::PointXYZ> proj;
   proj.setInputCloud(cloud);
@@ -71,7 +72,7 @@ TEST(HeightGridProjection, SkipsNonFiniteAndOutsidePoints) {
   cloud->push_back(makePoint(nan, 0.5f, 9.f));
   cloud->push_back(makePoint(-inf, 0.5f, 9.f));
   cloud->push_back(makePoint(0.5f, inf, 9.f));
-  cloud->push_back(makePoint(4.f, 0.5f, 9.f));   // x == max edge: outside
+  cloud->push_back(makePoint(4.f, 0.5f, 9.f));  // x == max edge: outside
   cloud->push_back(makePoint(-0.01f, 0.5f, 9.f));
   cloud->push_back(makePoint(0.5f, 3.5f, 9.f));
   HeightGridProjection<pcl::PointXYZ> proj;
@@ -85,7 +86,7 @@ TEST(HeightGridProjection, SkipsNonFiniteAndOutsidePoints) {
 
 TEST(HeightGridProjection, HeightBandDropsCeilingsAndBelowFloor) {
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  cloud->push_back(makePoint(0.5f, 0.5f, 2.5f));   // ceiling
+  cloud->push_back(makePoint(0.5f, 0.5f, 2.5f));  // ceiling
   cloud->push_back(makePoint(0.5f, 0.5f, 0.3f));
   cloud->push_back(makePoint(1.5f, 0.5f, -0.5f));  // below floor
   HeightGridProjection<pcl::PointXYZ> proj;

@@ -23,7 +23,7 @@ TEST(HoleFilling, BridgesSparseStripesExactlyOnAPlane) {
   const HeightGrid truth = g;
   for (int r = 0; r < 20; ++r)
     for (int c = 1; c < 19; c += 2) g(r, c) = kNaN;  // every other column, as far rays leave
-  g(10, 10) = kNaN;                                    // a run of 3 in row 10: cols 9..11
+  g(10, 10) = kNaN;                                  // a run of 3 in row 10: cols 9..11
   HoleFilling holes;
   const std::size_t filled = holes.fill(g);
   EXPECT_EQ(filled, 20u * 9u + 1u);
@@ -33,10 +33,10 @@ TEST(HoleFilling, BridgesSparseStripesExactlyOnAPlane) {
 
 TEST(HoleFilling, NeverExtrapolatesNorBridgesLongGapsOrSteps) {
   HeightGrid g = slope(10, 20);
-  for (int r = 0; r < 10; ++r) g(r, 0) = g(r, 19) = kNaN;        // the border: no far side
-  for (int c = 5; c < 9; ++c) g(4, c) = kNaN;                      // 4 cells: longer than max_gap 3
-  for (int r = 0; r < 10; ++r) g(r, 5) = kNaN;                     // a column gap, 1 wide ...
-  for (int r = 0; r < 10; ++r) g(r, 6) += 0.2f;                    // ... beside a 0.2 m step
+  for (int r = 0; r < 10; ++r) g(r, 0) = g(r, 19) = kNaN;  // the border: no far side
+  for (int c = 5; c < 9; ++c) g(4, c) = kNaN;              // 4 cells: longer than max_gap 3
+  for (int r = 0; r < 10; ++r) g(r, 5) = kNaN;             // a column gap, 1 wide ...
+  for (int r = 0; r < 10; ++r) g(r, 6) += 0.2f;            // ... beside a 0.2 m step
   for (int r = 0; r < 10; ++r) g(r, 7) += 0.2f;
   const HeightGrid before = g;
   HoleFilling holes;

@@ -20,7 +20,8 @@ HeightGrid randomGrid(unsigned seed, float unknown_fraction) {
   HeightGrid g(kGeom);
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c)
-      g(r, c) = u(rng) < unknown_fraction ? HeightGrid::kUnknown : std::round(u(rng) * 50.f) * 0.01f;
+      g(r, c) =
+          u(rng) < unknown_fraction ? HeightGrid::kUnknown : std::round(u(rng) * 50.f) * 0.01f;
   return g;
 }
 
@@ -75,7 +76,7 @@ TEST(MedianFilter3x3, RemovesIsolatedSpikes) {
   g.data().setConstant(0.1f);
   g(5, 5) = 2.f;
   g(20, 30) = -1.f;
-  g(0, 0) = 3.f;  // corner: window of 4 cells
+  g(0, 0) = 3.f;   // corner: window of 4 cells
   g(0, 20) = 3.f;  // border
   HeightGrid out;
   MedianFilter3x3().filter(g, out);

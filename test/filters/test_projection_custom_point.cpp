@@ -20,9 +20,10 @@ struct EIGEN_ALIGN16 StampedPoint {
   std::uint32_t stamp;
   PCL_MAKE_ALIGNED_OPERATOR_NEW
 };
-POINT_CLOUD_REGISTER_POINT_STRUCT(StampedPoint, (float, x, x)(float, y, y)(float, z, z)(
-                                                    float, confidence, confidence)(
-                                                    std::uint32_t, stamp, stamp))
+POINT_CLOUD_REGISTER_POINT_STRUCT(StampedPoint,
+                                  (float, x, x)(float, y, y)(float, z, z)(float, confidence,
+                                                                          confidence)(std::uint32_t,
+                                                                                      stamp, stamp))
 
 TEST(HeightGridProjection, CustomPointTypeThroughNoPrecompile) {
   auto cloud = std::make_shared<pcl::PointCloud<StampedPoint>>();
@@ -79,8 +80,9 @@ TEST(LevelPose, CustomPointTypeThroughNoPrecompile) {
   const predmap::LevelPose level = predmap::estimateLevelPose(*cloud);
   // The levelled frame puts the floor at z = 0 and the sensor 1.5 m above it.
   EXPECT_NEAR(level.pose.translation().z(), 1.5f, 0.01f);
-  EXPECT_NEAR((level.pose.linear() * Eigen::Vector3f::UnitZ()).dot(truth.linear() * Eigen::Vector3f::UnitZ()), 1.f,
-              1e-3f);
+  EXPECT_NEAR((level.pose.linear() * Eigen::Vector3f::UnitZ())
+                  .dot(truth.linear() * Eigen::Vector3f::UnitZ()),
+              1.f, 1e-3f);
   EXPECT_GT(level.inliers, cloud->size() * 8 / 10);
 }
 

@@ -41,7 +41,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 2: predmap_apps::parsePlanOptions(argc, argv.data()); break;
       default: predmap_apps::parseViewerOptions(argc, argv.data()); break;
     }
-  } catch (const predmap::Error&) {
-  }
+  } catch (const predmap::Error&) {}
   return 0;
 }

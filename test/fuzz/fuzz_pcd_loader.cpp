@@ -20,8 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
   try {
-    predmap::parsePcd(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.pcd", blob, origin,
-                      orientation, limits);
+    predmap::parsePcd(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.pcd", blob,
+                      origin, orientation, limits);
   } catch (const predmap::Error&) {
     return 0;
   }
@@ -34,7 +34,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   predmap::Pipeline pipeline(config);
   try {
     pipeline.update<pcl::PointXYZ>(cloud, predmap::viewpointPose(*cloud), 0.0);
-  } catch (const predmap::Error&) {
-  }
+  } catch (const predmap::Error&) {}
   return 0;
 }

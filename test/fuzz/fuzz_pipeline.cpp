@@ -63,8 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const predmap::Position p = config.grid.cellCentre(predmap::Index(rows / 2, cols / 2));
       (void)set->height(p, stamp + 1.0);
       (void)set->isFree(p, stamp, stamp + 5.0);
-    } catch (const predmap::Error&) {
-    }
+    } catch (const predmap::Error&) {}
   }
   return 0;
 }

@@ -39,8 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
       checkFoothold(*set, foot, t, 0.5f * set->inflationRadius());
       set->isFree(g.centre(), t, set->horizon());
-    } catch (const predmap::Error&) {
-    }
+    } catch (const predmap::Error&) {}
     set->occupiedInterval(g.centre(), first, last);
   }
   for (const auto& o : set->objects())

@@ -57,12 +57,19 @@ void pipelineSeeds(const fs::path& dir) {
 void optionSeeds(const fs::path& dir) {
   const std::vector<std::pair<char, std::vector<std::string>>> cases = {
       {0, {"pcd/fig5", "--poses", "pcd/fig5/poses.txt", "--out", "out"}},
-      {0, {"in.pcd", "--pose", "0", "0", "1.65", "-2.35", "0", "-1.57", "--fps", "15", "--resolution", "0.02",
-           "--maps", "20", "--origin", "0.5,-2", "--band", "-1", "2.5", "--out", "o"}},
-      {1, {"--scenario", "fig5", "--frames", "10", "--qvga", "--noise", "0.003", "--seed", "3", "--out", "o"}},
-      {2, {"--scenario", "gap", "--start", "0.65", "0", "0", "--goal", "3.65", "0", "0", "--budget", "100",
-           "--observe", "1", "--out", "o"}},
-      {3, {"--replay", "pcd/fig5", "--rate", "60", "--loop", "--headless", "--frames", "10", "--png-every", "5"}},
+      {0,
+       {"in.pcd", "--pose",       "0",    "0",      "1.65", "-2.35",    "0",      "-1.57",  "--fps",
+        "15",     "--resolution", "0.02", "--maps", "20",   "--origin", "0.5,-2", "--band", "-1",
+        "2.5",    "--out",        "o"}},
+      {1,
+       {"--scenario", "fig5", "--frames", "10", "--qvga", "--noise", "0.003", "--seed", "3",
+        "--out", "o"}},
+      {2,
+       {"--scenario", "gap", "--start", "0.65", "0", "0", "--goal", "3.65", "0", "0", "--budget",
+        "100", "--observe", "1", "--out", "o"}},
+      {3,
+       {"--replay", "pcd/fig5", "--rate", "60", "--loop", "--headless", "--frames", "10",
+        "--png-every", "5"}},
   };
   int n = 0;
   for (const auto& [parser, args] : cases) {
@@ -77,7 +84,8 @@ void optionSeeds(const fs::path& dir) {
 void mapSeeds(const fs::path& dir) {
   for (int moving = 0; moving < 2; ++moving) {
     predmap::PipelineConfig config;
-    config.grid = predmap::GridGeometry(predmap::Position(0.f, 0.f), 0.05f, 16, 16);  // under -max_len
+    config.grid =
+        predmap::GridGeometry(predmap::Position(0.f, 0.f), 0.05f, 16, 16);  // under -max_len
     config.prediction.maps = 2;  // and small templates: the seeds stay under -max_len
     config.prediction.max_growth = 0.05f;
     config.prediction.inflation_radius = 0.05f;

@@ -90,18 +90,21 @@ TEST(GridGeometry, BadParametersNameThemselves) {
             std::string::npos);
   EXPECT_NE(errorOf([] { GridGeometry(Position(0, 0), std::nanf(""), 10, 10); }).find("resolution"),
             std::string::npos);
-  EXPECT_NE(errorOf([] { GridGeometry(Position(0, 0), 1e-30f, 10, 10); }).find("in [0.0001, 1000] m"),
+  EXPECT_NE(
+      errorOf([] { GridGeometry(Position(0, 0), 1e-30f, 10, 10); }).find("in [0.0001, 1000] m"),
+      std::string::npos);
+  EXPECT_NE(errorOf([] { GridGeometry(Position(0, 0), 5e3f, 10, 10); }).find("resolution"),
             std::string::npos);
-  EXPECT_NE(errorOf([] { GridGeometry(Position(0, 0), 5e3f, 10, 10); }).find("resolution"), std::string::npos);
   EXPECT_NE(errorOf([] { GridGeometry(Position(0, 0), 0.1f, 0, 10); }).find("rows = 0"),
             std::string::npos);
   EXPECT_NE(errorOf([] { GridGeometry(Position(0, 0), 0.1f, 10, -3); }).find("cols = -3"),
             std::string::npos);
-  EXPECT_NE(errorOf([] { GridGeometry(Position(std::nanf(""), 0), 0.1f, 10, 10); }).find("origin.x"),
-            std::string::npos);
-  EXPECT_NE(errorOf([] { GridGeometry::centredOn(Position(0, INFINITY), 0.1f, 10, 10); })
-                .find("centre"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf([] { GridGeometry(Position(std::nanf(""), 0), 0.1f, 10, 10); }).find("origin.x"),
+      std::string::npos);
+  EXPECT_NE(
+      errorOf([] { GridGeometry::centredOn(Position(0, INFINITY), 0.1f, 10, 10); }).find("centre"),
+      std::string::npos);
 }
 
 TEST(GridGeometry, CellLimitIsEnforcedAndConfigurable) {

@@ -30,13 +30,16 @@ TEST(OrientedRectangle, CellsMatchABruteForceOnRandomRectangles) {
   int compared = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     const float res = 0.005f + 0.1f * uni(rng);
-    const int rows = 1 + static_cast<int>(40 * uni(rng)), cols = 1 + static_cast<int>(40 * uni(rng));
+    const int rows = 1 + static_cast<int>(40 * uni(rng)),
+              cols = 1 + static_cast<int>(40 * uni(rng));
     const GridGeometry g(Position(-1.f + 2.f * uni(rng), -1.f + 2.f * uni(rng)), res, rows, cols);
     OrientedRectangle r;
     // Centres in and around the grid (so some rectangles stick out of it), any yaw
     // (including the axis-aligned ones, where one axis has a zero x component).
-    r.centre = g.origin() + Position((1.4f * uni(rng) - 0.2f) * cols * res, (1.4f * uni(rng) - 0.2f) * rows * res);
-    r.yaw = trial % 10 == 0 ? static_cast<float>(M_PI / 2 * (trial / 10 % 4)) : 7.f * uni(rng) - 3.5f;
+    r.centre = g.origin() + Position((1.4f * uni(rng) - 0.2f) * cols * res,
+                                     (1.4f * uni(rng) - 0.2f) * rows * res);
+    r.yaw =
+        trial % 10 == 0 ? static_cast<float>(M_PI / 2 * (trial / 10 % 4)) : 7.f * uni(rng) - 3.5f;
     r.length = (trial % 7 == 0 ? 0.3f : 12.f) * res * uni(rng);
     r.width = (trial % 5 == 0 ? 0.3f : 8.f) * res * uni(rng);
     std::set<std::pair<int, int>> got;
@@ -50,7 +53,8 @@ TEST(OrientedRectangle, CellsMatchABruteForceOnRandomRectangles) {
     });
     ASSERT_EQ(n, static_cast<int>(got.size()));
     // Every cell whose centre is inside by more than rounding is visited; none outside.
-    const float eps = 1e-4f * (1.f + r.length + r.width + std::abs(r.centre.x()) + std::abs(r.centre.y()));
+    const float eps =
+        1e-4f * (1.f + r.length + r.width + std::abs(r.centre.x()) + std::abs(r.centre.y()));
     for (int row = 0; row < rows; ++row)
       for (int c = 0; c < cols; ++c) {
         const float in = inside(r, g.cellCentre(Index(row, c)));
@@ -78,21 +82,24 @@ TEST(OrientedRectangle, StopsWhenTheCallbackSaysSo) {
 
 TEST(OrientedRectangle, DegenerateAndHugeRectangles) {
   const GridGeometry g(Position(0, 0), 0.1f, 10, 10);
-  const auto count = [&](const OrientedRectangle& r) { return forEachCellIn(g, r, [](const Index&) {}); };
-  EXPECT_EQ(count({Position(0.5f, 0.5f), 0.f, 0.f, 0.f}), 0);        // a point between cell centres
+  const auto count = [&](const OrientedRectangle& r) {
+    return forEachCellIn(g, r, [](const Index&) {});
+  };
+  EXPECT_EQ(count({Position(0.5f, 0.5f), 0.f, 0.f, 0.f}), 0);  // a point between cell centres
   EXPECT_EQ(count({Position(0.55f, 0.55f), 0.4f, 0.01f, 0.01f}), 1);  // a speck around one
   EXPECT_EQ(count({Position(0.5f, 0.5f), NAN, 0.5f, 0.5f}), 0);
   EXPECT_EQ(count({Position(NAN, 0.5f), 0.f, 0.5f, 0.5f}), 0);
   EXPECT_EQ(count({Position(0.5f, 0.5f), 0.f, INFINITY, 0.5f}), 0);
   EXPECT_EQ(count({Position(0.5f, 0.5f), 0.f, -1.f, 0.5f}), 0);
   EXPECT_EQ(count({Position(0.5f, 0.5f), 0.3f, 1e30f, 1e30f}), 100);  // the whole grid, no overflow
-  EXPECT_EQ(count({Position(1e30f, 0.5f), 0.f, 1.f, 1.f}), 0);       // far outside
+  EXPECT_EQ(count({Position(1e30f, 0.5f), 0.f, 1.f, 1.f}), 0);        // far outside
   EXPECT_EQ(count({Position(-5.f, -5.f), 0.f, 1.f, 1.f}), 0);
   // insideOf: all four corners in the grid.
   EXPECT_TRUE((OrientedRectangle{Position(0.5f, 0.5f), 0.7f, 0.3f, 0.2f}).insideOf(g));
   EXPECT_FALSE((OrientedRectangle{Position(0.05f, 0.5f), 0.7f, 0.3f, 0.2f}).insideOf(g));
   EXPECT_FALSE((OrientedRectangle{Position(0.5f, 0.5f), NAN, 0.3f, 0.2f}).insideOf(g));
-  const OrientedRectangle grown = OrientedRectangle{Position(0.5f, 0.5f), 0.f, 0.2f, 0.1f}.grown(0.05f);
+  const OrientedRectangle grown =
+      OrientedRectangle{Position(0.5f, 0.5f), 0.f, 0.2f, 0.1f}.grown(0.05f);
   EXPECT_FLOAT_EQ(grown.length, 0.3f);
   EXPECT_FLOAT_EQ(grown.width, 0.2f);
   EXPECT_FLOAT_EQ((OrientedRectangle{Position(0, 0), 0.f, 0.2f, 0.1f}.grown(-1.f).width), 0.f);
@@ -110,7 +117,8 @@ TEST(OrientedRectangle, HullCellsMatchABruteForce) {
     // Two rectangles (a foot at the start and the end of a swing) or a random point set.
     std::vector<Position> pts;
     if (trial % 2 == 0) {
-      const OrientedRectangle a{Position(0.2f + 0.6f * uni(rng), 0.2f + 0.4f * uni(rng)), 6.f * uni(rng), 0.27f, 0.19f};
+      const OrientedRectangle a{Position(0.2f + 0.6f * uni(rng), 0.2f + 0.4f * uni(rng)),
+                                6.f * uni(rng), 0.27f, 0.19f};
       OrientedRectangle b = a;
       b.centre += Position(0.6f * uni(rng) - 0.3f, 0.6f * uni(rng) - 0.3f);
       b.yaw += 0.6f * uni(rng) - 0.3f;
@@ -118,10 +126,13 @@ TEST(OrientedRectangle, HullCellsMatchABruteForce) {
       for (const auto& p : b.corners()) pts.push_back(p);
     } else {
       const int n = 3 + static_cast<int>(10 * uni(rng));
-      for (int i = 0; i < n; ++i) pts.push_back(Position(-0.1f + 1.2f * uni(rng), -0.1f + 1.f * uni(rng)));
+      for (int i = 0; i < n; ++i)
+        pts.push_back(Position(-0.1f + 1.2f * uni(rng), -0.1f + 1.f * uni(rng)));
     }
     std::set<std::pair<int, int>> got;
-    forEachCellInHull(g, pts.data(), static_cast<int>(pts.size()), [&](const Index& i) { got.insert({i.row, i.col}); });
+    forEachCellInHull(g, pts.data(), static_cast<int>(pts.size()), [&](const Index& i) {
+      got.insert({i.row, i.col});
+    });
     // Brute force: a centre is in the hull iff it lies left of every line through two of
     // the points that has all of them on its left (the hull's edges, counter-clockwise).
     for (int row = 0; row < g.rows(); ++row)
@@ -155,6 +166,7 @@ TEST(OrientedRectangle, HullCellsMatchABruteForce) {
   EXPECT_EQ(forEachCellInHull(g, line, 3, [](const Index&) {}), 0);
   const Position bad[3] = {Position(0.1f, 0.1f), Position(NAN, 0.5f), Position(0.9f, 0.2f)};
   EXPECT_EQ(forEachCellInHull(g, bad, 3, [](const Index&) {}), 0);
-  const Position square[4] = {Position(0.f, 0.f), Position(1.f, 0.f), Position(1.f, 1.f), Position(0.f, 1.f)};
+  const Position square[4] = {Position(0.f, 0.f), Position(1.f, 0.f), Position(1.f, 1.f),
+                              Position(0.f, 1.f)};
   EXPECT_EQ(forEachCellInHull(g, square, 4, [](const Index&) {}), 100);
 }

@@ -69,13 +69,15 @@ TEST(FrameJson, DescribesTheCycleItWasWrittenFrom) {
     const Json::Value& s = j["segments"][i];
     EXPECT_EQ(s["id"].asUInt(), segments[i].id);
     EXPECT_EQ(s["cells"].asUInt(), segments[i].cell_count);
-    EXPECT_EQ(s["class"].asString(), segments[i].cls == CellClass::Planar ? "planar" : "non-planar");
+    EXPECT_EQ(s["class"].asString(),
+              segments[i].cls == CellClass::Planar ? "planar" : "non-planar");
     EXPECT_EQ(s["plane"].size(), 4u);
   }
 
   ASSERT_EQ(j["maps"]["count"].asInt(), set.mapCount());
   ASSERT_EQ(j["maps"]["times"].size(), static_cast<Json::ArrayIndex>(set.mapCount()));
-  for (int k = 0; k < set.mapCount(); ++k) EXPECT_DOUBLE_EQ(j["maps"]["times"][k].asDouble(), set.mapTime(k));
+  for (int k = 0; k < set.mapCount(); ++k)
+    EXPECT_DOUBLE_EQ(j["maps"]["times"][k].asDouble(), set.mapTime(k));
 
   const auto& objects = cycle.pipeline.objects();
   ASSERT_EQ(j["objects"].size(), objects.size());
@@ -122,15 +124,15 @@ TEST(FrameJson, AFailedStreamIsAnError) {
   const Cycle cycle(sim::crossingScenario(), 0.1);
   std::ostringstream o;
   o.setstate(std::ios::badbit);
-  EXPECT_THROW(writeFrameJson(o, cycle.pipeline.segmentation(), cycle.pipeline.objects(), cycle.pipeline.tracker(),
-                              *cycle.set),
+  EXPECT_THROW(writeFrameJson(o, cycle.pipeline.segmentation(), cycle.pipeline.objects(),
+                              cycle.pipeline.tracker(), *cycle.set),
                Error);
 }
 
 TEST(Json, NumbersStringsAndArrays) {
   std::ostringstream o;
-  o << JsonNumber{1.5} << ' ' << JsonNumber{NAN} << ' ' << JsonNumber{INFINITY} << ' ' << JsonNumber{-INFINITY} << ' '
-    << JsonNumber{-2.0};
+  o << JsonNumber{1.5} << ' ' << JsonNumber{NAN} << ' ' << JsonNumber{INFINITY} << ' '
+    << JsonNumber{-INFINITY} << ' ' << JsonNumber{-2.0};
   EXPECT_EQ(o.str(), "1.5 null null null -2");
   EXPECT_EQ(jsonString("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\u000a\\u0001\"");
   EXPECT_EQ(jsonString(""), "\"\"");
@@ -139,7 +141,8 @@ TEST(Json, NumbersStringsAndArrays) {
   writeJsonArray(a, v, 3);
   EXPECT_EQ(a.str(), "[0.25, null, 3]");
   // And all of it parses as strict JSON.
-  const Json::Value j = parseStrict("{\"s\": " + jsonString("q\"\t\\") + ", \"a\": " + a.str() + "}");
+  const Json::Value j =
+      parseStrict("{\"s\": " + jsonString("q\"\t\\") + ", \"a\": " + a.str() + "}");
   EXPECT_EQ(j["s"].asString(), "q\"\t\\");
   EXPECT_TRUE(j["a"][1].isNull());
 }

@@ -19,8 +19,8 @@ TEST(GridPng, RendersHeightsWithYUpAndUnknownBlack) {
   ASSERT_EQ(img.width, 3);
   ASSERT_EQ(img.height, 2);
   auto px = [&](int x, int y) { return &img.rgb[3 * (y * img.width + x)]; };
-  EXPECT_EQ(px(0, 1)[0], 68);   // viridis low
-  EXPECT_EQ(px(2, 0)[0], 253);  // viridis high
+  EXPECT_EQ(px(0, 1)[0], 68);                             // viridis low
+  EXPECT_EQ(px(2, 0)[0], 253);                            // viridis high
   EXPECT_EQ(px(1, 0)[0] + px(1, 0)[1] + px(1, 0)[2], 0);  // unknown
 }
 

@@ -20,7 +20,8 @@ using Rgb = std::array<int, 3>;
 
 // The pixel of grid cell (r, c): the image's row 0 is the grid's last row (+y up).
 Rgb pixel(const RgbImage& img, int r, int c) {
-  const std::uint8_t* p = &img.rgb[3 * (static_cast<std::size_t>(img.height - 1 - r) * img.width + c)];
+  const std::uint8_t* p =
+      &img.rgb[3 * (static_cast<std::size_t>(img.height - 1 - r) * img.width + c)];
   return {p[0], p[1], p[2]};
 }
 
@@ -53,7 +54,8 @@ TEST(MapImages, EdgesDarkenTowardsZeroDistance) {
   EXPECT_EQ(pixel(img, 0, 2), (Rgb{60, 170, 80}));
   EXPECT_THROW(renderEdges(classes, dist, 0.f), Error);
   EXPECT_THROW(renderEdges(classes, dist, NAN), Error);
-  EXPECT_THROW(renderEdges(classes, DistanceGrid(GridGeometry(Position(0, 0), 0.1f, 3, 3)), 0.1f), Error);
+  EXPECT_THROW(renderEdges(classes, DistanceGrid(GridGeometry(Position(0, 0), 0.1f, 3, 3)), 0.1f),
+               Error);
 }
 
 TEST(MapImages, PredictionsColourEachCellByItsFirstCoveringMap) {

@@ -30,7 +30,8 @@ void expectErrorNamingPath(const std::string& path) {
 
 TEST(PcdFile, RoundTripKeepsPointsAndViewpoint) {
   pcl::PointCloud<pcl::PointXYZ> cloud(3, 2);
-  for (std::size_t i = 0; i < cloud.size(); ++i) cloud[i] = pcl::PointXYZ(i, 2.f * i, std::nanf(""));
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    cloud[i] = pcl::PointXYZ(i, 2.f * i, std::nanf(""));
   cloud.sensor_origin_ = Eigen::Vector4f(1, 2, 3, 0);
   cloud.sensor_orientation_ = Eigen::Quaternionf(Eigen::AngleAxisf(0.5f, Eigen::Vector3f::UnitY()));
   const std::string path = tempPath("roundtrip.pcd");

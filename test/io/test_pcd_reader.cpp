@@ -27,13 +27,13 @@ std::string header(const std::string& fields, const std::string& size, const std
                    const std::string& count, const std::string& width, const std::string& height,
                    const std::string& points, const std::string& data,
                    const std::string& viewpoint = "0 0 0 1 0 0 0") {
-  return "# .PCD v0.7\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " + type + "\nCOUNT " + count +
-         "\nWIDTH " + width + "\nHEIGHT " + height + "\nVIEWPOINT " + viewpoint + "\nPOINTS " + points +
-         "\nDATA " + data + "\n";
+  return "# .PCD v0.7\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " + size + "\nTYPE " + type +
+         "\nCOUNT " + count + "\nWIDTH " + width + "\nHEIGHT " + height + "\nVIEWPOINT " +
+         viewpoint + "\nPOINTS " + points + "\nDATA " + data + "\n";
 }
 
-std::string xyzHeader(const std::string& data, const std::string& w = "2", const std::string& h = "1",
-                      const std::string& p = "2") {
+std::string xyzHeader(const std::string& data, const std::string& w = "2",
+                      const std::string& h = "1", const std::string& p = "2") {
   return header("x y z", "4 4 4", "F F F", "1 1 1", w, h, p, data);
 }
 
@@ -95,7 +95,8 @@ TEST(PcdReader, AsciiBinaryAndCompressedDecode) {
   std::string lzf(packed.size() * 2 + 16, '\0');
   const unsigned n = pcl::lzfCompress(packed.data(), packed.size(), lzf.data(), lzf.size());
   ASSERT_GT(n, 0u);
-  parsePcd(xyzHeader("binary_compressed") + u32(n) + u32(packed.size()) + lzf.substr(0, n), "c.pcd", blob, origin, q);
+  parsePcd(xyzHeader("binary_compressed") + u32(n) + u32(packed.size()) + lzf.substr(0, n), "c.pcd",
+           blob, origin, q);
   pcl::fromPCLPointCloud2(blob, c);
   EXPECT_EQ(c[1].x, 4.f);
   EXPECT_EQ(c[0].z, 3.f);
@@ -122,13 +123,17 @@ TEST(PcdReader, HostileHeadersAreCleanErrors) {
   expectRejected(xyzHeader("binary_compressed") + u32(0) + u32(0), "uncompressed");
   expectRejected(xyzHeader("binary_compressed") + u32(0) + u32(24), "compressed bytes");
   expectRejected(xyzHeader("binary_compressed") + u32(5) + u32(24) + "ab", "truncated");
-  expectRejected(xyzHeader("binary_compressed") + u32(8) + u32(24) + std::string(8, '\xff'), "corrupt");
-  expectRejected(xyzHeader("binary_compressed", "320", "240", "76800") + u32(10) + u32(0xFFFFFFF0u) + std::string(10, 'a'),
+  expectRejected(xyzHeader("binary_compressed") + u32(8) + u32(24) + std::string(8, '\xff'),
+                 "corrupt");
+  expectRejected(xyzHeader("binary_compressed", "320", "240", "76800") + u32(10) +
+                     u32(0xFFFFFFF0u) + std::string(10, 'a'),
                  "uncompressed");
-  expectRejected(xyzHeader("binary_compressed", "3000", "1000", "3000000") + u32(10) + u32(36000000) + std::string(10, 'a'),
+  expectRejected(xyzHeader("binary_compressed", "3000", "1000", "3000000") + u32(10) +
+                     u32(36000000) + std::string(10, 'a'),
                  "cannot hold");
   expectRejected(header("x y z", "4 4 4", "F F F", "-1 1 1", "2", "1", "2", "binary"), "COUNT");
-  expectRejected(header("x y z", "4 4 4", "F F F", "1000000 1 1", "2", "1", "2", "binary"), "COUNT");
+  expectRejected(header("x y z", "4 4 4", "F F F", "1000000 1 1", "2", "1", "2", "binary"),
+                 "COUNT");
   expectRejected(header("x y z", "-4 4 4", "F F F", "1 1 1", "2", "1", "2", "binary"), "SIZE");
   expectRejected(header("x y z", "1000000 4 4", "F F F", "1 1 1", "2", "1", "2", "binary"), "SIZE");
   expectRejected(header("x y z", "3 4 4", "F F F", "1 1 1", "2", "1", "2", "binary"), "SIZE 3");
@@ -137,8 +142,10 @@ TEST(PcdReader, HostileHeadersAreCleanErrors) {
   expectRejected(xyzHeader("binary", "2", "1", "-1"), "POINTS");
   expectRejected(xyzHeader("binary", "0", "1", "0"), "no points");
   expectRejected(xyzHeader("binary", "2", "1", "3"), "POINTS 3");
-  expectRejected(header("x y z", "4 4 4", "I F F", "1 1 1", "2", "1", "2", "ascii") + "1 2 3\n4 5 6\n", "'x'");
-  expectRejected(header("x y z", "4 4 4", "F U F", "1 1 1", "2", "1", "2", "ascii") + "1 2 3\n4 5 6\n", "'y'");
+  expectRejected(
+      header("x y z", "4 4 4", "I F F", "1 1 1", "2", "1", "2", "ascii") + "1 2 3\n4 5 6\n", "'x'");
+  expectRejected(
+      header("x y z", "4 4 4", "F U F", "1 1 1", "2", "1", "2", "ascii") + "1 2 3\n4 5 6\n", "'y'");
   expectRejected(header("x y z", "4 4 4", "F F Q", "1 1 1", "2", "1", "2", "ascii"), "TYPE Q");
   expectRejected(header("x y z", "4 4", "F F F", "1 1 1", "2", "1", "2", "ascii"), "SIZE has 2");
   expectRejected(header("x y x", "4 4 4", "F F F", "1 1 1", "2", "1", "2", "ascii"), "twice");
@@ -150,10 +157,13 @@ TEST(PcdReader, HostileHeadersAreCleanErrors) {
   expectRejected(xyzHeader("ascii", "100000", "1", "100000") + "1 2 3\n", "too few");
   expectRejected(xyzHeader("binary") + binaryFloats({1, 2, 3}), "truncated");
   expectRejected(xyzHeader("binary") + binaryFloats({1, 2, 3, 4, 5, 6, 7}), "needs 24");
-  expectRejected(header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "2", "binary", "0 0 0 0 0 0 0") +
-                     binaryFloats({1, 2, 3, 4, 5, 6}),
-                 "zero quaternion");
-  expectRejected(header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "2", "binary", "0 0 nan 1 0 0 0"), "VIEWPOINT");
+  expectRejected(
+      header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "2", "binary", "0 0 0 0 0 0 0") +
+          binaryFloats({1, 2, 3, 4, 5, 6}),
+      "zero quaternion");
+  expectRejected(
+      header("x y z", "4 4 4", "F F F", "1 1 1", "2", "1", "2", "binary", "0 0 nan 1 0 0 0"),
+      "VIEWPOINT");
   expectRejected(xyzHeader("lzma"), "DATA 'lzma'");
   expectRejected("not a pcd file\n", "unknown keyword 'not'");
   expectRejected("FIELDS x y z\nSIZE 4 4 4\n", "no DATA");

@@ -120,13 +120,16 @@ TEST(GlobalMap, SaveAndLoadBtAndOt) {
     EXPECT_DOUBLE_EQ(back.resolution(), 0.02);
     const HeightGrid& r = back.heightRaster(g);
     EXPECT_EQ(r.countKnown(), expect.countKnown()) << name;
-    EXPECT_TRUE(((r.data() - expect.data()).abs() < 1e-6f || (r.data().isNaN() && expect.data().isNaN())).all());
+    EXPECT_TRUE(
+        ((r.data() - expect.data()).abs() < 1e-6f || (r.data().isNaN() && expect.data().isNaN()))
+            .all());
   }
 }
 
 TEST(GlobalMap, BadFilesNameThemselves) {
   const std::string corrupt = tempPath("corrupt.bt");
-  std::ofstream(corrupt) << "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\ndata\n\x01\x02";
+  std::ofstream(corrupt)
+      << "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\ndata\n\x01\x02";
   for (const std::string& path : {tempPath("missing.bt"), corrupt, tempPath("wrong.txt")}) {
     if (path.find("wrong") != std::string::npos) std::ofstream(path) << "x";
     try {

@@ -19,8 +19,8 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 using namespace predmap;
@@ -28,7 +28,8 @@ using namespace predmap;
 namespace {
 
 const GridGeometry kGrid(Position(0.5f, -2.f), 0.02f, 200, 200);
-const Eigen::Isometry3f kCamera = sim::DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4));
+const Eigen::Isometry3f kCamera =
+    sim::DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4));
 constexpr float kMinZ = -1.f, kMaxZ = 2.5f;
 
 // The camera's median-filtered height grid of a scene, as the pipeline integrates it.
@@ -51,8 +52,10 @@ HeightGrid measure(const sim::Scene& scene, float noise = 0.002f, std::uint32_t 
   return filtered;
 }
 
-GlobalMap::IntegrationStats integrate(GlobalMap& map, const HeightGrid& h, const MaskGrid* exclude = nullptr) {
-  return map.integrateHeights(h, exclude, kCamera.translation(), kMinZ, kMaxZ, GlobalMap::Integration());
+GlobalMap::IntegrationStats integrate(GlobalMap& map, const HeightGrid& h,
+                                      const MaskGrid* exclude = nullptr) {
+  return map.integrateHeights(h, exclude, kCamera.translation(), kMinZ, kMaxZ,
+                              GlobalMap::Integration());
 }
 
 sim::Scene floorWith(const std::vector<sim::Primitive>& objects) {
@@ -93,7 +96,8 @@ TEST(GlobalMapOnline, HeightsAreMeasuredNotVoxelCentres) {
   for (int r = 0; r < kGrid.rows(); ++r)
     for (int c = 0; c < kGrid.cols(); ++c) {
       const Position p = kGrid.cellCentre(Index(r, c));
-      if (std::isnan(seen(r, c)) || (Eigen::Vector3f(p.x(), p.y(), seen(r, c)) - kCamera.translation()).norm() > 4.45f)
+      if (std::isnan(seen(r, c)) ||
+          (Eigen::Vector3f(p.x(), p.y(), seen(r, c)) - kCamera.translation()).norm() > 4.45f)
         continue;
       ++known;
       if (std::isnan(raster(r, c))) continue;
@@ -119,7 +123,8 @@ TEST(GlobalMapOnline, AVanishedBoxLeavesWithinFourIntegrationsAndANewOneJoinsAtO
   EXPECT_EQ(frames, 4);
   // The floor as measured: the projection keeps each cell's highest point, ~1.3 cm up here.
   EXPECT_NEAR(heightOverBox(map.heightRaster(kGrid, kMinZ, kMaxZ)), heightOverBox(without), 0.003f);
-  EXPECT_EQ(map.occupancyAt(Eigen::Vector3f(2.2f, 0.3f, 0.32f)), 0) << "the box's top voxel is free now";
+  EXPECT_EQ(map.occupancyAt(Eigen::Vector3f(2.2f, 0.3f, 0.32f)), 0)
+      << "the box's top voxel is free now";
   // Back again: a box that comes to rest is in the map at its first integration.
   integrate(map, with_box);
   EXPECT_NEAR(heightOverBox(map.heightRaster(kGrid, kMinZ, kMaxZ)), 0.3f, 0.02f);
@@ -148,7 +153,9 @@ TEST(GlobalMapOnline, IncrementalRasterEqualsAFullRecomputation) {
   const HeightGrid& full = map.heightRaster(kGrid, kMinZ, kMaxZ);  // ... and back
   ASSERT_GT(full.countKnown(), 20000u);
   EXPECT_EQ(incremental.countKnown(), full.countKnown());
-  EXPECT_TRUE(((incremental.data() == full.data()) || (incremental.data().isNaN() && full.data().isNaN())).all());
+  EXPECT_TRUE(
+      ((incremental.data() == full.data()) || (incremental.data().isNaN() && full.data().isNaN()))
+          .all());
 }
 
 TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
@@ -162,7 +169,8 @@ TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
     map.save(path);
     GlobalMap back = GlobalMap::load(path);
     const HeightGrid& r = back.heightRaster(kGrid, kMinZ, kMaxZ);
-    EXPECT_TRUE(((r.data() == before.data()) || (r.data().isNaN() && before.data().isNaN())).all()) << name;
+    EXPECT_TRUE(((r.data() == before.data()) || (r.data().isNaN() && before.data().isNaN())).all())
+        << name;
   }
   // OctoMap's own reader takes the file as it is (it stops before our block).
   octomap::OcTree plain(0.1);
@@ -193,7 +201,8 @@ TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
     const std::size_t first = bad.find('\n', tag) + 1;
     const float wrong = 7.f;  // the first record's height, far outside its voxel
     std::memcpy(&bad[first + 6], &wrong, sizeof wrong);
-    std::ofstream(cut, std::ios::binary).write(bad.data(), static_cast<std::streamsize>(bad.size()));
+    std::ofstream(cut, std::ios::binary)
+        .write(bad.data(), static_cast<std::streamsize>(bad.size()));
   }
   EXPECT_THROW(GlobalMap::load(cut), Error);
 }
@@ -202,7 +211,8 @@ TEST(GlobalMapOnline, BadInputIsAnError) {
   GlobalMap map(0.05);
   const HeightGrid h = measure(floorWith({}));
   GlobalMap::Integration p;
-  EXPECT_THROW(map.integrateHeights(h, nullptr, Eigen::Vector3f(NAN, 0, 1), kMinZ, kMaxZ, p), Error);
+  EXPECT_THROW(map.integrateHeights(h, nullptr, Eigen::Vector3f(NAN, 0, 1), kMinZ, kMaxZ, p),
+               Error);
   EXPECT_THROW(map.integrateHeights(h, nullptr, kCamera.translation(), -INFINITY, kMaxZ, p), Error);
   EXPECT_THROW(map.integrateHeights(h, nullptr, kCamera.translation(), 1.f, 0.f, p), Error);
   const MaskGrid other(GridGeometry(Position(0, 0), 0.02f, 10, 10), 0);
@@ -226,7 +236,8 @@ TEST(PipelineOnlineMap, MovingObjectsStayOutAndRestingOnesJoin) {
   predmap_test::runCamera(pipeline, sc, 45, 15.0, 0.002f);
   ASSERT_TRUE(pipeline.globalMap()) << "the pipeline started a map";
   EXPECT_EQ(pipeline.integratedFrames(), 23u);
-  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.height_band_min, config.height_band_max);
+  const HeightGrid& r =
+      pipeline.globalMap()->heightRaster(sc.grid, config.height_band_min, config.height_band_max);
   const auto at = [&](float x, float y) {
     Index i = Index::Zero();
     EXPECT_TRUE(sc.grid.index(Position(x, y), i));
@@ -255,7 +266,8 @@ TEST(PipelineOnlineMap, ABallRollingIntoItsOwnShadowNeverEntersTheMap) {
   config.grid = sc.grid;
   Pipeline pipeline(config);
   predmap_test::runCamera(pipeline, sc, 30, 30.0, 0.002f);
-  const HeightGrid& r = pipeline.globalMap()->heightRaster(sc.grid, config.height_band_min, config.height_band_max);
+  const HeightGrid& r =
+      pipeline.globalMap()->heightRaster(sc.grid, config.height_band_min, config.height_band_max);
   for (const double t : {0.0, 0.2, 0.4, 0.6}) {
     const Eigen::Vector3f p = sim.sceneAt(t).objects[1].position;
     Index i = Index::Zero();
@@ -284,9 +296,10 @@ TEST(PipelineOnlineMap, APoseJumpIsNotIntegrated) {
   Eigen::Isometry3f jumped = sc.camera_pose;
   jumped.translation().y() += 1.5f;
   Eigen::Isometry3f turned = sc.camera_pose;
-  turned.linear() = Eigen::AngleAxisf(0.6f, Eigen::Vector3f::UnitZ()).toRotationMatrix() * turned.linear();
-  const std::vector<Eigen::Isometry3f> poses = {sc.camera_pose, sc.camera_pose, jumped, sc.camera_pose,
-                                                sc.camera_pose, turned,        turned};
+  turned.linear() =
+      Eigen::AngleAxisf(0.6f, Eigen::Vector3f::UnitZ()).toRotationMatrix() * turned.linear();
+  const std::vector<Eigen::Isometry3f> poses = {
+      sc.camera_pose, sc.camera_pose, jumped, sc.camera_pose, sc.camera_pose, turned, turned};
   std::vector<std::uint64_t> revisions;
   for (std::size_t f = 0; f < poses.size(); ++f) {
     pipeline.update<pcl::PointXYZ>(cloud, poses[f], 0.1 * f);

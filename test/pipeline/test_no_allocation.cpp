@@ -94,7 +94,8 @@ TEST(PipelineAllocation, NoHeapAllocationPerCycleAfterTheFirst) {
   config.grid = sc.grid;
   config.mapping.enabled = false;
   Pipeline pipeline(config);
-  pipeline.setGlobalMap(std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
+  pipeline.setGlobalMap(
+      std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
   EXPECT_EQ(countAllocations(pipeline, 10, 30, true).cycles, 0);
   EXPECT_GT(g_allocations.load(), 0);  // the counter works: the set-up allocated
 }

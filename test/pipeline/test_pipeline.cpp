@@ -35,7 +35,8 @@ PipelineConfig configFor(const sim::Scenario& sc) {
 TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
   const sim::Scenario sc = sim::fig5Scenario();
   Pipeline pipeline(configFor(sc));
-  pipeline.setGlobalMap(std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
+  pipeline.setGlobalMap(
+      std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
   PredictionMapSet::ConstPtr set;
   for (int f = 0; f < 12; ++f) {
     const std::size_t integrated = pipeline.integratedFrames();
@@ -43,8 +44,8 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
     // Every stage ran and was timed; mapping exactly in the frames that were integrated
     // (every second cloud by default), and the total is the stages' sum.
     const StageTimes& t = pipeline.timings();
-    for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals, t.segmentation,
-                            t.detection, t.tracking, t.prediction})
+    for (const double ms : {t.projection, t.median, t.shadow_filling, t.hole_filling, t.normals,
+                            t.segmentation, t.detection, t.tracking, t.prediction})
       EXPECT_GT(ms, 0.0) << "frame " << f;
     const bool mapped = pipeline.integratedFrames() == integrated + 1;
     EXPECT_EQ(mapped, f % 2 == 0) << "frame " << f;
@@ -52,8 +53,9 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
       EXPECT_GT(t.mapping, 0.0) << "frame " << f;
     else
       EXPECT_EQ(t.mapping, 0.0) << "frame " << f;
-    EXPECT_NEAR(t.total, t.projection + t.median + t.shadow_filling + t.hole_filling + t.normals + t.segmentation +
-                             t.detection + t.tracking + t.prediction + t.mapping,
+    EXPECT_NEAR(t.total,
+                t.projection + t.median + t.shadow_filling + t.hole_filling + t.normals +
+                    t.segmentation + t.detection + t.tracking + t.prediction + t.mapping,
                 1e-9);
   }
   EXPECT_EQ(pipeline.integratedFrames(), 6u);
@@ -74,7 +76,9 @@ TEST(Pipeline, OtherPointTypesGoThroughTheSamePath) {
   Pipeline a(configFor(sc)), b(configFor(sc));
   a.update<pcl::PointXYZ>(xyz, sc.camera_pose, 1.0);
   b.update<pcl::PointXYZRGB>(rgb, sc.camera_pose, 1.0);
-  EXPECT_TRUE((a.heights().data() == b.heights().data() || (a.heights().data().isNaN() && b.heights().data().isNaN())).all());
+  EXPECT_TRUE((a.heights().data() == b.heights().data() ||
+               (a.heights().data().isNaN() && b.heights().data().isNaN()))
+                  .all());
 }
 
 TEST(Pipeline, OldSnapshotsStayValidAndUnchanged) {
@@ -82,15 +86,18 @@ TEST(Pipeline, OldSnapshotsStayValidAndUnchanged) {
   Pipeline pipeline(configFor(sc));
   const sim::Simulation sim(sc.scene);
   PredictionMapSet::ConstPtr first;
-  for (int f = 0; f < 10; ++f) first = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  for (int f = 0; f < 10; ++f)
+    first = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
   HeightGrid before;
   first->materialize(10, &before, nullptr, nullptr);
   const double stamp = first->stamp();
-  for (int f = 10; f < 40; ++f) pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  for (int f = 10; f < 40; ++f)
+    pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
   HeightGrid after;
   first->materialize(10, &after, nullptr, nullptr);
   EXPECT_EQ(first->stamp(), stamp);
-  EXPECT_TRUE(((before.data() == after.data()) || (before.data().isNaN() && after.data().isNaN())).all());
+  EXPECT_TRUE(
+      ((before.data() == after.data()) || (before.data().isNaN() && after.data().isNaN())).all());
   EXPECT_NE(pipeline.latest(), first);
 }
 
@@ -104,7 +111,8 @@ TEST(Pipeline, RejectsBadInputAndKeepsItsState) {
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 0.5), Error);  // backwards
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, NAN), Error);
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(nullptr, sc.camera_pose, 2.0), Error);
-  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(std::make_shared<Cloud>(), sc.camera_pose, 2.0), Error);
+  EXPECT_THROW(pipeline.update<pcl::PointXYZ>(std::make_shared<Cloud>(), sc.camera_pose, 2.0),
+               Error);
   auto nan_cloud = std::make_shared<Cloud>(*cloud);
   for (auto& p : *nan_cloud) p.x = p.y = p.z = NAN;
   try {
@@ -116,12 +124,15 @@ TEST(Pipeline, RejectsBadInputAndKeepsItsState) {
   Eigen::Isometry3f bad = sc.camera_pose;
   bad.translation().x() = INFINITY;
   EXPECT_THROW(pipeline.update<pcl::PointXYZ>(cloud, bad, 2.0), Error);
-  EXPECT_THROW(pipeline.update(HeightGrid(GridGeometry(Position(0.f, 0.f), 0.02f, 10, 10)), 2.0), Error);
+  EXPECT_THROW(pipeline.update(HeightGrid(GridGeometry(Position(0.f, 0.f), 0.02f, 10, 10)), 2.0),
+               Error);
   EXPECT_EQ(pipeline.latest(), good);
   // Nothing of the rejected frames reached the pipeline's state (the NaN-only cloud once
   // overwrote the raw heights before it was rejected).
   const HeightGrid& raw_after = pipeline.rawHeights();
-  EXPECT_TRUE(((raw_before.data() == raw_after.data()) || (raw_before.data().isNaN() && raw_after.data().isNaN())).all());
+  EXPECT_TRUE(((raw_before.data() == raw_after.data()) ||
+               (raw_before.data().isNaN() && raw_after.data().isNaN()))
+                  .all());
   EXPECT_EQ(raw_after.countKnown(), raw_before.countKnown());
   EXPECT_NO_THROW(pipeline.update<pcl::PointXYZ>(cloud, sc.camera_pose, 2.0));
   PipelineConfig c = configFor(sc);
@@ -164,7 +175,9 @@ TEST(Pipeline, SnapshotsOutliveThePipeline) {
     const sim::Scenario sc = sim::fig5Scenario();
     Pipeline pipeline(configFor(sc));
     const sim::Simulation simulation(sc.scene);
-    for (int f = 0; f < 3; ++f) kept = pipeline.update(sim::renderTopView(simulation.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+    for (int f = 0; f < 3; ++f)
+      kept = pipeline.update(sim::renderTopView(simulation.sceneAt(f / 30.0), sc.grid).heights,
+                             f / 30.0);
   }
   // The pipeline and its pool are gone; the snapshot is not (ASan would see a use after free).
   EXPECT_EQ(kept->mapCount(), 21);

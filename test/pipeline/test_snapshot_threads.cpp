@@ -48,7 +48,8 @@ TEST(SnapshotThreads, ReadersNeverSeeAHalfBuiltMap) {
   const sim::Simulation sim(sc.scene);
   const int frames = 24;
   std::vector<HeightGrid> grids;
-  for (int f = 0; f < frames; ++f) grids.push_back(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights);
+  for (int f = 0; f < frames; ++f)
+    grids.push_back(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights);
   PipelineConfig config;
   config.grid = sc.grid;
   Pipeline pipeline(config);
@@ -61,8 +62,8 @@ TEST(SnapshotThreads, ReadersNeverSeeAHalfBuiltMap) {
       if (!s) continue;
       const Reading a = read(*s);
       const Reading b = read(*s);  // the builder may be writing another slot meanwhile
-      if (a.stamp != b.stamp || a.height_sum != b.height_sum || a.dynamic_cells != b.dynamic_cells ||
-          a.occupied_cells != b.occupied_cells)
+      if (a.stamp != b.stamp || a.height_sum != b.height_sum ||
+          a.dynamic_cells != b.dynamic_cells || a.occupied_cells != b.occupied_cells)
         ++mismatches;
       if (a.maps != 21 || a.stamp < last_stamp) ++incomplete;
       last_stamp = a.stamp;

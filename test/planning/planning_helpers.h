@@ -16,7 +16,8 @@ inline predmap::PredictionMapSet::ConstPtr observe(const predmap::sim::Scenario&
   const predmap::sim::Simulation sim(sc.scene);
   predmap::PredictionMapSet::ConstPtr set;
   for (int f = 0; f / 30.0 <= t0 + 1e-9; ++f)
-    set = pipeline.update(predmap::sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+    set = pipeline.update(predmap::sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights,
+                          f / 30.0);
   return set;
 }
 

@@ -32,15 +32,16 @@ FootstepPlanner::Parameters testParameters(FootstepPlanner::Mode mode) {
   return p;
 }
 
-Outcome planAndRun(const sim::Scenario& sc, const PredictionMapSet::ConstPtr& set, FootstepPlanner::Mode mode) {
+Outcome planAndRun(const sim::Scenario& sc, const PredictionMapSet::ConstPtr& set,
+                   FootstepPlanner::Mode mode) {
   const FootstepPlanner::Parameters p = testParameters(mode);
   FootstepPlanner planner(p);
   Outcome o;
   o.plan = planner.plan(set, taskStart(), taskGoal());
   if (o.plan.found()) o.exec = sim::executePlan(sc.scene, o.plan.footsteps, p.robot);
-  std::cout << sc.name << (mode == FootstepPlanner::Mode::Static ? " static" : " prediction") << ": "
-            << (o.plan.found() ? "found" : o.plan.reason) << ", " << o.plan.footsteps.size() << " footsteps, "
-            << o.plan.expansions << " expansions, " << o.plan.planning_ms << " ms"
+  std::cout << sc.name << (mode == FootstepPlanner::Mode::Static ? " static" : " prediction")
+            << ": " << (o.plan.found() ? "found" : o.plan.reason) << ", " << o.plan.footsteps.size()
+            << " footsteps, " << o.plan.expansions << " expansions, " << o.plan.planning_ms << " ms"
             << (o.exec.collided ? ", collides: " + o.exec.what : "") << "\n";
   return o;
 }
@@ -86,7 +87,8 @@ TEST(FootstepPlanner, ExecutionCheckSeesACollision) {
   const auto exec = sim::executePlan(ball.scene, plan.footsteps, planner.getParameters().robot);
   EXPECT_TRUE(exec.collided);
   EXPECT_NE(exec.what.find("moving object 0"), std::string::npos) << exec.what;
-  EXPECT_FALSE(sim::executePlan(empty.scene, plan.footsteps, planner.getParameters().robot).collided);
+  EXPECT_FALSE(
+      sim::executePlan(empty.scene, plan.footsteps, planner.getParameters().robot).collided);
 }
 
 TEST(FootstepPlanner, GapStaticCollidesPredictionStepsOverTheBar) {
@@ -98,7 +100,8 @@ TEST(FootstepPlanner, GapStaticCollidesPredictionStepsOverTheBar) {
   ASSERT_TRUE(pr.plan.found()) << pr.plan.reason;
   EXPECT_TRUE(st.exec.collided) << "the static plan should meet the ball stopping in the gap";
   bool through_gap = false;
-  for (const auto& f : st.plan.footsteps) through_gap = through_gap || (std::abs(f.x - 2.2f) < 0.2f && std::abs(f.y) < 0.25f);
+  for (const auto& f : st.plan.footsteps)
+    through_gap = through_gap || (std::abs(f.x - 2.2f) < 0.2f && std::abs(f.y) < 0.25f);
   EXPECT_TRUE(through_gap) << "the static plan should go through the gap";
   EXPECT_FALSE(pr.exec.collided) << pr.exec.what;
   // Over the low bar at y = 0.55 .. 1.25: a foot crosses x = 2.2 there.
@@ -106,7 +109,8 @@ TEST(FootstepPlanner, GapStaticCollidesPredictionStepsOverTheBar) {
   for (std::size_t k = 2; k < pr.plan.footsteps.size(); ++k) {
     const auto& a = pr.plan.footsteps[k - 2];
     const auto& b = pr.plan.footsteps[k];
-    if (a.x < 2.2f && b.x > 2.2f && a.y > 0.5f && b.y > 0.5f && a.y < 1.3f && b.y < 1.3f) over_bar = true;
+    if (a.x < 2.2f && b.x > 2.2f && a.y > 0.5f && b.y > 0.5f && a.y < 1.3f && b.y < 1.3f)
+      over_bar = true;
   }
   EXPECT_TRUE(over_bar);
 }
@@ -197,7 +201,8 @@ TEST(FootstepPlanner, BadInput) {
   ASSERT_TRUE(a.found()) << a.reason;
   EXPECT_EQ(a.expansions, b.expansions);
   ASSERT_EQ(a.footsteps.size(), b.footsteps.size());
-  for (std::size_t i = 0; i < a.footsteps.size(); ++i) EXPECT_EQ(a.footsteps[i].x, b.footsteps[i].x) << i;
+  for (std::size_t i = 0; i < a.footsteps.size(); ++i)
+    EXPECT_EQ(a.footsteps[i].x, b.footsteps[i].x) << i;
   // A wall-clock limit stays available; an infinite one is the default, a NaN an error.
   bad = {};
   bad.time_budget_ms = NAN;
@@ -214,11 +219,13 @@ TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
   config.grid = sc.grid;
   Pipeline pipeline(config);
   const PredictionMapSet::ConstPtr set = predmap_test::runCamera(pipeline, sc, 12, 30.0);
-  ASSERT_TRUE(std::isnan(set->height(Position(0.56f, 0.1f), set->stamp()))) << "the heels are out of view";
+  ASSERT_TRUE(std::isnan(set->height(Position(0.56f, 0.1f), set->stamp())))
+      << "the heels are out of view";
   FootstepPlanner planner;
   const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, 0.f, 0.f};
   EXPECT_EQ(planner.plan(set, start, goal).status, Plan::Status::StartNotFoothold);
-  const Footstep left{Foot::Left, 0.65f, 0.1f, NAN, 0.f, 0.0}, right{Foot::Right, 0.65f, -0.1f, NAN, 0.f, 0.0};
+  const Footstep left{Foot::Left, 0.65f, 0.1f, NAN, 0.f, 0.0},
+      right{Foot::Right, 0.65f, -0.1f, NAN, 0.f, 0.0};
   const Plan plan = planner.planFromFeet(set, left, right, goal, set->stamp());
   ASSERT_TRUE(plan.found()) << plan.reason;
   EXPECT_GT(plan.footsteps.size(), 8u);
@@ -244,7 +251,8 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   const Plan on_bar = planner.plan(set, RobotPose{0.65f, 0.f, 0.f}, RobotPose{2.2f, 0.9f, 0.f});
   ASSERT_EQ(on_bar.status, Plan::Status::GoalNotFoothold);
   EXPECT_NE(on_bar.reason.find("planar region"), std::string::npos) << on_bar.reason;
-  EXPECT_NE(on_bar.reason.find("the nearest goal whose feet fit: ("), std::string::npos) << on_bar.reason;
+  EXPECT_NE(on_bar.reason.find("the nearest goal whose feet fit: ("), std::string::npos)
+      << on_bar.reason;
   // The grid with a hole: the goal's cells unknown, ground around it.
   HeightGrid heights = sim::renderTopView(sim::Scene(), sim::gapScenario().grid).heights;
   Index c;
@@ -258,5 +266,6 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   const Plan unknown = planner.plan(hole, RobotPose{0.65f, 0.f, 0.f}, RobotPose{3.0f, 0.f, 0.f});
   ASSERT_EQ(unknown.status, Plan::Status::GoalNotFoothold);
   EXPECT_NE(unknown.reason.find("cells are unknown"), std::string::npos) << unknown.reason;
-  EXPECT_NE(unknown.reason.find("nearest goal whose feet fit: ("), std::string::npos) << unknown.reason;
+  EXPECT_NE(unknown.reason.find("nearest goal whose feet fit: ("), std::string::npos)
+      << unknown.reason;
 }

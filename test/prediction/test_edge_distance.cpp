@@ -40,7 +40,8 @@ TEST(EdgeDistance, CappedTransformMatchesBruteForce) {
         for (int rr = 0; rr < rows; ++rr)
           for (int cc = 0; cc < cols; ++cc)
             if (seeds[rr * cols + cc])
-              best = std::min(best, std::hypot(static_cast<float>(rr - r), static_cast<float>(cc - c)));
+              best = std::min(best,
+                              std::hypot(static_cast<float>(rr - r), static_cast<float>(cc - c)));
         ASSERT_NEAR(out[r * cols + c], best, 1e-5f) << "cap " << cap << " at " << r << "," << c;
       }
   }

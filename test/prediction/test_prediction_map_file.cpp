@@ -26,7 +26,8 @@ PredictionMapSet::ConstPtr fig5Set(int frames = 10) {
   Pipeline pipeline(c);
   const sim::Simulation sim(sc.scene);
   PredictionMapSet::ConstPtr set;
-  for (int f = 0; f < frames; ++f) set = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
+  for (int f = 0; f < frames; ++f)
+    set = pipeline.update(sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0);
   return set;
 }
 
@@ -80,10 +81,12 @@ TEST(PredictionMapFile, RoundTripIsBitExact) {
     LabelGrid l0, l1;
     set->materialize(k, &h0, &c0, &d0, &l0);
     back->materialize(k, &h1, &c1, &d1, &l1);
-    ASSERT_TRUE(sameBits(h0, h1) && sameBits(c0, c1) && sameBits(d0, d1) && sameBits(l0, l1)) << "map " << k;
+    ASSERT_TRUE(sameBits(h0, h1) && sameBits(c0, c1) && sameBits(d0, d1) && sameBits(l0, l1))
+        << "map " << k;
   }
   for (int r = 0; r < g.rows(); r += 7)
-    for (int c = 0; c < g.cols(); c += 7) ASSERT_EQ(back->occupancy(Index(r, c)), set->occupancy(Index(r, c)));
+    for (int c = 0; c < g.cols(); c += 7)
+      ASSERT_EQ(back->occupancy(Index(r, c)), set->occupancy(Index(r, c)));
   for (std::size_t i = 0; i < set->objects().size(); ++i) {
     const auto &a = set->objects()[i], &b = back->objects()[i];
     EXPECT_EQ(a.track_id, b.track_id);
@@ -91,16 +94,19 @@ TEST(PredictionMapFile, RoundTripIsBitExact) {
       EXPECT_EQ(a.model.predict(t), b.model.predict(t));
       EXPECT_EQ(a.model.uncertainty(t), b.model.uncertainty(t));
     }
-    for (int k = 0; k < set->mapCount(); ++k) EXPECT_EQ(set->placement(a, k).growth, back->placement(b, k).growth);
+    for (int k = 0; k < set->mapCount(); ++k)
+      EXPECT_EQ(set->placement(a, k).growth, back->placement(b, k).growth);
   }
   const Sole foot{Position(1.f, 0.f), 0.f};
   for (double t = set->stamp(); t <= set->horizon(); t += 0.5)
-    EXPECT_EQ(checkFoothold(*back, foot, t, 0.02f).reason, checkFoothold(*set, foot, t, 0.02f).reason);
+    EXPECT_EQ(checkFoothold(*back, foot, t, 0.02f).reason,
+              checkFoothold(*set, foot, t, 0.02f).reason);
 }
 
 TEST(PredictionMapFile, SavesAndLoadsFiles) {
   const auto set = fig5Set();
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "predmap_map_file_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "predmap_map_file_test";
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "maps.bin").string();
   set->save(path);

@@ -24,7 +24,8 @@ bool moving(const sim::Scene& scene, std::uint32_t label) {
 
 // Runs the pipeline on the scenario's true top views at 30 fps for `seconds`; returns the
 // last snapshot.
-PredictionMapSet::ConstPtr runSequence(const sim::Scenario& sc, double seconds, Pipeline& pipeline) {
+PredictionMapSet::ConstPtr runSequence(const sim::Scenario& sc, double seconds,
+                                       Pipeline& pipeline) {
   const sim::Simulation sim(sc.scene);
   PredictionMapSet::ConstPtr set;
   for (int f = 0; f / 30.0 <= seconds + 1e-9; ++f)
@@ -40,7 +41,8 @@ PipelineConfig paperConfig(const sim::Scenario& sc) {
 }
 
 // IoU of the predicted dynamic cells of map k and the true moving objects' cells.
-double footprintIoU(const PredictionMapSet& set, const sim::Scenario& sc, const sim::Simulation& sim, int k) {
+double footprintIoU(const PredictionMapSet& set, const sim::Scenario& sc,
+                    const sim::Simulation& sim, int k) {
   LabelGrid labels;
   set.materialize(k, nullptr, nullptr, nullptr, &labels);
   const sim::TopView truth = sim::renderTopView(sim.sceneAt(set.mapTime(k)), sc.grid);
@@ -119,7 +121,8 @@ TEST(PredictionMaps, StaticCellsAreIdenticalAcrossTheMaps) {
         ASSERT_EQ(ck(r, c), c0(r, c)) << r << "," << c << " map " << k;
         ASSERT_TRUE(hk(r, c) == h0(r, c) || (std::isnan(hk(r, c)) && std::isnan(h0(r, c))));
         // ... and equal to the measured grid wherever no moving object was removed.
-        if (set->baseLabels()(r, c) == pipeline.segmentation().labels(r, c) && std::isfinite(measured(r, c))) {
+        if (set->baseLabels()(r, c) == pipeline.segmentation().labels(r, c) &&
+            std::isfinite(measured(r, c))) {
           ASSERT_EQ(hk(r, c), measured(r, c));
         }
         static_cells += k == 1;
@@ -218,15 +221,19 @@ TEST(PredictionMapSet, FootholdChecks) {
   r = checkFoothold(*set, foot, t0, 0.02f);
   EXPECT_TRUE(r.ok()) << static_cast<int>(r.reason);
   EXPECT_NEAR(r.height, 0.1f, 0.01f);
-  foot.centre += Eigen::Vector2f(0.2f * std::cos(0.3f), 0.2f * std::sin(0.3f));  // half off its edge
+  foot.centre +=
+      Eigen::Vector2f(0.2f * std::cos(0.3f), 0.2f * std::sin(0.3f));  // half off its edge
   r = checkFoothold(*set, foot, t0, 0.02f);
-  EXPECT_TRUE(r.reason == Reason::NotPlanar || r.reason == Reason::MixedSegments) << static_cast<int>(r.reason);
+  EXPECT_TRUE(r.reason == Reason::NotPlanar || r.reason == Reason::MixedSegments)
+      << static_cast<int>(r.reason);
   foot.centre = Position(1.0f, 0.0f);
   foot.yaw = 0.f;
   EXPECT_TRUE(isFoothold(*set, foot, t0, set->inflationRadius()));
-  EXPECT_THROW(checkFoothold(*set, foot, t0, set->inflationRadius() + 0.01f), Error);  // never passes
+  EXPECT_THROW(checkFoothold(*set, foot, t0, set->inflationRadius() + 0.01f),
+               Error);  // never passes
   EXPECT_THROW(checkFoothold(*set, foot, t0, -0.01f), Error);
-  foot.centre = sc.scene.objects[2].position.head<2>() + Eigen::Vector2f(0.3f, 0.f);  // beside the cylinder
+  foot.centre =
+      sc.scene.objects[2].position.head<2>() + Eigen::Vector2f(0.3f, 0.f);  // beside the cylinder
   EXPECT_EQ(checkFoothold(*set, foot, t0, 0.14f).reason, Reason::NearEdge);
   foot.centre = sc.scene.objects[5].position.head<2>();  // the ball
   EXPECT_EQ(checkFoothold(*set, foot, 0.0, 0.02f).reason, Reason::Dynamic);
@@ -254,7 +261,8 @@ TEST(PredictionMapSet, FootholdFastPathAgreesWithTheCellQueries) {
     Sole sole(Position(x(rng), y(rng)), yaw(rng));
     if (n % 2 == 0) {  // half of them near an object's placement
       const auto& o = set->objects()[static_cast<std::size_t>(n / 2) % set->objects().size()];
-      sole.centre = set->placement(o, k).position + Position(x(rng), y(rng)).cwiseProduct(Position(0.1f, 0.1f));
+      sole.centre = set->placement(o, k).position +
+                    Position(x(rng), y(rng)).cwiseProduct(Position(0.1f, 0.1f));
     }
     const FootholdResult r = checkFoothold(*set, sole, t, 0.02f);
     if (r.reason == FootholdResult::Reason::OutsideMap) continue;
@@ -266,19 +274,24 @@ TEST(PredictionMapSet, FootholdFastPathAgreesWithTheCellQueries) {
     double sum = 0.0;
     int count = 0;
     forEachCellIn(g, sole, [&](const Index& i) {
-        const auto s = set->cell(i, k);
-        using R = FootholdResult::Reason;
-        R why = R::Ok;
-        if (s.cls == CellClass::Unknown) why = R::Unknown;
-        else if (s.dynamic) why = R::Dynamic;
-        else if (s.cls != CellClass::Planar) why = R::NotPlanar;
-        else if (!first && s.label != label) why = R::MixedSegments;
-        else if (s.edge_distance < 0.02f) why = R::NearEdge;
-        if (first && s.cls == CellClass::Planar) label = s.label, first = false;
-        if (why != R::Ok && (worst == R::Ok || why < worst)) worst = why;
-        sum += s.height;
-        ++count;
-      });
+      const auto s = set->cell(i, k);
+      using R = FootholdResult::Reason;
+      R why = R::Ok;
+      if (s.cls == CellClass::Unknown)
+        why = R::Unknown;
+      else if (s.dynamic)
+        why = R::Dynamic;
+      else if (s.cls != CellClass::Planar)
+        why = R::NotPlanar;
+      else if (!first && s.label != label)
+        why = R::MixedSegments;
+      else if (s.edge_distance < 0.02f)
+        why = R::NearEdge;
+      if (first && s.cls == CellClass::Planar) label = s.label, first = false;
+      if (why != R::Ok && (worst == R::Ok || why < worst)) worst = why;
+      sum += s.height;
+      ++count;
+    });
     ASSERT_GT(count, 0);
     Index centre;
     g.index(sole.centre, centre);
@@ -305,7 +318,8 @@ TEST(PredictionMapSet, DataThatDisagreesIsAnError) {
   set.assign(good);
   EXPECT_EQ(set.mapCount(), built->mapCount());
   const Position ball = built->objects()[0].centroid.head<2>();
-  for (int k = 0; k < set.mapCount(); ++k) EXPECT_EQ(set.at(ball, set.mapTime(k)).dynamic, built->at(ball, built->mapTime(k)).dynamic);
+  for (int k = 0; k < set.mapCount(); ++k)
+    EXPECT_EQ(set.at(ball, set.mapTime(k)).dynamic, built->at(ball, built->mapTime(k)).dynamic);
   const auto rejects = [&](const char* what, auto&& damage) {
     PredictionMapSet::Data d = good;
     damage(d);
@@ -321,7 +335,8 @@ TEST(PredictionMapSet, DataThatDisagreesIsAnError) {
   rejects("maps", [](auto& d) { d.maps = 65; });
   rejects("no maps", [](auto& d) { d.maps = 0; });
   rejects("inflation", [](auto& d) { d.inflation_radius = -1.f; });
-  rejects("label grid", [](auto& d) { d.base_label.reset(GridGeometry(Position(0.f, 0.f), 0.02f, 3, 3)); });
+  rejects("label grid",
+          [](auto& d) { d.base_label.reset(GridGeometry(Position(0.f, 0.f), 0.02f, 3, 3)); });
   rejects("occupancy grid", [](auto& d) { d.occupancy = GridLayer<std::uint64_t>(); });
   rejects("template sizes", [](auto& d) { d.window_height.pop_back(); });
   rejects("placements", [](auto& d) { d.placements.pop_back(); });

@@ -34,7 +34,8 @@ TEST(RealRecordings, ProjectionMatchesBruteForceOnGrabberFrames) {
   // the centimetre lattice keeps quantized points off the cell borders, where float and
   // double rounding could put them on different sides.
   const GridGeometry geom(Position(0.0005f, -1.f), 0.01f, 200, 200);
-  for (const char* name : {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.332395.pcd"}) {
+  for (const char* name :
+       {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.332395.pcd"}) {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
     ASSERT_EQ(pcl::io::loadPCDFile(dir + "/pcl_grabber_sequence/" + name, *cloud), 0) << name;
     ASSERT_TRUE(cloud->isOrganized());
@@ -103,8 +104,8 @@ TEST(RealRecordings, MedianAndNormalsOnARealGrid) {
   const auto valid = normals.nz.data().isFinite();
   ASSERT_GT(valid.count(), 1000);
   // Every normal that exists is unit length and points up.
-  const Layer<float> len2 = normals.nx.data().square() + normals.ny.data().square() +
-                            normals.nz.data().square();
+  const Layer<float> len2 =
+      normals.nx.data().square() + normals.ny.data().square() + normals.nz.data().square();
   EXPECT_TRUE((valid.select(len2, 1.f) - 1.f).abs().maxCoeff() < 1e-5f);
   EXPECT_TRUE((valid.select(normals.nz.data(), 1.f) > 0.f).all());
 }

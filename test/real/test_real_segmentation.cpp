@@ -31,8 +31,9 @@ TEST(RealRecordings, MosdTableIsOnePlaneAndObjectsAreSeparate) {
 // of the camera: beyond, a Kinect's depth noise (about 0.0029 z^2 m) grows past 2 cm.
 TEST(RealRecordings, FloorScenesKeepObjectsOffTheFloor) {
   PREDMAP_REQUIRE_REAL_DATA(dir);
-  for (const char* name : {"scenes/region_growing_rgb_tutorial.pcd", "scenes/milk_cartoon_all_small_clorox.pcd",
-                           "pcl_grabber_sequence/frame_20121214T142255.814212.pcd"}) {
+  for (const char* name :
+       {"scenes/region_growing_rgb_tutorial.pcd", "scenes/milk_cartoon_all_small_clorox.pcd",
+        "pcl_grabber_sequence/frame_20121214T142255.814212.pcd"}) {
     pcl::PointCloud<pcl::PointXYZRGBA> cloud;
     predmap::loadPcd(dir + "/" + name, cloud);
     const predmap_eval::RealSegmentation s = predmap_eval::segmentRecording(cloud, 0.02f);
@@ -78,7 +79,8 @@ TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
   pipeline.update<pcl::PointXYZRGBA>(cloud, lp.pose, 0.0);
   EXPECT_GE(pipeline.objects().size(), 3u);
   EXPECT_LE(pipeline.objects().size(), 8u);
-  for (const predmap::Object& o : pipeline.objects()) EXPECT_GE(o.height, 0.05f) << "an object flat on the floor";
+  for (const predmap::Object& o : pipeline.objects())
+    EXPECT_GE(o.height, 0.05f) << "an object flat on the floor";
 }
 
 }  // namespace

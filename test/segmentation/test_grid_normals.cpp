@@ -1,5 +1,5 @@
-#include <predmap/filters/grid_cloud.h>
 #include <predmap/common/error.h>
+#include <predmap/filters/grid_cloud.h>
 #include <predmap/segmentation/grid_normals.h>
 
 #include <pcl/features/normal_3d.h>
@@ -86,7 +86,8 @@ TEST(GridNormals, PartialWindowsFitTheirKnownCells) {
       g(r, c) = 0.3f * p.x() - 0.2f * p.y() + 0.1f;
     }
   g(10, 10) = HeightGrid::kUnknown;
-  for (int c = 20; c < 23; ++c) g(31, c) = g(29, c) = HeightGrid::kUnknown;  // cell (30, 21): one row known
+  for (int c = 20; c < 23; ++c)
+    g(31, c) = g(29, c) = HeightGrid::kUnknown;  // cell (30, 21): one row known
   for (int r = 40; r < 43; ++r)
     for (int c = 40; c < 43; ++c)
       if ((r + c) % 2) g(r, c) = HeightGrid::kUnknown;  // cell (41, 41): 5 of 9, both axes
@@ -94,7 +95,8 @@ TEST(GridNormals, PartialWindowsFitTheirKnownCells) {
   GridNormals().compute(g, n);
   const Eigen::Vector3f expect = Eigen::Vector3f(-0.3f, 0.2f, 1.f).normalized();
   for (const auto& [r, c] : std::vector<std::pair<int, int>>{{9, 9}, {10, 11}, {11, 10}, {41, 41}})
-    EXPECT_LT((Eigen::Vector3f(n.nx(r, c), n.ny(r, c), n.nz(r, c)) - expect).norm(), 1e-4f) << r << "," << c;
+    EXPECT_LT((Eigen::Vector3f(n.nx(r, c), n.ny(r, c), n.nz(r, c)) - expect).norm(), 1e-4f)
+        << r << "," << c;
   EXPECT_TRUE(std::isnan(n.nz(10, 10))) << "an unknown cell has no normal";
   EXPECT_TRUE(std::isnan(n.nz(30, 21))) << "3 known cells are below min_known 5";
   GridNormals three;
@@ -120,8 +122,8 @@ TEST(GridNormals, TinyGridsAreAllUnknown) {
 // PCL's NormalEstimation (PCA of the neighbours within 1.5 cells, i.e. the 3x3 patch) on the
 // organized form of a smooth curved surface: the two agree to a fraction of a degree.
 TEST(GridNormals, AgreesWithPclNormalEstimation) {
-  const HeightGrid g =
-      surface([](float x, float y) { return 0.1f * std::sin(3.f * x) + 0.05f * std::cos(4.f * y); });
+  const HeightGrid g = surface(
+      [](float x, float y) { return 0.1f * std::sin(3.f * x) + 0.05f * std::cos(4.f * y); });
   NormalGrid n;
   GridNormals().compute(g, n);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();

@@ -26,7 +26,9 @@ SegmentationResult segmentGrid(const HeightGrid& g, PlanarSegmentation::Paramete
   return out;
 }
 
-HeightGrid topView(const sim::Scene& s, const GridGeometry& g) { return sim::renderTopView(s, g).heights; }
+HeightGrid topView(const sim::Scene& s, const GridGeometry& g) {
+  return sim::renderTopView(s, g).heights;
+}
 
 TEST(PlanarSegmentation, FlatFloorIsOnePlanarSegmentBorderIncluded) {
   const HeightGrid g(kGeom, 0.25f);
@@ -111,7 +113,8 @@ TEST(PlanarSegmentation, SlightlyCurvedRegionStaysOneSegment) {
 TEST(PlanarSegmentation, SteepSlopeIsNotPlanar) {
   HeightGrid g(kGeom);
   for (int r = 0; r < g.rows(); ++r)
-    for (int c = 0; c < g.cols(); ++c) g(r, c) = 1.2f * kGeom.cellCentre(Index(r, c)).x();  // 50 deg
+    for (int c = 0; c < g.cols(); ++c)
+      g(r, c) = 1.2f * kGeom.cellCentre(Index(r, c)).x();  // 50 deg
   const SegmentationResult r = segmentGrid(g);
   EXPECT_EQ(r.segments.size(), 1u);
   EXPECT_EQ(r.segments[0].cls, CellClass::NonPlanar);
@@ -145,7 +148,8 @@ TEST(PlanarSegmentation, SmallPostTopsArePlanarPlateaus) {
 TEST(PlanarSegmentation, TiltedSmallPlateausAreNotPlanar) {
   HeightGrid g(kGeom, 0.f);
   for (int r = 26; r < 34; ++r)
-    for (int c = 36; c < 44; ++c) g(r, c) = 0.3f + std::tan(30.f * static_cast<float>(M_PI) / 180.f) * 0.02f * (c - 36);
+    for (int c = 36; c < 44; ++c)
+      g(r, c) = 0.3f + std::tan(30.f * static_cast<float>(M_PI) / 180.f) * 0.02f * (c - 36);
   const SegmentationResult r = segmentGrid(g);
   const Segment& patch = r.segments[r.labels(30, 40) - 1];
   ASSERT_LT(patch.cell_count, 50u);

@@ -17,7 +17,8 @@ float hitFromAbove(const Primitive& p, float x, float y) {
 }
 
 TEST(Scene, PrimitivesAgainstAnalyticAnswers) {
-  const Primitive box = Primitive::box({1.f, 2.f, 0.25f}, {0.4f, 0.2f, 0.5f}, static_cast<float>(M_PI / 2));
+  const Primitive box =
+      Primitive::box({1.f, 2.f, 0.25f}, {0.4f, 0.2f, 0.5f}, static_cast<float>(M_PI / 2));
   // Yawed by 90 degrees: the 0.4 m side now runs along y.
   EXPECT_NEAR(hitFromAbove(box, 1.f, 2.19f), 0.5f, 1e-5f);
   EXPECT_LT(hitFromAbove(box, 1.15f, 2.f), 0.f);
@@ -27,7 +28,8 @@ TEST(Scene, PrimitivesAgainstAnalyticAnswers) {
   const Primitive cyl = Primitive::cylinder({0.f, 0.f, 0.2f}, 0.1f, 0.4f);
   EXPECT_NEAR(hitFromAbove(cyl, 0.05f, 0.05f), 0.4f, 1e-5f);
   // Side wall, from the side.
-  EXPECT_NEAR(cyl.intersect(Eigen::Vector3f(-1.f, 0.f, 0.1f), Eigen::Vector3f(1, 0, 0), 0.f), 0.9f, 1e-5f);
+  EXPECT_NEAR(cyl.intersect(Eigen::Vector3f(-1.f, 0.f, 0.1f), Eigen::Vector3f(1, 0, 0), 0.f), 0.9f,
+              1e-5f);
   // A ramp 2 m long rising to 0.2 m along +x.
   const Primitive ramp = Primitive::ramp({0.f, 0.f}, {2.f, 1.f, 0.2f}, 0.f);
   EXPECT_NEAR(hitFromAbove(ramp, 0.5f, 0.f), 0.15f, 1e-5f);
@@ -48,7 +50,8 @@ Eigen::Vector2f project(const Eigen::Isometry3f& T_map_cam, const CameraIntrinsi
 TEST(Scene, BoxCornerPixel) {
   Scene s;
   s.objects.push_back(Primitive::box({2.f, 0.f, 0.2f}, {0.4f, 0.4f, 0.4f}));
-  const Eigen::Isometry3f pose = DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4));
+  const Eigen::Isometry3f pose =
+      DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4));
   DepthCamera cam;
   pcl::PointCloud<pcl::PointXYZ> cloud;
   std::vector<int> ids;
@@ -59,12 +62,14 @@ TEST(Scene, BoxCornerPixel) {
   const Eigen::Vector2f centre = project(pose, k, {2.f, 0.f, 0.4f});
   const Eigen::Vector2f inward = (centre - corner).normalized();
   auto idAt = [&](const Eigen::Vector2f& px) {
-    return ids[static_cast<int>(std::lround(px.y())) * k.width + static_cast<int>(std::lround(px.x()))];
+    return ids[static_cast<int>(std::lround(px.y())) * k.width +
+               static_cast<int>(std::lround(px.x()))];
   };
   EXPECT_EQ(idAt(corner + 2.f * inward), 1);  // just inside: the box
   EXPECT_EQ(idAt(corner - 2.f * inward), 0);  // just outside: the floor behind it
   // The depth at the face centre's pixel is the analytic depth of that point.
-  const int u = static_cast<int>(std::lround(centre.x())), v = static_cast<int>(std::lround(centre.y()));
+  const int u = static_cast<int>(std::lround(centre.x())),
+            v = static_cast<int>(std::lround(centre.y()));
   const Eigen::Vector3f w = pose * cloud.at(u, v).getVector3fMap();
   EXPECT_NEAR(w.z(), 0.4f, 1e-4f);
   EXPECT_NEAR(w.x(), 2.f, 0.01f);
@@ -76,7 +81,8 @@ TEST(Scene, EveryPixelLiesOnThePrimitiveItShows) {
   s.objects.push_back(Primitive::sphere({2.5f, 0.4f, 0.2f}, 0.2f));
   s.objects.push_back(Primitive::cylinder({3.2f, -0.2f, 0.3f}, 0.15f, 0.6f));
   s.objects.push_back(Primitive::ramp({2.5f, -1.2f}, {1.f, 0.6f, 0.15f}, 0.2f));
-  const Eigen::Isometry3f pose = DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4));
+  const Eigen::Isometry3f pose =
+      DepthCamera::headPose(0.f, 0.f, 1.65f, 0.f, static_cast<float>(M_PI / 4));
   pcl::PointCloud<pcl::PointXYZ> cloud;
   std::vector<int> ids;
   DepthCamera().render(s, pose, cloud, &ids);

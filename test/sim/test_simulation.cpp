@@ -26,7 +26,8 @@ TEST(Simulation, FrictionStopsABoxAtVSquaredOver2MuG) {
     const float expect = v * v / (2.f * mu * g);
     const ObjectState end = sim.state(0, 5.0);
     EXPECT_NEAR(end.position.head<2>().dot(dir), expect, 1e-3f) << v << " " << mu;
-    EXPECT_NEAR((end.position.head<2>() - end.position.head<2>().dot(dir) * dir).norm(), 0.f, 1e-5f);
+    EXPECT_NEAR((end.position.head<2>() - end.position.head<2>().dot(dir) * dir).norm(), 0.f,
+                1e-5f);
     EXPECT_EQ(end.velocity.norm(), 0.f);
     EXPECT_FLOAT_EQ(end.position.z(), 0.1f);
     // Never backwards: the distance along the motion only grows.
@@ -104,7 +105,8 @@ TEST(Simulation, TrajectoryMatchesPointQueries) {
   const Simulation sim(oneObject(box));
   const auto traj = sim.trajectory(0, 0.1, 0.6, 0.1);
   ASSERT_EQ(traj.size(), 6u);
-  for (const auto& s : traj) EXPECT_TRUE(s.position.isApprox(sim.state(0, s.stamp).position, 1e-4f));
+  for (const auto& s : traj)
+    EXPECT_TRUE(s.position.isApprox(sim.state(0, s.stamp).position, 1e-4f));
 }
 
 }  // namespace

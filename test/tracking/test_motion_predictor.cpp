@@ -104,10 +104,12 @@ TEST(MotionPredictor, RollingBallsTakeTheLinearModel) {
     sim::Scene scene;
     sim::Primitive ball = sim::Primitive::sphere({1.f, 0.f, 0.12f}, 0.12f);
     const float heading = 0.3f * seed;
-    ball.motion = sim::Motion::rolling((0.4f + 0.015f * seed) * Eigen::Vector2f(std::cos(heading), std::sin(heading)), 0.0005f);
+    ball.motion = sim::Motion::rolling(
+        (0.4f + 0.015f * seed) * Eigen::Vector2f(std::cos(heading), std::sin(heading)), 0.0005f);
     scene.objects.push_back(ball);
     const TrackHistory h = observe(scene, 30, 30.0, 0.0, 0.003f, seed);
-    const Eigen::Vector2f truth = sim::Simulation(scene).state(0, h.back().stamp + 5.0).position.head<2>();
+    const Eigen::Vector2f truth =
+        sim::Simulation(scene).state(0, h.back().stamp + 5.0).position.head<2>();
     MotionModel lin, par;
     MotionPredictor().fit(h, lin);
     MotionPredictor().fitParabolic(h, par);
@@ -126,7 +128,9 @@ TEST(MotionPredictor, RollingBallsTakeTheLinearModel) {
 TrackHistory thinnedHistory(const TrackHistory& full) {
   TrackHistory h;
   for (const TrackSample& s : full)
-    if (full.back().stamp - s.stamp < 1.0 - 1e-6 || h.empty() || s.stamp - h.back().stamp >= 0.1 - 1e-9) h.push_back(s);
+    if (full.back().stamp - s.stamp < 1.0 - 1e-6 || h.empty() ||
+        s.stamp - h.back().stamp >= 0.1 - 1e-9)
+      h.push_back(s);
   return h;
 }
 
@@ -145,7 +149,8 @@ TEST(MotionPredictor, LongTracksPredictARollingBallTenSecondsAhead) {
   std::vector<double> whole, window;
   for (std::uint32_t seed = 1; seed <= 30; ++seed) {
     const float heading = 0.7f * seed, c_rr = 0.005f + 0.0005f * seed, v = 0.4f + 0.02f * seed;
-    const sim::Scene scene = rollingBall(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), c_rr);
+    const sim::Scene scene =
+        rollingBall(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), c_rr);
     const TrackHistory full = observe(scene, 121, 30.0, 0.0, 0.004f, seed);  // 4 s
     const TrackHistory h = thinnedHistory(full);
     const TrackHistory last_second(full.end() - 30, full.end());
@@ -161,8 +166,9 @@ TEST(MotionPredictor, LongTracksPredictARollingBallTenSecondsAhead) {
   }
   std::sort(whole.begin(), whole.end());
   std::sort(window.begin(), window.end());
-  std::cout << "rolling balls 10 s ahead after 4 s: whole track median " << whole[15] << " m (worst " << whole.back()
-            << " m), last second only median " << window[15] << " m (worst " << window.back() << " m)\n";
+  std::cout << "rolling balls 10 s ahead after 4 s: whole track median " << whole[15]
+            << " m (worst " << whole.back() << " m), last second only median " << window[15]
+            << " m (worst " << window.back() << " m)\n";
   EXPECT_LE(whole[15], 0.10);
   EXPECT_LE(whole.back(), 0.30);
   EXPECT_LT(whole[15], 0.5 * window[15]);
@@ -206,7 +212,8 @@ TEST(MotionPredictor, PassiveObjectsDecelerateWithTheirPrior) {
   EXPECT_EQ(m.physics, MotionModel::Physics::Rolling);
   EXPECT_EQ(m.kind, MotionModel::Kind::Parabolic);
   EXPECT_TRUE(std::isfinite(m.stop_tau)) << "a passive ball stops";
-  EXPECT_GT(-2.0 * m.half_acceleration, 0.0);  // decelerating, gently: a rolling ball's, not a box's
+  EXPECT_GT(-2.0 * m.half_acceleration,
+            0.0);  // decelerating, gently: a rolling ball's, not a box's
   EXPECT_LT(-2.0 * m.half_acceleration, 0.2);
   MotionPredictor().fit(ball, m, MotionClass::Free);
   EXPECT_EQ(m.kind, MotionModel::Kind::Linear);
@@ -226,13 +233,15 @@ TEST(MotionPredictor, ShortBallTracksAreCalibrated) {
     std::mt19937 rng(seed);
     auto u = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
     const float heading = u(0.f, 6.28f), c_rr = u(0.002f, 0.02f), v = u(0.3f, 1.f);
-    const sim::Scene scene = rollingBall(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), c_rr);
+    const sim::Scene scene =
+        rollingBall(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), c_rr);
     const TrackHistory h = observe(scene, 10, 30.0, 0.0, 0.002f, seed);
     MotionModel m;
     MotionPredictor().fit(h, m, MotionClass::Rolling);
     for (int k = 0; k < 3; ++k) {
       const double t = m.t_ref + horizons[k];
-      inside[k] += (m.predict(t) - sim::Simulation(scene).state(0, t).position.head<2>()).norm() <= m.uncertainty(t);
+      inside[k] += (m.predict(t) - sim::Simulation(scene).state(0, t).position.head<2>()).norm() <=
+                   m.uncertainty(t);
     }
     radius_1s.push_back(m.uncertainty(m.t_ref + 1.0));
   }
@@ -241,7 +250,8 @@ TEST(MotionPredictor, ShortBallTracksAreCalibrated) {
     std::cout << horizons[k] << " s: " << inside[k] << " / " << balls << " within 2 sigma\n";
     EXPECT_GE(inside[k], 0.9 * balls) << horizons[k] << " s";
   }
-  EXPECT_LT(radius_1s[radius_1s.size() / 2], 0.1f) << "calibrated by its spread, not by a huge radius";
+  EXPECT_LT(radius_1s[radius_1s.size() / 2], 0.1f)
+      << "calibrated by its spread, not by a huge radius";
 }
 
 TEST(MotionPredictor, BadLongHorizonParametersAreErrors) {
@@ -295,7 +305,8 @@ TEST(MotionPredictor, UncertaintyGrowsWithTheHorizon) {
   MotionModel m;
   MotionPredictor().fit(h, m);
   ASSERT_TRUE(m.dynamic());
-  const float r0 = m.uncertainty(m.t_ref), r1 = m.uncertainty(m.t_ref + 1.0), r5 = m.uncertainty(m.t_ref + 5.0);
+  const float r0 = m.uncertainty(m.t_ref), r1 = m.uncertainty(m.t_ref + 1.0),
+              r5 = m.uncertainty(m.t_ref + 5.0);
   EXPECT_GT(r0, 0.f);
   EXPECT_LT(r0, r1);
   EXPECT_LE(r1, r5);
@@ -308,7 +319,8 @@ TEST(MotionPredictor, BadStampsAndValuesAreErrors) {
     MotionPredictor().fit(h, m);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("sample 2 at 0.1 s follows 0.1 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sample 2 at 0.1 s follows 0.1 s"), std::string::npos)
+        << e.what();
   }
   h[2].stamp = 0.05;  // backwards
   EXPECT_THROW(MotionPredictor().fit(h, m), Error);

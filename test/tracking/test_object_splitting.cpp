@@ -41,7 +41,8 @@ Object merged(const std::vector<Object>& parts) {
   Object o = parts[0];
   for (std::size_t k = 1; k < parts.size(); ++k)
     for (const Object::Cell& c : parts[k].cells)
-      o.cells.push_back({parts[k].cell.row + c.dr - o.cell.row, parts[k].cell.col + c.dc - o.cell.col, c.h});
+      o.cells.push_back(
+          {parts[k].cell.row + c.dr - o.cell.row, parts[k].cell.col + c.dc - o.cell.col, c.h});
   for (const Object& p : parts) {
     o.min = o.min.cwiseMin(p.min);
     o.max = o.max.cwiseMax(p.max);
@@ -93,9 +94,10 @@ TEST(ObjectSplitting, CellsOutsideTheFootprintsGoToTheNearest) {
 TEST(ObjectSplitting, OnlyEstablishedTracksClaimAShare) {
   const Object a = block(100, 60, 20, 20, 0.2f), b = block(100, 81, 10, 10, 0.2f);
   const Object whole = merged({a, b});
-  for (const auto& tracks : {std::vector<Track>{track(1, a, 12), track(2, b, 3)},
-                             std::vector<Track>{track(1, a, 12), track(2, b, 12, 3)},
-                             std::vector<Track>{track(1, a, 12), track(2, block(150, 150, 10, 10, 0.2f), 12)}}) {
+  for (const auto& tracks :
+       {std::vector<Track>{track(1, a, 12), track(2, b, 3)},
+        std::vector<Track>{track(1, a, 12), track(2, b, 12, 3)},
+        std::vector<Track>{track(1, a, 12), track(2, block(150, 150, 10, 10, 0.2f), 12)}}) {
     std::vector<Object> objects = {whole};
     EXPECT_EQ(ObjectSplitting().split(kGrid, tracks, 0.5, kTopTolerance, objects), 0u);
     EXPECT_EQ(objects.size(), 1u);
@@ -126,15 +128,16 @@ sim::Scenario slidingPast() {
   return sc;
 }
 
-predmap_eval::TrackingScore score(const sim::Scenario& sc, predmap_eval::InputPath path, double seconds,
-                                  bool splitting) {
+predmap_eval::TrackingScore score(const sim::Scenario& sc, predmap_eval::InputPath path,
+                                  double seconds, bool splitting) {
   PipelineConfig c;
   c.splitting.enabled = splitting;
   predmap_eval::ScenarioRun run(sc, path, 0.002f, c);
   predmap_eval::TrackingScorer scorer;
   for (int k = 0; k <= static_cast<int>(seconds * 30); ++k) {
     run.step(k / 30.0, static_cast<std::uint32_t>(k + 1));
-    scorer.frame(run.truth().labels, run.visibleCells(), run.pipeline().objects(), run.pipeline().tracker());
+    scorer.frame(run.truth().labels, run.visibleCells(), run.pipeline().objects(),
+                 run.pipeline().tracker());
   }
   return scorer.score();
 }
@@ -147,15 +150,18 @@ TEST(ObjectSplitting, TouchingObjectsKeepTheirIdsOnBothPaths) {
   for (const auto path : {predmap_eval::InputPath::TopView, predmap_eval::InputPath::Camera}) {
     const predmap_eval::TrackingScore with = score(slidingPast(), path, 2.0, true);
     const predmap_eval::TrackingScore without = score(slidingPast(), path, 2.0, false);
-    std::cout << predmap_eval::pathName(path) << ": MOTA " << with.mota() << " (" << with.misses << " misses, "
-              << with.false_positives << " false positives, " << with.switches << " switches); without splitting "
-              << without.mota() << " (" << without.misses << " misses, " << without.switches << " switches)\n";
+    std::cout << predmap_eval::pathName(path) << ": MOTA " << with.mota() << " (" << with.misses
+              << " misses, " << with.false_positives << " false positives, " << with.switches
+              << " switches); without splitting " << without.mota() << " (" << without.misses
+              << " misses, " << without.switches << " switches)\n";
     EXPECT_EQ(with.switches, 0) << predmap_eval::pathName(path);
     EXPECT_GE(with.mota(), 0.98) << predmap_eval::pathName(path);
-    EXPECT_GT(without.misses + without.switches, with.misses + with.switches) << predmap_eval::pathName(path);
+    EXPECT_GT(without.misses + without.switches, with.misses + with.switches)
+        << predmap_eval::pathName(path);
   }
   // The oncoming ball rolls past the flat box 5 cm from its edge, through the camera.
-  const predmap_eval::TrackingScore oncoming = score(sim::oncomingScenario(), predmap_eval::InputPath::Camera, 4.0, true);
+  const predmap_eval::TrackingScore oncoming =
+      score(sim::oncomingScenario(), predmap_eval::InputPath::Camera, 4.0, true);
   EXPECT_EQ(oncoming.switches, 0);
   EXPECT_GE(oncoming.mota(), 0.99);
 }

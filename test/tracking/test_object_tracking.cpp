@@ -50,9 +50,12 @@ TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
     float best = INFINITY;
     const Object* o = nullptr;
     for (const Object& d : objects)
-      if ((d.centroid.head<2>() - p).norm() < best) best = (d.centroid.head<2>() - p).norm(), o = &d;
+      if ((d.centroid.head<2>() - p).norm() < best)
+        best = (d.centroid.head<2>() - p).norm(), o = &d;
     EXPECT_LT(best, 0.02f) << "object " << i;
-    EXPECT_NEAR(o->height, sc.scene.objects[i].position.z() + sc.scene.objects[i].halfHeight(), 0.01f) << i;
+    EXPECT_NEAR(o->height, sc.scene.objects[i].position.z() + sc.scene.objects[i].halfHeight(),
+                0.01f)
+        << i;
     EXPECT_FALSE(o->cells.empty());
     // A box's flat top covers most of its cells, a ball's dome few of them.
     if (sc.scene.objects[i].shape == sim::Primitive::Shape::Sphere) {
@@ -101,7 +104,8 @@ TEST(ObjectDetection, CloseObjectsStayApartAndLowFringesStayWithTheirObject) {
   scene.objects.resize(1);
   scene.objects.push_back(sim::Primitive::box({2.f, 0.79f, 0.02f}, {0.2f, 0.1f, 0.04f}));
   Frontend f;
-  const auto& objects = f.run(sim::renderTopView(scene, GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200)).heights, 0.0);
+  const auto& objects = f.run(
+      sim::renderTopView(scene, GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200)).heights, 0.0);
   ASSERT_EQ(objects.size(), 1u);
   ObjectDetection::Parameters p;
   p.split_height = -0.1f;
@@ -159,7 +163,8 @@ Score trackScenario(const sim::Scenario& sc, double seconds, double fps = 30.0, 
       int best = -1;
       float dist = 0.1f;
       for (std::size_t i = 0; i < objects.size(); ++i)
-        if ((objects[i].centroid.head<2>() - centre).norm() < dist) dist = (objects[i].centroid.head<2>() - centre).norm(), best = static_cast<int>(i);
+        if ((objects[i].centroid.head<2>() - centre).norm() < dist)
+          dist = (objects[i].centroid.head<2>() - centre).norm(), best = static_cast<int>(i);
       if (best < 0) {
         ++s.misses;
         continue;
@@ -179,8 +184,9 @@ TEST(ObjectTracker, CrossingAndRandomScenesAgainstGroundTruth) {
   for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
   for (const auto& sc : scenes) {
     const Score s = trackScenario(sc, 4.0);
-    std::cout << sc.name << ": " << s.gt << " object-frames, " << s.misses << " misses, " << s.false_positives
-              << " false positives, " << s.switches << " identity switches, MOTA " << s.mota() << "\n";
+    std::cout << sc.name << ": " << s.gt << " object-frames, " << s.misses << " misses, "
+              << s.false_positives << " false positives, " << s.switches
+              << " identity switches, MOTA " << s.mota() << "\n";
     EXPECT_GT(s.gt, 100) << sc.name;
     EXPECT_GE(s.mota(), 0.99) << sc.name;
     EXPECT_EQ(s.switches, 0) << sc.name;
@@ -216,12 +222,14 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
 TEST(ObjectTracker, LowFrameRatesAndDroppedFrames) {
   std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario()};
   for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
-  for (const auto& [fps, drop] : std::vector<std::pair<double, double>>{{15.0, 0.0}, {7.5, 0.0}, {30.0, 0.1}}) {
+  for (const auto& [fps, drop] :
+       std::vector<std::pair<double, double>>{{15.0, 0.0}, {7.5, 0.0}, {30.0, 0.1}}) {
     for (const auto& sc : scenes) {
       const Score s = trackScenario(sc, 4.0, fps, drop);
-      std::cout << sc.name << " at " << fps << " fps, " << 100 * drop << "% dropped: " << s.gt << " object-frames, "
-                << s.misses << " misses, " << s.false_positives << " false positives, " << s.switches
-                << " identity switches, MOTA " << s.mota() << "\n";
+      std::cout << sc.name << " at " << fps << " fps, " << 100 * drop << "% dropped: " << s.gt
+                << " object-frames, " << s.misses << " misses, " << s.false_positives
+                << " false positives, " << s.switches << " identity switches, MOTA " << s.mota()
+                << "\n";
       EXPECT_GE(s.mota(), 0.99) << sc.name << " " << fps << " " << drop;
       EXPECT_EQ(s.switches, 0) << sc.name << " " << fps << " " << drop;
     }
@@ -281,14 +289,16 @@ TEST(ObjectTracker, GatedAssociationEqualsDense) {
     dense.update(next, frame * 0.1);
     ASSERT_EQ(gated.tracks().size(), dense.tracks().size());
     for (std::size_t i = 0; i < next.size(); ++i)
-      ASSERT_EQ(gated.tracks()[gated.objectTracks()[i]].id, dense.tracks()[dense.objectTracks()[i]].id) << frame << " " << i;
+      ASSERT_EQ(gated.tracks()[gated.objectTracks()[i]].id,
+                dense.tracks()[dense.objectTracks()[i]].id)
+          << frame << " " << i;
     first = next;
   }
 }
 
-// Twelve seconds of a slow box at 30 fps: the history holds the last full_rate_samples samples at the
-// full rate and one per history_spacing before them, back to history_seconds, so its size
-// is bounded; its motion class follows its height and the shape of its top.
+// Twelve seconds of a slow box at 30 fps: the history holds the last full_rate_samples samples at
+// the full rate and one per history_spacing before them, back to history_seconds, so its size is
+// bounded; its motion class follows its height and the shape of its top.
 TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
   ObjectTracker::Parameters p;
   ObjectTracker tracker(p);
@@ -304,16 +314,20 @@ TEST(ObjectTracker, HistoriesSpanTheTrackThinnedOutAndClassified) {
   const Track& t = tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[0])];
   const TrackHistory& h = t.history;
   ASSERT_GE(h.size(), static_cast<std::size_t>(p.full_rate_samples));
-  EXPECT_LE(h.size(), static_cast<std::size_t>(p.full_rate_samples + p.history_seconds / p.history_spacing + 2));
+  EXPECT_LE(h.size(), static_cast<std::size_t>(p.full_rate_samples +
+                                               p.history_seconds / p.history_spacing + 2));
   EXPECT_LE(h.back().stamp - h.front().stamp, p.history_seconds + 1e-9);
   EXPECT_GE(h.back().stamp - h.front().stamp, p.history_seconds - p.history_spacing - 1e-9);
   for (std::size_t k = 1; k < h.size(); ++k) {
-    if (k + p.full_rate_samples >= h.size()) EXPECT_NEAR(h[k].stamp - h[k - 1].stamp, 1.0 / 30.0, 1e-9) << k;
-    else EXPECT_GE(h[k].stamp - h[k - 1].stamp, p.history_spacing - 1e-9) << k;
+    if (k + p.full_rate_samples >= h.size())
+      EXPECT_NEAR(h[k].stamp - h[k - 1].stamp, 1.0 / 30.0, 1e-9) << k;
+    else
+      EXPECT_GE(h[k].stamp - h[k - 1].stamp, p.history_spacing - 1e-9) << k;
   }
   EXPECT_EQ(t.motion_class, MotionClass::Sliding);
   EXPECT_EQ(t.detections, 361);
-  EXPECT_EQ(tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[1])].motion_class, MotionClass::Free);
+  EXPECT_EQ(tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[1])].motion_class,
+            MotionClass::Free);
   // A round object is a rolling one.
   ObjectTracker round;
   box.top_share = 0.3f;
@@ -342,10 +356,13 @@ TEST(ObjectTracker, TheViewBiasWidensTheUncertainty) {
     ball.centroid = Eigen::Vector3f(x, 0.f, 0.1f);
     ball.top_centre = Position(x + (f % 2 ? 0.02f : 0.04f), 0.f);  // RMS 3.16 cm apart
     whole.centroid = Eigen::Vector3f(x, 1.f, 0.1f), whole.top_centre = Position(x, 1.f);
-    topless.centroid = Eigen::Vector3f(x, -1.f, 0.1f), topless.top_centre = Position(x + 0.3f, -1.f);
+    topless.centroid = Eigen::Vector3f(x, -1.f, 0.1f),
+    topless.top_centre = Position(x + 0.3f, -1.f);
     tracker.update({ball, whole, topless}, f / 30.0);
   }
-  const auto track = [&](int i) { return tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[i])]; };
+  const auto track = [&](int i) {
+    return tracker.tracks()[static_cast<std::size_t>(tracker.objectTracks()[i])];
+  };
   EXPECT_NEAR(track(0).view_bias, std::sqrt(0.5f * (0.02f * 0.02f + 0.04f * 0.04f)), 2e-3f);
   const double scale = ObjectTracker::Parameters().view_bias_scale;
   EXPECT_NEAR(track(0).model.view_sigma, scale * track(0).view_bias, 1e-6);
@@ -381,7 +398,7 @@ TEST(ObjectDetection, TrackedPointIsTheCentreOfAFlatTop) {
   for (int r = -5; r < 5; ++r)
     for (int c = -5; c < 5; ++c) box.cells.push_back({r, c, 0.2f});
   for (int c = -6; c <= 5; ++c) box.cells.push_back({-6, c, 0.05f});  // a low rim row
-  box.cells.push_back({4, 4, 0.45f});                                  // a spike
+  box.cells.push_back({4, 4, 0.45f});                                 // a spike
   describeTop(g, 0.03f, box);
   EXPECT_NEAR(box.top_share, 101.f / box.cells.size(), 1e-6f);
   const Position centre = g.cellCentre(Index(20, 20)) - Position(0.01f, 0.01f);

@@ -11,7 +11,6 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-
 namespace predmap {
 
 /// Writes grid into cloud as an organized rows x cols cloud (is_dense = false).
@@ -23,8 +22,8 @@ HeightGrid fromPointCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                           const GridGeometry& geometry);
 
 /// Reads an organized grid cloud and infers its geometry from the cell centres. Throws
-/// predmap::Error if the cloud's width x height is not its size, a single cell (resolution cannot be
-/// inferred), or its x/y values are not the centres of a regular grid.
+/// predmap::Error if the cloud's width x height is not its size, a single cell (resolution cannot
+/// be inferred), or its x/y values are not the centres of a regular grid.
 HeightGrid fromPointCloud(const pcl::PointCloud<pcl::PointXYZ>& cloud);
 
 }  // namespace predmap

@@ -46,7 +46,7 @@ private:
   std::vector<float> lo_, mid_, hi_, border_row_;
   std::vector<int> unknown_, fix_;
   std::vector<Index> partial_;  // windows with a known centre and unknown cells
-  HeightGrid copy_;  // used only when filtering in place
+  HeightGrid copy_;             // used only when filtering in place
 };
 
 }  // namespace predmap

@@ -51,13 +51,15 @@ struct Slab {
 /// linear in x for the row's y, so it bounds an x interval: O(rows), no test per cell.
 /// Returns the cells in the spans visited.
 template <typename Span>
-int forEachRowSpan(const GridGeometry& g, const Position& anchor, const Slab* slabs, int n, float y_lo,
-                   float y_hi, Span&& span) {
+int forEachRowSpan(const GridGeometry& g, const Position& anchor, const Slab* slabs, int n,
+                   float y_lo, float y_hi, Span&& span) {
   const float res = g.resolution();
   // Rows and columns are clamped to the grid in float before any int cast (a huge area
   // must not overflow).
-  const float last_row = static_cast<float>(g.rows() - 1), last_col = static_cast<float>(g.cols() - 1);
-  const float r_lo = std::clamp(std::ceil((y_lo - g.origin().y()) / res - 0.5f), 0.f, last_row + 1.f);
+  const float last_row = static_cast<float>(g.rows() - 1),
+              last_col = static_cast<float>(g.cols() - 1);
+  const float r_lo =
+      std::clamp(std::ceil((y_lo - g.origin().y()) / res - 0.5f), 0.f, last_row + 1.f);
   const float r_hi = std::min(last_row, std::floor((y_hi - g.origin().y()) / res - 0.5f));
   const float ox = anchor.x() - g.origin().x();
   int visited = 0;
@@ -110,9 +112,10 @@ auto eachCell(Fn& fn, int& calls) {
 /// and its rows' y range; false if it covers nothing (a non-finite or negative field).
 inline bool rectangleSlabs(const OrientedRectangle& r, Slab (&slabs)[2], float& y_lo, float& y_hi) {
   const float hl = 0.5f * r.length, hw = 0.5f * r.width;
-  if (!(hl >= 0.f && hw >= 0.f) || !std::isfinite(hl + hw + r.yaw + r.centre.x() + r.centre.y())) return false;
+  if (!(hl >= 0.f && hw >= 0.f) || !std::isfinite(hl + hw + r.yaw + r.centre.x() + r.centre.y()))
+    return false;
   const float ux = std::cos(r.yaw), uy = std::sin(r.yaw);  // length axis u = (ux, uy)
-  const float vx = -uy, vy = ux;                              // width axis v
+  const float vx = -uy, vy = ux;                           // width axis v
   slabs[0] = {ux, uy, -hl, hl}, slabs[1] = {vx, vy, -hw, hw};
   const float ext_y = hl * std::abs(uy) + hw * std::abs(vy);
   y_lo = r.centre.y() - ext_y, y_hi = r.centre.y() + ext_y;

@@ -15,17 +15,27 @@ struct Index {
   constexpr Index() = default;
   constexpr Index(int r, int c) : row(r), col(c) {}
   static constexpr Index Zero() { return {}; }
-  friend constexpr bool operator==(const Index& a, const Index& b) { return a.row == b.row && a.col == b.col; }
+  friend constexpr bool operator==(const Index& a, const Index& b) {
+    return a.row == b.row && a.col == b.col;
+  }
   friend constexpr bool operator!=(const Index& a, const Index& b) { return !(a == b); }
-  friend constexpr Index operator+(const Index& a, const Index& b) { return {a.row + b.row, a.col + b.col}; }
-  friend constexpr Index operator-(const Index& a, const Index& b) { return {a.row - b.row, a.col - b.col}; }
+  friend constexpr Index operator+(const Index& a, const Index& b) {
+    return {a.row + b.row, a.col + b.col};
+  }
+  friend constexpr Index operator-(const Index& a, const Index& b) {
+    return {a.row - b.row, a.col - b.col};
+  }
   /// Both fields moved by n, or divided by n (a box's centre: (lo + hi) / 2).
   friend constexpr Index operator+(const Index& a, int n) { return {a.row + n, a.col + n}; }
   friend constexpr Index operator-(const Index& a, int n) { return {a.row - n, a.col - n}; }
   friend constexpr Index operator/(const Index& a, int n) { return {a.row / n, a.col / n}; }
   /// The field-wise minimum and maximum (growing a bounding box).
-  constexpr Index min(const Index& o) const { return {row < o.row ? row : o.row, col < o.col ? col : o.col}; }
-  constexpr Index max(const Index& o) const { return {row > o.row ? row : o.row, col > o.col ? col : o.col}; }
+  constexpr Index min(const Index& o) const {
+    return {row < o.row ? row : o.row, col < o.col ? col : o.col};
+  }
+  constexpr Index max(const Index& o) const {
+    return {row > o.row ? row : o.row, col > o.col ? col : o.col};
+  }
 };
 /// A position in the map frame, metres.
 using Position = Eigen::Vector2f;

@@ -19,11 +19,13 @@ namespace predmap {
 /// - "maps": {count, time_step, times [...]};
 /// - "objects": [{track_id, segments [...], centroid [x, y, z], area, height, dynamic,
 ///   motion {model ("none" / "static" / "linear" / "parabolic"), t_ref, origin [x, y],
-///   direction [x, y], half_acceleration, initial_speed (s(tau) = half_acceleration tau^2 + initial_speed tau), stop_time (null if it does not
-///   stop)}, predictions [{t, x, y, growth}] at each map time}].
+///   direction [x, y], half_acceleration, initial_speed (s(tau) = half_acceleration tau^2 +
+///   initial_speed tau), stop_time (null if it does not stop)}, predictions [{t, x, y, growth}] at
+///   each map time}].
 /// objects are the cycle's detections and tracker the tracker after the cycle (its
 /// objectTracks() index them). Throws predmap::Error if the stream fails.
-void writeFrameJson(std::ostream& out, const SegmentationResult& seg, const std::vector<Object>& objects,
-                    const ObjectTracker& tracker, const PredictionMapSet& set);
+void writeFrameJson(std::ostream& out, const SegmentationResult& seg,
+                    const std::vector<Object>& objects, const ObjectTracker& tracker,
+                    const PredictionMapSet& set);
 
 }  // namespace predmap

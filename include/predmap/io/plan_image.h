@@ -10,6 +10,7 @@ namespace predmap {
 /// renderPredictions(set) with the cells under every footstep's sole (robot's foot, yawed)
 /// filled: left feet magenta, right feet white; the predicted footprints' colours give the
 /// times at which the objects are where, so a foot's step index can be compared with them.
-RgbImage renderPlan(const PredictionMapSet& set, const Plan& plan, const RobotModel& robot = RobotModel());
+RgbImage renderPlan(const PredictionMapSet& set, const Plan& plan,
+                    const RobotModel& robot = RobotModel());
 
 }  // namespace predmap

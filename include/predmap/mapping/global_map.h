@@ -90,8 +90,8 @@ public:
   void insertCloud(const pcl::PointCloud<PointT>& cloud, const Eigen::Isometry3f& sensor_pose,
                    double max_range = -1.0);
   /// The same for points already in the sensor frame.
-  void insertPoints(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3f& sensor_pose,
-                    double max_range = -1.0);
+  void insertPoints(const std::vector<Eigen::Vector3f>& points,
+                    const Eigen::Isometry3f& sensor_pose, double max_range = -1.0);
 
   /// Online update from a height grid (map frame; NaN unknown) measured from the sensor
   /// origin. Per voxel column of the grid, the measured cells near its highest one give one

@@ -84,7 +84,8 @@ private:
   void checkStamp(double stamp) const;
   /// Whether this cloud frame is integrated: the rate, and no pose jump since the last one.
   bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);
-  PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms, const Eigen::Isometry3f* integrate_from);
+  PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms,
+                                        const Eigen::Isometry3f* integrate_from);
   /// Static, and tracked for config.mapping.confirm_static seconds (or a full history).
   bool confirmedStatic(const Track& track) const;
   /// Integrates measured_ without the cells of objects not confirmed static.

@@ -55,7 +55,8 @@ public:
   std::shared_ptr<const T> publish() {
     Slot* s = pending_;
     pending_ = nullptr;
-    return std::shared_ptr<const T>(&s->value, [](const T*) {}, BlockAllocator<T>(s));
+    return std::shared_ptr<const T>(
+        &s->value, [](const T*) {}, BlockAllocator<T>(s));
   }
   /// Gives the slot taken by the last acquire() back unpublished (after a failed build).
   void abandon() {
@@ -91,9 +92,13 @@ private:
       if (slot->state.exchange(kFree, std::memory_order_acq_rel) == kOrphan) delete slot;
     }
     template <typename V>
-    bool operator==(const BlockAllocator<V>& o) const { return slot == o.slot; }
+    bool operator==(const BlockAllocator<V>& o) const {
+      return slot == o.slot;
+    }
     template <typename V>
-    bool operator!=(const BlockAllocator<V>& o) const { return slot != o.slot; }
+    bool operator!=(const BlockAllocator<V>& o) const {
+      return slot != o.slot;
+    }
   };
   std::vector<Slot*> slots_;  // owned, unless orphaned by the destructor
   Slot* pending_ = nullptr;

@@ -37,9 +37,11 @@ struct FootholdResult {
 /// the most severe failure over the cells, in the order of Reason, so it does not depend on
 /// the scan order. Throws predmap::Error if edge_margin is negative or above the set's
 /// inflation radius (edge distances are capped there, so it could never pass).
-FootholdResult checkFoothold(const PredictionMapSet& maps, const Sole& sole, double t, float edge_margin);
+FootholdResult checkFoothold(const PredictionMapSet& maps, const Sole& sole, double t,
+                             float edge_margin);
 
-inline bool isFoothold(const PredictionMapSet& maps, const Sole& sole, double t, float edge_margin) {
+inline bool isFoothold(const PredictionMapSet& maps, const Sole& sole, double t,
+                       float edge_margin) {
   return checkFoothold(maps, sole, t, edge_margin).ok();
 }
 

@@ -23,8 +23,8 @@ public:
   /// For the goal on maps; reach: the farthest one step moves the stance foot, m; slack:
   /// how far from the goal a foot may be when the goal test passes, m. The distance field's
   /// storage is kept between calls.
-  void build(const PredictionMapSet& maps, const RobotPose& goal, float max_step_height, bool predict, float reach,
-             float slack);
+  void build(const PredictionMapSet& maps, const RobotPose& goal, float max_step_height,
+             bool predict, float reach, float slack);
   /// Steps from f to the goal (lower bound up to the walls above); +inf if cut off or
   /// outside the map.
   float steps(const Footstep& f) const;

@@ -45,8 +45,8 @@ public:
   };
   struct Parameters {
     RobotModel robot;  ///< feet, stance, step limits and duration (a REEM-C-sized humanoid)
-    float edge_margin = 0.02f;      ///< distance of a foothold from segment edges, m
-    float goal_tolerance = 0.15f;   ///< the feet's midpoint within this of the goal, m
+    float edge_margin = 0.02f;     ///< distance of a foothold from segment edges, m
+    float goal_tolerance = 0.15f;  ///< the feet's midpoint within this of the goal, m
     /// The search's budget over all its passes (anytime: a plan found earlier is improved
     /// until it runs out): 60 000 expansions take 0.1-0.5 s on one core.
     long max_expansions = 60000;
@@ -87,26 +87,27 @@ public:
   /// A foot's z, when not finite, is its support height: the median of the known planar
   /// cells within 0.4 m of it, or 0 (the levelled map frame's floor) when there are none.
   /// Same errors as plan() for the set, the goal and non-finite or outside feet.
-  Plan planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left, const Footstep& right,
-                    const RobotPose& goal, double start_time);
+  Plan planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left,
+                    const Footstep& right, const RobotPose& goal, double start_time);
 
   /// The two feet of a robot pose: either side of its midpoint, stance_width apart, at
   /// height z and time t.
-  static std::pair<Footstep, Footstep> feetAt(const RobotPose& pose, float stance_width, float z = 0.f,
-                                              double time = 0.0);
+  static std::pair<Footstep, Footstep> feetAt(const RobotPose& pose, float stance_width,
+                                              float z = 0.f, double time = 0.0);
 
   /// The default action set for the parameters.
   static std::vector<Action> defaultActions(const Parameters& p);
 
 private:
   /// plan() and planFromFeet(): feet == nullptr places and checks the feet of start.
-  Plan planImpl(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const Footstep* feet,
-                const RobotPose& goal, double start_time);
-  void checkInputs(const PredictionMapSet::ConstPtr& maps, const RobotPose& start, const RobotPose& goal,
-                   double start_time) const;
-  bool startFeet(const PredictionMapSet& maps, const RobotPose& start, const Footstep* feet, double start_time,
-                 Footstep& left, Footstep& right) const;
-  bool goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r, FootholdResult::Reason* why) const;
+  Plan planImpl(const PredictionMapSet::ConstPtr& maps, const RobotPose& start,
+                const Footstep* feet, const RobotPose& goal, double start_time);
+  void checkInputs(const PredictionMapSet::ConstPtr& maps, const RobotPose& start,
+                   const RobotPose& goal, double start_time) const;
+  bool startFeet(const PredictionMapSet& maps, const RobotPose& start, const Footstep* feet,
+                 double start_time, Footstep& left, Footstep& right) const;
+  bool goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r,
+                FootholdResult::Reason* why) const;
   /// Empty if the goal's feet fit, else why not and the nearest goal that fits.
   std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal) const;
   void fillProblem(const PredictionMapSet& maps, const RobotPose& goal, double start_time,

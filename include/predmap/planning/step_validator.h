@@ -30,7 +30,8 @@ public:
   /// For the set maps (kept by reference until the next prepare). edge_margin (>= 0) is
   /// the footholds' distance from segment edges, at most the set's inflation radius (where
   /// edge distances are capped), and the growth of the swept sole.
-  void prepare(const PredictionMapSet& maps, const RobotModel& robot, float edge_margin, bool predict);
+  void prepare(const PredictionMapSet& maps, const RobotModel& robot, float edge_margin,
+               bool predict);
 
   /// The map time a step at time t is checked in: t, or the set's stamp in static mode.
   double mapTime(double t) const { return predict_ ? t : maps_->stamp(); }
@@ -42,7 +43,8 @@ public:
 
   /// The swing part alone: the sole's sweep from from to to clears everything (stance_z:
   /// the standing foot's height).
-  bool swingClear(const Footstep& from, const Footstep& to, float stance_z, double t_lift, double t_land) const;
+  bool swingClear(const Footstep& from, const Footstep& to, float stance_z, double t_lift,
+                  double t_land) const;
   /// The stand part alone: no predicted object reaches the sole of foot during [t_land, t_lift].
   bool standClear(const Footstep& foot, double t_land, double t_lift) const;
 
@@ -54,9 +56,11 @@ private:
     int cols = 0;
     void build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag);
     int count(int r0, int c0, int r1, int c1) const;  // inclusive, clipped by the caller
-    bool any(const GridGeometry& g, const Position& lo, const Position& hi) const;  // in a metric box
+    bool any(const GridGeometry& g, const Position& lo,
+             const Position& hi) const;  // in a metric box
   };
-  bool cornersFit(const Footstep& landing, const PredictionMapSet::CellState& centre, double t) const;
+  bool cornersFit(const Footstep& landing, const PredictionMapSet::CellState& centre,
+                  double t) const;
 
   const PredictionMapSet* maps_ = nullptr;
   RobotModel robot_;

@@ -37,11 +37,11 @@ public:
 
 private:
   /// compute() with every distance multiplied by scale and capped at limit.
-  void computeScaled(const std::uint8_t* seeds, int rows, int cols, int cap_cells, float scale, float limit,
-                     float* out);
+  void computeScaled(const std::uint8_t* seeds, int rows, int cols, int cap_cells, float scale,
+                     float limit, float* out);
   std::vector<std::uint8_t> v8_;  // vertical distance in cells, per cell (caps <= 180)
-  std::vector<float> vsq_;     // the same for larger caps, in floats
-  std::vector<float> padded_;  // one row of vsq_ with cap cells of +inf on both sides
+  std::vector<float> vsq_;        // the same for larger caps, in floats
+  std::vector<float> padded_;     // one row of vsq_ with cap cells of +inf on both sides
   std::vector<std::uint16_t> padded16_, best16_;  // the same in integers, for caps <= 180
   MaskGrid edges_;
 };

@@ -21,7 +21,8 @@ namespace predmap {
 ///    the supporting plane joins the support's segment; others become non-planar.
 /// 2. The base map's edge distances: to the nearest cell with a differently labelled
 ///    4-neighbour, capped at inflation_radius (EdgeDistance).
-/// 3. Per dynamic track (seen within predict_unseen_frames frames), a footprint template: its cells'
+/// 3. Per dynamic track (seen within predict_unseen_frames frames), a footprint template: its
+/// cells'
 ///    heights and a window of distances to the footprint, computed once; then per map k a
 ///    placement: the shift to its predicted position at t0 + k dt and a growth radius,
 ///    uncertainty_scale times the motion model's uncertainty at that time (capped at
@@ -32,13 +33,13 @@ class PredictionMapBuilder {
 public:
   using Ptr = std::shared_ptr<PredictionMapBuilder>;
   struct Parameters {
-    int maps = 20;                 ///< K predicted maps (plus the current one)
-    double time_step = 0.5;        ///< dt, s: the paper's 10 s horizon with K = 20
+    int maps = 20;                   ///< K predicted maps (plus the current one)
+    double time_step = 0.5;          ///< dt, s: the paper's 10 s horizon with K = 20
     float inflation_radius = 0.15f;  ///< edge distances are capped here, m
     /// Footprints grow by this many times the motion model's uncertainty radius; 0 gives
     /// the paper's behaviour (the footprint as seen, pasted at the predicted position).
     float uncertainty_scale = 1.f;
-    float max_growth = 0.3f;       ///< cap on the growth, m
+    float max_growth = 0.3f;         ///< cap on the growth, m
     float attach_tolerance = 0.03f;  ///< filled cells this close to the support join it, m
     /// Fill uncovered cells the raster does not know with the supporting plane; if false
     /// they stay unknown.
@@ -63,13 +64,15 @@ public:
   /// tracks after this frame's update, raster the global map's raster of the same
   /// geometry (or nullptr), stamp the cycle's time t0. Throws predmap::Error if the
   /// geometries differ or stamp is not finite.
-  void build(const HeightGrid& grid, const SegmentationResult& seg, const std::vector<Track>& tracks,
-             const HeightGrid* raster, double stamp, PredictionMapSet& out);
+  void build(const HeightGrid& grid, const SegmentationResult& seg,
+             const std::vector<Track>& tracks, const HeightGrid* raster, double stamp,
+             PredictionMapSet& out);
 
 private:
   void removeObject(const Object& o, const HeightGrid* raster, const Segment* support,
                     PredictionMapSet::Data& out) const;
-  void addTemplate(const Track& t, const Segment* support, double stamp, PredictionMapSet::Data& out);
+  void addTemplate(const Track& t, const Segment* support, double stamp,
+                   PredictionMapSet::Data& out);
   void markOccupancy(PredictionMapSet::Data& out) const;
 
   Parameters params_;

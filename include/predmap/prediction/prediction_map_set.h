@@ -64,8 +64,8 @@ public:
   /// Where a dynamic object is in one map.
   struct Placement {
     Eigen::Vector2f position = Eigen::Vector2f::Zero();  ///< predicted centroid, map frame
-    Index shift = Index::Zero();  ///< cells from the template's position
-    float growth = 0.f;           ///< radius added around the footprint for uncertainty, m
+    Index shift = Index::Zero();                         ///< cells from the template's position
+    float growth = 0.f;  ///< radius added around the footprint for uncertainty, m
     float growth_cells = 0.f;
   };
   /// A map index for a time.
@@ -87,8 +87,8 @@ public:
   /// placements in placements, first_placement on.
   struct Data {
     double t0 = 0.0;
-    double dt = 0.5;  ///< the time step, in [kMinTimeStep, kMaxTimeStep]
-    int maps = 0;     ///< K + 1, in [1, kMaxMaps]
+    double dt = 0.5;               ///< the time step, in [kMinTimeStep, kMaxTimeStep]
+    int maps = 0;                  ///< K + 1, in [1, kMaxMaps]
     float inflation_radius = 0.f;  ///< m; edge distances are capped there
     HeightGrid base_height;
     LabelGrid base_label;
@@ -198,8 +198,8 @@ public:
   ///     per object: i32 track id, f32 centroid[3], f32 top, i32 window origin[2],
   ///       i32 window rows, cols, u64 window offset, u64 first placement, and its motion
   ///       model: u8 kind, u8 physics, f64 t_ref, since, f32 origin[2], direction[2],
-  ///       f64 half_acceleration, initial_speed, stop_tau, rms_along, rms_across, i32 frames, f64 inv_normal[9]
-  ///       (column-major), f64 sigma_along, view_sigma, uncertainty_sigmas
+  ///       f64 half_acceleration, initial_speed, stop_tau, rms_along, rms_across, i32 frames, f64
+  ///       inv_normal[9] (column-major), f64 sigma_along, view_sigma, uncertainty_sigmas
   ///     per placement: f32 position[2], i32 shift[2], f32 growth, growth_cells
   ///     f32 template distances, then f32 template heights (template cells each)
   ///     u64 FNV-1a hash of every byte before it

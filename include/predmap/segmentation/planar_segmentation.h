@@ -112,10 +112,10 @@ private:
   std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
   std::vector<float> nan_row_;
   std::vector<CellClass> class_of_;  // class per segment id, for the class layer
-  std::vector<std::uint32_t> rc_;  // packed (row << 16 | col) of the current segment's cells
+  std::vector<std::uint32_t> rc_;    // packed (row << 16 | col) of the current segment's cells
   std::vector<std::uint32_t> raised_, parts_;  // splitRaisedPlateaus' candidates and components
   std::vector<std::uint32_t> relaxed_seeds_;   // cells that pass the grow_angle seed test only
-  std::size_t cursor_ = 0;  // cells taken so far in this call
+  std::size_t cursor_ = 0;                     // cells taken so far in this call
 };
 
 }  // namespace predmap

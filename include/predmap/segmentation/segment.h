@@ -13,14 +13,14 @@ namespace predmap {
 
 /// One connected region of the height grid.
 struct Segment {
-  std::uint32_t id = 0;                 ///< its value in the label layer (>= 1)
-  CellClass cls = CellClass::Unknown;   ///< Planar or NonPlanar
+  std::uint32_t id = 0;                ///< its value in the label layer (>= 1)
+  CellClass cls = CellClass::Unknown;  ///< Planar or NonPlanar
   std::uint32_t cell_count = 0;
-  float area = 0.f;                     ///< m^2
+  float area = 0.f;                                    ///< m^2
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< mean cell centre and height
-  Position min = Position::Zero();      ///< bounding box of the cell centres, map frame
+  Position min = Position::Zero();  ///< bounding box of the cell centres, map frame
   Position max = Position::Zero();
-  Index min_cell = Index::Zero();       ///< bounding box in cells (inclusive)
+  Index min_cell = Index::Zero();  ///< bounding box in cells (inclusive)
   Index max_cell = Index::Zero();
   /// Least-squares plane of the cells, n.p + d = 0 with |n| = 1 and n.z >= 0 (for
   /// non-planar segments too, as a summary); NaN if fewer than 3 cells.
@@ -33,9 +33,9 @@ struct Segment {
 
 /// Segmentation of one grid. The storage is reused from call to call.
 struct SegmentationResult {
-  LabelGrid labels;    ///< segment id per cell, 0 = none (unknown cell)
-  ClassGrid classes;   ///< Unknown / Planar / NonPlanar per cell
-  std::vector<Segment> segments;  ///< segments[k].id == k + 1
+  LabelGrid labels;                  ///< segment id per cell, 0 = none (unknown cell)
+  ClassGrid classes;                 ///< Unknown / Planar / NonPlanar per cell
+  std::vector<Segment> segments;     ///< segments[k].id == k + 1
   std::vector<std::uint32_t> cells;  ///< row-major cell offsets, grouped by segment
 
   const std::uint32_t* cellsBegin(const Segment& s) const { return cells.data() + s.first_cell; }

@@ -61,8 +61,7 @@ public:
 
   /// The optical-frame pose of a head-mounted camera at (x, y, height) looking along the
   /// heading yaw and pitched down by pitch_down radians.
-  static Eigen::Isometry3f headPose(float x, float y, float height, float yaw,
-                                    float pitch_down);
+  static Eigen::Isometry3f headPose(float x, float y, float height, float yaw, float pitch_down);
 
   /// Ray casts the scene. hit_ids, if given, receives per pixel the Scene::intersect id
   /// (0 floor, i + 1 object i, -1 none or out of range).

@@ -72,8 +72,8 @@ struct Scene {
 
   /// Id of what the ray hits first: 0 = floor, i + 1 = objects[i], -1 = nothing. t receives
   /// the ray parameter of the hit.
-  int intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min,
-                float t_max, float& t) const;
+  int intersect(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, float t_max,
+                float& t) const;
   /// Height of the supporting terrain (floor and ramps) at (x, y), and its gradient.
   float terrainHeight(const Eigen::Vector2f& xy, Eigen::Vector2f* gradient = nullptr) const;
 };

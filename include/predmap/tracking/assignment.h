@@ -13,7 +13,7 @@ namespace predmap {
 struct AssignmentResult {
   std::vector<int> row_to_col;  ///< column of each row, or -1 when the row stays unassigned
   std::vector<int> col_to_row;  ///< row of each column, or -1
-  double cost = 0.0;            ///< total, including non_assignment_cost per unassigned row and column
+  double cost = 0.0;  ///< total, including non_assignment_cost per unassigned row and column
 };
 
 /// Minimum-cost assignment of rows (e.g. current objects) to columns (previous objects)

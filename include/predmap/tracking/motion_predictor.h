@@ -44,7 +44,7 @@ struct MotionModel {
   };
   Kind kind = Kind::None;
   Physics physics = Physics::None;
-  double t_ref = 0.0;                                    ///< time of the last sample
+  double t_ref = 0.0;  ///< time of the last sample
   double since = 0.0;  ///< stamp of the oldest sample the fit used (where the motion began)
   Eigen::Vector2f origin = Eigen::Vector2f::Zero();      ///< fitted position at t_ref
   Eigen::Vector2f direction = Eigen::Vector2f::UnitX();  ///< unit, along the motion
@@ -55,9 +55,10 @@ struct MotionModel {
   double initial_speed = 0.0;
   /// Decelerating motions rest from tau = stop_tau on (at the stopping point); +inf if not.
   double stop_tau = std::numeric_limits<double>::infinity();
-  double rms_along = 0.0;   ///< residual of the chosen fit along the direction (static: >= noise_floor), m
+  double rms_along =
+      0.0;  ///< residual of the chosen fit along the direction (static: >= noise_floor), m
   double rms_across = 0.0;  ///< spread of the positions across the direction, m
-  int frames = 0;  ///< samples the fit used
+  int frames = 0;           ///< samples the fit used
   /// (X^T X)^-1 of the chosen fit's design (3x3 for the parabola; the top-left 2x2 block
   /// for the line, in the order (B, C)), for the prediction's standard error.
   Eigen::Matrix3d inv_normal = Eigen::Matrix3d::Zero();
@@ -80,7 +81,9 @@ struct MotionModel {
   /// view_sigma, combined as independent errors.
   float uncertainty(double t) const;
   /// The stopping point, for decelerating motions (else the position at t_ref).
-  Eigen::Vector2f stopPoint() const { return predict(t_ref + (std::isinf(stop_tau) ? 0.0 : stop_tau)); }
+  Eigen::Vector2f stopPoint() const {
+    return predict(t_ref + (std::isinf(stop_tau) ? 0.0 : stop_tau));
+  }
 };
 
 /// Fits MotionModels to track histories (the paper's section IV-B), over the whole track
@@ -92,8 +95,8 @@ struct MotionModel {
 /// - Older samples join the fit while they are one motion with the latest: going back in
 ///   doubling steps from the core (the window's last third, the paper's 0.3 s, >= 10
 ///   samples), the residual variance of one constant-acceleration path (per axis) stays
-///   within change_ratio of the core's, so a change within the window is found too. Samples older than the window weigh
-///   less with their age (recency), so a slowly changing motion is followed.
+///   within change_ratio of the core's, so a change within the window is found too. Samples older
+///   than the window weigh less with their age (recency), so a slowly changing motion is followed.
 /// - Direction: the principal axis of the positions (a total least-squares line), oriented
 ///   along the motion, so motion along any axis is handled alike.
 /// - The positions projected on it are fitted with s(tau) = A tau^2 + B tau + C by Newton's
@@ -154,24 +157,27 @@ public:
 
   /// Fits model to the history (oldest first). Throws predmap::Error if time stamps do
   /// not strictly increase or a position or stamp is not finite (naming the sample).
-  void fit(const TrackHistory& history, MotionModel& model, MotionClass cls = MotionClass::Free) const;
+  void fit(const TrackHistory& history, MotionModel& model,
+           MotionClass cls = MotionClass::Free) const;
 
   /// Fits only the free parabola (no linear fallback, no prior): for comparing the models.
   void fitParabolic(const TrackHistory& history, MotionModel& model) const;
 
 private:
-  void fitImpl(const TrackHistory& history, MotionModel& model, MotionClass cls, bool allow_linear) const;
+  void fitImpl(const TrackHistory& history, MotionModel& model, MotionClass cls,
+               bool allow_linear) const;
   /// The static tests on the window [w0, n); true if model was made static.
   bool fitStatic(const TrackHistory& h, int w0, MotionModel& m) const;
   /// The oldest sample that is one motion with the window [w0, n).
   int motionStart(const TrackHistory& h, int w0) const;
   /// The line or parabola along the principal axis of the samples [first, n).
-  void fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear, MotionModel& m) const;
+  void fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear,
+                MotionModel& m) const;
   /// A passive object's parabola: the deceleration prior that explains the data better,
   /// and the posterior parabola under it (par, inv3 and rss3 replaced; m.physics set).
   void passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss, double noise,
-                    MotionModel::Physics guess, Eigen::Vector3d& par, Eigen::Matrix3d& inv3, double& rss3,
-                    MotionModel& m) const;
+                    MotionModel::Physics guess, Eigen::Vector3d& par, Eigen::Matrix3d& inv3,
+                    double& rss3, MotionModel& m) const;
   double weight(double age) const {
     return age <= params_.window ? 1.0 : std::exp(-(age - params_.window) / params_.recency);
   }

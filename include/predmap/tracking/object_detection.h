@@ -29,7 +29,8 @@ struct Object {
   /// min_top_share of the cells (a flat top seen well), else the centroid (a dome, a far
   /// box whose top is a few grazing points, an object whose top is not described).
   Eigen::Vector2f trackedPoint(float min_top_share) const {
-    return top_share > 0.f && top_share >= min_top_share ? top_centre : Eigen::Vector2f(centroid.head<2>());
+    return top_share > 0.f && top_share >= min_top_share ? top_centre
+                                                         : Eigen::Vector2f(centroid.head<2>());
   }
   Position min = Position::Zero(), max = Position::Zero();  ///< bounding box, map frame
   /// The object's cells relative to its centroid's cell, with their heights, so that the
@@ -39,7 +40,7 @@ struct Object {
     float h;
   };
   std::vector<Cell> cells;
-  Index cell = Index::Zero();  ///< the cell that cells are relative to (the centroid's)
+  Index cell = Index::Zero();           ///< the cell that cells are relative to (the centroid's)
   std::vector<std::uint32_t> segments;  ///< ids of the segments it is made of
 };
 
@@ -66,9 +67,9 @@ public:
   using Ptr = std::shared_ptr<ObjectDetection>;
 
   struct Parameters {
-    float min_area = 0.005f;   ///< m^2: smaller is noise (0.005 m^2 = 12 cells at 2 cm)
-    float max_area = 1.5f;     ///< m^2: larger is floor or wall
-    float min_rise = 0.03f;  ///< m above the support
+    float min_area = 0.005f;  ///< m^2: smaller is noise (0.005 m^2 = 12 cells at 2 cm)
+    float max_area = 1.5f;    ///< m^2: larger is floor or wall
+    float min_rise = 0.03f;   ///< m above the support
     /// Parts of one group of touching segments that the low cells keep apart are separate
     /// objects when they rise this far above the support, m; a lower part (the fringe of
     /// a depth camera's striped far floor, a bit of rim) stays with the group's largest.
@@ -93,7 +94,8 @@ private:
   /// Unions touching candidate segments and counts each group's cells.
   void mergeTouchingSegments(const SegmentationResult& seg, const Segment* support);
   /// Lists the cells of the groups within max_area and marks the raised ones.
-  void markCandidates(const HeightGrid& grid, const SegmentationResult& seg, const Eigen::Vector3f& base);
+  void markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
+                      const Eigen::Vector3f& base);
   /// Unions touching raised cells; gives each low cell to the nearest raised group.
   void connectRaisedCells(const GridGeometry& g);
   /// Gives the parts lower than split_height to their segment group's largest part.
@@ -106,21 +108,23 @@ private:
   // among the candidates or kNone (reset after each frame, so nothing is cleared per frame);
   // everything else is per candidate (k), small enough to stay in cache.
   std::vector<std::uint32_t> slot_;
-  std::vector<std::uint32_t> seg_parent_, group_cells_;  // union-find over segment ids; cells per root
+  std::vector<std::uint32_t> seg_parent_,
+      group_cells_;  // union-find over segment ids; cells per root
   struct Candidate {
     std::uint32_t cell, r, c, segment;  // offset, row, column, segment id
     float above;                        // height above the support
     bool raised;                        // above >= min_rise / 2
   };
-  std::vector<Candidate> cand_;              // per k
-  std::vector<std::uint32_t> parent_;        // per k: union-find over candidates (kNone: unplaced)
-  std::vector<std::uint32_t> queue_;         // breadth-first search
-  std::vector<std::uint32_t> part_cells_;    // per part root: cells
-  std::vector<float> part_top_;              // per part root: highest above the support
-  std::vector<std::uint32_t> principal_;     // per segment group root: its largest part
-  std::vector<std::uint32_t> group_of_, cand_group_, fill_;  // per root: group; per k: group; per group: next slot
-  std::vector<std::uint32_t> order_, group_begin_;           // candidates (k) by group; group starts
-  std::vector<Object::Cell> scratch_;  // a group's cells, in absolute (row, col)
+  std::vector<Candidate> cand_;            // per k
+  std::vector<std::uint32_t> parent_;      // per k: union-find over candidates (kNone: unplaced)
+  std::vector<std::uint32_t> queue_;       // breadth-first search
+  std::vector<std::uint32_t> part_cells_;  // per part root: cells
+  std::vector<float> part_top_;            // per part root: highest above the support
+  std::vector<std::uint32_t> principal_;   // per segment group root: its largest part
+  std::vector<std::uint32_t> group_of_, cand_group_,
+      fill_;  // per root: group; per k: group; per group: next slot
+  std::vector<std::uint32_t> order_, group_begin_;  // candidates (k) by group; group starts
+  std::vector<Object::Cell> scratch_;               // a group's cells, in absolute (row, col)
 };
 
 }  // namespace predmap

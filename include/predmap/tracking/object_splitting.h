@@ -30,9 +30,9 @@ public:
 
   struct Parameters {
     bool enabled = true;
-    int min_frames = 10;     ///< samples a track's history needs before it claims a share
-    int claim_unseen_frames = 1;      ///< frames since a claiming track was last detected
-    float min_cover = 0.5f;  ///< share of the predicted footprint the detection must cover
+    int min_frames = 10;          ///< samples a track's history needs before it claims a share
+    int claim_unseen_frames = 1;  ///< frames since a claiming track was last detected
+    float min_cover = 0.5f;       ///< share of the predicted footprint the detection must cover
   };
 
   ObjectSplitting() = default;
@@ -50,16 +50,18 @@ public:
 
 private:
   struct Claim {
-    int track;            // index in tracks
-    Index shift;          // cells from the last detection to the prediction
+    int track;    // index in tracks
+    Index shift;  // cells from the last detection to the prediction
   };
   /// The tracks whose predicted footprint the object covers.
-  void findClaims(const Object& o, const std::vector<Track>& tracks, double stamp, float resolution);
+  void findClaims(const Object& o, const std::vector<Track>& tracks, double stamp,
+                  float resolution);
   /// Assigns each cell of o to a claim (owner_ over o's bounding box); false if fewer than
   /// two claims end up with cells.
   bool assignCells(const std::vector<Track>& tracks);
   /// The share of claim c as an object.
-  void makeShare(const GridGeometry& grid, const Object& o, int c, float top_tolerance, Object& out) const;
+  void makeShare(const GridGeometry& grid, const Object& o, int c, float top_tolerance,
+                 Object& out) const;
 
   Parameters params_;
   std::vector<Claim> claims_;

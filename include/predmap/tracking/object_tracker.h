@@ -14,16 +14,16 @@ namespace predmap {
 
 /// One tracked object.
 struct Track {
-  int id = 0;                 ///< stable over the track's life, never reused
+  int id = 0;  ///< stable over the track's life, never reused
   /// Oldest first: the last full_rate_samples samples, and before them one per history_spacing
   /// back to history_seconds (the motion model fits the whole motion, not a window).
   TrackHistory history;
-  Object last;                ///< the latest detection
-  int unseen = 0;             ///< frames since it was last detected
-  MotionModel model;          ///< fitted after each update in which it was seen
-  float max_height = 0.f;     ///< the highest it has risen above its support, m
-  int detections = 0;         ///< frames it was detected in
-  int flat_detections = 0;    ///< ... with a flat top (Object::top_share >= flat_top_share)
+  Object last;              ///< the latest detection
+  int unseen = 0;           ///< frames since it was last detected
+  MotionModel model;        ///< fitted after each update in which it was seen
+  float max_height = 0.f;   ///< the highest it has risen above its support, m
+  int detections = 0;       ///< frames it was detected in
+  int flat_detections = 0;  ///< ... with a flat top (Object::top_share >= flat_top_share)
   /// How its motion is fitted: free if it ever rose above passive_max_height, else by
   /// the shape it showed in most detections (a flat top slides, a dome rolls).
   MotionClass motion_class = MotionClass::Free;
@@ -52,9 +52,9 @@ public:
   using Ptr = std::shared_ptr<ObjectTracker>;
 
   struct Parameters {
-    double score_scale = 1.0;    ///< the score of a perfect match (the paper's a)
+    double score_scale = 1.0;     ///< the score of a perfect match (the paper's a)
     double score_falloff = 50.0;  ///< 1/m^2 (the paper's k): S = score_scale / e at r = 0.14 m
-    double min_score = 0.1;      ///< pairs below (r > 0.21 m for the defaults) are not associated
+    double min_score = 0.1;       ///< pairs below (r > 0.21 m for the defaults) are not associated
     /// The latest samples kept at the full rate, and the detections view_bias averages over
     /// (the paper's f_max; 1 s at 30 fps).
     int full_rate_samples = 30;
@@ -99,7 +99,8 @@ public:
   /// or new track its last tracked point.
   static Eigen::Vector2f expectedPosition(const Track& t, double stamp) {
     if (t.model.dynamic()) return t.model.predict(stamp);
-    return t.history.empty() ? Eigen::Vector2f(t.last.centroid.head<2>()) : t.history.back().position;
+    return t.history.empty() ? Eigen::Vector2f(t.last.centroid.head<2>())
+                             : t.history.back().position;
   }
   /// The track each of the last update's objects was assigned to (its index in tracks()).
   const std::vector<int>& objectTracks() const { return object_track_; }
@@ -121,11 +122,13 @@ private:
   Assignment solver_;
   AssignmentResult result_;
   Eigen::MatrixXd cost_;
-  std::vector<char> seen_;        // per track: detected this frame
-  std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>> expected_;  // per track: where it is looked for
-  std::vector<double> k_;         // per track: the score's k at this frame's interval
-  std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>> points_;  // per object: its tracked point
-  std::vector<int> new_index_;    // track index after removing ended tracks
+  std::vector<char> seen_;  // per track: detected this frame
+  std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>>
+      expected_;           // per track: where it is looked for
+  std::vector<double> k_;  // per track: the score's k at this frame's interval
+  std::vector<Eigen::Vector2f, Eigen::aligned_allocator<Eigen::Vector2f>>
+      points_;                   // per object: its tracked point
+  std::vector<int> new_index_;   // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   int next_id_ = 1;
   double last_stamp_ = -std::numeric_limits<double>::infinity();

@@ -31,8 +31,8 @@ constexpr int kProjectionChunk = 256;
 /// infinite, so the single range test rejects them together with the points outside the
 /// grid or the band: no separate finiteness check.
 template <typename PointT>
-PREDMAP_SIMD_CLONES void projectChunk(const ProjectionParams& p, const PointT* __restrict pts, int n,
-                  int* __restrict cell, float* __restrict height) {
+PREDMAP_SIMD_CLONES void projectChunk(const ProjectionParams& p, const PointT* __restrict pts,
+                                      int n, int* __restrict cell, float* __restrict height) {
   // Locals, so the compiler need not reload the parameters after each store.
   const float cx0 = p.cx[0], cx1 = p.cx[1], cx2 = p.cx[2], ox = p.ox;
   const float cy0 = p.cy[0], cy1 = p.cy[1], cy2 = p.cy[2], oy = p.oy;
@@ -45,8 +45,8 @@ PREDMAP_SIMD_CLONES void projectChunk(const ProjectionParams& p, const PointT* _
     const float fr = cy0 * x + cy1 * y + cy2 * z + oy;
     const float h = cz0 * x + cz1 * y + cz2 * z + oz;
     // Bitwise &, not &&: no branches, so the loop vectorizes.
-    const bool inside = (fc >= 0.f) & (fc < cols) & (fr >= 0.f) & (fr < rows) & (h >= min_z) &
-                        (h <= max_z);
+    const bool inside =
+        (fc >= 0.f) & (fc < cols) & (fr >= 0.f) & (fr < rows) & (h >= min_z) & (h <= max_z);
     // Select before converting so that rejected NaN/huge values never overflow the int.
     const int c = static_cast<int>(inside ? fc : 0.f);
     const int r = static_cast<int>(inside ? fr : 0.f);
@@ -158,5 +158,4 @@ void HeightGridProjection<PointT>::filter(pcl::PointCloud<pcl::PointXYZ>& grid_c
 
 }  // namespace predmap
 
-#define PCL_INSTANTIATE_HeightGridProjection(T) \
-  template class predmap::HeightGridProjection<T>;
+#define PCL_INSTANTIATE_HeightGridProjection(T) template class predmap::HeightGridProjection<T>;

@@ -33,8 +33,8 @@ struct PlaneCandidate {
 
 // Sequential RANSAC on the subsample: the largest plane, its inliers removed, the next...
 template <typename PointT>
-std::vector<PlaneCandidate> extractPlanes(typename pcl::PointCloud<PointT>::Ptr points, float threshold,
-                                          std::size_t min_inliers) {
+std::vector<PlaneCandidate> extractPlanes(typename pcl::PointCloud<PointT>::Ptr points,
+                                          float threshold, std::size_t min_inliers) {
   std::vector<PlaneCandidate> planes;
   pcl::SACSegmentation<PointT> sac;
   sac.setModelType(pcl::SACMODEL_PLANE);
@@ -69,18 +69,22 @@ template <typename PointT>
 LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance_threshold,
                             float min_inlier_ratio) {
   std::size_t finite_count = 0;
-  for (const PointT& p : cloud) finite_count += std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  for (const PointT& p : cloud)
+    finite_count += std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
   if (finite_count < 3)
     detail::throwInvalid("estimateLevelPose", "finite points", finite_count, "are fewer than 3");
   // An even subsample (every k-th finite point): the same cloud gives the same planes.
-  const std::size_t stride = (finite_count + detail::kMaxSamplePoints - 1) / detail::kMaxSamplePoints;
+  const std::size_t stride =
+      (finite_count + detail::kMaxSamplePoints - 1) / detail::kMaxSamplePoints;
   auto sample = std::make_shared<pcl::PointCloud<PointT>>();
   sample->reserve(finite_count / stride + 1);
   std::size_t n = 0;
   for (const PointT& p : cloud)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && n++ % stride == 0) sample->push_back(p);
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && n++ % stride == 0)
+      sample->push_back(p);
   const auto min_inliers = static_cast<std::size_t>(std::ceil(min_inlier_ratio * sample->size()));
-  const std::vector<detail::PlaneCandidate> planes = detail::extractPlanes<PointT>(sample, distance_threshold, std::max<std::size_t>(min_inliers, 3));
+  const std::vector<detail::PlaneCandidate> planes = detail::extractPlanes<PointT>(
+      sample, distance_threshold, std::max<std::size_t>(min_inliers, 3));
   // The largest plane below the camera's horizon (the floor, or a table); without one (a
   // camera looking straight down, or rolled), the largest plane.
   const detail::PlaneCandidate* best = nullptr;
@@ -88,21 +92,23 @@ LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance
     if (-c.plane[1] >= detail::kBelowHorizon && (!best || c.inliers > best->inliers)) best = &c;
   if (!best && !planes.empty()) best = &planes.front();
   if (!best) {
-    detail::throwInvalid("estimateLevelPose", "plane inlier ratio", 0.0,
-                         ("no plane holds min_inlier_ratio = " + std::to_string(min_inlier_ratio) +
-                          " of the points")
-                             .c_str());
+    detail::throwInvalid(
+        "estimateLevelPose", "plane inlier ratio", 0.0,
+        ("no plane holds min_inlier_ratio = " + std::to_string(min_inlier_ratio) + " of the points")
+            .c_str());
   }
   LevelPose out;
   out.plane = best->plane;
   out.pose = levelPoseFromPlane(out.plane);
   for (const PointT& p : cloud)
     if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
-      out.inliers += std::abs(out.plane.head<3>().dot(p.getVector3fMap()) + out.plane[3]) <= distance_threshold;
+      out.inliers += std::abs(out.plane.head<3>().dot(p.getVector3fMap()) + out.plane[3]) <=
+                     distance_threshold;
   return out;
 }
 
 }  // namespace predmap
 
-#define PCL_INSTANTIATE_EstimateLevelPose(T) \
-  template predmap::LevelPose predmap::estimateLevelPose<T>(const pcl::PointCloud<T>&, float, float);
+#define PCL_INSTANTIATE_EstimateLevelPose(T)                                                  \
+  template predmap::LevelPose predmap::estimateLevelPose<T>(const pcl::PointCloud<T>&, float, \
+                                                            float);

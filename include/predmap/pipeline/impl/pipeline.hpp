@@ -43,7 +43,8 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   }
   raw_.swap(projected_);
   const bool integrate = shouldIntegrate(sensor_pose);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return runFromRaw(stamp, ms, integrate ? &sensor_pose : nullptr);
 }
 
