@@ -53,6 +53,7 @@ std::vector<double> ArgReader::numbers(const std::string& option, int n, double 
   if (static_cast<int>(parts.size()) != n)
     throw predmap::Error(option + " needs " + std::to_string(n) + " values");
   std::vector<double> v;
+  v.reserve(parts.size());
   for (const auto& p : parts) v.push_back(parseNumber(option, p, min, max));
   return v;
 }

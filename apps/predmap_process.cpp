@@ -30,7 +30,7 @@ Eigen::Isometry3f framePose(const Options& o, std::size_t i,
   if (!o.poses.empty()) return o.poses[i].pose;
   if (o.has_pose) return o.pose;
   if (o.level) return predmap::estimateLevelPose(cloud).pose;
-  const Eigen::Isometry3f pose = predmap::viewpointPose(cloud);
+  Eigen::Isometry3f pose = predmap::viewpointPose(cloud);
   if (!predmap::hasViewpoint(cloud))
     std::cerr
         << "warning: " << file.string()

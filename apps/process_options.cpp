@@ -125,8 +125,9 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
   for (ArgReader args(argc, argv); !args.done();) {
     const std::string a = args.next();
     if (a == "-h" || a == "--help") return false;
-    if (parsePipelineOption(a, args, grid, c)) {
-    } else if (a == "--fps") {
+    if (parsePipelineOption(a, args, grid, c) || parseMappingOption(a, args, o.mapping, c.mapping))
+      continue;
+    if (a == "--fps") {
       o.fps = args.number(a, 0.01, 1000);
     } else if (a == "--maps") {
       c.prediction.maps =
@@ -135,7 +136,6 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
       o.out = args.value(a);
     } else if (a == "--poses") {
       poses_file = args.value(a);
-    } else if (parseMappingOption(a, args, o.mapping, c.mapping)) {
     } else if (a == "--pose") {
       o.pose = poseFromXyzRpy(args.numbers(a, 6, -kFar, kFar));
       o.has_pose = true;

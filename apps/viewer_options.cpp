@@ -40,9 +40,8 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
       o.timeout = args.number(a, 0, 86400);
     else if (a == "--stop-on-bad-frame")
       o.stop_on_bad_frame = true;
-    else if (parseMappingOption(a, args, o.mapping, o.config.mapping))
-      continue;
-    else if (parsePipelineOption(a, args, grid, o.config))
+    else if (parseMappingOption(a, args, o.mapping, o.config.mapping) ||
+             parsePipelineOption(a, args, grid, o.config))
       continue;
     else
       throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");

@@ -20,7 +20,8 @@ std::array<std::uint8_t, 3> ramp(float t) {
   const float f = t - i;
   std::array<std::uint8_t, 3> c{};
   for (int k = 0; k < 3; ++k)
-    c[k] = static_cast<std::uint8_t>(stops[i][k] + f * (stops[i + 1][k] - stops[i][k]) + 0.5f);
+    c[k] =
+        static_cast<std::uint8_t>(std::lround(stops[i][k] + f * (stops[i + 1][k] - stops[i][k])));
   return c;
 }
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace predmap {
 
@@ -27,7 +28,8 @@ Rgb timeColour(float t) {
   const float f = t - i;
   Rgb c;
   for (int k = 0; k < 3; ++k)
-    c[k] = static_cast<std::uint8_t>(stops[i][k] + f * (stops[i + 1][k] - stops[i][k]) + 0.5f);
+    c[k] =
+        static_cast<std::uint8_t>(std::lround(stops[i][k] + f * (stops[i + 1][k] - stops[i][k])));
   return c;
 }
 
@@ -64,7 +66,7 @@ RgbImage renderEdges(const ClassGrid& classes, const DistanceGrid& edge_distance
     for (int c = 0; c < classes.cols(); ++c) {
       const float f = std::clamp(edge_distance(r, c) / radius, 0.f, 1.f);
       Rgb colour = classColour(classes(r, c));
-      for (auto& v : colour) v = static_cast<std::uint8_t>(v * f + 0.5f);
+      for (auto& v : colour) v = static_cast<std::uint8_t>(std::lround(v * f));
       canvas.set(r, c, colour);
     }
   return canvas.img;

@@ -276,7 +276,8 @@ void GlobalMap::Impl::computeRaster(const GridGeometry& g, float min_z, float ma
   double x0, y0, z0, x1, y1, z1;
   tree.getMetricMin(x0, y0, z0);
   tree.getMetricMax(x1, y1, z1);
-  const Position lo = g.origin(), hi = g.origin() + g.length();
+  const Position& lo = g.origin();
+  const Position hi = g.origin() + g.length();
   const double bx0 = std::max<double>(x0, lo.x()), by0 = std::max<double>(y0, lo.y());
   const double bx1 = std::min<double>(x1, hi.x()), by1 = std::min<double>(y1, hi.y());
   const double bz0 = std::max<double>(z0, min_z), bz1 = std::min<double>(z1, max_z);
@@ -322,7 +323,8 @@ void GlobalMap::Impl::WindowKeys::build(const GridGeometry& g, const octomap::Oc
   key_y0 = row_key.front();
   const auto invert = [](const std::vector<int>& key, int key0, std::vector<int>& first,
                          std::vector<int>& last) {
-    const std::size_t n = static_cast<std::size_t>(key.back() - key0 + 1);
+    const int span = key.back() - key0 + 1;
+    const auto n = static_cast<std::size_t>(span);
     first.assign(n, 0);
     last.assign(n, -1);
     for (int i = static_cast<int>(key.size()) - 1; i >= 0; --i)

@@ -79,7 +79,7 @@ struct GlobalMap::Impl {
   /// The raster height of an occupied voxel: its measured mean, else its centre.
   float surfaceHeight(const octomap::OcTreeKey& key) const;
   bool rasterMatches(const GridGeometry& window, float min_z, float max_z) const;
-  void computeRaster(const GridGeometry& window, float min_z, float max_z);
+  void computeRaster(const GridGeometry& g, float min_z, float max_z);
   /// Re-derives the top of one voxel column from the tree, searching down from its
   /// previous top or hit_top (the z key of a new hit, -1 none), whichever is higher, and
   /// writes it to the raster cells whose centres lie in the column.

@@ -59,7 +59,7 @@ float supportHeight(const Segment* support, const Position& p) {
 
 void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResult& seg,
                                  const std::vector<Track>& tracks, const HeightGrid* raster,
-                                 double stamp, PredictionMapSet& set) {
+                                 double stamp, PredictionMapSet& out) {
   const GridGeometry& g = grid.geometry();
   if (seg.labels.geometry() != g || seg.classes.geometry() != g)
     throw Error("PredictionMapBuilder::build: the segmentation's grid is not the height grid's");
@@ -69,28 +69,28 @@ void PredictionMapBuilder::build(const HeightGrid& grid, const SegmentationResul
   if (!std::isfinite(stamp))
     detail::throwInvalid("PredictionMapBuilder::build", "stamp", stamp, "must be finite");
   checkGrid(params_, g);
-  PredictionMapSet::Data out = set.release();  // its storage, refilled
-  out.t0 = stamp;
-  out.dt = params_.time_step;
-  out.maps = params_.maps + 1;
-  out.inflation_radius = params_.inflation_radius;
+  PredictionMapSet::Data d = out.release();  // its storage, refilled
+  d.t0 = stamp;
+  d.dt = params_.time_step;
+  d.maps = params_.maps + 1;
+  d.inflation_radius = params_.inflation_radius;
   // Layer assignment keeps the set's storage when the size is unchanged.
-  out.base_height = grid;
-  out.base_label = seg.labels;
-  out.base_class = seg.classes;
+  d.base_height = grid;
+  d.base_label = seg.labels;
+  d.base_class = seg.classes;
   const Segment* support = seg.largestPlanar();
   for (const Track& t : tracks)
     if (predicted(t, params_.predict_unseen_frames) && t.unseen == 0)
-      removeObject(t.last, raster, support, out);
-  edt_.compute(out.base_label, params_.inflation_radius, out.base_edge);
-  out.objects.clear();
-  out.placements.clear();
-  out.window_distance.clear();
-  out.window_height.clear();
+      removeObject(t.last, raster, support, d);
+  edt_.compute(d.base_label, params_.inflation_radius, d.base_edge);
+  d.objects.clear();
+  d.placements.clear();
+  d.window_distance.clear();
+  d.window_height.clear();
   for (const Track& t : tracks)
-    if (predicted(t, params_.predict_unseen_frames)) addTemplate(t, support, stamp, out);
-  markOccupancy(out);
-  set.assign(std::move(out));
+    if (predicted(t, params_.predict_unseen_frames)) addTemplate(t, support, stamp, d);
+  markOccupancy(d);
+  out.assign(std::move(d));
 }
 
 void PredictionMapBuilder::removeObject(const Object& o, const HeightGrid* raster,

@@ -6,7 +6,9 @@
 
 namespace predmap {
 
-void Assignment::solve(const Eigen::MatrixXd& cost, double lambda, AssignmentResult& out) {
+void Assignment::solve(const Eigen::MatrixXd& cost, double non_assignment_cost,
+                       AssignmentResult& out) {
+  const double lambda = non_assignment_cost;  // the paper's name in the code below
   if (!(lambda >= 0.0) || !std::isfinite(lambda))
     detail::throwInvalid("Assignment::solve", "non_assignment_cost", lambda,
                          "must be finite and >= 0");

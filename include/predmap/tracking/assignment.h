@@ -33,7 +33,7 @@ public:
 
 private:
   Eigen::MatrixXd clamped_;  // the costs clamped at 2 lambda, smaller side as rows
-  void solveRectangular(const Eigen::MatrixXd& c, bool transposed, AssignmentResult& out);
+  void solveRectangular(const Eigen::MatrixXd& a, bool transposed, AssignmentResult& out);
   std::vector<double> u_, v_, minv_;
   std::vector<int> p_, way_;
   std::vector<char> used_;
