@@ -4,7 +4,8 @@
 add_library(predmap_app_options STATIC cli.cpp input_files.cpp output_files.cpp mapping_options.cpp pipeline_options.cpp
                                        process_options.cpp
                                        sim_options.cpp
-                                       plan_options.cpp viewer_options.cpp)
+                                       plan_options.cpp planner_options.cpp plan_worker.cpp
+                                       viewer_options.cpp)
 target_include_directories(predmap_app_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_app_options PUBLIC predmap)
 predmap_target_options(predmap_app_options)

@@ -8,7 +8,6 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
   PlanOptions o;
   GridOptions grid;
   bool pipeline_given = false;  // a grid or threshold option
-  constexpr double kFar = 1e6;  // metres or radians: finite, beyond any real map
   for (ArgReader args(argc, argv); !args.done();) {
     const std::string a = args.next();
     if (a == "--scenario")
@@ -27,26 +26,15 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
       o.observe = args.number(a, 0, 600);
     else if (a == "--fps")
       o.fps = args.number(a, 0.01, 1000);
-    else if (a == "--budget")
-      o.planner.time_budget_ms = args.number(a, 1, 600000);
-    else if (a == "--expansions")
-      o.planner.max_expansions = static_cast<long>(args.integer(a, 1, 100000000));
     else if (a == "--stop-on-bad-frame")
       o.stop_on_bad_frame = true;
-    else if (a == "--static")
-      o.planner.mode = predmap::FootstepPlanner::Mode::Static;
-    else if (parseMappingOption(a, args, o.mapping, o.config.mapping))
+    else if (parsePlannerOption(a, args, o.planning) ||
+             parseMappingOption(a, args, o.mapping, o.config.mapping))
       continue;
     else if (parsePipelineOption(a, args, grid, o.config))
       pipeline_given = true;
-    else if (a == "--start" || a == "--goal") {
-      const auto v = args.numbers(a, 3, -kFar, kFar);
-      predmap::RobotPose& p = a == "--start" ? o.start : o.goal;
-      p.x = static_cast<float>(v[0]), p.y = static_cast<float>(v[1]),
-      p.yaw = static_cast<float>(v[2]);
-    } else {
+    else
       throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
-    }
   }
   if (!o.scenario.empty() + !o.pcd.empty() + !o.maps.empty() != 1)
     throw predmap::Error("give one of --scenario, --pcd and --maps");
@@ -61,7 +49,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
         "the grid and threshold options need --pcd (a scenario has its own grid, saved maps "
         "are planned as they are)");
   if (!o.pcd.empty()) finishPipelineOptions(grid, o.config);
-  predmap::FootstepPlanner check(o.planner);  // validates the budget
+  predmap::FootstepPlanner check(o.planning.params);  // validates the budget
   return o;
 }
 

@@ -2,9 +2,9 @@
 // predmap_plan's command line.
 #include "mapping_options.h"
 #include "pipeline_options.h"
+#include "planner_options.h"
 
 #include <predmap/pipeline/pipeline_config.h>
-#include <predmap/planning/footstep_planner.h>
 
 #include <cstdint>
 #include <string>
@@ -16,9 +16,8 @@ struct PlanOptions {
   std::uint32_t seed = 1;
   double observe = 1.0, fps = 30.0;
   bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted
-  predmap::RobotPose start{0.65f, 0.f, 0.f}, goal{3.65f, 0.f, 0.f};
-  predmap::FootstepPlanner::Parameters planner;
-  MappingOptions mapping;  // --pcd: the global map's file options
+  PlannerOptions planning;         // start, goal, mode and budget
+  MappingOptions mapping;          // --pcd: the global map's file options
   /// --pcd: the pipeline, from predmap_process's grid and threshold options (config.mapping
   /// from the mapping options); validated.
   predmap::PipelineConfig config;

@@ -1,16 +1,19 @@
 // predmap_openni_viewer: the live demo. Clouds from an OpenNI2 device, a directory of PCDs
 // or an .oni recording (all through pcl::Grabber) go to the pipeline on its own thread;
 // a PCLVisualizer shows the segmented height map, the tracked objects and their predicted
-// positions, or, with --headless, status lines and PNGs are written instead.
+// positions, and with a goal (--goal, or a point picked in the window) the footstep plan of
+// each cycle, made on a planner thread; with --headless, status lines and PNGs instead.
 #include "cli.h"
 #include "frame_mailbox.h"
 #include "input_files.h"
 #include "pcd_replay_grabber.h"
+#include "plan_worker.h"
 #include "viewer_options.h"
 
 #include <predmap/common/error.h>
 #include <predmap/io/map_images.h>
 #include <predmap/io/pcd_file.h>
+#include <predmap/io/plan_image.h>
 #include <predmap/mapping/level_pose.h>
 #include <predmap/pipeline/pipeline.h>
 #include <predmap/sim/depth_camera.h>
@@ -52,6 +55,9 @@ void printHelp(const char* argv0) {
       "  default              each cloud's VIEWPOINT if it has one, else --level\n"
       "%s"
       "%s"
+      "%s"
+      "  (window mode: shift+click a point of the map to plan to it, heading away from the\n"
+      "  start; the plan is redrawn with each cycle's maps)\n"
       "Display:\n"
       "  --headless           no window: a status line per frame, PNGs every --png-every\n"
       "  --out DIR            where --headless writes PNGs (default viewer_out)\n"
@@ -61,9 +67,11 @@ void printHelp(const char* argv0) {
       "  --frames N           stop after N processed frames\n"
       "  --timeout S          stop after S seconds\n"
       "Status: fps processed, cycle ms, latency (frame read to its maps published, ms),\n"
-      "frames dropped because the pipeline was busy; at the end the largest latency.\n"
+      "frames dropped because the pipeline was busy; at the end the largest latency. With a\n"
+      "goal, a line per plan: 'plan for frame N: found, K footsteps, cost C, E expansions,\n"
+      "T ms' (or none, with the reason), and plan_NNNN.png beside the other PNGs.\n"
       "Exit 0, or 2 on bad arguments or when no device is found (one line, names --replay).\n",
-      argv0, predmap_apps::kPipelineHelp, predmap_apps::kMappingHelp);
+      argv0, predmap_apps::kPipelineHelp, predmap_apps::kMappingHelp, predmap_apps::kPlannerHelp);
 }
 
 using Options = predmap_apps::ViewerOptions;
@@ -111,7 +119,7 @@ struct Shared {
 // The pipeline is built by run() (so that a bad --global-map is the program's error) and
 // owned by this thread from then on.
 void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::FrameMailbox& mailbox,
-                 Shared& shared, std::atomic<bool>& stop) {
+                 predmap_apps::PlanWorker* planner, Shared& shared, std::atomic<bool>& stop) {
   bool have_pose = false;
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   const auto start = Clock::now();
@@ -135,6 +143,7 @@ void runPipeline(const Options& o, predmap::Pipeline& pipeline, predmap_apps::Fr
       std::lock_guard<std::mutex> lock(shared.mutex);
       shared.set = set;
       ++shared.processed;
+      if (planner) planner->post(set, shared.processed);
       shared.cycle_ms = pipeline.timings().total;
       shared.latency_ms = std::chrono::duration<double, std::milli>(Clock::now() - posted).count();
       shared.max_latency_ms = std::max(shared.max_latency_ms, shared.latency_ms);
@@ -195,13 +204,43 @@ void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMa
   }
 }
 
-void writePngs(const Options& o, const predmap::PredictionMapSet& set, long frame) {
+using PlanResult = predmap_apps::PlanWorker::Result;
+
+// The plan's soles as outlines 1 cm above their support, left magenta and right white (as
+// in plan.png). draw() removes every shape, so the plan is drawn again after it.
+void drawPlan(pcl::visualization::PCLVisualizer& viewer, const PlanResult& r,
+              const predmap::RobotModel& robot) {
+  int k = 0;
+  for (const predmap::Footstep& f : r.plan.footsteps) {
+    auto sole = std::make_shared<Cloud>();
+    const float c = std::cos(f.yaw), s = std::sin(f.yaw);
+    const float z = (std::isfinite(f.z) ? f.z : 0.f) + 0.01f;
+    for (const auto& [u, v] : {std::pair{1.f, 1.f}, {1.f, -1.f}, {-1.f, -1.f}, {-1.f, 1.f}}) {
+      const float dx = 0.5f * u * robot.foot_length, dy = 0.5f * v * robot.foot_width;
+      sole->push_back(pcl::PointXYZ(f.x + c * dx - s * dy, f.y + s * dx + c * dy, z));
+    }
+    const bool left = f.foot == predmap::Foot::Left;
+    viewer.addPolygon<pcl::PointXYZ>(sole, 1.0, left ? 0.0 : 1.0, 1.0,
+                                     "step" + std::to_string(k++));
+  }
+}
+
+void writePngs(const Options& o, const predmap::PredictionMapSet& set, long frame,
+               const PlanResult* plan) {
   fs::create_directories(o.out);
   char name[64];
   std::snprintf(name, sizeof name, "predictions_%04ld.png", frame);
   predmap::savePng((fs::path(o.out) / name).string(), predmap::renderPredictions(set));
   std::snprintf(name, sizeof name, "classes_%04ld.png", frame);
   predmap::savePng((fs::path(o.out) / name).string(), predmap::renderClasses(set.baseClasses()));
+  if (!plan || !plan->set) return;
+  std::snprintf(name, sizeof name, "plan_%04ld.png", plan->frame);
+  predmap::savePng((fs::path(o.out) / name).string(),
+                   predmap::renderPlan(*plan->set, plan->plan, o.planning.params.robot));
+}
+
+std::string planLine(const PlanResult& r) {
+  return "plan for frame " + std::to_string(r.frame) + ": " + predmap_apps::PlanWorker::describe(r);
 }
 
 // Stops the grabber and joins the pipeline thread however the display loop ends (an
@@ -223,8 +262,8 @@ struct Worker {
 // Shows a new cycle: redraws the window, or prints the status line and writes PNGs.
 // Returns true when the run is complete (the screenshot taken).
 bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer,
-          const predmap::PredictionMapSet& set, long processed, double fps, double cycle,
-          double latency, long dropped) {
+          const predmap::PredictionMapSet& set, const PlanResult* plan, long processed, double fps,
+          double cycle, double latency, long dropped) {
   char status[200];
   std::snprintf(
       status, sizeof status,
@@ -233,13 +272,17 @@ bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer,
   if (!viewer) {
     std::printf("%s\n", status);
     std::fflush(stdout);
-    if (processed % o.png_every == 1 || o.png_every == 1) writePngs(o, set, processed);
+    if (processed % o.png_every == 1 || o.png_every == 1) writePngs(o, set, processed, plan);
     return false;
   }
   draw(*viewer, set);
-  // draw() removed every shape, the status text too.
+  // draw() removed every shape, the status text and the plan too.
+  if (plan) drawPlan(*viewer, *plan, o.planning.params.robot);
   if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status"))
     viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
+  const std::string line = plan ? planLine(*plan) : "shift+click the map to plan to a point";
+  if (!viewer->updateText(line, 10, 20, 14, 1, 1, 1, "plan"))
+    viewer->addText(line, 10, 20, 14, 1, 1, 1, "plan");
   if (o.screenshot.empty() || processed < 8) return false;
   viewer->spinOnce(100);
   viewer->saveScreenshot(o.screenshot);
@@ -263,17 +306,30 @@ int run(const Options& o) {
   };
   grabber->registerCallback(callback);
   Shared shared;
+  // A window can be given a goal at any time; headless runs plan only to --goal.
+  std::unique_ptr<predmap_apps::PlanWorker> planner;
+  if (o.planning.goal_given || !o.headless)
+    planner = std::make_unique<predmap_apps::PlanWorker>(o.planning);
   std::unique_ptr<pcl::visualization::PCLVisualizer> viewer;
   if (!o.headless) {
     viewer = std::make_unique<pcl::visualization::PCLVisualizer>("predmap");
     viewer->setBackgroundColor(0.05, 0.05, 0.1);
     viewer->setCameraPosition(-1.5, 0, 3.0, 2.5, 0, 0, 0, 0, 1);
     viewer->addText("waiting for frames", 10, 40, 14, 1, 1, 1, "status");
+    viewer->registerPointPickingCallback([&](const pcl::visualization::PointPickingEvent& e) {
+      float x, y, z;
+      e.getPoint(x, y, z);
+      if (e.getPointIndex() < 0 || !std::isfinite(x) || !std::isfinite(y)) return;
+      const predmap::RobotPose& from = o.planning.start;
+      planner->setGoal({x, y, std::atan2(y - from.y, x - from.x)});
+    });
   }
+  PlanResult plan;  // the newest plan shown
+  long plans_seen = 0;
   {
     Worker worker(*grabber, mailbox);
     worker.thread = std::thread(runPipeline, std::cref(o), std::ref(pipeline), std::ref(mailbox),
-                                std::ref(shared), std::ref(worker.stop));
+                                planner.get(), std::ref(shared), std::ref(worker.stop));
     grabber->start();
     const auto start = Clock::now();
     long shown = 0;
@@ -293,10 +349,13 @@ int run(const Options& o) {
         cycle = shared.cycle_ms;
         latency = shared.latency_ms;
       }
-      if (set && processed != shown) {
+      const bool new_plan = planner && planner->latest(plans_seen, plan);
+      if (new_plan && !viewer) std::printf("%s\n", planLine(plan).c_str());
+      if (set && (processed != shown || (new_plan && viewer))) {
         shown = processed;
-        done =
-            show(o, viewer.get(), *set, processed, fps, cycle, latency, mailbox.dropped()) || done;
+        done = show(o, viewer.get(), *set, plans_seen ? &plan : nullptr, processed, fps, cycle,
+                    latency, mailbox.dropped()) ||
+               done;
       }
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       if (o.max_frames > 0 && processed >= o.max_frames) done = true;
@@ -312,7 +371,10 @@ int run(const Options& o) {
   }  // the worker stops and joins here
   const long bad_files = replay ? replay->badFrames() : 0;
   if (o.headless) {
-    if (shared.set) writePngs(o, *shared.set, shared.processed);
+    // The last frame's plan: its maps were posted before the pipeline's thread ended.
+    if (planner && planner->drain(std::chrono::seconds(60)) && planner->latest(plans_seen, plan))
+      std::printf("%s\n", planLine(plan).c_str());
+    if (shared.set) writePngs(o, *shared.set, shared.processed, plans_seen ? &plan : nullptr);
     std::printf(
         "done: %ld frames processed, %ld dropped, %ld skipped, %ld unreadable, max latency %.1f "
         "ms\n",

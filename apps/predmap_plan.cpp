@@ -129,8 +129,9 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
 // The feet either side of the --start pose, their heights from the map's support.
 Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set,
                        const Options& o) {
-  const auto [left, right] = FootstepPlanner::feetAt(o.start, o.planner.robot.stance_width, NAN);
-  return planner.planFromFeet(set, left, right, o.goal, set->stamp());
+  const auto [left, right] =
+      FootstepPlanner::feetAt(o.planning.start, o.planning.params.robot.stance_width, NAN);
+  return planner.planFromFeet(set, left, right, o.planning.goal, set->stamp());
 }
 
 const char* statusName(Plan::Status s) {
@@ -185,22 +186,22 @@ int main(int argc, char** argv) {
     } else {
       set = observePcds(o);
     }
-    FootstepPlanner planner(o.planner);
+    FootstepPlanner planner(o.planning.params);
     // From a recording the start is the robot's own feet, which its head camera does not
     // see: taken as given. A scenario's top view sees them: checked as footholds.
     const Plan plan = o.scenario.empty() ? planFromStartFeet(planner, set, o)
-                                         : planner.plan(set, o.start, o.goal);
+                                         : planner.plan(set, o.planning.start, o.planning.goal);
     sim::ExecutionResult exec;
     if (plan.found() && !o.scenario.empty())
-      exec = sim::executePlan(sc.scene, plan.footsteps, o.planner.robot);
+      exec = sim::executePlan(sc.scene, plan.footsteps, o.planning.params.robot);
     fs::create_directories(o.out);
     writeJson(fs::path(o.out) / "plan.json", plan,
               o.scenario.empty() || !plan.found() ? nullptr : &exec);
-    const RgbImage image = renderPlan(*set, plan, o.planner.robot);
+    const RgbImage image = renderPlan(*set, plan, o.planning.params.robot);
     predmap_apps::writeAtomically((fs::path(o.out) / "plan.png").string(),
                                   [&](const std::string& tmp) { savePng(tmp, image); });
     std::printf("%s: %s, %zu footsteps, cost %.2f, %ld expansions, %.1f ms\n",
-                o.planner.mode == FootstepPlanner::Mode::Static ? "static" : "prediction",
+                o.planning.params.mode == FootstepPlanner::Mode::Static ? "static" : "prediction",
                 plan.found() ? "found" : plan.reason.c_str(), plan.footsteps.size(), plan.cost,
                 plan.expansions, plan.planning_ms);
     for (const Footstep& f : plan.footsteps)

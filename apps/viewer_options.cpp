@@ -40,7 +40,8 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
       o.timeout = args.number(a, 0, 86400);
     else if (a == "--stop-on-bad-frame")
       o.stop_on_bad_frame = true;
-    else if (parseMappingOption(a, args, o.mapping, o.config.mapping) ||
+    else if (parsePlannerOption(a, args, o.planning) ||
+             parseMappingOption(a, args, o.mapping, o.config.mapping) ||
              parsePipelineOption(a, args, grid, o.config))
       continue;
     else
@@ -51,6 +52,7 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
   if (o.stop_on_bad_frame && o.source != Source::Replay)
     throw predmap::Error("--stop-on-bad-frame applies to --replay only");
   finishPipelineOptions(grid, o.config);
+  checkPlannerOptions(o.planning, o.config.grid);
   return o;
 }
 

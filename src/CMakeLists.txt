@@ -49,6 +49,7 @@ predmap_layer(core
   planning/footstep_heuristic.cpp
   planning/footstep_planner.cpp
   planning/footstep_search.cpp
+  planning/replanning_planner.cpp
   planning/step_validator.cpp
 )
 target_include_directories(predmap_layer_core PRIVATE ${PREDMAP_FLANN_INCLUDE_DIR})
@@ -129,7 +130,7 @@ set(PREDMAP_HEADERS_core
   prediction/edge_distance.h prediction/prediction_map_builder.h
   prediction/prediction_map_set.h
   planning/foothold.h planning/footstep.h planning/footstep_heuristic.h planning/footstep_planner.h
-  planning/step_validator.h
+  planning/replanning_planner.h planning/step_validator.h
   PARENT_SCOPE)
 set(PREDMAP_HEADERS_mapping mapping/global_map.h mapping/impl/global_map.hpp PARENT_SCOPE)
 set(PREDMAP_HEADERS_pcl

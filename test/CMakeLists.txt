@@ -41,6 +41,7 @@ add_executable(predmap_tests
   prediction/test_prediction_map_file.cpp
   pipeline/test_pipeline.cpp
   planning/test_footstep_planner.cpp
+  planning/test_replanning_planner.cpp
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(predmap_tests PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -86,7 +87,7 @@ endif()
 
 if(PREDMAP_BUILD_APPS)
   # The programs' option parsing and output files (apps/ library predmap_app_options).
-  add_executable(predmap_tests_cli apps/test_cli.cpp)
+  add_executable(predmap_tests_cli apps/test_cli.cpp apps/test_plan_worker.cpp)
   target_link_libraries(predmap_tests_cli PRIVATE predmap_app_options GTest::gtest_main)
   target_compile_definitions(predmap_tests_cli PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   predmap_target_options(predmap_tests_cli)
@@ -138,6 +139,13 @@ add_executable(predmap_eval_planning eval/predmap_eval_planning.cpp)
 target_include_directories(predmap_eval_planning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_eval_planning PRIVATE predmap)
 predmap_target_options(predmap_eval_planning)
+
+# Closed-loop walks, replanning every frame (static vs prediction, presets and random
+# scenes); not a test (the test walks the presets).
+add_executable(predmap_eval_replanning eval/predmap_eval_replanning.cpp)
+target_include_directories(predmap_eval_replanning PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(predmap_eval_replanning PRIVATE predmap)
+predmap_target_options(predmap_eval_replanning)
 
 # ADE / FDE and stopping points of the motion prediction, top view and camera; not a test.
 add_executable(predmap_eval_prediction eval/predmap_eval_prediction.cpp)

@@ -61,11 +61,23 @@ ExecutionResult executePlan(const Scene& scene, const std::vector<Footstep>& ste
     return std::string(now.objects[i].motion.type == Motion::Type::Static ? "static" : "moving") +
            " object " + std::to_string(i);
   };
+  // The previous and the next placement of the same foot (a replanned walk need not
+  // alternate feet nor step at a steady rate).
+  const auto sameFoot = [&](std::size_t k, int dir) -> std::ptrdiff_t {
+    for (auto j = static_cast<std::ptrdiff_t>(k) + dir;
+         j >= 0 && j < static_cast<std::ptrdiff_t>(steps.size()); j += dir)
+      if (steps[j].foot == steps[k].foot) return j;
+    return -1;
+  };
   for (std::size_t k = 2; k < steps.size(); ++k) {
     const Footstep& to = steps[k];
-    const Footstep& from = steps[k - 2];
-    // The landing, and the foot standing until the other foot has swung (the next step).
-    for (double t = to.time; t <= to.time + robot.step_duration + 1e-9; t += 0.05) {
+    const std::ptrdiff_t prev = sameFoot(k, -1), next = sameFoot(k, +1);
+    const Footstep& from = prev >= 0 ? steps[prev] : steps[k - 2];
+    // The landing, and the foot standing until it lifts again, or (the last placement of
+    // the foot) until the other foot has swung.
+    const double until =
+        next >= 0 ? steps[next].time - robot.step_duration : to.time + robot.step_duration;
+    for (double t = to.time; t <= until + 1e-9; t += 0.05) {
       const Scene at = objectAt(t);
       for (const auto& p : footPoints({to.x, to.y}, to.yaw, robot.foot_length, robot.foot_width))
         for (std::size_t i = 0; i < at.objects.size(); ++i) {

@@ -103,6 +103,25 @@ TEST(Cli, SimPlanViewerOptions) {
   expectError(parseViewerOptions, {"--frames", "1e20"}, "--frames");
   expectError(parseViewerOptions, {"--png-every", "1e20"}, "--png-every");
   expectError(parseViewerOptions, {"--stop-on-bad-frame"}, "--replay");
+  // The planning options are one parser in predmap_plan and the viewer.
+  EXPECT_EQ(errorOf(parseViewerOptions, {"--replay", "d", "--goal", "3", "0", "0", "--static"}),
+            "");
+  expectError(parseViewerOptions, {"--goal", "9", "0", "0"}, "--goal (9, 0) lies outside the grid");
+  expectError(parseViewerOptions, {"--goal", "2", "0", "0", "--start", "0", "0", "0"},
+              "--start (0, 0) lies outside the grid");
+  expectError(parseViewerOptions, {"--expansions", "0"}, "--expansions");
+  expectError(parseViewerOptions, {"--budget", "nan"}, "--budget");
+  expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--expansions", "1e20"},
+              "--expansions");
+  PlanOptions plan;
+  EXPECT_EQ(errorOf([&](int argc, char** argv) { plan = parsePlanOptions(argc, argv); },
+                    {"--scenario", "gap", "--out", "o", "--static", "--goal", "2", "0.5", "0",
+                     "--expansions", "500"}),
+            "");
+  EXPECT_EQ(plan.planning.params.mode, predmap::FootstepPlanner::Mode::Static);
+  EXPECT_EQ(plan.planning.params.max_expansions, 500);
+  EXPECT_FLOAT_EQ(plan.planning.goal.y, 0.5f);
+  EXPECT_TRUE(plan.planning.goal_given);
 }
 
 // predmap_process, predmap_plan --pcd and the viewer read the grid and threshold options

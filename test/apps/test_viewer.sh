@@ -28,6 +28,17 @@ check '[ -s "$work/fig5.bt" ] && grep -q "global map (.* frames integrated) save
 run 2 "a missing --global-map is the program's error" "$viewer" --replay "$pcd" --headless --global-map "$work/none.bt" --out "$work/nomap"
 check 'grep -q "none.bt" "$work/out.txt"' "the error names the file"
 
+# Planning in the viewer: a plan per cycle (on the planner's thread, from the robot's feet
+# taken as given), a line each, plan PNGs; the last frame's plan at the end.
+run 0 "headless replay with a goal" "$viewer" --replay "$pcd" --rate 15 --headless --goal 3.0 0 0 --png-every 5 --out "$work/plan"
+check 'grep -Eq "^plan for frame [0-9]+: found, [0-9]+ footsteps, cost [0-9.]+, [0-9]+ expansions, [0-9.]+ ms" "$work/out.txt"' "a plan line per planned cycle"
+check '[ "$(grep -c "^plan for frame" "$work/out.txt")" -ge 3 ]' "plans follow the cycles ($(grep -c "^plan for frame" "$work/out.txt") plans)"
+n=$(sed -n 's/^done: \([0-9]*\) frames processed.*/\1/p' "$work/out.txt")
+check 'grep "^plan for frame" "$work/out.txt" | tail -1 | grep -q "^plan for frame ${n:-x}: found"' "the last frame (${n:-?}) planned at the end"
+check 'ls "$work/plan"/plan_*.png >/dev/null 2>&1' "plan PNGs written"
+run 2 "a goal outside the grid is an error" "$viewer" --replay "$pcd" --headless --goal 9 0 0 --out "$work/nogoal"
+check 'grep -q -- "--goal (9, 0) lies outside the grid" "$work/out.txt"' "the error names --goal and the grid"
+
 if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/pcl_grabber_sequence" ]; then
   run 0 "headless replay of the real grabber sequence (levelled)" "$viewer" --replay "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --rate 4 --headless --out "$work/real"
   check 'grep -q "^done: 3 frames processed" "$work/out.txt"' "its 3 frames processed"

@@ -194,6 +194,7 @@ BENCHMARK(BM_FullCycleAfterFrames)
 // the gap and crossing scenarios after observing them for 1 s, with the default (anytime)
 // parameters but a single greedy pass (w = 6), as the tests and the statistics use it.
 #include <predmap/planning/footstep_planner.h>
+#include <predmap/planning/replanning_planner.h>
 
 #include "planning/planning_helpers.h"
 
@@ -220,6 +221,39 @@ BENCHMARK_CAPTURE(BM_FootstepPlan, gap, &predmap::sim::gapScenario)->Unit(benchm
 BENCHMARK_CAPTURE(BM_FootstepPlan, crossing, &predmap::sim::crossingScenario)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_FootstepPlan, oncoming, &predmap::sim::oncomingScenario)
+    ->Unit(benchmark::kMillisecond);
+
+// The closed loop's cost per frame (ReplanningPlanner, warm): the walk was planned on the
+// snapshot at 1 s, and is replanned on the next frame's (1/30 s later). The counter kept is
+// 1 where the plan still held (checked step by step, no search), 0 where it was searched
+// again (then as BM_FootstepPlan).
+void BM_Replan(benchmark::State& state, predmap::sim::Scenario (*make)()) {
+  const predmap::sim::Scenario sc = make();
+  const auto before = predmap_test::observe(sc, 1.0);
+  const auto after = predmap_test::observe(sc, 1.0 + 1.0 / 30);
+  predmap::ReplanningPlanner::Parameters p;
+  p.planner.initial_weight = p.planner.heuristic_weight = 6.f;
+  p.planner.max_expansions = 30000;
+  predmap::ReplanningPlanner planner(p);
+  const auto feet = predmap::FootstepPlanner::feetAt(predmap_test::taskStart(),
+                                                     p.planner.robot.stance_width, NAN);
+  predmap::ReplanningPlanner::Status status{};
+  for (auto _ : state) {
+    state.PauseTiming();
+    planner.start(feet.first, feet.second, predmap_test::taskGoal(), 0.0);
+    planner.replan(before, before->stamp());
+    state.ResumeTiming();
+    status = planner.replan(after, after->stamp());
+    benchmark::DoNotOptimize(planner.footsteps().data());
+  }
+  state.counters["kept"] = status == predmap::ReplanningPlanner::Status::Kept;
+  state.counters["footsteps"] = static_cast<double>(planner.footsteps().size());
+  state.counters["to_goal"] = planner.endsAtGoal();
+}
+BENCHMARK_CAPTURE(BM_Replan, gap, &predmap::sim::gapScenario)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Replan, crossing, &predmap::sim::crossingScenario)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Replan, oncoming, &predmap::sim::oncomingScenario)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

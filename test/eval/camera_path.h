@@ -29,7 +29,16 @@ public:
   /// noise: sigma = noise z^2 on the camera path (the bundled samples use 0.002).
   ScenarioRun(const predmap::sim::Scenario& sc, InputPath path, float noise = 0.002f,
               const predmap::PipelineConfig& base = predmap::PipelineConfig())
-      : sc_(sc), sim_(sc.scene), path_(path), noise_(noise), pipeline_(withGrid(base, sc.grid)) {}
+      : sc_(sc),
+        sim_(sc.scene),
+        path_(path),
+        noise_(noise),
+        pipeline_(withGrid(base, sc.grid)),
+        camera_pose_(sc.camera_pose) {}
+
+  /// The camera's pose for the next steps (the scenario's by default): a head camera that
+  /// walks with the robot.
+  void setCameraPose(const Eigen::Isometry3f& pose) { camera_pose_ = pose; }
 
   /// Runs the frame at stamp t; afterwards truth() is the true top view at t and
   /// visibleCells()[i] the number of grid cells in which object i is seen on this path.
@@ -47,9 +56,9 @@ public:
     n.seed = seed;
     camera_.setNoise(n);
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    camera_.render(scene, sc_.camera_pose, *cloud, &hits_);
+    camera_.render(scene, camera_pose_, *cloud, &hits_);
     countVisibleCells(*cloud);
-    return pipeline_.update<pcl::PointXYZ>(cloud, sc_.camera_pose, t);
+    return pipeline_.update<pcl::PointXYZ>(cloud, camera_pose_, t);
   }
 
   predmap::Pipeline& pipeline() { return pipeline_; }
@@ -73,7 +82,7 @@ private:
     for (std::size_t p = 0; p < cloud.size(); ++p) {
       const int id = hits_[p];
       if (id <= 0) continue;
-      const Eigen::Vector3f q = sc_.camera_pose * cloud[p].getVector3fMap();
+      const Eigen::Vector3f q = camera_pose_ * cloud[p].getVector3fMap();
       predmap::Index i;
       if (!q.allFinite() || !g.index(q.head<2>(), i)) continue;
       char& s = seen_[(id - 1) * cells + g.offset(i)];
@@ -86,6 +95,7 @@ private:
   InputPath path_;
   float noise_;
   predmap::Pipeline pipeline_;
+  Eigen::Isometry3f camera_pose_;
   predmap::sim::DepthCamera camera_;
   predmap::sim::TopView truth_;
   std::vector<int> visible_, hits_;

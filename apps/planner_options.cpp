@@ -1,0 +1,52 @@
+#include "planner_options.h"
+
+#include <cstdio>
+#include <string>
+
+namespace predmap_apps {
+
+const char* const kPlannerHelp =
+    "Planning:\n"
+    "  --start x y yaw    the robot's feet: their midpoint and heading (default 0.65 0 0), on\n"
+    "                     camera input taken as given (a head camera does not see them)\n"
+    "  --goal x y yaw     the goal pose (default 3.65 0 0)\n"
+    "  --static           ignore prediction: check every step in the current map\n"
+    "  --expansions N     the search's budget, the same on every machine (default 60000)\n"
+    "  --budget MS        also a planning time limit (default none)\n";
+
+bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o) {
+  constexpr double kFar = 1e6;  // metres or radians: finite, beyond any real map
+  if (a == "--budget") {
+    o.params.time_budget_ms = args.number(a, 1, 600000);
+  } else if (a == "--expansions") {
+    o.params.max_expansions = static_cast<long>(args.integer(a, 1, 100000000));
+  } else if (a == "--static") {
+    o.params.mode = predmap::FootstepPlanner::Mode::Static;
+  } else if (a == "--start" || a == "--goal") {
+    const auto v = args.numbers(a, 3, -kFar, kFar);
+    predmap::RobotPose& p = a == "--start" ? o.start : o.goal;
+    p.x = static_cast<float>(v[0]), p.y = static_cast<float>(v[1]),
+    p.yaw = static_cast<float>(v[2]);
+    if (a == "--goal") o.goal_given = true;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid) {
+  const predmap::Position lo = grid.origin(), hi = grid.origin() + grid.length();
+  const auto inside = [&](const predmap::RobotPose& p) {
+    return p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y();
+  };
+  for (const auto& [name, p] : {std::pair{"--start", o.start}, std::pair{"--goal", o.goal}}) {
+    if (!o.goal_given || inside(p)) continue;
+    char text[200];
+    std::snprintf(text, sizeof text, "%s (%g, %g) lies outside the grid (x %g..%g, y %g..%g)", name,
+                  p.x, p.y, lo.x(), hi.x(), lo.y(), hi.y());
+    throw predmap::Error(text);
+  }
+  predmap::FootstepPlanner check(o.params);  // validates the budget
+}
+
+}  // namespace predmap_apps

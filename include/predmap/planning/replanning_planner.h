@@ -1,0 +1,92 @@
+#pragma once
+/// \file replanning_planner.h
+/// \brief ReplanningPlanner: closed-loop footstep planning. At each new snapshot the walk is
+/// planned again from the step the robot will stand on next, keeping the steps it has
+/// taken or is taking.
+#include <predmap/planning/footstep_planner.h>
+#include <predmap/planning/step_validator.h>
+
+#include <utility>
+#include <vector>
+
+namespace predmap {
+
+/// Keeps a walk (the footsteps taken, committed and planned, in the order of their landing
+/// times) and replans its future on each new PredictionMapSet.
+///
+/// A replan at time `now` keeps every step that has lifted by then (landed, or in the air:
+/// step k swings during [time_k - step_duration, time_k]) and `committed_steps` more of the
+/// current plan (time for planning and for the walking controller). The rest of the current
+/// plan is checked step by step in the new maps with the planner's own StepValidator (each
+/// step in the map of its time); if every step still holds, it is kept (warm: a few
+/// microseconds a step instead of a search). Otherwise the rest is planned anew with
+/// FootstepPlanner::planFromFeet from the two feet the kept steps leave, the first new step
+/// lifting when the last kept one has landed (or now, when the robot stands). When no plan is found
+/// the walk ends after the kept steps: the robot stops and stands, and a later replan may
+/// find a way again. An old plan is not kept past a failed replan: it was made on older
+/// maps and may now walk into a predicted object.
+class ReplanningPlanner {
+public:
+  struct Parameters {
+    FootstepPlanner::Parameters planner;
+    /// Planned steps kept beyond those that have lifted, at every replan.
+    int committed_steps = 0;
+  };
+  enum class Status {
+    Kept,       ///< the current plan's rest holds in the new maps: it stays
+    Replanned,  ///< a new plan to the goal from the kept steps
+    AtGoal,     ///< the kept steps end at the goal: nothing to plan
+    Stopped,    ///< no plan: the walk ends after the kept steps (see lastPlan().reason)
+  };
+
+  ReplanningPlanner() : ReplanningPlanner(Parameters()) {}
+  /// Throws predmap::Error for parameters out of range (FootstepPlanner's, and
+  /// committed_steps < 0 or > 100).
+  explicit ReplanningPlanner(const Parameters& p);
+
+  /// Begins a walk to goal from the robot's feet at time t (taken as given, as in
+  /// planFromFeet; a z that is not finite becomes the support height at the first replan).
+  /// Throws predmap::Error for non-finite feet, goal or time.
+  void start(const Footstep& left, const Footstep& right, const RobotPose& goal, double t);
+  /// Replans on maps at time now (>= the previous replan's and the start's). Throws
+  /// predmap::Error before start(), for a null set, or for now not finite or going back;
+  /// FootstepPlanner's errors (a goal outside the map, ...) pass through and leave the walk
+  /// as it was.
+  Status replan(const PredictionMapSet::ConstPtr& maps, double now);
+
+  /// The walk: the two start feet, then every step in landing order.
+  const std::vector<Footstep>& footsteps() const { return walk_; }
+  /// The steps of walk() that have landed by time t.
+  std::vector<Footstep> landedBy(double t) const;
+  /// The last replan's plan (status, reason, expansions, time); its footsteps start at the
+  /// kept feet.
+  const Plan& lastPlan() const { return last_; }
+  /// Whether the walk ends at the goal (the feet's midpoint within the goal tolerance).
+  bool endsAtGoal() const;
+  /// Whether the robot stands at the goal at time t: the walk ends there and has landed.
+  bool arrived(double t) const { return endsAtGoal() && t >= walk_.back().time; }
+  /// The two feet that stand (the latest landed of each side) at time t: the robot's
+  /// support, from which its body and head pose follow.
+  std::pair<Footstep, Footstep> feetAt(double t) const;
+
+  long replans() const { return replans_; }  ///< replans that searched (not Kept, not AtGoal)
+  long stops() const { return stops_; }      ///< replans that found no plan
+  const Parameters& parameters() const { return params_; }
+
+private:
+  std::size_t keptSteps(double now) const;
+  /// Whether walk_'s steps from index first on all hold in maps; their heights updated.
+  bool restHolds(const PredictionMapSet& maps, std::size_t first);
+
+  Parameters params_;
+  FootstepPlanner planner_;
+  StepValidator validator_;  // for restHolds(), its storage kept between replans
+  RobotPose goal_;
+  std::vector<Footstep> walk_;
+  Plan last_;
+  double last_time_ = 0.0;
+  bool started_ = false;
+  long replans_ = 0, stops_ = 0;
+};
+
+}  // namespace predmap

@@ -1,0 +1,144 @@
+#include <predmap/common/error.h>
+#include <predmap/planning/replanning_planner.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace predmap {
+
+namespace {
+constexpr float kGoalYawTolerance = 0.5f;  // rad, as the search's goal test
+
+float wrapAngle(float a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+bool finite(const Footstep& f) {
+  return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.yaw);
+}
+
+// The latest footstep of each side landed by t (the start feet, walk[0] left and walk[1]
+// right, whatever t).
+std::pair<Footstep, Footstep> latestFeet(const std::vector<Footstep>& walk, double t) {
+  std::pair<Footstep, Footstep> feet{walk[0], walk[1]};
+  for (std::size_t k = 2; k < walk.size() && walk[k].time <= t; ++k)
+    (walk[k].foot == Foot::Left ? feet.first : feet.second) = walk[k];
+  return feet;
+}
+
+// Whether the walk's last feet stand at the goal, as the search's goal test has it.
+bool endsAt(const std::vector<Footstep>& walk, const RobotPose& goal, float tolerance) {
+  const auto [l, r] = latestFeet(walk, walk.back().time);
+  const float mx = 0.5f * (l.x + r.x) - goal.x, my = 0.5f * (l.y + r.y) - goal.y;
+  return std::hypot(mx, my) <= tolerance &&
+         std::abs(wrapAngle(walk.back().yaw - goal.yaw)) <= kGoalYawTolerance;
+}
+}  // namespace
+
+ReplanningPlanner::ReplanningPlanner(const Parameters& p) : params_(p), planner_(p.planner) {
+  if (p.committed_steps < 0 || p.committed_steps > 100)
+    detail::throwInvalid("ReplanningPlanner", "committed_steps", p.committed_steps,
+                         "must lie in [0, 100]");
+}
+
+void ReplanningPlanner::start(const Footstep& left, const Footstep& right, const RobotPose& goal,
+                              double t) {
+  if (!finite(left) || !finite(right))
+    throw Error("ReplanningPlanner::start: a start foot is not finite");
+  if (!std::isfinite(goal.x) || !std::isfinite(goal.y) || !std::isfinite(goal.yaw))
+    throw Error("ReplanningPlanner::start: the goal is not finite");
+  if (!std::isfinite(t)) detail::throwInvalid("ReplanningPlanner::start", "t", t, "must be finite");
+  goal_ = goal;
+  walk_ = {left, right};
+  walk_[0].foot = Foot::Left, walk_[1].foot = Foot::Right;
+  walk_[0].time = walk_[1].time = t;
+  last_ = Plan();
+  last_time_ = t;
+  started_ = true;
+  replans_ = stops_ = 0;
+}
+
+// The start feet, the steps that have lifted by now, and committed_steps more.
+std::size_t ReplanningPlanner::keptSteps(double now) const {
+  const double lift = params_.planner.robot.step_duration;
+  std::size_t n = 2;
+  while (n < walk_.size() && walk_[n].time - lift <= now) ++n;
+  return std::min(walk_.size(), n + static_cast<std::size_t>(params_.committed_steps));
+}
+
+ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::ConstPtr& maps,
+                                                    double now) {
+  if (!started_) throw Error("ReplanningPlanner::replan: no walk: call start() first");
+  if (!maps) throw Error("ReplanningPlanner::replan: no prediction map set");
+  if (!std::isfinite(now) || now < last_time_)
+    throw Error("ReplanningPlanner::replan: time " + std::to_string(now) +
+                " is not finite or before the previous replan's or the start's, " +
+                std::to_string(last_time_));
+  std::vector<Footstep> walk(walk_.begin(),
+                             walk_.begin() + static_cast<std::ptrdiff_t>(keptSteps(now)));
+  if (endsAt(walk, goal_, params_.planner.goal_tolerance)) {
+    last_time_ = now;
+    walk_ = std::move(walk);
+    return Status::AtGoal;
+  }
+  if (walk_.size() > walk.size() && endsAtGoal() && restHolds(*maps, walk.size())) {
+    last_time_ = now;
+    return Status::Kept;
+  }
+  const auto [left, right] = latestFeet(walk, walk.back().time);
+  // The first new step lifts when the last kept one has landed, or now if the robot stands.
+  Plan plan = planner_.planFromFeet(maps, left, right, goal_, std::max(now, walk.back().time));
+  last_time_ = now;
+  ++replans_;
+  last_ = std::move(plan);
+  if (!last_.found()) {
+    ++stops_;
+    walk_ = std::move(walk);
+    return Status::Stopped;
+  }
+  // The plan's first two entries are the kept feet, with their support heights found.
+  for (std::size_t k = 0; k < 2 && k < last_.footsteps.size(); ++k)
+    for (auto f = walk.rbegin(); f != walk.rend(); ++f)
+      if (f->foot == last_.footsteps[k].foot) {
+        if (!std::isfinite(f->z)) f->z = last_.footsteps[k].z;
+        break;
+      }
+  walk.insert(walk.end(),
+              last_.footsteps.begin() + std::min<std::ptrdiff_t>(2, last_.footsteps.size()),
+              last_.footsteps.end());
+  walk_ = std::move(walk);
+  return Status::Replanned;
+}
+
+bool ReplanningPlanner::restHolds(const PredictionMapSet& maps, std::size_t first) {
+  const FootstepPlanner::Parameters& p = params_.planner;
+  validator_.prepare(maps, p.robot, p.edge_margin, p.mode == FootstepPlanner::Mode::Prediction);
+  std::vector<Footstep> walk(walk_.begin(), walk_.begin() + static_cast<std::ptrdiff_t>(first));
+  for (std::size_t k = first; k < walk_.size(); ++k) {
+    const auto [left, right] = latestFeet(walk, walk.back().time);
+    Footstep landing = walk_[k];
+    const bool is_left = landing.foot == Foot::Left;
+    if (!validator_.accept(is_left ? right : left, is_left ? left : right, landing,
+                           landing.time - p.robot.step_duration, landing.time))
+      return false;
+    walk.push_back(landing);
+  }
+  walk_ = std::move(walk);
+  return true;
+}
+
+std::vector<Footstep> ReplanningPlanner::landedBy(double t) const {
+  std::vector<Footstep> out(walk_.begin(),
+                            walk_.begin() + std::min<std::ptrdiff_t>(2, walk_.size()));
+  for (std::size_t k = 2; k < walk_.size() && walk_[k].time <= t; ++k) out.push_back(walk_[k]);
+  return out;
+}
+
+bool ReplanningPlanner::endsAtGoal() const {
+  return started_ && endsAt(walk_, goal_, params_.planner.goal_tolerance);
+}
+
+std::pair<Footstep, Footstep> ReplanningPlanner::feetAt(double t) const {
+  if (!started_) throw Error("ReplanningPlanner::feetAt: no walk: call start() first");
+  return latestFeet(walk_, t);
+}
+
+}  // namespace predmap

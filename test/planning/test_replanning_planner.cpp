@@ -1,0 +1,188 @@
+// ReplanningPlanner: what a replan keeps (the steps lifted by then), when the current plan
+// stays (it still holds in the new maps) and when it is replaced, stopping when there is no
+// plan, bad input; and the closed loop in the simulator on the presets, through the walking
+// camera, against the simulator's truth.
+#include <predmap/common/error.h>
+#include <predmap/planning/replanning_planner.h>
+#include <predmap/sim/execution.h>
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "eval/closed_loop.h"
+#include "planning/planning_helpers.h"
+
+using namespace predmap;
+using predmap_test::observe;
+using predmap_test::taskGoal;
+using predmap_test::taskStart;
+
+namespace {
+
+// fig5's frame with the objects replaced: a static scene of its own.
+sim::Scenario sceneWith(const std::vector<sim::Primitive>& objects) {
+  sim::Scenario sc = sim::fig5Scenario();
+  sc.scene.objects = objects;
+  return sc;
+}
+
+ReplanningPlanner::Parameters testParameters() {
+  return predmap_eval::closedLoopPlanner(FootstepPlanner::Mode::Prediction);
+}
+
+ReplanningPlanner started(const ReplanningPlanner::Parameters& p = testParameters()) {
+  ReplanningPlanner r(p);
+  const auto [l, rf] = FootstepPlanner::feetAt(taskStart(), p.planner.robot.stance_width, NAN);
+  r.start(l, rf, taskGoal(), 0.0);
+  return r;
+}
+
+bool touches(const std::vector<Footstep>& walk, const sim::Primitive& box) {
+  for (const Footstep& f : walk)
+    if (sim::footprintContains(box, {f.x, f.y})) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(ReplanningPlanner, KeepsAPlanThatHoldsAndReplacesOneThatDoesNot) {
+  const auto open = observe(sceneWith({}), 0.2);
+  const sim::Primitive block = sim::Primitive::box({2.3f, 0.f, 0.3f}, {0.3f, 0.6f, 0.6f});
+  const auto blocked = observe(sceneWith({block}), 0.2);
+  ReplanningPlanner r = started();
+  EXPECT_FALSE(r.endsAtGoal());
+
+  ASSERT_EQ(r.replan(open, 1.0), ReplanningPlanner::Status::Replanned) << r.lastPlan().reason;
+  EXPECT_TRUE(r.endsAtGoal());
+  EXPECT_EQ(r.replans(), 1);
+  const std::vector<Footstep> first = r.footsteps();
+  ASSERT_GE(first.size(), 12u);
+  EXPECT_NEAR(first[0].z, 0.f, 0.01f) << "the start feet's support height is filled in";
+  const double dur = r.parameters().planner.robot.step_duration;
+  EXPECT_NEAR(first[2].time, 1.0 + dur, 1e-9) << "the first step lifts at the replan";
+  for (std::size_t k = 2; k < first.size(); ++k) EXPECT_GT(first[k].time, first[k - 1].time);
+
+  // The same world a little later: the plan holds, it is kept as it is (no search).
+  EXPECT_EQ(r.replan(open, 1.5), ReplanningPlanner::Status::Kept);
+  EXPECT_EQ(r.replans(), 1);
+  ASSERT_EQ(r.footsteps().size(), first.size());
+  for (std::size_t k = 0; k < first.size(); ++k) EXPECT_EQ(r.footsteps()[k].time, first[k].time);
+
+  // A block appears on the path: the steps lifted by now stay, the rest goes around it.
+  const double now = first[4].time - 0.5 * dur;  // steps 2, 3 landed, step 4 in the air
+  EXPECT_TRUE(touches(first, block));
+  ASSERT_EQ(r.replan(blocked, now), ReplanningPlanner::Status::Replanned) << r.lastPlan().reason;
+  const std::vector<Footstep>& second = r.footsteps();
+  for (std::size_t k = 0; k <= 4; ++k) {
+    EXPECT_EQ(second[k].x, first[k].x) << k;
+    EXPECT_EQ(second[k].time, first[k].time) << k;
+  }
+  EXPECT_NEAR(second[5].time, first[4].time + dur, 1e-9);
+  EXPECT_FALSE(touches(second, block));
+  EXPECT_TRUE(r.endsAtGoal());
+  sim::Scenario truth = sceneWith({block});
+  EXPECT_FALSE(sim::executePlan(truth.scene, second, r.parameters().planner.robot).collided);
+
+  // The robot's feet and arrival follow the walk's times.
+  const auto [l, rf] = r.feetAt(first[3].time);
+  EXPECT_EQ(l.foot, Foot::Left);
+  EXPECT_EQ(rf.foot, Foot::Right);
+  EXPECT_TRUE(l.time == first[3].time || rf.time == first[3].time);
+  EXPECT_EQ(r.landedBy(first[3].time).size(), 4u);
+  EXPECT_FALSE(r.arrived(now));
+  EXPECT_TRUE(r.arrived(second.back().time));
+  EXPECT_EQ(r.replan(blocked, second.back().time), ReplanningPlanner::Status::AtGoal);
+}
+
+TEST(ReplanningPlanner, StopsWithoutAPlanAndWalksOnWhenOneAppears) {
+  // A wall across the whole grid: no way to the goal.
+  const auto walled =
+      observe(sceneWith({sim::Primitive::box({2.3f, 0.f, 0.4f}, {0.3f, 4.2f, 0.8f})}), 0.2);
+  const auto open = observe(sceneWith({}), 0.2);
+  ReplanningPlanner::Parameters p = testParameters();
+  p.planner.max_expansions = 3000;
+  ReplanningPlanner r = started(p);
+  ASSERT_EQ(r.replan(open, 1.0), ReplanningPlanner::Status::Replanned);
+  const double now = r.footsteps()[3].time - 0.1;  // step 3 in the air
+  EXPECT_EQ(r.replan(walled, now), ReplanningPlanner::Status::Stopped);
+  EXPECT_FALSE(r.lastPlan().found());
+  EXPECT_FALSE(r.lastPlan().reason.empty());
+  EXPECT_EQ(r.stops(), 1);
+  EXPECT_EQ(r.footsteps().size(), 4u) << "the walk ends after the step in the air";
+  EXPECT_FALSE(r.endsAtGoal());
+  // Later, standing, the way is open again: the first new step lifts now.
+  ASSERT_EQ(r.replan(open, now + 2.0), ReplanningPlanner::Status::Replanned);
+  EXPECT_NEAR(r.footsteps()[4].time, now + 2.0 + p.planner.robot.step_duration, 1e-9);
+  EXPECT_TRUE(r.endsAtGoal());
+}
+
+TEST(ReplanningPlanner, CommittedStepsStayWhateverTheNewMaps) {
+  ReplanningPlanner::Parameters p = testParameters();
+  p.committed_steps = 2;
+  const auto open = observe(sceneWith({}), 0.2);
+  const auto blocked =
+      observe(sceneWith({sim::Primitive::box({2.3f, 0.f, 0.3f}, {0.3f, 0.6f, 0.6f})}), 0.2);
+  ReplanningPlanner r = started(p);
+  ASSERT_EQ(r.replan(open, 1.0), ReplanningPlanner::Status::Replanned);
+  const std::vector<Footstep> first = r.footsteps();
+  ASSERT_EQ(r.replan(blocked, 1.0), ReplanningPlanner::Status::Replanned);
+  // Nothing has lifted at 1.0 (the first step lifts then: it is in the air), + 2 committed.
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(r.footsteps()[k].x, first[k].x) << k;
+}
+
+TEST(ReplanningPlanner, BadInput) {
+  ReplanningPlanner::Parameters p;
+  p.committed_steps = -1;
+  EXPECT_THROW(ReplanningPlanner{p}, Error);
+  p.committed_steps = 0;
+  p.planner.max_expansions = 0;
+  EXPECT_THROW(ReplanningPlanner{p}, Error);
+  const auto set = observe(sceneWith({}), 0.2);
+  ReplanningPlanner r;
+  EXPECT_THROW(r.replan(set, 1.0), Error);  // before start()
+  EXPECT_THROW(r.feetAt(1.0), Error);
+  auto [l, rf] = FootstepPlanner::feetAt(taskStart(), 0.2f, NAN);
+  Footstep bad = l;
+  bad.x = NAN;
+  EXPECT_THROW(r.start(bad, rf, taskGoal(), 0.0), Error);
+  EXPECT_THROW(r.start(l, rf, {NAN, 0.f, 0.f}, 0.0), Error);
+  EXPECT_THROW(r.start(l, rf, taskGoal(), INFINITY), Error);
+  r.start(l, rf, taskGoal(), 0.0);
+  EXPECT_THROW(r.replan(nullptr, 1.0), Error);
+  EXPECT_THROW(r.replan(set, NAN), Error);
+  ASSERT_EQ(r.replan(set, 1.0), ReplanningPlanner::Status::Replanned);
+  const std::size_t n = r.footsteps().size();
+  try {
+    r.replan(set, 0.5);
+    FAIL() << "time went backwards";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("before the previous replan"), std::string::npos)
+        << e.what();
+  }
+  // A goal outside the map is the planner's error; the walk stays as it was.
+  r.start(l, rf, {40.f, 0.f, 0.f}, 0.0);
+  EXPECT_THROW(r.replan(set, 1.0), Error);
+  EXPECT_EQ(r.footsteps().size(), 2u);
+  EXPECT_GT(n, 2u);
+}
+
+// The robot walks the presets, replanning every frame on what its head camera sees as it
+// walks (and, as the lower bound, on true top views); the walk is played against the truth.
+TEST(ReplanningPlanner, ClosedLoopWalksThePresetsWithoutCollision) {
+  for (const auto path : {predmap_eval::InputPath::TopView, predmap_eval::InputPath::Camera})
+    for (const auto& sc : {sim::gapScenario(), sim::oncomingScenario(), sim::crossingScenario()}) {
+      predmap_eval::ClosedLoopSettings s;
+      s.path = path;
+      const predmap_eval::ClosedLoopResult r = predmap_eval::walkClosedLoop(sc, s);
+      std::cout << sc.name << ", " << predmap_eval::pathName(path) << ": "
+                << (r.arrived ? "arrived at " + std::to_string(r.arrival_time) + " s"
+                              : std::string("not arrived"))
+                << ", " << r.walk.size() << " footsteps, " << r.searches << " searches, " << r.kept
+                << " kept, " << r.stops << " stops"
+                << (r.execution.collided ? ", collision: " + r.execution.what : "") << "\n";
+      EXPECT_TRUE(r.arrived) << sc.name << ", " << predmap_eval::pathName(path);
+      EXPECT_FALSE(r.execution.collided)
+          << sc.name << ", " << predmap_eval::pathName(path) << ": " << r.execution.what;
+    }
+}
