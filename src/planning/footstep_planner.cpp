@@ -121,7 +121,7 @@ namespace {
 // lattice), or that there is none: so that the user can pick a goal the map knows.
 template <typename PlaceFeet, typename Fits>
 std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal,
-                            PlaceFeet placeFeet, Fits fits) {
+                            PlaceFeet placeFeet, Fits fits, Plan& plan) {
   const float step = 2.f * maps.geometry().resolution(), radius = 1.f;
   const int n = static_cast<int>(radius / step);
   float best = std::numeric_limits<float>::infinity();
@@ -140,6 +140,8 @@ std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal,
       if (fits(l, r, nullptr)) best = d, found = p;
     }
   if (!std::isfinite(best)) return "; no goal within 1 m has both feet on known planar ground";
+  plan.has_nearest_goal = true;
+  plan.nearest_goal = found;
   char text[128];
   std::snprintf(text, sizeof text, "; the nearest goal whose feet fit: (%.2f, %.2f), %.2f m away",
                 found.x, found.y, best);
@@ -206,8 +208,8 @@ bool FootstepPlanner::goalFits(const PredictionMapSet& maps, const Footstep& l, 
   return true;
 }
 
-std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps,
-                                         const RobotPose& goal) const {
+std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const RobotPose& goal,
+                                         Plan& plan) const {
   Footstep l, r;
   std::tie(l, r) = feetAt(goal, params_.robot.stance_width);
   FootholdResult::Reason why = FootholdResult::Reason::Ok;
@@ -222,7 +224,7 @@ std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps,
   const auto fits = [&](const Footstep& pl, const Footstep& pr, FootholdResult::Reason* w) {
     return goalFits(maps, pl, pr, w);
   };
-  return reason + nearestGoalNote(maps, goal, place, fits);
+  return reason + nearestGoalNote(maps, goal, place, fits, plan);
 }
 
 Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start,
@@ -240,7 +242,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
         "plan from them with planFromFeet)";
     return plan;
   }
-  if (std::string why = goalProblem(maps, goal); !why.empty()) {
+  if (std::string why = goalProblem(maps, goal, plan); !why.empty()) {
     plan.status = Plan::Status::GoalNotFoothold;
     plan.reason = std::move(why);
     return plan;

@@ -53,6 +53,7 @@ void ReplanningPlanner::start(const Footstep& left, const Footstep& right, const
   last_ = Plan();
   last_time_ = t;
   started_ = true;
+  approaching_ = false;
   replans_ = stops_ = 0;
 }
 
@@ -74,27 +75,52 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
                 std::to_string(last_time_));
   std::vector<Footstep> walk(walk_.begin(),
                              walk_.begin() + static_cast<std::ptrdiff_t>(keptSteps(now)));
+  const bool has_rest = walk_.size() > walk.size();
   if (endsAt(walk, goal_, params_.planner.goal_tolerance)) {
     last_time_ = now;
     walk_ = std::move(walk);
+    approaching_ = false;
     return Status::AtGoal;
   }
-  if (walk_.size() > walk.size() && endsAtGoal() && restHolds(*maps, walk.size())) {
+  if (has_rest && !approaching_ && endsAtGoal() && restHolds(*maps, walk.size())) {
     last_time_ = now;
     return Status::Kept;
   }
   const auto [left, right] = latestFeet(walk, walk.back().time);
   // The first new step lifts when the last kept one has landed, or now if the robot stands.
-  Plan plan = planner_.planFromFeet(maps, left, right, goal_, std::max(now, walk.back().time));
+  const double from = std::max(now, walk.back().time);
+  Plan plan = planner_.planFromFeet(maps, left, right, goal_, from);
   last_time_ = now;
   ++replans_;
+  if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal) {
+    // The goal does not fit in what the maps know (unseen, in a shadow, under an object):
+    // walk on toward the nearest pose that does, and look again from there.
+    if (has_rest && approaching_ && restHolds(*maps, walk.size())) {
+      last_ = std::move(plan);
+      return Status::Approaching;
+    }
+    Plan toward = planner_.planFromFeet(maps, left, right, plan.nearest_goal, from);
+    if (toward.found()) {
+      last_ = std::move(toward);
+      adopt(std::move(walk));
+      approaching_ = true;
+      return Status::Approaching;
+    }
+  }
   last_ = std::move(plan);
+  approaching_ = false;
   if (!last_.found()) {
     ++stops_;
     walk_ = std::move(walk);
     return Status::Stopped;
   }
-  // The plan's first two entries are the kept feet, with their support heights found.
+  adopt(std::move(walk));
+  return Status::Replanned;
+}
+
+// walk (the kept steps) followed by last_'s new steps; the plan's first two entries are
+// the kept feet, with their support heights found.
+void ReplanningPlanner::adopt(std::vector<Footstep> walk) {
   for (std::size_t k = 0; k < 2 && k < last_.footsteps.size(); ++k)
     for (auto f = walk.rbegin(); f != walk.rend(); ++f)
       if (f->foot == last_.footsteps[k].foot) {
@@ -105,7 +131,6 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
               last_.footsteps.begin() + std::min<std::ptrdiff_t>(2, last_.footsteps.size()),
               last_.footsteps.end());
   walk_ = std::move(walk);
-  return Status::Replanned;
 }
 
 bool ReplanningPlanner::restHolds(const PredictionMapSet& maps, std::size_t first) {

@@ -11,12 +11,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "eval/camera_path.h"
 #include "planning/planning_helpers.h"
 
 namespace predmap_eval {
+
+inline long kClosedLoopExpansions = 5000;  // predmap_eval_replanning --expansions
 
 struct ClosedLoopSettings {
   InputPath path = InputPath::Camera;
@@ -32,17 +36,21 @@ struct ClosedLoopResult {
   predmap::sim::ExecutionResult execution;  // the walk taken, against the truth
   std::vector<predmap::Footstep> walk;      // the start feet and every step landed
   long frames = 0, searches = 0, kept = 0, stops = 0;
+  long approaching = 0;           // replans that headed for the nearest pose to an unseen goal
   std::vector<double> replan_ms;  // every replan's wall time
   bool ok() const { return arrived && !execution.collided; }
 };
 
-// The planner the loop uses: one greedy pass bounded by expansions (as
-// predmap_eval_planning), since a plan is made again every frame.
+// The planner the loop uses: one greedy pass bounded by expansions, since a plan is made
+// again every frame. The budget is kept small (a tenth of the planner's default): a search
+// that fails (a ball in the way for now) costs ~0.4 s instead of seconds, and the next
+// frame tries again; the plans found in the 500-scene statistics take 60-75 expansions on
+// average, the presets up to 1 300.
 inline predmap::ReplanningPlanner::Parameters closedLoopPlanner(predmap::FootstepPlanner::Mode m) {
   predmap::ReplanningPlanner::Parameters p;
   p.planner.mode = m;
   p.planner.initial_weight = p.planner.heuristic_weight = 6.f;
-  p.planner.max_expansions = 30000;
+  p.planner.max_expansions = kClosedLoopExpansions;
   return p;
 }
 
@@ -80,6 +88,11 @@ inline ClosedLoopResult walkClosedLoop(const predmap::sim::Scenario& sc,
     r.replan_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     r.kept += status == predmap::ReplanningPlanner::Status::Kept;
+    r.approaching += status == predmap::ReplanningPlanner::Status::Approaching;
+    if (std::getenv("PREDMAP_EVAL_TRACE"))  // each replan, for a look at one walk
+      std::fprintf(stderr, "t %.2f: status %d, %.1f ms, %zu footsteps, %ld expansions; %s\n", t,
+                   static_cast<int>(status), r.replan_ms.back(), planner.footsteps().size(),
+                   planner.lastPlan().expansions, planner.lastPlan().reason.c_str());
     if (planner.arrived(t)) {
       r.arrived = true;
       r.arrival_time = t;

@@ -3,6 +3,7 @@
 // baseline in the same loop, on the presets gap, oncoming and crossing and on N random
 // scenes; each walk is played against the simulator's truth.
 // Usage: predmap_eval_replanning [N = 200] [FIRST_SEED = 1] [--top] [--fps F] [--jobs J]
+//                                [--expansions E]   (each replan's budget, default 5000)
 //   --top   perfect perception: the true top view of the whole grid every frame (default:
 //           the head camera walking with the robot, 640 x 480 with noise, online global map)
 // A task counts when its start and goal are free in the true top view and an open-loop plan
@@ -94,6 +95,8 @@ int main(int argc, char** argv) {
       settings.path = predmap_eval::InputPath::TopView;
     else if (!std::strcmp(argv[i], "--fps") && i + 1 < argc)
       settings.fps = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--expansions") && i + 1 < argc)
+      predmap_eval::kClosedLoopExpansions = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--jobs") && i + 1 < argc)
       jobs = std::atoi(argv[++i]);
     else
@@ -102,8 +105,10 @@ int main(int argc, char** argv) {
   const int n = numbers.size() > 0 ? std::atoi(numbers[0]) : 200;
   const int first = numbers.size() > 1 ? std::atoi(numbers[1]) : 1;
   if (n < 0 || numbers.size() > 2 || !(settings.fps >= 1 && settings.fps <= 60) || jobs < 1 ||
-      jobs > 16) {
-    std::fprintf(stderr, "usage: %s [N >= 0] [FIRST_SEED] [--top] [--fps 1..60] [--jobs 1..16]\n",
+      jobs > 16 || predmap_eval::kClosedLoopExpansions < 1) {
+    std::fprintf(stderr,
+                 "usage: %s [N >= 0] [FIRST_SEED] [--top] [--fps 1..60] [--jobs 1..16] "
+                 "[--expansions E >= 1]\n",
                  argv[0]);
     return 2;
   }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "planning/planning_helpers.h"
@@ -268,4 +270,15 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   EXPECT_NE(unknown.reason.find("cells are unknown"), std::string::npos) << unknown.reason;
   EXPECT_NE(unknown.reason.find("nearest goal whose feet fit: ("), std::string::npos)
       << unknown.reason;
+  // The same pose, for a program to walk to: outside the 0.8 m hole, within 1 m of the goal.
+  ASSERT_TRUE(unknown.has_nearest_goal);
+  char named[64];
+  std::snprintf(named, sizeof named, "(%.2f, %.2f)", unknown.nearest_goal.x,
+                unknown.nearest_goal.y);
+  EXPECT_NE(unknown.reason.find(named), std::string::npos) << named << " vs " << unknown.reason;
+  const float d = std::hypot(unknown.nearest_goal.x - 3.0f, unknown.nearest_goal.y - 0.f);
+  EXPECT_GT(d, 0.4f);
+  EXPECT_LE(d, 1.0f);
+  EXPECT_FALSE(on_bar.has_nearest_goal && on_bar.nearest_goal.x == 2.2f &&
+               on_bar.nearest_goal.y == 0.9f);
 }

@@ -5,6 +5,8 @@
 #include <predmap/common/error.h>
 #include <predmap/planning/replanning_planner.h>
 #include <predmap/sim/execution.h>
+#include <predmap/sim/simulation.h>
+#include <predmap/sim/top_view.h>
 
 #include <gtest/gtest.h>
 
@@ -115,6 +117,37 @@ TEST(ReplanningPlanner, StopsWithoutAPlanAndWalksOnWhenOneAppears) {
   ASSERT_EQ(r.replan(open, now + 2.0), ReplanningPlanner::Status::Replanned);
   EXPECT_NEAR(r.footsteps()[4].time, now + 2.0 + p.planner.robot.step_duration, 1e-9);
   EXPECT_TRUE(r.endsAtGoal());
+}
+
+TEST(ReplanningPlanner, WalksTowardAGoalItCannotSeeYet) {
+  // The floor beyond x = 3.2 m unseen (the head camera's far edge): the goal at 3.65 does
+  // not fit, the walk heads for the nearest pose that does; once the floor there is seen,
+  // the walk is replanned to the goal itself.
+  const sim::Scenario sc = sceneWith({});
+  const sim::Simulation sim(sc.scene);
+  HeightGrid near = sim::renderTopView(sim.sceneAt(0.0), sc.grid).heights;
+  for (int r = 0; r < near.geometry().rows(); ++r)
+    for (int c = 0; c < near.geometry().cols(); ++c)
+      if (near.geometry().cellCentre(Index(r, c)).x() > 3.2f) near.data()(r, c) = HeightGrid::kUnknown;
+  PipelineConfig config;
+  config.grid = sc.grid;
+  Pipeline pipeline(config);
+  PredictionMapSet::ConstPtr partial;
+  for (int f = 0; f <= 6; ++f) partial = pipeline.update(near, f / 30.0);
+  const auto open = observe(sc, 0.2);
+
+  ReplanningPlanner r = started();
+  ASSERT_EQ(r.replan(partial, 1.0), ReplanningPlanner::Status::Approaching) << r.lastPlan().reason;
+  EXPECT_FALSE(r.endsAtGoal());
+  EXPECT_FALSE(r.arrived(100.0));
+  const Footstep& end = r.footsteps().back();
+  EXPECT_GT(end.x, 2.5f);
+  EXPECT_LT(end.x, 3.3f);
+  // The approach is kept while it holds and the goal still does not fit.
+  EXPECT_EQ(r.replan(partial, 1.2), ReplanningPlanner::Status::Approaching);
+  ASSERT_EQ(r.replan(open, 2.0), ReplanningPlanner::Status::Replanned) << r.lastPlan().reason;
+  EXPECT_TRUE(r.endsAtGoal());
+  EXPECT_NEAR(r.footsteps().back().x, taskGoal().x, 0.2f);
 }
 
 TEST(ReplanningPlanner, CommittedStepsStayWhateverTheNewMaps) {

@@ -27,7 +27,12 @@ struct Plan {
   enum class Status { Found, StartNotFoothold, GoalNotFoothold, Unreachable, BudgetExhausted };
   Status status = Status::Unreachable;
   bool found() const { return status == Status::Found; }
-  std::string reason;               ///< a sentence for the user when not found
+  std::string reason;  ///< a sentence for the user when not found
+  /// With status GoalNotFoothold: the nearest goal (the same heading, within 1 m) whose feet
+  /// fit in the maps, when there is one (the reason names it too); a closed loop can walk
+  /// there and look again.
+  bool has_nearest_goal = false;
+  RobotPose nearest_goal;
   std::vector<Footstep> footsteps;  ///< the two start feet first, then one per step
   double cost = 0.0;                ///< steps plus the penalties of the action set
   long expansions = 0;

@@ -108,8 +108,9 @@ private:
                  double start_time, Footstep& left, Footstep& right) const;
   bool goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r,
                 FootholdResult::Reason* why) const;
-  /// Empty if the goal's feet fit, else why not and the nearest goal that fits.
-  std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal) const;
+  /// Empty if the goal's feet fit, else why not and the nearest goal that fits (also in
+  /// plan.nearest_goal).
+  std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal, Plan& plan) const;
   void fillProblem(const PredictionMapSet& maps, const RobotPose& goal, double start_time,
                    FootstepSearchProblem& p) const;
   static void explainFailure(Plan::Status last, Plan& plan);

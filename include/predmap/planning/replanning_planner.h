@@ -23,7 +23,10 @@ namespace predmap {
 /// FootstepPlanner::planFromFeet from the two feet the kept steps leave, the first new step
 /// lifting when the last kept one has landed (or now, when the robot stands). When no plan is found
 /// the walk ends after the kept steps: the robot stops and stands, and a later replan may
-/// find a way again. An old plan is not kept past a failed replan: it was made on older
+/// find a way again. A goal the maps do not show as a foothold (a head camera sees it only
+/// as it comes nearer; it may lie in a shadow) is approached: the walk heads for the nearest
+/// pose within 1 m of it whose feet fit (Plan::nearest_goal), replanning to the goal itself
+/// as soon as it fits. An old plan is not kept past a failed replan: it was made on older
 /// maps and may now walk into a predicted object.
 class ReplanningPlanner {
 public:
@@ -36,7 +39,10 @@ public:
     Kept,       ///< the current plan's rest holds in the new maps: it stays
     Replanned,  ///< a new plan to the goal from the kept steps
     AtGoal,     ///< the kept steps end at the goal: nothing to plan
-    Stopped,    ///< no plan: the walk ends after the kept steps (see lastPlan().reason)
+    /// the goal does not fit in the maps (unseen, in a shadow): walking toward the nearest
+    /// pose that does (Plan::nearest_goal), to look again from there
+    Approaching,
+    Stopped,  ///< no plan: the walk ends after the kept steps (see lastPlan().reason)
   };
 
   ReplanningPlanner() : ReplanningPlanner(Parameters()) {}
@@ -77,6 +83,8 @@ private:
   std::size_t keptSteps(double now) const;
   /// Whether walk_'s steps from index first on all hold in maps; their heights updated.
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
+  /// walk_ = walk (the kept steps) and the new steps of last_.
+  void adopt(std::vector<Footstep> walk);
 
   Parameters params_;
   FootstepPlanner planner_;
@@ -86,6 +94,7 @@ private:
   Plan last_;
   double last_time_ = 0.0;
   bool started_ = false;
+  bool approaching_ = false;  // walk_ ends at a nearest goal, not at goal_
   long replans_ = 0, stops_ = 0;
 };
 
