@@ -220,8 +220,9 @@ void drawPlan(pcl::visualization::PCLVisualizer& viewer, const PlanResult& r,
       sole->push_back(pcl::PointXYZ(f.x + c * dx - s * dy, f.y + s * dx + c * dy, z));
     }
     const bool left = f.foot == predmap::Foot::Left;
-    viewer.addPolygon<pcl::PointXYZ>(sole, 1.0, left ? 0.0 : 1.0, 1.0,
-                                     "step" + std::to_string(k++));
+    const std::string id = "step" + std::to_string(k++);
+    viewer.addPolygon<pcl::PointXYZ>(sole, 1.0, left ? 0.0 : 1.0, 1.0, id);
+    viewer.setShapeRenderingProperties(pcl::visualization::PCL_VISUALIZER_LINE_WIDTH, 3, id);
   }
 }
 
@@ -280,7 +281,8 @@ bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer,
   if (plan) drawPlan(*viewer, *plan, o.planning.params.robot);
   if (!viewer->updateText(status, 10, 40, 14, 1, 1, 1, "status"))
     viewer->addText(status, 10, 40, 14, 1, 1, 1, "status");
-  const std::string line = plan ? planLine(*plan) : "shift+click the map to plan to a point";
+  std::string line = plan ? planLine(*plan) : "shift+click the map to plan to a point";
+  if (line.size() > 100) line = line.substr(0, 97) + "...";  // the window's width
   if (!viewer->updateText(line, 10, 20, 14, 1, 1, 1, "plan"))
     viewer->addText(line, 10, 20, 14, 1, 1, 1, "plan");
   if (o.screenshot.empty() || processed < 8) return false;
