@@ -233,15 +233,17 @@ void BM_Replan(benchmark::State& state, predmap::sim::Scenario (*make)()) {
   const auto after = predmap_test::observe(sc, 1.0 + 1.0 / 30);
   predmap::ReplanningPlanner::Parameters p;
   p.planner.initial_weight = p.planner.heuristic_weight = 6.f;
-  p.planner.max_expansions = 30000;
-  predmap::ReplanningPlanner planner(p);
+  p.planner.max_expansions = 5000;  // the closed loop's (test/eval/closed_loop.h)
+  predmap::ReplanningPlanner warm(p);
   const auto feet = predmap::FootstepPlanner::feetAt(predmap_test::taskStart(),
                                                      p.planner.robot.stance_width, NAN);
+  warm.start(feet.first, feet.second, predmap_test::taskGoal(), 0.0);
+  warm.replan(before, before->stamp());
+  predmap::ReplanningPlanner planner = warm;
   predmap::ReplanningPlanner::Status status{};
   for (auto _ : state) {
     state.PauseTiming();
-    planner.start(feet.first, feet.second, predmap_test::taskGoal(), 0.0);
-    planner.replan(before, before->stamp());
+    planner = warm;  // the same walk every time (a new plan would be kept the next time)
     state.ResumeTiming();
     status = planner.replan(after, after->stamp());
     benchmark::DoNotOptimize(planner.footsteps().data());
