@@ -35,7 +35,8 @@ bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o
 }
 
 void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid) {
-  const predmap::Position lo = grid.origin(), hi = grid.origin() + grid.length();
+  const predmap::Position& lo = grid.origin();
+  const predmap::Position hi = lo + grid.length();
   const auto inside = [&](const predmap::RobotPose& p) {
     return p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y();
   };

@@ -128,7 +128,8 @@ TEST(ReplanningPlanner, WalksTowardAGoalItCannotSeeYet) {
   HeightGrid near = sim::renderTopView(sim.sceneAt(0.0), sc.grid).heights;
   for (int r = 0; r < near.geometry().rows(); ++r)
     for (int c = 0; c < near.geometry().cols(); ++c)
-      if (near.geometry().cellCentre(Index(r, c)).x() > 3.2f) near.data()(r, c) = HeightGrid::kUnknown;
+      if (near.geometry().cellCentre(Index(r, c)).x() > 3.2f)
+        near.data()(r, c) = HeightGrid::kUnknown;
   PipelineConfig config;
   config.grid = sc.grid;
   Pipeline pipeline(config);
