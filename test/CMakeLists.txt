@@ -75,6 +75,18 @@ if(PREDMAP_SANITIZE_THREAD)
 else()
   gtest_discover_tests(predmap_tests_threads DISCOVERY_TIMEOUT 60)
 endif()
+if(PREDMAP_SANITIZE_THREAD)
+  # The viewer's planner thread (apps/plan_worker.cpp; the apps are not built here), its
+  # tests from predmap_tests_cli.
+  set(apps_dir ${PROJECT_SOURCE_DIR}/apps)
+  add_executable(predmap_tests_plan_worker apps/test_plan_worker.cpp ${apps_dir}/plan_worker.cpp
+                                           ${apps_dir}/planner_options.cpp ${apps_dir}/cli.cpp)
+  target_include_directories(predmap_tests_plan_worker PRIVATE ${apps_dir})
+  target_link_libraries(predmap_tests_plan_worker PRIVATE predmap GTest::gtest_main)
+  predmap_target_options(predmap_tests_plan_worker)
+  add_test(NAME PlanWorkerThreads.UnderThreadSanitizer
+           COMMAND setarch -R $<TARGET_FILE:predmap_tests_plan_worker>)
+endif()
 
 # No heap allocation per Pipeline cycle: malloc is interposed for the whole process, so
 # this is its own executable; sanitizers interpose malloc themselves.

@@ -18,8 +18,8 @@ namespace predmap {
 /// step k swings during [time_k - step_duration, time_k]) and `committed_steps` more of the
 /// current plan (time for planning and for the walking controller). The rest of the current
 /// plan is checked step by step in the new maps with the planner's own StepValidator (each
-/// step in the map of its time); if every step still holds, it is kept (warm: a few
-/// microseconds a step instead of a search). Otherwise the rest is planned anew with
+/// step in the map of its time); if every step still holds, it is kept (warm: under a
+/// millisecond, BM_Replan, instead of a search). Otherwise the rest is planned anew with
 /// FootstepPlanner::planFromFeet from the two feet the kept steps leave, the first new step
 /// lifting when the last kept one has landed (or now, when the robot stands). When no plan is found
 /// the walk ends after the kept steps: the robot stops and stands, and a later replan may
