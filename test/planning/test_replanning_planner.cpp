@@ -203,20 +203,34 @@ TEST(ReplanningPlanner, BadInput) {
 
 // The robot walks the presets, replanning every frame on what its head camera sees as it
 // walks (and, as the lower bound, on true top views); the walk is played against the truth.
-TEST(ReplanningPlanner, ClosedLoopWalksThePresetsWithoutCollision) {
-  for (const auto path : {predmap_eval::InputPath::TopView, predmap_eval::InputPath::Camera})
-    for (const auto& sc : {sim::gapScenario(), sim::oncomingScenario(), sim::crossingScenario()}) {
-      predmap_eval::ClosedLoopSettings s;
-      s.path = path;
-      const predmap_eval::ClosedLoopResult r = predmap_eval::walkClosedLoop(sc, s);
-      std::cout << sc.name << ", " << predmap_eval::pathName(path) << ": "
-                << (r.arrived ? "arrived at " + std::to_string(r.arrival_time) + " s"
-                              : std::string("not arrived"))
-                << ", " << r.walk.size() << " footsteps, " << r.searches << " searches, " << r.kept
-                << " kept, " << r.stops << " stops"
-                << (r.execution.collided ? ", collision: " + r.execution.what : "") << "\n";
-      EXPECT_TRUE(r.arrived) << sc.name << ", " << predmap_eval::pathName(path);
-      EXPECT_FALSE(r.execution.collided)
-          << sc.name << ", " << predmap_eval::pathName(path) << ": " << r.execution.what;
-    }
+// One test per camera walk: each takes minutes under the sanitizers.
+namespace {
+void walkWithoutCollision(const sim::Scenario& sc, predmap_eval::InputPath path) {
+  predmap_eval::ClosedLoopSettings s;
+  s.path = path;
+  const predmap_eval::ClosedLoopResult r = predmap_eval::walkClosedLoop(sc, s);
+  std::cout << sc.name << ", " << predmap_eval::pathName(path) << ": "
+            << (r.arrived ? "arrived at " + std::to_string(r.arrival_time) + " s"
+                          : std::string("not arrived"))
+            << ", " << r.walk.size() << " footsteps, " << r.searches << " searches, " << r.kept
+            << " kept, " << r.stops << " stops"
+            << (r.execution.collided ? ", collision: " + r.execution.what : "") << "\n";
+  EXPECT_TRUE(r.arrived) << sc.name << ", " << predmap_eval::pathName(path);
+  EXPECT_FALSE(r.execution.collided)
+      << sc.name << ", " << predmap_eval::pathName(path) << ": " << r.execution.what;
+}
+}  // namespace
+
+TEST(ReplanningPlanner, ClosedLoopWalksThePresetsOnTopViews) {
+  for (const auto& sc : {sim::gapScenario(), sim::oncomingScenario(), sim::crossingScenario()})
+    walkWithoutCollision(sc, predmap_eval::InputPath::TopView);
+}
+TEST(ReplanningPlanner, ClosedLoopWalksGapThroughTheCamera) {
+  walkWithoutCollision(sim::gapScenario(), predmap_eval::InputPath::Camera);
+}
+TEST(ReplanningPlanner, ClosedLoopWalksOncomingThroughTheCamera) {
+  walkWithoutCollision(sim::oncomingScenario(), predmap_eval::InputPath::Camera);
+}
+TEST(ReplanningPlanner, ClosedLoopWalksCrossingThroughTheCamera) {
+  walkWithoutCollision(sim::crossingScenario(), predmap_eval::InputPath::Camera);
 }
