@@ -50,6 +50,11 @@ target_link_libraries(predmap_tests PRIVATE predmap pcl_io pcl_filters pcl_featu
                                             pcl_kdtree pcl_segmentation PNG::PNG JsonCpp::JsonCpp
                                             GTest::gtest_main)
 predmap_target_options(predmap_tests)
+if(PREDMAP_SANITIZE)
+  # Tests that only repeat, minutes slower, code another test already runs under the
+  # sanitizers skip themselves (GTEST_SKIP with the reason).
+  target_compile_definitions(predmap_tests PRIVATE PREDMAP_SANITIZED=1)
+endif()
 gtest_discover_tests(predmap_tests DISCOVERY_TIMEOUT 60)
 
 # Custom point types go through PCL_NO_PRECOMPILE, which must be set for the whole TU.

@@ -228,9 +228,17 @@ TEST(ReplanningPlanner, ClosedLoopWalksThePresetsOnTopViews) {
 TEST(ReplanningPlanner, ClosedLoopWalksGapThroughTheCamera) {
   walkWithoutCollision(sim::gapScenario(), predmap_eval::InputPath::Camera);
 }
+// The gap walk runs the same code (more of it: 55 searches) under the sanitizers.
+#ifdef PREDMAP_SANITIZED
+#define SKIP_UNDER_SANITIZERS() GTEST_SKIP() << "as the gap walk; run in Release builds"
+#else
+#define SKIP_UNDER_SANITIZERS() (void)0
+#endif
 TEST(ReplanningPlanner, ClosedLoopWalksOncomingThroughTheCamera) {
+  SKIP_UNDER_SANITIZERS();
   walkWithoutCollision(sim::oncomingScenario(), predmap_eval::InputPath::Camera);
 }
 TEST(ReplanningPlanner, ClosedLoopWalksCrossingThroughTheCamera) {
+  SKIP_UNDER_SANITIZERS();
   walkWithoutCollision(sim::crossingScenario(), predmap_eval::InputPath::Camera);
 }
