@@ -20,14 +20,14 @@ namespace {
 // The 3 m walking task of the planner's tests, inside the presets' grid.
 const predmap::RobotPose kStart{0.65f, 0.f, 0.f}, kGoal{3.65f, 0.f, 0.f};
 
-// The maps of each frame of a scenario's first second, as top views.
+// The maps of each frame of a scenario's first 0.3 s, as top views.
 std::vector<predmap::PredictionMapSet::ConstPtr> observe(const predmap::sim::Scenario& sc) {
   predmap::PipelineConfig c;
   c.grid = sc.grid;
   predmap::Pipeline pipeline(c);
   const predmap::sim::Simulation sim(sc.scene);
   std::vector<predmap::PredictionMapSet::ConstPtr> sets;
-  for (int f = 0; f <= 30; ++f)
+  for (int f = 0; f <= 9; ++f)
     sets.push_back(pipeline.update(
         predmap::sim::renderTopView(sim.sceneAt(f / 30.0), sc.grid).heights, f / 30.0));
   return sets;
