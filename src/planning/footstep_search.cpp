@@ -37,11 +37,15 @@ std::uint64_t FootstepSearch::key(const Node& n) const {
 }
 
 // The feet's midpoint within goal_tolerance of the goal, heading within 0.5 rad.
+bool feetAtGoal(const Footstep& latest, const Footstep& other, const RobotPose& goal,
+                float tolerance) {
+  const Eigen::Vector2f mid = 0.5f * Eigen::Vector2f(latest.x + other.x, latest.y + other.y);
+  return (mid - Eigen::Vector2f(goal.x, goal.y)).norm() <= tolerance &&
+         std::abs(wrapAngle(latest.yaw - goal.yaw)) <= 0.5f;
+}
+
 bool FootstepSearch::atGoal(const Node& n, const Node& parent) const {
-  const Eigen::Vector2f mid =
-      0.5f * Eigen::Vector2f(n.stance.x + parent.stance.x, n.stance.y + parent.stance.y);
-  return (mid - Eigen::Vector2f(p_.goal.x, p_.goal.y)).norm() <= p_.goal_tolerance &&
-         std::abs(wrapAngle(n.stance.yaw - p_.goal.yaw)) <= 0.5f;
+  return feetAtGoal(n.stance, parent.stance, p_.goal, p_.goal_tolerance);
 }
 
 void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, Plan& best) {

@@ -32,6 +32,11 @@ struct FootstepSearchProblem {
   std::chrono::steady_clock::time_point started;
 };
 
+/// The search's goal test, also the replanner's: the feet's midpoint within tolerance of
+/// the goal, and the latest foot (latest) turned within 0.5 rad of its heading.
+bool feetAtGoal(const Footstep& latest, const Footstep& other, const RobotPose& goal,
+                float tolerance);
+
 class FootstepSearch {
 public:
   using Problem = FootstepSearchProblem;

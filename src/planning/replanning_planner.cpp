@@ -1,16 +1,14 @@
 #include <predmap/common/error.h>
 #include <predmap/planning/replanning_planner.h>
 
+#include "footstep_search.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace predmap {
 
 namespace {
-constexpr float kGoalYawTolerance = 0.5f;  // rad, as the search's goal test
-
-float wrapAngle(float a) { return std::atan2(std::sin(a), std::cos(a)); }
-
 bool finite(const Footstep& f) {
   return std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.yaw);
 }
@@ -24,12 +22,11 @@ std::pair<Footstep, Footstep> latestFeet(const std::vector<Footstep>& walk, doub
   return feet;
 }
 
-// Whether the walk's last feet stand at the goal, as the search's goal test has it.
+// Whether the walk's last feet stand at the goal, by the search's own goal test.
 bool endsAt(const std::vector<Footstep>& walk, const RobotPose& goal, float tolerance) {
   const auto [l, r] = latestFeet(walk, walk.back().time);
-  const float mx = 0.5f * (l.x + r.x) - goal.x, my = 0.5f * (l.y + r.y) - goal.y;
-  return std::hypot(mx, my) <= tolerance &&
-         std::abs(wrapAngle(walk.back().yaw - goal.yaw)) <= kGoalYawTolerance;
+  const Footstep& other = walk.back().foot == Foot::Left ? r : l;
+  return feetAtGoal(walk.back(), other, goal, tolerance);
 }
 }  // namespace
 

@@ -279,6 +279,8 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   const float d = std::hypot(unknown.nearest_goal.x - 3.0f, unknown.nearest_goal.y - 0.f);
   EXPECT_GT(d, 0.4f);
   EXPECT_LE(d, 1.0f);
-  EXPECT_FALSE(on_bar.has_nearest_goal && on_bar.nearest_goal.x == 2.2f &&
-               on_bar.nearest_goal.y == 0.9f);
+  ASSERT_TRUE(on_bar.has_nearest_goal);  // the reason names one, so the field holds it
+  const float bar = std::hypot(on_bar.nearest_goal.x - 2.2f, on_bar.nearest_goal.y - 0.9f);
+  EXPECT_GT(bar, 0.f);
+  EXPECT_LE(bar, 1.0f);
 }
