@@ -198,14 +198,25 @@ predmap_target_options(predmap_eval_tracking)
 # A floor of today's figures (issue 13's bar is 0.98; docs/results.md, "Tracking through
 # the camera"). The gap preset is left out: its 5 cm x 4 cm bar breaks into fragments
 # through the camera.
-add_test(NAME camera.tracking
-         COMMAND predmap_eval_tracking --presets crossing,fig5,oncoming --random 4 --camera-only
-                 --min-mota 0.97 --max-switches 0)
+# Under the sanitizers (~10 times slower) one preset and one random scene, without the bars:
+# memory errors show on any scene.
+if(PREDMAP_SANITIZE OR PREDMAP_SANITIZE_THREAD)
+  add_test(NAME camera.tracking
+           COMMAND predmap_eval_tracking --presets crossing --random 1 --camera-only)
+else()
+  add_test(NAME camera.tracking
+           COMMAND predmap_eval_tracking --presets crossing,fig5,oncoming --random 4 --camera-only
+                   --min-mota 0.97 --max-switches 0)
+endif()
 set_tests_properties(camera.tracking PROPERTIES TIMEOUT 600)
 # Prediction through the simulated camera: issue 16's bars for the long-horizon motion
 # models on 30 random scenes and the 80 sliding boxes (docs/results.md, "Motion models
 # over the whole track").
-add_test(NAME camera.prediction COMMAND predmap_eval_prediction 30 --camera-only --bars)
+if(PREDMAP_SANITIZE OR PREDMAP_SANITIZE_THREAD)
+  add_test(NAME camera.prediction COMMAND predmap_eval_prediction 3 --boxes 8 --camera-only)
+else()
+  add_test(NAME camera.prediction COMMAND predmap_eval_prediction 30 --camera-only --bars)
+endif()
 set_tests_properties(camera.prediction PROPERTIES TIMEOUT 600)
 # ... and the calibration of its uncertainty on 100 scenes (95 +- 3% within 2 sigma at 1, 2
 # and 5 s; "Calibrated uncertainty"). Not under sanitizers: 100 scenes through the camera

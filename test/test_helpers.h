@@ -23,6 +23,15 @@ inline std::string realDataDir() {
   return env;
 }
 
+/// True in the ASan + UBSan build (PREDMAP_SANITIZED), where code runs ~10 times slower: the
+/// long statistical tests check fewer scenes there (memory errors show on any scene; the
+/// Release run checks the full set).
+#ifdef PREDMAP_SANITIZED
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 #define PREDMAP_REQUIRE_REAL_DATA(dir)                                                 \
   const std::string dir = predmap_test::realDataDir();                                 \
   if (dir.empty())                                                                     \

@@ -1,10 +1,11 @@
 // predmap_eval_prediction: how well the motion prediction matches the simulator's true
 // trajectories, on the true top views and through the simulated head camera, side by side.
-// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--camera-only] [--bars]
-// [--calibration]
+// Usage: predmap_eval_prediction [SCENES] [--observe SECONDS] [--boxes N] [--camera-only]
+// [--bars] [--calibration]
 //   SCENES         random scenes for ADE / FDE, seeds 1..SCENES (default 100)
 //   --observe S    how long each scene is observed before predicting, s (default 0.3, the
 //                  paper's Fig. 8 window; longer observations use the whole track)
+//   --boxes N      only the first N of the 80 sliding boxes (default 80; the sanitizer test)
 //   --camera-only  skip the top-view path
 //   --bars         exit 1 unless the camera path meets issue 16's bars: FDE median <= 0.30 m
 //                  at 5 s and <= 0.60 m at 10 s, stopping points median <= 0.03 m and worst
@@ -141,14 +142,16 @@ sim::Scenario slidingBoxScenario(const Eigen::Vector2f& velocity, float mu) {
   return sc;
 }
 
-// Stopping-point errors of the 80 boxes; boxes whose track was lost count as misses.
-std::vector<double> stoppingPoints(InputPath path, int window_frames, int& lost) {
+// Stopping-point errors of the first `boxes` of the 80 boxes; boxes whose track was lost
+// count as misses.
+std::vector<double> stoppingPoints(InputPath path, int window_frames, int boxes, int& lost) {
   std::vector<double> errors;
   lost = 0;
   std::uint32_t seed = 1;
   for (float mu : {0.2f, 0.3f, 0.4f, 0.5f, 0.6f})
     for (float v : {0.5f, 1.f, 1.5f, 2.f})
       for (float heading : {0.f, 1.f, 2.5f, 4.f}) {
+        if (static_cast<int>(seed) > boxes) return errors;
         const sim::Scenario sc =
             slidingBoxScenario(v * Eigen::Vector2f(std::cos(heading), std::sin(heading)), mu);
         predmap_eval::ScenarioRun run(sc, path);
@@ -181,7 +184,7 @@ std::vector<double> stoppingPoints(InputPath path, int window_frames, int& lost)
 }  // namespace
 
 int main(int argc, char** argv) {
-  int scenes = 100, window_frames = kPaperWindowFrames;
+  int scenes = 100, window_frames = kPaperWindowFrames, boxes = 80;
   bool camera_only = false, bars = false, calibration = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--camera-only"))
@@ -195,6 +198,15 @@ int main(int argc, char** argv) {
         return 2;
       }
       window_frames = static_cast<int>(std::lround(seconds * 30.0));
+    } else if (!std::strcmp(argv[i], "--boxes") && i + 1 < argc) {
+      char* end = nullptr;
+      const long n = std::strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end || n < 0 || n > 80) {
+        std::fprintf(stderr, "predmap_eval_prediction: --boxes must be in [0, 80], got '%s'\n",
+                     argv[i]);
+        return 2;
+      }
+      boxes = static_cast<int>(n);
     } else if (!std::strcmp(argv[i], "--bars"))
       bars = true;
     else if (!std::strcmp(argv[i], "--calibration"))
@@ -240,13 +252,13 @@ int main(int argc, char** argv) {
             100.0 * results[p].inside[h] / std::max<std::size_t>(1, f.n));
       }
     std::printf(
-        "\nStopping points of 80 sliding boxes (friction 0.2-0.6, 0.5-2 m/s), %.1f s observed\n",
-        observed);
+        "\nStopping points of %d sliding boxes (friction 0.2-0.6, 0.5-2 m/s), %.1f s observed\n",
+        boxes, observed);
     std::printf("| path | boxes tracked | median | worst |\n|---|---|---|---|\n");
     Stats camera;
     for (InputPath path : paths) {
       int lost = 0;
-      const Stats s = stats(stoppingPoints(path, window_frames, lost));
+      const Stats s = stats(stoppingPoints(path, window_frames, boxes, lost));
       std::printf("| %s | %zu / %zu | %.3f m | %.3f m |\n", predmap_eval::pathName(path), s.n,
                   s.n + lost, s.median, s.worst);
       if (path == InputPath::Camera) camera = s;

@@ -30,9 +30,12 @@ file(CONFIGURE OUTPUT "${manifest}" CONTENT "${lines}")
 
 add_custom_target(predmap_headers_alone)
 add_dependencies(predmap_headers_alone ${alone_targets})
-add_test(NAME layers.headers_alone
-         COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target predmap_headers_alone)
-set_tests_properties(layers.headers_alone PROPERTIES TIMEOUT 900)
+# A compile check, the same in every build: not repeated under the sanitizers.
+if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
+  add_test(NAME layers.headers_alone
+           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target predmap_headers_alone)
+  set_tests_properties(layers.headers_alone PROPERTIES TIMEOUT 900)
+endif()
 
 add_test(NAME layers.include_arrows
          COMMAND ${CMAKE_COMMAND} -DMANIFEST=${manifest} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include

@@ -221,19 +221,20 @@ void walkWithoutCollision(const sim::Scenario& sc, predmap_eval::InputPath path)
 }
 }  // namespace
 
-TEST(ReplanningPlanner, ClosedLoopWalksThePresetsOnTopViews) {
-  for (const auto& sc : {sim::gapScenario(), sim::oncomingScenario(), sim::crossingScenario()})
-    walkWithoutCollision(sc, predmap_eval::InputPath::TopView);
-}
-TEST(ReplanningPlanner, ClosedLoopWalksGapThroughTheCamera) {
-  walkWithoutCollision(sim::gapScenario(), predmap_eval::InputPath::Camera);
-}
 // The gap walk runs the same code (more of it: 55 searches) under the sanitizers.
 #ifdef PREDMAP_SANITIZED
 #define SKIP_UNDER_SANITIZERS() GTEST_SKIP() << "as the gap walk; run in Release builds"
 #else
 #define SKIP_UNDER_SANITIZERS() (void)0
 #endif
+TEST(ReplanningPlanner, ClosedLoopWalksThePresetsOnTopViews) {
+  SKIP_UNDER_SANITIZERS();
+  for (const auto& sc : {sim::gapScenario(), sim::oncomingScenario(), sim::crossingScenario()})
+    walkWithoutCollision(sc, predmap_eval::InputPath::TopView);
+}
+TEST(ReplanningPlanner, ClosedLoopWalksGapThroughTheCamera) {
+  walkWithoutCollision(sim::gapScenario(), predmap_eval::InputPath::Camera);
+}
 TEST(ReplanningPlanner, ClosedLoopWalksOncomingThroughTheCamera) {
   SKIP_UNDER_SANITIZERS();
   walkWithoutCollision(sim::oncomingScenario(), predmap_eval::InputPath::Camera);

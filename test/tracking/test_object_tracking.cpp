@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_helpers.h"
+
 #include <iostream>
 #include <limits>
 #include <map>
@@ -179,9 +181,16 @@ Score trackScenario(const sim::Scenario& sc, double seconds, double fps = 30.0, 
   return s;
 }
 
-TEST(ObjectTracker, CrossingAndRandomScenesAgainstGroundTruth) {
+// The crossing, fig5 and four random scenes (under the sanitizers: crossing and one random).
+std::vector<sim::Scenario> trackingScenes() {
+  if (predmap_test::kSanitized) return {sim::crossingScenario(), sim::randomScenario(1)};
   std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario()};
   for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
+  return scenes;
+}
+
+TEST(ObjectTracker, CrossingAndRandomScenesAgainstGroundTruth) {
+  const std::vector<sim::Scenario> scenes = trackingScenes();
   for (const auto& sc : scenes) {
     const Score s = trackScenario(sc, 4.0);
     std::cout << sc.name << ": " << s.gt << " object-frames, " << s.misses << " misses, "
@@ -220,8 +229,7 @@ TEST(ObjectTracker, AppearDisappearAndStableIds) {
 // before their tracks have a motion model; the gate of a track without one grows with the
 // frame interval (gate_interval), which took 16 switches (MOTA 0.79) to none.
 TEST(ObjectTracker, LowFrameRatesAndDroppedFrames) {
-  std::vector<sim::Scenario> scenes = {sim::crossingScenario(), sim::fig5Scenario()};
-  for (std::uint32_t seed : {1u, 2u, 3u, 4u}) scenes.push_back(sim::randomScenario(seed));
+  const std::vector<sim::Scenario> scenes = trackingScenes();
   for (const auto& [fps, drop] :
        std::vector<std::pair<double, double>>{{15.0, 0.0}, {7.5, 0.0}, {30.0, 0.1}}) {
     for (const auto& sc : scenes) {
