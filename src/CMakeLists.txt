@@ -61,6 +61,7 @@ target_link_libraries(predmap_layer_core PUBLIC Eigen3::Eigen PRIVATE lz4)
 predmap_layer(mapping
   mapping/global_map.cpp
   mapping/global_map_integration.cpp
+  mapping/global_map_raster.cpp
 )
 target_link_libraries(predmap_layer_mapping PUBLIC predmap_layer_core pcl_common
                                             PRIVATE octomap octomath)

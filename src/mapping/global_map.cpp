@@ -1,4 +1,5 @@
-// GlobalMap: construction, files, offline insertion of clouds, and the height raster.
+// GlobalMap: construction, files and offline insertion of clouds (the height raster is in
+// global_map_raster.cpp, online integration in global_map_integration.cpp).
 #include "global_map_impl.h"
 
 #include <predmap/common/error.h>
@@ -35,9 +36,6 @@ void applyOccupancy(octomap::OcTree& tree, const GlobalMap::Occupancy& o) {
   tree.setClampingThresMin(o.clamp_min);
   tree.setClampingThresMax(o.clamp_max);
 }
-
-// A z key from a height, clamped to the key range (the band may be infinite).
-int clampedKey(double k) { return static_cast<int>(std::clamp(k, 0.0, 65535.0)); }
 
 }  // namespace
 
@@ -250,135 +248,6 @@ int GlobalMap::Impl::saturatingHits() const {
 float GlobalMap::Impl::surfaceHeight(const octomap::OcTreeKey& key) const {
   const auto it = surface.find(key);
   return it != surface.end() ? it->second.z : static_cast<float>(tree.keyToCoord(key[2]));
-}
-
-bool GlobalMap::Impl::rasterMatches(const GridGeometry& window, float min_z, float max_z) const {
-  return raster_valid && raster.geometry() == window && raster.size() == window.size() &&
-         raster_min_z == min_z && raster_max_z == max_z;
-}
-
-int GlobalMap::Impl::bandTopKey() const {
-  return clampedKey(std::floor(raster_max_z / tree.getResolution() - 0.5) + 32768.0);
-}
-
-int GlobalMap::Impl::bandBottomKey() const {
-  return clampedKey(std::ceil(raster_min_z / tree.getResolution() - 0.5) + 32768.0);
-}
-
-void GlobalMap::Impl::computeRaster(const GridGeometry& g, float min_z, float max_z) {
-  raster.reset(g, HeightGrid::kUnknown);
-  top_key.assign(g.size(), -1);
-  keys.build(g, tree);
-  raster_min_z = min_z;
-  raster_max_z = max_z;
-  raster_valid = true;
-  if (tree.size() == 0) return;
-  double x0, y0, z0, x1, y1, z1;
-  tree.getMetricMin(x0, y0, z0);
-  tree.getMetricMax(x1, y1, z1);
-  const Position& lo = g.origin();
-  const Position hi = g.origin() + g.length();
-  const double bx0 = std::max<double>(x0, lo.x()), by0 = std::max<double>(y0, lo.y());
-  const double bx1 = std::min<double>(x1, hi.x()), by1 = std::min<double>(y1, hi.y());
-  const double bz0 = std::max<double>(z0, min_z), bz1 = std::min<double>(z1, max_z);
-  if (!(bx0 < bx1 && by0 < by1 && bz0 <= bz1)) return;
-  const double res = tree.getResolution();
-  const int band_top = bandTopKey();
-  for (auto it = tree.begin_leafs_bbx(octomap::point3d(bx0, by0, bz0),
-                                      octomap::point3d(bx1, by1, bz1)),
-            end = tree.end_leafs_bbx();
-       it != end; ++it) {
-    if (!tree.isNodeOccupied(*it)) continue;
-    // A leaf larger than a voxel (pruned) covers a block of voxels; its top voxel (within
-    // the band) is the top of each of its columns.
-    const double inner = 0.5 * (it.getSize() - res);  // leaf centre to its outer voxels' centres
-    const int kz = std::min<int>(tree.coordToKey(it.getZ() + inner), band_top);
-    if (kz < bandBottomKey() ||
-        tree.keyToCoord(static_cast<octomap::key_type>(kz)) < it.getZ() - inner - 1e-9)
-      continue;
-    const CellRange cells =
-        keys.cells(tree.coordToKey(it.getX() - inner), tree.coordToKey(it.getX() + inner),
-                   tree.coordToKey(it.getY() - inner), tree.coordToKey(it.getY() + inner));
-    for (int r = cells.r0; r <= cells.r1; ++r)
-      for (int c = cells.c0; c <= cells.c1; ++c) {
-        const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
-        if (top_key[i] >= kz) continue;
-        top_key[i] = kz;
-        const octomap::OcTreeKey key(static_cast<octomap::key_type>(keys.col_key[c]),
-                                     static_cast<octomap::key_type>(keys.row_key[r]),
-                                     static_cast<octomap::key_type>(kz));
-        raster.data().data()[i] = surfaceHeight(key);
-      }
-  }
-}
-
-void GlobalMap::Impl::WindowKeys::build(const GridGeometry& g, const octomap::OcTree& tree) {
-  col_key.resize(static_cast<std::size_t>(g.cols()));
-  row_key.resize(static_cast<std::size_t>(g.rows()));
-  for (int c = 0; c < g.cols(); ++c)
-    col_key[c] = tree.coordToKey(static_cast<double>(g.cellCentre(Index(0, c)).x()));
-  for (int r = 0; r < g.rows(); ++r)
-    row_key[r] = tree.coordToKey(static_cast<double>(g.cellCentre(Index(r, 0)).y()));
-  key_x0 = col_key.front();
-  key_y0 = row_key.front();
-  const auto invert = [](const std::vector<int>& key, int key0, std::vector<int>& first,
-                         std::vector<int>& last) {
-    const int span = key.back() - key0 + 1;
-    const auto n = static_cast<std::size_t>(span);
-    first.assign(n, 0);
-    last.assign(n, -1);
-    for (int i = static_cast<int>(key.size()) - 1; i >= 0; --i)
-      first[static_cast<std::size_t>(key[i] - key0)] = i;
-    for (int i = 0; i < static_cast<int>(key.size()); ++i)
-      last[static_cast<std::size_t>(key[i] - key0)] = i;
-  };
-  invert(col_key, key_x0, first_col, last_col);
-  invert(row_key, key_y0, first_row, last_row);
-}
-
-GlobalMap::Impl::CellRange GlobalMap::Impl::WindowKeys::cells(int kx0, int kx1, int ky0,
-                                                              int ky1) const {
-  kx0 = std::max(kx0 - key_x0, 0), kx1 = std::min(kx1 - key_x0, keysX() - 1);
-  ky0 = std::max(ky0 - key_y0, 0), ky1 = std::min(ky1 - key_y0, keysY() - 1);
-  if (kx0 > kx1 || ky0 > ky1) return CellRange();
-  return CellRange{
-      first_row[static_cast<std::size_t>(ky0)], last_row[static_cast<std::size_t>(ky1)],
-      first_col[static_cast<std::size_t>(kx0)], last_col[static_cast<std::size_t>(kx1)]};
-}
-
-void GlobalMap::Impl::updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top) {
-  const CellRange cells = keys.cells(kx, kx, ky, ky);
-  if (cells.empty()) return;
-  const int from =
-      std::max(top_key[static_cast<std::size_t>(cells.r0) * raster.cols() + cells.c0], hit_top);
-  if (from < 0) return;  // nothing was occupied and nothing was hit
-  int top = -1;
-  const int bottom = bandBottomKey();
-  for (int kz = std::min(from, bandTopKey()); kz >= bottom; --kz) {
-    const octomap::OcTreeNode* node =
-        tree.search(octomap::OcTreeKey(kx, ky, static_cast<octomap::key_type>(kz)));
-    if (node && tree.isNodeOccupied(node)) {
-      top = kz;
-      break;
-    }
-  }
-  writeColumn(kx, ky, top);
-}
-
-void GlobalMap::Impl::writeColumn(octomap::key_type kx, octomap::key_type ky, int top,
-                                  float height) {
-  const CellRange cells = keys.cells(kx, kx, ky, ky);
-  const float h =
-      top < 0 ? HeightGrid::kUnknown
-      : !std::isnan(height)
-          ? height
-          : surfaceHeight(octomap::OcTreeKey(kx, ky, static_cast<octomap::key_type>(top)));
-  for (int r = cells.r0; r <= cells.r1; ++r)
-    for (int c = cells.c0; c <= cells.c1; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * raster.cols() + c;
-      top_key[i] = top;
-      raster.data().data()[i] = h;
-    }
 }
 
 }  // namespace predmap

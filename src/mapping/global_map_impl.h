@@ -67,6 +67,11 @@ struct GlobalMap::Impl {
     CellRange cells(int kx0, int kx1, int ky0, int ky1) const;
   };
   WindowKeys keys;
+  // Scratch of shiftRaster, kept to avoid allocations per shift.
+  WindowKeys old_keys;
+  HeightGrid shifted;
+  std::vector<int> shifted_top;
+  std::vector<char> bad_rows, bad_cols;  // per new row (column): computed from the tree
 
   void writeSurfaces(std::ostream& out) const;
   /// Reads the measured heights that follow the tree, if any; throws predmap::Error
@@ -79,7 +84,14 @@ struct GlobalMap::Impl {
   /// The raster height of an occupied voxel: its measured mean, else its centre.
   float surfaceHeight(const octomap::OcTreeKey& key) const;
   bool rasterMatches(const GridGeometry& window, float min_z, float max_z) const;
+  /// The raster of window g: shifted from the cached one when g is that window moved by
+  /// whole cells (same size and band), else computed in full.
   void computeRaster(const GridGeometry& g, float min_z, float max_z);
+  /// Moves the raster with its window: new cell (r, c) takes old cell (r + by.row,
+  /// c + by.col); the strips the window entered are computed from the tree.
+  void shiftRaster(const GridGeometry& g, const Index& by);
+  /// Computes the raster cells of a range from the tree (its occupied leaves there).
+  void computeCells(const CellRange& cells);
   /// Re-derives the top of one voxel column from the tree, searching down from its
   /// previous top or hit_top (the z key of a new hit, -1 none), whichever is higher, and
   /// writes it to the raster cells whose centres lie in the column.

@@ -67,6 +67,29 @@ void BM_GlobalMapUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_GlobalMapUpdate)->Unit(benchmark::kMillisecond);
 
+// The raster of a window that follows the robot: each iteration moves the 200 x 200 window
+// by range(0) cells along x and back (a shift: the entered strip is computed from the
+// tree), or with range(0) = 0 by half a cell (not a whole-cell move: the full recomputation
+// a window change cost before, the baseline).
+void BM_GlobalMapRasterMove(benchmark::State& state) {
+  const Frames& f = frames();
+  const auto sc = predmap::sim::fig5Scenario();
+  predmap::GlobalMap map(0.05);
+  predmap::GlobalMap::Integration params;
+  for (const auto& g : f.grids)
+    map.integrateHeights(g, nullptr, sc.camera_pose.translation(), -1.f, 2.5f, params);
+  const int cells = static_cast<int>(state.range(0));
+  const predmap::GridGeometry a = sc.grid;
+  const predmap::GridGeometry b =
+      cells > 0 ? a.moved(predmap::Index(0, cells))
+                : predmap::GridGeometry(a.origin() + predmap::Position(0.01f, 0.f),
+                                        a.resolution(), a.rows(), a.cols());
+  std::size_t i = 0, known = 0;
+  for (auto _ : state) known += map.heightRaster(i++ % 2 ? a : b, -1.f, 2.5f).countKnown();
+  state.counters["known"] = static_cast<double>(known) / state.iterations();
+}
+BENCHMARK(BM_GlobalMapRasterMove)->Arg(0)->Arg(5)->Arg(25)->Unit(benchmark::kMillisecond);
+
 // OctoMap's insertPointCloud of the whole 640x480 frame (up to 4.5 m), the baseline.
 void BM_OctomapInsertCloud(benchmark::State& state) {
   const Frames& f = frames();

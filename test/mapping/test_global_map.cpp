@@ -109,6 +109,42 @@ TEST(GlobalMap, RasterIsCachedUntilTheMapOrWindowChanges) {
   EXPECT_THROW(GlobalMap(0.0), Error);
 }
 
+// The raster of the same map computed in full for window w (a fresh copy's cache).
+HeightGrid fullRaster(const GlobalMap& map, const GridGeometry& w) {
+  GlobalMap fresh(map);
+  fresh.heightRaster(GridGeometry(w.origin(), w.resolution(), 1, 1));  // another size
+  return fresh.heightRaster(w, -1.f, 2.5f);
+}
+
+bool sameHeights(const HeightGrid& a, const HeightGrid& b) {
+  return a.geometry() == b.geometry() &&
+         ((a.data() == b.data()) || (a.data().isNaN() && b.data().isNaN())).all();
+}
+
+// A window that follows the robot moves by whole cells: the raster shifts with it and only
+// the entered strips are computed, with the same result as a full recomputation, for
+// voxels of a cell (borders shared) and of 2.5 cells (cell centres on voxel borders).
+TEST(GlobalMap, RasterFollowsAWindowMovedByWholeCells) {
+  for (const double voxel : {0.02, 0.05}) {
+    const GlobalMap map = sim::buildStaticMap(sim::fig5Scenario().scene, lookAround(), voxel);
+    GlobalMap moving(map);
+    GridGeometry w(Position(0.1f, -2.3f), 0.02f, 160, 180);
+    moving.heightRaster(w, -1.f, 2.5f);
+    for (const Index by : {Index(0, 25), Index(10, -7), Index(-3, 40), Index(0, 179),
+                           Index(-159, -179), Index(80, 0), Index(0, 0)}) {
+      w = w.moved(by);
+      const HeightGrid& shifted = moving.heightRaster(w, -1.f, 2.5f);
+      const HeightGrid full = fullRaster(map, w);
+      EXPECT_TRUE(sameHeights(shifted, full)) << voxel << " by " << by.row << " " << by.col;
+      EXPECT_EQ(shifted.countKnown(), full.countKnown());
+    }
+    EXPECT_GT(moving.heightRaster(w, -1.f, 2.5f).countKnown(), 5000u) << voxel;
+    // Half a cell is not a whole-cell move: computed in full, the same as a fresh map.
+    w = GridGeometry(w.origin() + Position(0.01f, 0.f), 0.02f, 160, 180);
+    EXPECT_TRUE(sameHeights(moving.heightRaster(w, -1.f, 2.5f), fullRaster(map, w)));
+  }
+}
+
 TEST(GlobalMap, SaveAndLoadBtAndOt) {
   const GlobalMap& map = fig5Map();
   const GridGeometry g = sim::fig5Scenario().grid;

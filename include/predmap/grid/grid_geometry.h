@@ -70,6 +70,29 @@ public:
     return static_cast<std::size_t>(i.row) * cols_ + i.col;
   }
 
+  /// This geometry moved by whole cells: by is the cell offset (rows, cols) of other's
+  /// origin from this one's; true if other has the same size and resolution and its origin
+  /// lies a whole number of cells away (to a thousandth of a cell), false otherwise (and by
+  /// untouched).
+  bool wholeCellOffset(const GridGeometry& other, Index& by) const {
+    if (other.rows_ != rows_ || other.cols_ != cols_ || other.resolution_ != resolution_)
+      return false;
+    const double dc = (static_cast<double>(other.origin_.x()) - origin_.x()) / resolution_,
+                 dr = (static_cast<double>(other.origin_.y()) - origin_.y()) / resolution_;
+    const double rc = std::round(dc), rr = std::round(dr);
+    if (!(std::abs(dc - rc) <= 1e-3 && std::abs(dr - rr) <= 1e-3) ||
+        !(std::abs(rc) < 1e9 && std::abs(rr) < 1e9))
+      return false;
+    by = Index(static_cast<int>(rr), static_cast<int>(rc));
+    return true;
+  }
+  /// The geometry moved by `by` cells (rows, cols): the origin moves by whole cells.
+  GridGeometry moved(const Index& by) const {
+    GridGeometry g = *this;
+    g.origin_ += resolution_ * Position(static_cast<float>(by.col), static_cast<float>(by.row));
+    return g;
+  }
+
   bool operator==(const GridGeometry& o) const {
     return origin_ == o.origin_ && resolution_ == o.resolution_ && rows_ == o.rows_ &&
            cols_ == o.cols_;

@@ -112,9 +112,11 @@ public:
   /// Per cell of the window, the height of the highest occupied voxel (with min_z <= its
   /// centre <= max_z, to leave out ceilings) in the voxel column that holds the cell's
   /// centre: the voxel's mean measured height, or its centre if it was never measured; NaN
-  /// where the column holds no occupied voxel. Cached: recomputed in full only when the
-  /// window or the band changes or after insertCloud; integrateHeights updates it in
-  /// place. The reference stays valid until the next call with another window.
+  /// where the column holds no occupied voxel. Cached: integrateHeights updates it in
+  /// place; a window of the same size moved by whole cells (a grid that follows the robot)
+  /// shifts it and computes only the strips it entered; another window, another band or
+  /// insertCloud recompute it in full. The reference stays valid until the next call with
+  /// another window.
   const HeightGrid& heightRaster(const GridGeometry& window,
                                  float min_z = -std::numeric_limits<float>::infinity(),
                                  float max_z = std::numeric_limits<float>::infinity());
