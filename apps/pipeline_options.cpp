@@ -14,6 +14,9 @@ const char* const kPipelineHelp =
     "  --origin x y           map position of the grid's minimum corner (default 0.5 -2)\n"
     "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
     "  --no-median            skip the 3x3 median filter\n"
+    "  --follow               move the grid with the camera (by whole cells, its centre kept\n"
+    "                         --follow-ahead M ahead, default 2.5, once it is off by more than\n"
+    "                         --follow-margin M, default 0.25); --origin is where it starts\n"
     "Segmentation:\n"
     "  --seed-angle DEG       seed test angle (default 22)\n"
     "  --grow-angle DEG       growing test angle (default 28)\n"
@@ -50,6 +53,8 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
       {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
       {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},
       {"--uncertainty-scale", {0, 100, [&](double v) { c.prediction.uncertainty_scale = v; }}},
+      {"--follow-ahead", {-100, 100, [&](double v) { c.follow.ahead = static_cast<float>(v); }}},
+      {"--follow-margin", {0, 100, [&](double v) { c.follow.margin = static_cast<float>(v); }}},
   };
   struct Count {
     long long min, max;
@@ -74,6 +79,8 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
     c.height_band_min = static_cast<float>(v[0]), c.height_band_max = static_cast<float>(v[1]);
   } else if (a == "--no-median") {
     c.median_filter = false;
+  } else if (a == "--follow") {
+    c.follow.enabled = true;
   } else {
     return false;
   }

@@ -26,7 +26,7 @@ namespace {
 void printHelp(const char* argv0) {
   std::printf(
       "Usage: %s --scenario NAME --frames N --out DIR [options]\n"
-      "  --scenario NAME   fig5 | gap | oncoming | crossing | random (see docs/scenarios.md)\n"
+      "  --scenario NAME   fig5 | gap | oncoming | crossing | walk | random (docs/scenarios.md)\n"
       "  --frames N        number of frames (> 0)\n"
       "  --out DIR         output directory; must not exist or be empty\n"
       "Options:\n"
@@ -153,10 +153,11 @@ void run(const Options& o) {
     writeHeader(json, sc, o);
     json << "  \"frames_data\": [";
     pcl::PointCloud<pcl::PointXYZ> cloud;
-    const Eigen::Quaternionf q(sc.camera_pose.linear());
-    const Eigen::Vector3f t = sc.camera_pose.translation();
     for (int f = 0; f < o.frames; ++f) {
       const double stamp = f / static_cast<double>(o.fps);
+      const Eigen::Isometry3f pose = sc.cameraPoseAt(stamp);  // the walk's camera moves
+      const Eigen::Quaternionf q(pose.linear());
+      const Eigen::Vector3f t = pose.translation();
       const sim::Scene scene = simulation.sceneAt(stamp);
       sim::DepthNoise noise;
       noise.sigma_quadratic = o.noise;
@@ -164,7 +165,7 @@ void run(const Options& o) {
       noise.quantization = o.quantize;
       noise.seed = o.seed * 7919u + static_cast<std::uint32_t>(f);
       camera.setNoise(noise);
-      camera.render(scene, sc.camera_pose, cloud);
+      camera.render(scene, pose, cloud);
       char name[64];
       std::snprintf(name, sizeof name, "cloud_%04d.pcd", f);
       savePcd((tmp / name).string(), cloud);

@@ -40,6 +40,7 @@ add_executable(predmap_tests
   prediction/test_prediction_maps.cpp
   prediction/test_prediction_map_file.cpp
   pipeline/test_pipeline.cpp
+  pipeline/test_moving_grid.cpp
   planning/test_footstep_planner.cpp
   planning/test_replanning_planner.cpp
 )

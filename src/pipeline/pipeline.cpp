@@ -10,8 +10,13 @@
 
 namespace predmap {
 
-Pipeline::Pipeline(const PipelineConfig& config) : config_(config) {
+Pipeline::Pipeline(const PipelineConfig& config) : config_(config), grid_(config.grid) {
   if (config.grid.size() == 0) throw Error("Pipeline: config.grid has no cells");
+  const GridFollowing& f = config.follow;
+  if (!(std::abs(f.ahead) <= 1e3f))
+    detail::throwInvalid("Pipeline", "config.follow.ahead", f.ahead, "must be within +-1000 m");
+  if (!(f.margin >= 0.f && f.margin <= 1e3f))
+    detail::throwInvalid("Pipeline", "config.follow.margin", f.margin, "must be in [0, 1000] m");
   if (!(config.height_band_min < config.height_band_max))
     throw Error("Pipeline: config.height_band_min must be below config.height_band_max");
   segmentation_.setParameters(config.segmentation);
@@ -73,6 +78,44 @@ bool Pipeline::shouldIntegrate(const Eigen::Isometry3f& pose) {
   return due && !jumped;
 }
 
+void Pipeline::moveGrid(const Index& by) {
+  constexpr int kMaxMove = 1000000;
+  if (std::abs(by.row) > kMaxMove || std::abs(by.col) > kMaxMove)
+    throw Error("Pipeline::moveGrid: a move of " + std::to_string(by.row) + " x " +
+                std::to_string(by.col) + " cells is out of range (at most 10^6 cells)");
+  if (by == Index::Zero()) return;
+  grid_offset_ = grid_offset_ + by;
+  grid_ = config_.grid.moved(grid_offset_);  // from the start: no drift over many moves
+  tracker_.moveGrid(by);
+  ++grid_moves_;
+}
+
+Index Pipeline::followMove(const Position& robot, float heading) const {
+  const float ahead = config_.follow.ahead;
+  const Position target = robot + ahead * Position(std::cos(heading), std::sin(heading));
+  const Position d = target - grid_.centre();
+  if (!(d.norm() > config_.follow.margin)) return Index::Zero();
+  const float res = grid_.resolution();
+  return Index(static_cast<int>(std::lround(d.y() / res)),
+               static_cast<int>(std::lround(d.x() / res)));
+}
+
+Index Pipeline::followMove(const Eigen::Isometry3f& sensor_pose) const {
+  const Eigen::Vector3f axis = sensor_pose.linear().col(2);
+  const Position at = sensor_pose.translation().head<2>();
+  if (axis.head<2>().norm() < 1e-3f)  // looking straight down: centred on the sensor
+    return followMove(Position(at - config_.follow.ahead * Position::UnitX()), 0.f);
+  return followMove(at, std::atan2(axis.y(), axis.x()));
+}
+
+bool Pipeline::follow(const Position& robot, float heading) {
+  if (!robot.allFinite() || !std::isfinite(heading))
+    throw Error("Pipeline::follow: the robot pose is not finite");
+  const Index by = followMove(robot, heading);
+  moveGrid(by);
+  return by != Index::Zero();
+}
+
 void Pipeline::checkStamp(double stamp) const {
   if (!std::isfinite(stamp) || !(stamp > last_stamp_)) {
     std::ostringstream s;
@@ -83,8 +126,8 @@ void Pipeline::checkStamp(double stamp) const {
 }
 
 PredictionMapSet::ConstPtr Pipeline::update(const HeightGrid& raw, double stamp) {
-  if (raw.geometry() != config_.grid)
-    throw Error("Pipeline::update: the grid's geometry is not the configured one");
+  if (raw.geometry() != grid_)
+    throw Error("Pipeline::update: the grid's geometry is not the pipeline's (grid())");
   checkStamp(stamp);
   if (&raw != &raw_) raw_ = raw;
   return runFromRaw(stamp, 0.0, nullptr);
@@ -110,10 +153,10 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   times_.median = lap();
   const HeightGrid* raster = nullptr;
   if (map_ && config_.shadow_filling) {
-    raster = &map_->heightRaster(config_.grid, config_.height_band_min, config_.height_band_max);
+    raster = &map_->heightRaster(grid_, config_.height_band_min, config_.height_band_max);
     shadow_.fill(filtered_, *raster, filled_);
   } else {
-    filled_.reset(config_.grid, 0);
+    filled_.reset(grid_, 0);
   }
   times_.shadow_filling = lap();
   holes_.fill(filtered_);
@@ -123,7 +166,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   segmentation_.segment(filtered_, n_, seg_);
   times_.segmentation = lap();
   detection_.detect(filtered_, seg_, stamp, objects_);
-  splitting_.split(config_.grid, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance,
+  splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance,
                    objects_);
   times_.detection = lap();
   tracker_.update(objects_, stamp);
@@ -167,7 +210,7 @@ void Pipeline::integrate(const Eigen::Vector3f& sensor_origin) {
   }
   // Leave out every object whose track is not confirmed static, grown by the margin: the
   // cells of a moving object must not become static obstacles.
-  const GridGeometry& g = config_.grid;
+  const GridGeometry& g = grid_;
   exclude_.reset(g, 0);
   const int grow = static_cast<int>(std::ceil(m.exclude_margin / g.resolution()));
   const std::vector<int>& assigned = tracker_.objectTracks();
@@ -196,6 +239,8 @@ PredictionMapSet::ConstPtr Pipeline::latest() const {
 
 void Pipeline::reset() {
   tracker_.reset();
+  grid_ = config_.grid;
+  grid_offset_ = Index::Zero();
   cloud_frames_ = 0;
   has_last_pose_ = false;
   last_stamp_ = -std::numeric_limits<double>::infinity();

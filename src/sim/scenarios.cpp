@@ -2,6 +2,7 @@
 #include <predmap/sim/scenarios.h>
 #include <predmap/sim/simulation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -95,6 +96,35 @@ Scenario crossingScenario() {
   return s;
 }
 
+Scenario walkScenario() {
+  Scenario s = base("walk", "a 6 m walk down a hall past boxes; a box slides across, a ball rolls");
+  auto& o = s.scene.objects;
+  o.push_back(Primitive::box({1.8f, -1.2f, 0.15f}, {0.4f, 0.4f, 0.3f}));
+  o.push_back(Primitive::box({3.2f, 1.3f, 0.2f}, {0.5f, 0.4f, 0.4f}, 0.3f));
+  o.push_back(Primitive::box({5.4f, -1.1f, 0.1f}, {0.6f, 0.4f, 0.2f}, -0.2f));
+  o.push_back(Primitive::cylinder({5.3f, 1.5f, 0.25f}, 0.15f, 0.5f));
+  o.push_back(Primitive::box({6.0f, 1.0f, 0.3f}, {0.4f, 0.4f, 0.6f}));
+  o.push_back(Primitive::box({7.4f, -1.3f, 0.15f}, {0.5f, 0.5f, 0.3f}, 0.4f));
+  o.push_back(Primitive::box({8.6f, 0.9f, 0.1f}, {0.4f, 0.4f, 0.2f}));
+  // Slides in from the right at 2 m/s and stops 0.36 m right of the path (mu 0.1: 2.04 m).
+  o.push_back(moving(Primitive::box({4.5f, -2.4f, 0.1f}, {0.3f, 0.3f, 0.2f}),
+                     Motion::sliding({0.f, 2.f}, 0.1f)));
+  // Rolls toward the robot from 9 m and stops near 6.3 m (0.4 m/s, resistance 0.003).
+  o.push_back(moving(Primitive::sphere({9.0f, 0.3f, 0.12f}, 0.12f),
+                     Motion::rolling({-0.4f, 0.f}, 0.003f)));
+  s.goal = Position(6.f, 0.f);
+  s.duration = 12.0;
+  s.camera_velocity = Eigen::Vector2f(0.5f, 0.f);
+  return s;
+}
+
+Eigen::Isometry3f Scenario::cameraPoseAt(double t) const {
+  const float walked = static_cast<float>(std::clamp(t, 0.0, duration));
+  Eigen::Isometry3f pose = camera_pose;
+  pose.translation().head<2>() += walked * camera_velocity;
+  return pose;
+}
+
 namespace {
 // Radius of a primitive's footprint (its bounding circle on the floor).
 float footprintRadius(const Primitive& p) {
@@ -161,7 +191,7 @@ Scenario randomScenario(std::uint32_t seed) {
 }
 
 std::vector<std::string> scenarioNames() {
-  return {"fig5", "gap", "oncoming", "crossing", "random"};
+  return {"fig5", "gap", "oncoming", "crossing", "walk", "random"};
 }
 
 Scenario scenarioByName(const std::string& name, std::uint32_t seed) {
@@ -169,9 +199,10 @@ Scenario scenarioByName(const std::string& name, std::uint32_t seed) {
   if (name == "gap") return gapScenario();
   if (name == "oncoming") return oncomingScenario();
   if (name == "crossing") return crossingScenario();
+  if (name == "walk") return walkScenario();
   if (name == "random") return randomScenario(seed);
   detail::throwInvalid("scenarioByName", "scenario", "'" + name + "'",
-                       "is not known (fig5, gap, oncoming, crossing, random)");
+                       "is not known (fig5, gap, oncoming, crossing, walk, random)");
 }
 
 }  // namespace sim

@@ -50,6 +50,10 @@ void ObjectTracker::setParameters(const Parameters& p) {
   params_ = p;
 }
 
+void ObjectTracker::moveGrid(const Index& by) {
+  for (Track& t : tracks_) t.last.cell = t.last.cell - by;
+}
+
 void ObjectTracker::reset() {
   tracks_.clear();
   object_track_.clear();

@@ -12,6 +12,7 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -40,13 +41,18 @@ public:
   /// walks with the robot.
   void setCameraPose(const Eigen::Isometry3f& pose) { camera_pose_ = pose; }
 
-  /// Runs the frame at stamp t; afterwards truth() is the true top view at t and
+  /// Runs the frame at stamp t; afterwards truth() is the true top view at t (on the grid
+  /// the cycle ran on: with config.follow, the pipeline's grid moves with the camera) and
   /// visibleCells()[i] the number of grid cells in which object i is seen on this path.
   predmap::PredictionMapSet::ConstPtr step(double t, std::uint32_t seed) {
     const predmap::sim::Scene scene = sim_.sceneAt(t);
-    truth_ = predmap::sim::renderTopView(scene, sc_.grid);
     visible_.assign(sc_.scene.objects.size(), 0);
     if (path_ == InputPath::TopView) {
+      if (pipeline_.config().follow.enabled) {  // as the cloud path follows the camera
+        const Eigen::Vector3f axis = camera_pose_.linear().col(2);
+        pipeline_.follow(camera_pose_.translation().head<2>(), std::atan2(axis.y(), axis.x()));
+      }
+      truth_ = predmap::sim::renderTopView(scene, pipeline_.grid());
       for (std::uint32_t l : truth_.labels.data().reshaped())
         if (l) ++visible_[l - 1];
       return pipeline_.update(truth_.heights, t);
@@ -57,8 +63,11 @@ public:
     camera_.setNoise(n);
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     camera_.render(scene, camera_pose_, *cloud, &hits_);
+    predmap::PredictionMapSet::ConstPtr maps =
+        pipeline_.update<pcl::PointXYZ>(cloud, camera_pose_, t);
+    truth_ = predmap::sim::renderTopView(scene, pipeline_.grid());
     countVisibleCells(*cloud);
-    return pipeline_.update<pcl::PointXYZ>(cloud, camera_pose_, t);
+    return maps;
   }
 
   predmap::Pipeline& pipeline() { return pipeline_; }
@@ -76,7 +85,7 @@ private:
 
   // Distinct grid cells per object that a pixel of that object falls in.
   void countVisibleCells(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
-    const predmap::GridGeometry& g = sc_.grid;
+    const predmap::GridGeometry& g = pipeline_.grid();
     const std::size_t cells = static_cast<std::size_t>(g.rows()) * g.cols();
     seen_.assign(cells * visible_.size(), 0);
     for (std::size_t p = 0; p < cloud.size(); ++p) {

@@ -39,6 +39,15 @@ public:
   /// = grid cells in which object i is seen (on the top-view path: its labelled cells).
   void frame(const predmap::LabelGrid& truth, const std::vector<int>& visible_cells,
              const std::vector<predmap::Object>& objects, const predmap::ObjectTracker& tracker) {
+    std::vector<int> ids(objects.size());
+    for (std::size_t k = 0; k < objects.size(); ++k)
+      ids[k] = tracker.tracks()[tracker.objectTracks()[k]].id;
+    frame(truth, visible_cells, objects, ids);
+  }
+  /// The same with the track id of each object given (ids[k] for objects[k]): a subset of
+  /// a frame's objects can be scored.
+  void frame(const predmap::LabelGrid& truth, const std::vector<int>& visible_cells,
+             const std::vector<predmap::Object>& objects, const std::vector<int>& ids) {
     std::vector<int> owner(objects.size(), 0);
     for (std::size_t k = 0; k < objects.size(); ++k) owner[k] = majorityLabel(truth, objects[k]);
     for (std::size_t i = 0; i < visible_cells.size(); ++i) {
@@ -57,7 +66,7 @@ public:
         continue;
       }
       owner[best] = -1;  // used: a second detection of the same object is a false positive
-      const int id = tracker.tracks()[tracker.objectTracks()[best]].id;
+      const int id = ids[best];
       auto it = last_id_.find(label);
       if (it != last_id_.end() && it->second != id) {
         ++score_.switches;

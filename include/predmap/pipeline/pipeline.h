@@ -58,6 +58,23 @@ public:
   /// configured geometry. Same errors for the stamp and the geometry.
   PredictionMapSet::ConstPtr update(const HeightGrid& raw, double stamp);
 
+  /// The grid the next cycle runs on: config.grid until the grid moves.
+  const GridGeometry& grid() const { return grid_; }
+  /// Moves the grid by whole cells (rows, cols): the new origin is the old one plus `by`
+  /// cells. The tracks keep their map positions (their cells are re-indexed), and the next
+  /// cycle's raster from the global map shifts with the grid. A top-view update() must then
+  /// come in the new geometry. Throws predmap::Error for a move of more than 10^6 cells.
+  void moveGrid(const Index& by);
+  /// Moves the grid (by whole cells) if its centre is more than config.follow.margin from
+  /// config.follow.ahead metres ahead of a robot at `robot` heading `heading` (rad, from +x);
+  /// returns whether it moved. With config.follow.enabled, each cloud update does this with
+  /// the sensor's position and optical axis; call it yourself for a robot pose from
+  /// odometry or top-view updates. Throws predmap::Error for a non-finite pose.
+  bool follow(const Position& robot, float heading);
+  /// Times the grid moved, and by how many cells (rows, cols) it has moved in all.
+  std::size_t gridMoves() const { return grid_moves_; }
+  const Index& gridOffset() const { return grid_offset_; }
+
   /// The last published snapshot (nullptr before the first cycle); thread-safe.
   PredictionMapSet::ConstPtr latest() const;
   /// The last cycle's stage times.
@@ -71,7 +88,8 @@ public:
   const std::vector<Object>& objects() const { return objects_; }
   const ObjectTracker& tracker() const { return tracker_; }
 
-  /// Forgets the tracks and the last stamp (the global map stays).
+  /// Forgets the tracks and the last stamp and puts the grid back at config.grid (the
+  /// global map stays).
   void reset();
 
 private:
@@ -82,6 +100,11 @@ private:
   struct Projector;
 
   void checkStamp(double stamp) const;
+  /// The move that follow() would make for the pose (zero: none).
+  Index followMove(const Position& robot, float heading) const;
+  /// The move that follows a cloud's sensor pose: its position, its optical axis (z) on the
+  /// floor as the heading (ahead = 0 for a camera looking straight down).
+  Index followMove(const Eigen::Isometry3f& sensor_pose) const;
   /// Whether this cloud frame is integrated: the rate, and no pose jump since the last one.
   bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);
   PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms,
@@ -92,6 +115,9 @@ private:
   void integrate(const Eigen::Vector3f& sensor_origin);
 
   PipelineConfig config_;
+  GridGeometry grid_;  // config_.grid moved by grid_offset_
+  Index grid_offset_ = Index::Zero();
+  std::size_t grid_moves_ = 0;
   GlobalMap::Ptr map_;
   std::unique_ptr<ProjectorBase> projector_;  // the projection of the last point type
   MedianFilter3x3 median_;

@@ -41,10 +41,27 @@ struct GlobalMapping {
   float max_jump_deg = 30.f;
 };
 
+/// A local grid that moves with the robot (grid_map's move semantics): the window keeps its
+/// size and moves by whole cells, so every cell it keeps stays the same map position; the
+/// tracks stay in map coordinates, and the area it enters is filled from the global map.
+struct GridFollowing {
+  /// Move the grid with each cloud's sensor pose (Pipeline::update); off: the grid stays
+  /// where config.grid puts it unless Pipeline::follow or moveGrid move it.
+  bool enabled = false;
+  /// The grid's centre is kept this far ahead of the robot along its heading, m (2.5: the
+  /// default grid, in front of a robot at the origin looking along +x).
+  float ahead = 2.5f;
+  /// The grid moves once its centre is more than this from where it should be, m: a small
+  /// margin moves it often by a few cells, a large one rarely by many.
+  float margin = 0.25f;
+};
+
 struct PipelineConfig {
   /// The local grid in the map frame: 200 x 200 cells of 2 cm (4 m x 4 m) in front of a
-  /// robot at the origin looking along +x, the paper's map size.
+  /// robot at the origin looking along +x, the paper's map size. With follow, where the
+  /// grid starts.
   GridGeometry grid{Position(0.5f, -2.f), 0.02f, 200, 200};
+  GridFollowing follow;
   /// Points outside this band of map-frame heights are dropped by the projection, m.
   float height_band_min = -1.f, height_band_max = 2.5f;
   /// The 3x3 median filter (off only for noise-free input such as the simulator's).

@@ -25,6 +25,11 @@ struct Scenario {
   Position start = Position::Zero();  ///< robot start (it faces +x)
   Position goal = Position::Zero();   ///< goal of the walk
   double duration = 10.0;             ///< seconds of interesting motion
+  /// The camera walks with the robot at this velocity on the floor (m/s) for `duration`
+  /// seconds, then stands; zero (every preset but walk): it stands at camera_pose.
+  Eigen::Vector2f camera_velocity = Eigen::Vector2f::Zero();
+  /// The camera's pose at t: camera_pose moved by camera_velocity * clamp(t, 0, duration).
+  Eigen::Isometry3f cameraPoseAt(double t) const;
 };
 
 /// The default humanoid head: 1.65 m above the floor at the map origin, looking along +x,
@@ -43,6 +48,11 @@ Scenario gapScenario();
 Scenario oncomingScenario();
 /// Boxes slide across the robot's path with friction, entering and leaving the view.
 Scenario crossingScenario();
+/// A walk of 6 m down a hall (the grid must follow the robot, PipelineConfig::follow):
+/// static boxes and a cylinder on both sides up to 9 m ahead, a box that slides across the
+/// path and stops beside it, a ball that rolls toward the robot. The head camera walks
+/// along +x at 0.5 m/s for 12 s (cameraPoseAt); start (0, 0), goal (6, 0).
+Scenario walkScenario();
 /// Two to six randomized objects and motions, from the seed.
 Scenario randomScenario(std::uint32_t seed);
 

@@ -104,6 +104,10 @@ public:
   }
   /// The track each of the last update's objects was assigned to (its index in tracks()).
   const std::vector<int>& objectTracks() const { return object_track_; }
+  /// The grid the detections come from moved by `by` cells (its new origin is the old one
+  /// plus by): each track's last detection keeps its map position, its cell indices move by
+  /// -by. Positions, histories and motion models are in map coordinates and stay.
+  void moveGrid(const Index& by);
   void reset();
 
 private:

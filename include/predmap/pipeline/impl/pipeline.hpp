@@ -23,12 +23,17 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   auto* p = dynamic_cast<Projector<PointT>*>(projector_.get());
   if (!p) {  // first cycle, or a new point type
     auto fresh = std::make_unique<Projector<PointT>>();
-    fresh->projection.setGridGeometry(config_.grid);
+    fresh->projection.setGridGeometry(grid_);
     fresh->projection.setHeightBand(config_.height_band_min, config_.height_band_max);
     p = fresh.get();
     projector_ = std::move(fresh);
   }
   p->projection.setSensorPose(sensor_pose);  // throws for a non-finite pose
+  // A grid that follows the sensor moves before the projection, but only once the cloud is
+  // accepted: a rejected frame leaves the grid where it was.
+  const Index move = config_.follow.enabled ? followMove(sensor_pose) : Index::Zero();
+  const GridGeometry target = config_.grid.moved(grid_offset_ + move);  // as moveGrid puts it
+  if (p->projection.getGridGeometry() != target) p->projection.setGridGeometry(target);
   p->projection.setInputCloud(cloud);
   // Into a scratch grid: a rejected cloud must leave the pipeline's state (raw_) unchanged.
   p->projection.filter(projected_);
@@ -41,6 +46,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
       }
     if (!any_finite) throw Error("Pipeline::update: the cloud has no finite point (NaN only)");
   }
+  if (move != Index::Zero()) moveGrid(move);
   raw_.swap(projected_);
   const bool integrate = shouldIntegrate(sensor_pose);
   const double ms =
