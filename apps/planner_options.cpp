@@ -34,14 +34,15 @@ bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o
   return true;
 }
 
-void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid) {
+void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid,
+                         bool grid_moves) {
   const predmap::Position& lo = grid.origin();
   const predmap::Position hi = lo + grid.length();
   const auto inside = [&](const predmap::RobotPose& p) {
     return p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y();
   };
   for (const auto& [name, p] : {std::pair{"--start", o.start}, std::pair{"--goal", o.goal}}) {
-    if (!o.goal_given || inside(p)) continue;
+    if (!o.goal_given || grid_moves || inside(p)) continue;
     char text[200];
     std::snprintf(text, sizeof text, "%s (%g, %g) lies outside the grid (x %g..%g, y %g..%g)", name,
                   p.x, p.y, lo.x(), hi.x(), lo.y(), hi.y());

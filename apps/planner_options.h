@@ -23,7 +23,9 @@ extern const char* const kPlannerHelp;
 bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o);
 
 /// Throws predmap::Error naming what does not fit: with a --goal given, a start or goal
-/// outside the grid; a planner parameter out of range.
-void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid);
+/// outside the grid (not checked for a grid that moves with the camera, grid_moves: it may
+/// reach them later; the planner says so per plan meanwhile); a planner parameter out of range.
+void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid,
+                         bool grid_moves = false);
 
 }  // namespace predmap_apps

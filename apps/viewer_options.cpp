@@ -52,7 +52,7 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
   if (o.stop_on_bad_frame && o.source != Source::Replay)
     throw predmap::Error("--stop-on-bad-frame applies to --replay only");
   finishPipelineOptions(grid, o.config);
-  checkPlannerOptions(o.planning, o.config.grid);
+  checkPlannerOptions(o.planning, o.config.grid, o.config.follow.enabled);
   return o;
 }
 

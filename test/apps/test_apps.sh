@@ -52,6 +52,19 @@ expect_exit 0 "predmap_process on the bundled pcd/ data" "$process" "$pcd" --pos
 check '[ -s "$work/bundled/frame_0017/predictions.png" ]' "bundled sequence processed"
 
 # Bad input: one-line errors, exit code 2, nothing half-written.
+# The walk: the camera moves (poses.txt), and predmap_process --follow moves the grid with it.
+expect_exit 0 "predmap_sim --scenario walk (QVGA)" "$sim" --scenario walk --frames 16 --fps 3 --qvga --out "$work/walk"
+check '[ "$(sed -n 16p "$work/walk/poses.txt" | cut -d" " -f2)" = 2.5 ]' "the walk's camera is 2.5 m on after 5 s"
+expect_exit 0 "predmap_process --follow on the walk" "$process" "$work/walk" --poses "$work/walk/poses.txt" --follow --out "$work/walk_out"
+if command -v python3 >/dev/null; then
+  check 'python3 -c "
+import json,sys
+a=json.load(open(sys.argv[1]+\"/frame_0000/segments.json\"))[\"grid\"][\"origin\"][0]
+b=json.load(open(sys.argv[1]+\"/frame_0015/segments.json\"))[\"grid\"][\"origin\"][0]
+assert abs(a-0.5)<1e-4 and abs(b-3.0)<=0.26, (a, b)
+" "$work/walk_out"' "the grid followed the camera 2.5 m (segments.json origin)"
+fi
+expect_exit 2 "--follow-margin out of range" "$process" "$work/walk" --follow --follow-margin -1 --out "$work/walk_bad"
 expect_exit 2 "unknown scenario" "$sim" --scenario nope --frames 1 --out "$work/bad1"
 check 'grep -q "nope" "$work/out.txt"' "error names the scenario"
 check '[ ! -e "$work/bad1" ] && [ ! -e "$work/bad1.partial" ]' "no output for a failed run"

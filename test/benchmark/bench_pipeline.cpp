@@ -145,6 +145,43 @@ BENCHMARK(BM_FullCycleFromCloud)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
+// A robot walking with the camera (the walk scenario's first 3 s at 30 fps: 1.5 m): each
+// iteration runs the 90 frames in a fresh pipeline and reports the mean cycle (mapping
+// included). Arg 1: the grid follows the camera (about six moves of 12-13 cells, each
+// shifting the raster); arg 0: the same frames on the fixed grid, the baseline.
+void BM_FullCycleWalking(benchmark::State& state) {
+  const auto sc = predmap::sim::walkScenario();
+  const predmap::sim::Simulation sim(sc.scene);
+  constexpr int kFrames = 90;
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
+  for (int f = 0; f < kFrames; ++f) {
+    auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    predmap::sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.cameraPoseAt(f / 30.0), *c);
+    clouds.push_back(c);
+  }
+  predmap::PipelineConfig config;
+  config.follow.enabled = state.range(0) == 1;
+  predmap::StageTimes sum;
+  predmap::PredictionMapSet::ConstPtr set;
+  double cycles = 0, moves = 0;
+  for (auto _ : state) {
+    predmap::Pipeline pipeline(config);
+    const auto start = std::chrono::steady_clock::now();
+    for (int f = 0; f < kFrames; ++f) {
+      set = pipeline.update<pcl::PointXYZ>(clouds[f], sc.cameraPoseAt(f / 30.0), f / 30.0);
+      accumulate(sum, pipeline.timings());
+      ++cycles;
+    }
+    state.SetIterationTime(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+        kFrames);
+    moves += static_cast<double>(pipeline.gridMoves());
+  }
+  addStageCounters(state, sum, cycles, *set);
+  state.counters["moves"] = moves / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_FullCycleWalking)->Arg(1)->Arg(0)->UseManualTime()->Unit(benchmark::kMillisecond);
+
 // The cycle must not grow with the map's age: after N frames (the first 30 frames of fig5
 // replayed in a loop at increasing stamps, so the map keeps being integrated and the
 // objects keep moving), the mean of the next 10 cycles.
