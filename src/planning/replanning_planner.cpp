@@ -22,6 +22,32 @@ std::pair<Footstep, Footstep> latestFeet(const std::vector<Footstep>& walk, doub
   return feet;
 }
 
+// A pose on the way from `from` to the goal, at most `distance` ahead and 0.3 m inside the
+// grid, facing the goal; false if even 0.3 m ahead is not inside.
+bool poseToward(const GridGeometry& g, const Position& from, const RobotPose& goal,
+                float distance, RobotPose& out) {
+  constexpr float kInset = 0.3f, kStep = 0.05f;
+  const Position lo = g.origin() + Position(kInset, kInset),
+                 hi = g.origin() + g.length() - Position(kInset, kInset);
+  const Position d = Position(goal.x, goal.y) - from;
+  const float len = d.norm();
+  if (!(len > 0.f)) return false;
+  const Position dir = d / len;
+  for (float s = std::min(len, distance); s >= kInset; s -= kStep) {
+    const Position p = from + s * dir;
+    if (p.x() >= lo.x() && p.y() >= lo.y() && p.x() <= hi.x() && p.y() <= hi.y()) {
+      out = RobotPose{p.x(), p.y(), std::atan2(dir.y(), dir.x())};
+      return true;
+    }
+  }
+  return false;
+}
+
+bool insideGrid(const GridGeometry& g, const RobotPose& p) {
+  Index unused;
+  return g.index(Position(p.x, p.y), unused);
+}
+
 // Whether the walk's last feet stand at the goal, by the search's own goal test.
 bool endsAt(const std::vector<Footstep>& walk, const RobotPose& goal, float tolerance) {
   const auto [l, r] = latestFeet(walk, walk.back().time);
@@ -34,6 +60,9 @@ ReplanningPlanner::ReplanningPlanner(const Parameters& p) : params_(p), planner_
   if (p.committed_steps < 0 || p.committed_steps > 100)
     detail::throwInvalid("ReplanningPlanner", "committed_steps", p.committed_steps,
                          "must lie in [0, 100]");
+  if (!(p.approach_distance >= 0.5f && p.approach_distance <= 100.f))
+    detail::throwInvalid("ReplanningPlanner", "approach_distance", p.approach_distance,
+                         "must lie in [0.5, 100] m");
 }
 
 void ReplanningPlanner::start(const Footstep& left, const Footstep& right, const RobotPose& goal,
@@ -86,6 +115,14 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
   const auto [left, right] = latestFeet(walk, walk.back().time);
   // The first new step lifts when the last kept one has landed, or now if the robot stands.
   const double from = std::max(now, walk.back().time);
+  if (!insideGrid(maps->geometry(), goal_)) {
+    RobotPose toward;
+    const Position mid(0.5f * (left.x + right.x), 0.5f * (left.y + right.y));
+    if (poseToward(maps->geometry(), mid, goal_, params_.approach_distance, toward)) {
+      last_time_ = now;
+      return approachBeyond(maps, std::move(walk), has_rest, toward, from);
+    }
+  }
   Plan plan = planner_.planFromFeet(maps, left, right, goal_, from);
   last_time_ = now;
   ++replans_;
@@ -117,6 +154,28 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
 
 // walk (the kept steps) followed by last_'s new steps; the plan's first two entries are
 // the kept feet, with their support heights found.
+ReplanningPlanner::Status ReplanningPlanner::approachBeyond(const PredictionMapSet::ConstPtr& maps,
+                                                            std::vector<Footstep> walk,
+                                                            bool has_rest, const RobotPose& toward,
+                                                            double from) {
+  if (has_rest && approaching_ && restHolds(*maps, walk.size())) return Status::Approaching;
+  ++replans_;
+  const auto [left, right] = latestFeet(walk, walk.back().time);
+  Plan plan = planner_.planFromFeet(maps, left, right, toward, from);
+  if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal)
+    plan = planner_.planFromFeet(maps, left, right, plan.nearest_goal, from);
+  last_ = std::move(plan);
+  if (!last_.found()) {
+    approaching_ = false;
+    ++stops_;
+    walk_ = std::move(walk);
+    return Status::Stopped;
+  }
+  adopt(std::move(walk));
+  approaching_ = true;
+  return Status::Approaching;
+}
+
 void ReplanningPlanner::adopt(std::vector<Footstep> walk) {
   for (std::size_t k = 0; k < 2 && k < last_.footsteps.size(); ++k)
     for (auto f = walk.rbegin(); f != walk.rend(); ++f)

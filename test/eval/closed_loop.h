@@ -28,6 +28,10 @@ struct ClosedLoopSettings {
   double fps = 15.0;         // frames seen and replans, per second
   double observe = 1.0;      // s of standing and looking before the walk starts
   double time_limit = 30.0;  // s: a robot not at the goal by then has failed
+  // The goal (default: the 3 m task's), and whether the grid follows the camera
+  // (PipelineConfig::follow: needed for a goal beyond the scenario's grid).
+  predmap::RobotPose goal = predmap_test::taskGoal();
+  bool follow = false;
 };
 
 struct ClosedLoopResult {
@@ -71,11 +75,13 @@ inline Eigen::Isometry3f headOver(const std::pair<predmap::Footstep, predmap::Fo
 
 inline ClosedLoopResult walkClosedLoop(const predmap::sim::Scenario& sc,
                                        const ClosedLoopSettings& s) {
-  ScenarioRun run(sc, s.path);
+  predmap::PipelineConfig config;
+  config.follow.enabled = s.follow;
+  ScenarioRun run(sc, s.path, 0.002f, config);
   predmap::ReplanningPlanner planner(closedLoopPlanner(s.mode));
   const auto feet = predmap::FootstepPlanner::feetAt(
       predmap_test::taskStart(), planner.parameters().planner.robot.stance_width, NAN, 0.0);
-  planner.start(feet.first, feet.second, predmap_test::taskGoal(), 0.0);
+  planner.start(feet.first, feet.second, s.goal, 0.0);
   ClosedLoopResult r;
   double t = 0.0;
   for (long f = 0; (t = f / s.fps) <= s.time_limit + 1e-9; ++f) {

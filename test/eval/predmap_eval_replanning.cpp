@@ -1,7 +1,9 @@
 // Closed-loop walks (issue 14 item 5): the robot walks the 3 m task while replanning on
 // every frame it sees (closed_loop.h), with the prediction planner and with the static
 // baseline in the same loop, on the presets gap, oncoming and crossing and on N random
-// scenes; each walk is played against the simulator's truth.
+// scenes; each walk is played against the simulator's truth. The walk preset's 6 m hall
+// (goal (6, 0), beyond the first grid) runs on a grid that follows the robot and is
+// reported on its own line.
 // Usage: predmap_eval_replanning [N = 200] [FIRST_SEED = 1] [--top] [--fps F] [--jobs J]
 //                                [--expansions E]   (each replan's budget, default 5000)
 //   --top   perfect perception: the true top view of the whole grid every frame (default:
@@ -30,6 +32,7 @@ namespace {
 struct Task {
   std::string name;
   sim::Scenario scenario;
+  bool hall = false;  // the walk preset: its own goal, a following grid, 40 s
 };
 
 // Whether the task is a walking task with an open-loop plan on the true top view.
@@ -114,12 +117,13 @@ int main(int argc, char** argv) {
   }
   std::vector<Task> tasks = {{"gap", sim::gapScenario()},
                              {"oncoming", sim::oncomingScenario()},
-                             {"crossing", sim::crossingScenario()}};
+                             {"crossing", sim::crossingScenario()},
+                             {"walk", sim::walkScenario(), true}};
   for (int seed = first; seed < first + n; ++seed)
     tasks.push_back(
         {"random " + std::to_string(seed), sim::randomScenario(static_cast<std::uint32_t>(seed))});
 
-  Stats presets[2], random[2];
+  Stats presets[2], random[2], hall[2];
   int skipped = 0;
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
@@ -127,7 +131,7 @@ int main(int argc, char** argv) {
   const auto work = [&] {
     for (std::size_t i; (i = next++) < tasks.size();) {
       const Task& task = tasks[i];
-      const bool preset = i < 3;
+      const bool preset = i < 4;
       if (!preset && !planExists(task.scenario)) {
         std::lock_guard<std::mutex> lock(mutex);
         ++skipped;
@@ -137,11 +141,12 @@ int main(int argc, char** argv) {
       for (int m = 0; m < 2; ++m) {
         predmap_eval::ClosedLoopSettings s = settings;
         s.mode = m == 0 ? FootstepPlanner::Mode::Static : FootstepPlanner::Mode::Prediction;
+        if (task.hall) s.goal = RobotPose{6.f, 0.f, 0.f}, s.follow = true, s.time_limit = 40.0;
         r[m] = predmap_eval::walkClosedLoop(task.scenario, s);
       }
       std::lock_guard<std::mutex> lock(mutex);
       for (int m = 0; m < 2; ++m) {
-        (preset ? presets : random)[m].add(r[m]);
+        (task.hall ? hall : preset ? presets : random)[m].add(r[m]);
         if (preset || verbose || !r[m].ok())
           std::fprintf(stderr, "%s %s: %s%s, %zu footsteps, %ld searches, %ld stops%s%s\n",
                        task.name.c_str(), m == 0 ? "static" : "prediction",
@@ -161,6 +166,7 @@ int main(int argc, char** argv) {
                                                                 : "through the walking camera",
               settings.fps);
   printTable("presets (gap, oncoming, crossing):", presets);
+  printTable("walk (6 m hall, the grid following the robot):", hall);
   char title[160];
   std::snprintf(title, sizeof title,
                 "random scenes %d..%d (%d skipped: no open-loop plan on the true top view):", first,

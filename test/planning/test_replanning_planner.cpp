@@ -119,6 +119,39 @@ TEST(ReplanningPlanner, StopsWithoutAPlanAndWalksOnWhenOneAppears) {
   EXPECT_TRUE(r.endsAtGoal());
 }
 
+// A goal 8 m away, beyond the grid (x up to 4.5 m): the walk heads for a pose on the way,
+// approach_distance (2.5 m) ahead, facing the goal; once the maps' grid holds the goal (a
+// grid that moved on), the walk is replanned to the goal itself.
+TEST(ReplanningPlanner, HeadsForAGoalBeyondTheGrid) {
+  const sim::Scenario sc = sceneWith({});
+  const auto open = observe(sc, 0.2);
+  const auto p = testParameters();
+  ReplanningPlanner r(p);
+  const auto [l, rf] = FootstepPlanner::feetAt(taskStart(), p.planner.robot.stance_width, NAN);
+  r.start(l, rf, RobotPose{8.f, 0.2f, 0.f}, 0.0);
+  ASSERT_EQ(r.replan(open, 1.0), ReplanningPlanner::Status::Approaching) << r.lastPlan().reason;
+  EXPECT_FALSE(r.endsAtGoal());
+  const auto [el, er] = r.feetAt(100.0);
+  const float x = 0.5f * (el.x + er.x);
+  EXPECT_NEAR(x, taskStart().x + 2.5f, 0.2f);
+  EXPECT_LT(x, sc.grid.origin().x() + sc.grid.length().x());
+  // Kept while it holds.
+  EXPECT_EQ(r.replan(open, 1.1), ReplanningPlanner::Status::Approaching);
+  // Further on: a grid moved 2 m along x (2.5-6.5 m) still ends before the goal; one that
+  // reaches 8.5 m holds it, and the walk is replanned to the goal itself.
+  const double later = r.footsteps().back().time + 0.1;
+  sim::Scenario moved = sc;
+  moved.grid = sc.grid.moved(Index(0, 100));
+  EXPECT_EQ(r.replan(observe(moved, 0.2), later), ReplanningPlanner::Status::Approaching);
+  moved.grid = GridGeometry(Position(2.5f, -2.f), 0.02f, 200, 300);
+  ASSERT_EQ(r.replan(observe(moved, 0.2), later + 0.1), ReplanningPlanner::Status::Replanned)
+      << r.lastPlan().reason;
+  EXPECT_TRUE(r.endsAtGoal());
+  ReplanningPlanner::Parameters bad = p;
+  bad.approach_distance = 0.1f;
+  EXPECT_THROW(ReplanningPlanner{bad}, Error);
+}
+
 TEST(ReplanningPlanner, WalksTowardAGoalItCannotSeeYet) {
   // The floor beyond x = 3.2 m unseen (the head camera's far edge): the goal at 3.65 does
   // not fit, the walk heads for the nearest pose that does; once the floor there is seen,
@@ -194,8 +227,11 @@ TEST(ReplanningPlanner, BadInput) {
     EXPECT_NE(std::string(e.what()).find("before the previous replan"), std::string::npos)
         << e.what();
   }
-  // A goal outside the map is the planner's error; the walk stays as it was.
-  r.start(l, rf, {40.f, 0.f, 0.f}, 0.0);
+  // Feet outside the map are the planner's error; the walk stays as it was. (A goal
+  // outside is approached: HeadsForAGoalBeyondTheGrid.)
+  Footstep far_l = l, far_r = rf;
+  far_l.x = far_r.x = 40.f;
+  r.start(far_l, far_r, {41.f, 0.f, 0.f}, 0.0);
   EXPECT_THROW(r.replan(set, 1.0), Error);
   EXPECT_EQ(r.footsteps().size(), 2u);
   EXPECT_GT(n, 2u);
@@ -205,8 +241,8 @@ TEST(ReplanningPlanner, BadInput) {
 // walks (and, as the lower bound, on true top views); the walk is played against the truth.
 // One test per camera walk: each takes minutes under the sanitizers.
 namespace {
-void walkWithoutCollision(const sim::Scenario& sc, predmap_eval::InputPath path) {
-  predmap_eval::ClosedLoopSettings s;
+void walkWithoutCollision(const sim::Scenario& sc, predmap_eval::InputPath path,
+                          predmap_eval::ClosedLoopSettings s = {}) {
   s.path = path;
   const predmap_eval::ClosedLoopResult r = predmap_eval::walkClosedLoop(sc, s);
   std::cout << sc.name << ", " << predmap_eval::pathName(path) << ": "
@@ -242,4 +278,17 @@ TEST(ReplanningPlanner, ClosedLoopWalksOncomingThroughTheCamera) {
 TEST(ReplanningPlanner, ClosedLoopWalksCrossingThroughTheCamera) {
   SKIP_UNDER_SANITIZERS();
   walkWithoutCollision(sim::crossingScenario(), predmap_eval::InputPath::Camera);
+}
+
+// The walk scenario's 6 m hall through the camera, on a grid that follows the robot: the
+// goal lies beyond the first grid (it ends at 4.5 m), so the robot heads for a pose on the
+// way (ReplanningPlanner's approach_distance) and replans on the moved grid until the goal is
+// in it; a box slides across and a ball rolls toward it on the way.
+TEST(ReplanningPlanner, ClosedLoopWalksTheHallOnAFollowingGrid) {
+  SKIP_UNDER_SANITIZERS();
+  predmap_eval::ClosedLoopSettings s;
+  s.goal = RobotPose{6.f, 0.f, 0.f};
+  s.follow = true;
+  s.time_limit = 40.0;
+  walkWithoutCollision(sim::walkScenario(), predmap_eval::InputPath::Camera, s);
 }

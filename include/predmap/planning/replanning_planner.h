@@ -26,7 +26,9 @@ namespace predmap {
 /// find a way again. A goal the maps do not show as a foothold (a head camera sees it only
 /// as it comes nearer; it may lie in a shadow) is approached: the walk heads for the nearest
 /// pose within 1 m of it whose feet fit (Plan::nearest_goal), replanning to the goal itself
-/// as soon as it fits. An old plan is not kept past a failed replan: it was made on older
+/// as soon as it fits. A goal beyond the maps' grid (a far goal; a grid that moves with the
+/// robot, PipelineConfig::follow) is approached the same way, through a pose on the way to
+/// it at most approach_distance ahead inside the grid. An old plan is not kept past a failed replan: it was made on older
 /// maps and may now walk into a predicted object.
 class ReplanningPlanner {
 public:
@@ -34,20 +36,24 @@ public:
     FootstepPlanner::Parameters planner;
     /// Planned steps kept beyond those that have lifted, at every replan.
     int committed_steps = 0;
+    /// How far ahead, m, the pose toward a goal beyond the grid is put (nearer if the grid
+    /// ends sooner: it keeps 0.3 m inside): within the camera's good range.
+    float approach_distance = 2.5f;
   };
   enum class Status {
     Kept,       ///< the current plan's rest holds in the new maps: it stays
     Replanned,  ///< a new plan to the goal from the kept steps
     AtGoal,     ///< the kept steps end at the goal: nothing to plan
-    /// the goal does not fit in the maps (unseen, in a shadow): walking toward the nearest
-    /// pose that does (Plan::nearest_goal), to look again from there
+    /// the goal does not fit in the maps (unseen, in a shadow) or lies beyond their grid:
+    /// walking toward the nearest pose that does (Plan::nearest_goal) or toward the goal,
+    /// to look again from there
     Approaching,
     Stopped,  ///< no plan: the walk ends after the kept steps (see lastPlan().reason)
   };
 
   ReplanningPlanner() : ReplanningPlanner(Parameters()) {}
-  /// Throws predmap::Error for parameters out of range (FootstepPlanner's, and
-  /// committed_steps < 0 or > 100).
+  /// Throws predmap::Error for parameters out of range (FootstepPlanner's, committed_steps
+  /// < 0 or > 100, approach_distance outside [0.5, 100] m).
   explicit ReplanningPlanner(const Parameters& p);
 
   /// Begins a walk to goal from the robot's feet at time t (taken as given, as in
@@ -56,8 +62,8 @@ public:
   void start(const Footstep& left, const Footstep& right, const RobotPose& goal, double t);
   /// Replans on maps at time now (>= the previous replan's and the start's). Throws
   /// predmap::Error before start(), for a null set, or for now not finite or going back;
-  /// FootstepPlanner's errors (a goal outside the map, ...) pass through and leave the walk
-  /// as it was.
+  /// FootstepPlanner's errors (the robot's feet outside the map, ...) pass through and leave
+  /// the walk as it was.
   Status replan(const PredictionMapSet::ConstPtr& maps, double now);
 
   /// The walk: the two start feet, then every step in landing order.
@@ -85,6 +91,9 @@ private:
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
   /// walk_ = walk (the kept steps) and the new steps of last_.
   void adopt(std::vector<Footstep> walk);
+  /// Heads for the goal beyond the grid: through `toward` (on the way, in the grid).
+  Status approachBeyond(const PredictionMapSet::ConstPtr& maps, std::vector<Footstep> walk,
+                        bool has_rest, const RobotPose& toward, double from);
 
   Parameters params_;
   FootstepPlanner planner_;
