@@ -1,6 +1,7 @@
 #include <predmap/common/error.h>
 #include <predmap/planning/foothold.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace predmap {
@@ -34,29 +35,58 @@ FootholdResult checkFoothold(const PredictionMapSet& maps, const Sole& sole, dou
   int count = 0;
   bool first = true;
   Reason worst = Reason::Ok;
-  const auto test = [&](const Index& i) {
-    const CellState s = near_object ? maps.cell(i, result.map) : maps.baseCell(i);
+  const auto judge = [&](CellClass cls, std::uint32_t label, float edge, float height,
+                         bool dynamic) {
     Reason r = Reason::Ok;
-    if (s.cls == CellClass::Unknown)
+    if (cls == CellClass::Unknown)
       r = Reason::Unknown;
-    else if (s.dynamic)
+    else if (dynamic)
       r = Reason::Dynamic;
-    else if (s.cls != CellClass::Planar)
+    else if (cls != CellClass::Planar)
       r = Reason::NotPlanar;
-    else if (!first && s.label != result.label)
+    else if (!first && label != result.label)
       r = Reason::MixedSegments;
-    else if (s.edge_distance < edge_margin)
+    else if (edge < edge_margin)
       r = Reason::NearEdge;
-    if (first && s.cls == CellClass::Planar) result.label = s.label, first = false;
+    if (first && cls == CellClass::Planar) result.label = label, first = false;
     if (r != Reason::Ok && (worst == Reason::Ok || r < worst)) worst = r;
-    sum += s.height;
+    sum += height;
     ++count;
   };
-  forEachCellIn(g, sole, test);
+  if (near_object) {
+    // Row spans of cell states with the predicted objects of the map applied, in chunks.
+    constexpr int kChunk = 64;
+    CellState states[kChunk];
+    forEachRowSpanIn(g, sole, [&](int row, int c0, int c1) {
+      for (int a = c0; a <= c1; a += kChunk) {
+        const int b = std::min(c1, a + kChunk - 1);
+        maps.rowSpan(row, a, b, result.map, states);
+        for (int c = a; c <= b; ++c) {
+          const CellState& s = states[c - a];
+          judge(s.cls, s.label, s.edge_distance, s.height, s.dynamic);
+        }
+      }
+    });
+  } else {
+    // The base map's layers, one row span at a time (the common case: no predicted object
+    // near the sole): the same cells in the same order as the cell walk.
+    const ClassGrid& classes = maps.baseClasses();
+    const LabelGrid& labels = maps.baseLabels();
+    const DistanceGrid& edges = maps.baseEdgeDistance();
+    const HeightGrid& heights = maps.baseHeights();
+    forEachRowSpanIn(g, sole, [&](int row, int c0, int c1) {
+      const CellClass* k = classes.row(row);
+      const std::uint32_t* l = labels.row(row);
+      const float* e = edges.row(row);
+      const float* h = heights.row(row);
+      for (int c = c0; c <= c1; ++c) judge(k[c], l[c], e[c], h[c], false);
+    });
+  }
   if (count == 0) {  // a sole smaller than a cell: its centre cell decides
     Index i;
     g.index(sole.centre, i);
-    test(i);
+    const CellState s = maps.cell(i, result.map);
+    judge(s.cls, s.label, s.edge_distance, s.height, s.dynamic);
   }
   result.reason = worst;
   if (!result.ok()) return result;

@@ -111,6 +111,26 @@ PredictionMapSet::CellState PredictionMapSet::cell(const Index& i, int k) const 
   return s;
 }
 
+void PredictionMapSet::rowSpan(int row, int c0, int c1, int k, CellState* out) const {
+  const float* h = d_.base_height.row(row);
+  const std::uint32_t* l = d_.base_label.row(row);
+  const CellClass* cls = d_.base_class.row(row);
+  const float* e = d_.base_edge.row(row);
+  for (int c = c0; c <= c1; ++c) {
+    CellState& s = out[c - c0];
+    s.height = h[c], s.label = l[c], s.cls = cls[c], s.edge_distance = e[c], s.dynamic = false;
+  }
+  // Only the cells inside an object's window at map k can change. A cell inside two
+  // windows is done twice: applyPlacements looks at every object, and its result does not
+  // change when applied again.
+  for (const PredictedObject& o : d_.objects) {
+    const Index origin = o.window_origin + d_.placements[o.first_placement + k].shift;
+    if (row < origin.row || row >= origin.row + o.window_rows) continue;
+    const int a = std::max(c0, origin.col), b = std::min(c1, origin.col + o.window_cols - 1);
+    for (int c = a; c <= b; ++c) applyPlacements(Index(row, c), k, out[c - c0]);
+  }
+}
+
 PredictionMapSet::CellState PredictionMapSet::at(const Position& p, double t) const {
   Index i;
   if (!geometry().index(p, i)) return CellState();

@@ -130,6 +130,10 @@ public:
   /// The state of a cell in map k (0 <= k < mapCount()); cells outside the grid are
   /// unknown.
   CellState cell(const Index& i, int k) const;
+  /// The states of the cells (row, c0..c1) in map k, as cell() gives them, into out[0 ..
+  /// c1 - c0]: a foothold test's row at once. The cells must lie in the grid and k in
+  /// [0, mapCount()).
+  void rowSpan(int row, int c0, int c1, int k, CellState* out) const;
   /// Queries by position and time (see mapIndex for the time).
   CellState at(const Position& p, double t) const;
   float height(const Position& p, double t) const { return at(p, t).height; }
