@@ -102,9 +102,10 @@ void GlobalMap::Impl::computeCells(const CellRange& cells) {
   tree.getMetricMin(x0, y0, z0);
   tree.getMetricMax(x1, y1, z1);
   const float res_cell = g.resolution();
-  const Position lo = g.origin() + res_cell * Position(static_cast<float>(cells.c0), static_cast<float>(cells.r0));
+  const Position lo =
+      g.origin() + res_cell * Position(static_cast<float>(cells.c0), static_cast<float>(cells.r0));
   const Position hi = g.origin() + res_cell * Position(static_cast<float>(cells.c1 + 1),
-                                                                 static_cast<float>(cells.r1 + 1));
+                                                       static_cast<float>(cells.r1 + 1));
   const double bx0 = std::max<double>(x0, lo.x()), by0 = std::max<double>(y0, lo.y());
   const double bx1 = std::min<double>(x1, hi.x()), by1 = std::min<double>(y1, hi.y());
   const double bz0 = std::max<double>(z0, raster_min_z), bz1 = std::min<double>(z1, raster_max_z);

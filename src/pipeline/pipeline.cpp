@@ -166,8 +166,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   segmentation_.segment(filtered_, n_, seg_);
   times_.segmentation = lap();
   detection_.detect(filtered_, seg_, stamp, objects_);
-  splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance,
-                   objects_);
+  splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance, objects_);
   times_.detection = lap();
   tracker_.update(objects_, stamp);
   last_stamp_ = stamp;

@@ -24,8 +24,8 @@ std::pair<Footstep, Footstep> latestFeet(const std::vector<Footstep>& walk, doub
 
 // A pose on the way from `from` to the goal, at most `distance` ahead and 0.3 m inside the
 // grid, facing the goal; false if even 0.3 m ahead is not inside.
-bool poseToward(const GridGeometry& g, const Position& from, const RobotPose& goal,
-                float distance, RobotPose& out) {
+bool poseToward(const GridGeometry& g, const Position& from, const RobotPose& goal, float distance,
+                RobotPose& out) {
   constexpr float kInset = 0.3f, kStep = 0.05f;
   const Position lo = g.origin() + Position(kInset, kInset),
                  hi = g.origin() + g.length() - Position(kInset, kInset);

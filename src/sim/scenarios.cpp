@@ -110,8 +110,8 @@ Scenario walkScenario() {
   o.push_back(moving(Primitive::box({4.5f, -2.4f, 0.1f}, {0.3f, 0.3f, 0.2f}),
                      Motion::sliding({0.f, 2.f}, 0.1f)));
   // Rolls toward the robot from 9 m and stops near 6.3 m (0.4 m/s, resistance 0.003).
-  o.push_back(moving(Primitive::sphere({9.0f, 0.3f, 0.12f}, 0.12f),
-                     Motion::rolling({-0.4f, 0.f}, 0.003f)));
+  o.push_back(
+      moving(Primitive::sphere({9.0f, 0.3f, 0.12f}, 0.12f), Motion::rolling({-0.4f, 0.f}, 0.003f)));
   s.goal = Position(6.f, 0.f);
   s.duration = 12.0;
   s.camera_velocity = Eigen::Vector2f(0.5f, 0.f);

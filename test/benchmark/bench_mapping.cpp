@@ -82,8 +82,8 @@ void BM_GlobalMapRasterMove(benchmark::State& state) {
   const predmap::GridGeometry a = sc.grid;
   const predmap::GridGeometry b =
       cells > 0 ? a.moved(predmap::Index(0, cells))
-                : predmap::GridGeometry(a.origin() + predmap::Position(0.01f, 0.f),
-                                        a.resolution(), a.rows(), a.cols());
+                : predmap::GridGeometry(a.origin() + predmap::Position(0.01f, 0.f), a.resolution(),
+                                        a.rows(), a.cols());
   std::size_t i = 0, known = 0;
   for (auto _ : state) known += map.heightRaster(i++ % 2 ? a : b, -1.f, 2.5f).countKnown();
   state.counters["known"] = static_cast<double>(known) / state.iterations();

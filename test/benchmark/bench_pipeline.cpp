@@ -173,8 +173,7 @@ void BM_FullCycleWalking(benchmark::State& state) {
       ++cycles;
     }
     state.SetIterationTime(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
-        kFrames);
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / kFrames);
     moves += static_cast<double>(pipeline.gridMoves());
   }
   addStageCounters(state, sum, cycles, *set);

@@ -93,18 +93,19 @@ TEST(MovingGrid, AWalkOf6mKeepsTheTracksAndFillsWhatTheCameraNoLongerSees) {
   }
   const Pipeline& p = run.pipeline();
   const predmap_eval::TrackingScore& s = scorer.score();
-  std::cout << "walk: " << p.gridMoves() << " grid moves (" << p.gridOffset().col << " cells in x), "
-            << s.gt << " object-frames, " << s.misses << " misses, " << s.false_positives
-            << " false positives, " << s.switches << " identity switches, MOTA " << s.mota()
-            << "\n";
+  std::cout << "walk: " << p.gridMoves() << " grid moves (" << p.gridOffset().col
+            << " cells in x), " << s.gt << " object-frames, " << s.misses << " misses, "
+            << s.false_positives << " false positives, " << s.switches
+            << " identity switches, MOTA " << s.mota() << "\n";
   EXPECT_GE(p.gridMoves(), 20u);
   EXPECT_NEAR(p.gridOffset().col, 300, 13);  // 6 m of 2 cm cells, to the margin
   EXPECT_EQ(s.switches, 0);
   EXPECT_GE(s.mota(), 0.9);
   EXPECT_GT(s.gt, 500);
   // The robot stands at x = 6: the camera sees the floor from 6.61 m on; the grid starts
-  // about 0.5 m ahead (to the margin). The strip 6.5-6.6 m was seen from further back and comes from the global map (all
-  // but what no view on the walk saw: the tall box's shadow, the ball that stopped there).
+  // about 0.5 m ahead (to the margin). The strip 6.5-6.6 m was seen from further back and comes
+  // from the global map (all but what no view on the walk saw: the tall box's shadow, the ball that
+  // stopped there).
   std::size_t strip = 0, filled = 0;
   const double known = knownShare(p.heights(), 6.5f, 6.6f, &strip);
   const GridGeometry& g = p.grid();

@@ -28,8 +28,8 @@ namespace predmap {
 /// pose within 1 m of it whose feet fit (Plan::nearest_goal), replanning to the goal itself
 /// as soon as it fits. A goal beyond the maps' grid (a far goal; a grid that moves with the
 /// robot, PipelineConfig::follow) is approached the same way, through a pose on the way to
-/// it at most approach_distance ahead inside the grid. An old plan is not kept past a failed replan: it was made on older
-/// maps and may now walk into a predicted object.
+/// it at most approach_distance ahead inside the grid. An old plan is not kept past a failed
+/// replan: it was made on older maps and may now walk into a predicted object.
 class ReplanningPlanner {
 public:
   struct Parameters {
