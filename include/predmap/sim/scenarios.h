@@ -49,7 +49,7 @@ Scenario oncomingScenario();
 /// Boxes slide across the robot's path with friction, entering and leaving the view.
 Scenario crossingScenario();
 /// A walk of 6 m down a hall (the grid must follow the robot, PipelineConfig::follow):
-/// static boxes and a cylinder on both sides up to 9 m ahead, a box that slides across the
+/// static boxes and a cylinder on both sides up to 8.6 m ahead, a box that slides across the
 /// path and stops beside it, a ball that rolls toward the robot. The head camera walks
 /// along +x at 0.5 m/s for 12 s (cameraPoseAt); start (0, 0), goal (6, 0).
 Scenario walkScenario();
