@@ -90,10 +90,8 @@ void Pipeline::moveGrid(const Index& by) {
   ++grid_moves_;
 }
 
-Index Pipeline::followMove(const Position& robot, float heading) const {
-  const float ahead = config_.follow.ahead;
-  const Position target = robot + ahead * Position(std::cos(heading), std::sin(heading));
-  const Position d = target - grid_.centre();
+Index Pipeline::moveToward(const Position& centre) const {
+  const Position d = centre - grid_.centre();
   if (!(d.norm() > config_.follow.margin)) return Index::Zero();
   const float res = grid_.resolution();
   return Index(static_cast<int>(std::lround(d.y() / res)),
@@ -103,15 +101,15 @@ Index Pipeline::followMove(const Position& robot, float heading) const {
 Index Pipeline::followMove(const Eigen::Isometry3f& sensor_pose) const {
   const Eigen::Vector3f axis = sensor_pose.linear().col(2);
   const Position at = sensor_pose.translation().head<2>();
-  if (axis.head<2>().norm() < 1e-3f)  // looking straight down: centred on the sensor
-    return followMove(Position(at - config_.follow.ahead * Position::UnitX()), 0.f);
-  return followMove(at, std::atan2(axis.y(), axis.x()));
+  if (axis.head<2>().norm() < 1e-3f) return moveToward(at);  // looking straight down
+  return moveToward(at + config_.follow.ahead * axis.head<2>().normalized());
 }
 
 bool Pipeline::follow(const Position& robot, float heading) {
   if (!robot.allFinite() || !std::isfinite(heading))
     throw Error("Pipeline::follow: the robot pose is not finite");
-  const Index by = followMove(robot, heading);
+  const Index by =
+      moveToward(robot + config_.follow.ahead * Position(std::cos(heading), std::sin(heading)));
   moveGrid(by);
   return by != Index::Zero();
 }

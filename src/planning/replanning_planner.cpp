@@ -115,21 +115,25 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
   const auto [left, right] = latestFeet(walk, walk.back().time);
   // The first new step lifts when the last kept one has landed, or now if the robot stands.
   const double from = std::max(now, walk.back().time);
+  // A goal beyond the maps' grid (far, or ahead of a grid that follows the robot): plan to
+  // a pose on the way to it instead, approached as a goal the maps do not show yet.
+  RobotPose target = goal_;
+  bool beyond = false;
   if (!insideGrid(maps->geometry(), goal_)) {
-    RobotPose toward;
     const Position mid(0.5f * (left.x + right.x), 0.5f * (left.y + right.y));
-    if (poseToward(maps->geometry(), mid, goal_, params_.approach_distance, toward)) {
-      last_time_ = now;
-      return approachBeyond(maps, std::move(walk), has_rest, toward, from);
-    }
+    beyond = poseToward(maps->geometry(), mid, goal_, params_.approach_distance, target);
   }
-  Plan plan = planner_.planFromFeet(maps, left, right, goal_, from);
+  if (beyond && has_rest && approaching_ && restHolds(*maps, walk.size())) {
+    last_time_ = now;
+    return Status::Approaching;
+  }
+  Plan plan = planner_.planFromFeet(maps, left, right, target, from);
   last_time_ = now;
   ++replans_;
   if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal) {
     // The goal does not fit in what the maps know (unseen, in a shadow, under an object):
     // walk on toward the nearest pose that does, and look again from there.
-    if (has_rest && approaching_ && restHolds(*maps, walk.size())) {
+    if (!beyond && has_rest && approaching_ && restHolds(*maps, walk.size())) {
       last_ = std::move(plan);
       return Status::Approaching;
     }
@@ -149,33 +153,12 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
     return Status::Stopped;
   }
   adopt(std::move(walk));
-  return Status::Replanned;
+  approaching_ = beyond;
+  return beyond ? Status::Approaching : Status::Replanned;
 }
 
 // walk (the kept steps) followed by last_'s new steps; the plan's first two entries are
 // the kept feet, with their support heights found.
-ReplanningPlanner::Status ReplanningPlanner::approachBeyond(const PredictionMapSet::ConstPtr& maps,
-                                                            std::vector<Footstep> walk,
-                                                            bool has_rest, const RobotPose& toward,
-                                                            double from) {
-  if (has_rest && approaching_ && restHolds(*maps, walk.size())) return Status::Approaching;
-  ++replans_;
-  const auto [left, right] = latestFeet(walk, walk.back().time);
-  Plan plan = planner_.planFromFeet(maps, left, right, toward, from);
-  if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal)
-    plan = planner_.planFromFeet(maps, left, right, plan.nearest_goal, from);
-  last_ = std::move(plan);
-  if (!last_.found()) {
-    approaching_ = false;
-    ++stops_;
-    walk_ = std::move(walk);
-    return Status::Stopped;
-  }
-  adopt(std::move(walk));
-  approaching_ = true;
-  return Status::Approaching;
-}
-
 void ReplanningPlanner::adopt(std::vector<Footstep> walk) {
   for (std::size_t k = 0; k < 2 && k < last_.footsteps.size(); ++k)
     for (auto f = walk.rbegin(); f != walk.rend(); ++f)

@@ -141,7 +141,11 @@ int main(int argc, char** argv) {
       for (int m = 0; m < 2; ++m) {
         predmap_eval::ClosedLoopSettings s = settings;
         s.mode = m == 0 ? FootstepPlanner::Mode::Static : FootstepPlanner::Mode::Prediction;
-        if (task.hall) s.goal = RobotPose{6.f, 0.f, 0.f}, s.follow = true, s.time_limit = 40.0;
+        if (task.hall) {  // the scenario's own goal, beyond the first grid
+          s.goal = RobotPose{task.scenario.goal.x(), task.scenario.goal.y(), 0.f};
+          s.follow = true;
+          s.time_limit = 40.0;
+        }
         r[m] = predmap_eval::walkClosedLoop(task.scenario, s);
       }
       std::lock_guard<std::mutex> lock(mutex);

@@ -286,9 +286,10 @@ TEST(ReplanningPlanner, ClosedLoopWalksCrossingThroughTheCamera) {
 // in it; a box slides across and a ball rolls toward it on the way.
 TEST(ReplanningPlanner, ClosedLoopWalksTheHallOnAFollowingGrid) {
   SKIP_UNDER_SANITIZERS();
+  const sim::Scenario hall = sim::walkScenario();
   predmap_eval::ClosedLoopSettings s;
-  s.goal = RobotPose{6.f, 0.f, 0.f};
+  s.goal = RobotPose{hall.goal.x(), hall.goal.y(), 0.f};
   s.follow = true;
   s.time_limit = 40.0;
-  walkWithoutCollision(sim::walkScenario(), predmap_eval::InputPath::Camera, s);
+  walkWithoutCollision(hall, predmap_eval::InputPath::Camera, s);
 }

@@ -100,10 +100,11 @@ private:
   struct Projector;
 
   void checkStamp(double stamp) const;
-  /// The move that follow() would make for the pose (zero: none).
-  Index followMove(const Position& robot, float heading) const;
-  /// The move that follows a cloud's sensor pose: its position, its optical axis (z) on the
-  /// floor as the heading (ahead = 0 for a camera looking straight down).
+  /// The whole-cell move that brings the grid's centre to `centre`, or none while it is
+  /// within config.follow.margin of it.
+  Index moveToward(const Position& centre) const;
+  /// The move that follows a cloud's sensor pose: follow.ahead along its optical axis (z)
+  /// on the floor (the sensor itself for a camera looking straight down).
   Index followMove(const Eigen::Isometry3f& sensor_pose) const;
   /// Whether this cloud frame is integrated: the rate, and no pose jump since the last one.
   bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);

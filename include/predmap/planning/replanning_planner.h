@@ -91,9 +91,6 @@ private:
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
   /// walk_ = walk (the kept steps) and the new steps of last_.
   void adopt(std::vector<Footstep> walk);
-  /// Heads for the goal beyond the grid: through `toward` (on the way, in the grid).
-  Status approachBeyond(const PredictionMapSet::ConstPtr& maps, std::vector<Footstep> walk,
-                        bool has_rest, const RobotPose& toward, double from);
 
   Parameters params_;
   FootstepPlanner planner_;
