@@ -23,22 +23,30 @@ void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_h
   // heuristic then guides the search around them (an early passage is still found, at the
   // price of more expansions).
   const std::uint64_t bit = predict ? std::uint64_t{1} << (maps.mapCount() - 1) : 1u;
-  for (std::size_t i = 0; i < g.size(); ++i)
-    wall_[i] =
-        (maps.occupancy(Index(static_cast<int>(i) / cols, static_cast<int>(i) % cols)) & bit) != 0;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const float z = h(r, c);
-      if (!std::isfinite(z)) continue;
-      float lowest = z;
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int rr = r + dr, cc = c + dc;
-          if (rr >= 0 && rr < rows && cc >= 0 && cc < cols && std::isfinite(h(rr, cc)))
-            lowest = std::min(lowest, h(rr, cc));
-        }
-      wall_[g.offset(Index(r, c))] |= z - lowest > max_step_height;
-    }
+  const std::uint64_t* occupancy = maps.occupancyLayer().data().data();
+  for (std::size_t i = 0; i < g.size(); ++i) wall_[i] = (occupancy[i] & bit) != 0;
+  // A rim: a known cell more than max_step_height above the lowest known cell of its 3 x 3
+  // window. The window's minimum is taken separably: over each row's three cells first
+  // (unknown cells count as +inf), then over three rows.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  row_min_.resize(g.size());
+  for (int r = 0; r < rows; ++r) {
+    const float* z = h.row(r);
+    float* m = row_min_.data() + static_cast<std::size_t>(r) * cols;
+    const auto known = [&](int c) {
+      return c >= 0 && c < cols && std::isfinite(z[c]) ? z[c] : kInf;
+    };
+    for (int c = 0; c < cols; ++c) m[c] = std::min({known(c - 1), known(c), known(c + 1)});
+  }
+  for (int r = 0; r < rows; ++r) {
+    const float* z = h.row(r);
+    const float* m = row_min_.data() + static_cast<std::size_t>(r) * cols;
+    const float* up = r > 0 ? m - cols : m;
+    const float* down = r + 1 < rows ? m + cols : m;
+    std::uint8_t* w = wall_.data() + static_cast<std::size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c)
+      if (std::isfinite(z[c])) w[c] |= z[c] - std::min({up[c], m[c], down[c]}) > max_step_height;
+  }
 }
 
 void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goal,
@@ -51,42 +59,53 @@ void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goa
   // Dial's algorithm (a bucket queue) on integer costs 5 (straight) and 7 (diagonal): linear
   // in the cells, where a binary heap took 4 ms for 200 x 200. 7/5 is within 1% of sqrt(2);
   // the metric exceeds the Euclidean distance by at most 7.7%, inside kOctileExcess.
+  // It runs on the grid padded by a ring of walls, so that a neighbour needs no bounds test.
   constexpr int kStraight = 5, kDiagonal = 7, kBuckets = kDiagonal + 1;
-  std::vector<int> dist(g.size(), std::numeric_limits<int>::max());
+  constexpr int kUnreached = std::numeric_limits<int>::max();
+  const int pc = cols + 2;
+  const std::size_t padded = static_cast<std::size_t>(rows + 2) * pc;
+  open_.assign(padded, 0);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      open_[static_cast<std::size_t>(r + 1) * pc + c + 1] =
+          !wall_[static_cast<std::size_t>(r) * cols + c];
+  dist_.assign(padded, kUnreached);
+  const int step[8] = {-1, 1, -pc, pc, -pc - 1, -pc + 1, pc - 1, pc + 1};
+  const int cost[8] = {kStraight, kStraight, kStraight, kStraight,
+                       kDiagonal, kDiagonal, kDiagonal, kDiagonal};
   std::vector<int> buckets[kBuckets];
   Index gi = Index::Zero();
   g.index(Position(goal.x, goal.y), gi);
-  dist[g.offset(gi)] = 0;
-  buckets[0].push_back(static_cast<int>(g.offset(gi)));
+  const int gp = (gi.row + 1) * pc + gi.col + 1;
+  dist_[gp] = 0;
+  buckets[0].push_back(gp);
   std::size_t pending = 1;
   for (int d = 0; pending > 0; ++d) {
     std::vector<int>& bucket = buckets[d % kBuckets];
     for (std::size_t b = 0; b < bucket.size(); ++b) {  // costs >= 5: nothing joins this bucket now
       const int i = bucket[b];
       --pending;
-      if (dist[i] != d) continue;  // a stale entry
-      const int r = i / cols, c = i % cols;
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int rr = r + dr, cc = c + dc;
-          if ((dr == 0 && dc == 0) || rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
-          const int j = rr * cols + cc;
-          if (wall_[j]) continue;
-          const int nd = d + (dr != 0 && dc != 0 ? kDiagonal : kStraight);
-          if (nd < dist[j]) {
-            dist[j] = nd;
-            buckets[nd % kBuckets].push_back(j);
-            ++pending;
-          }
+      if (dist_[i] != d) continue;  // a stale entry
+      for (int n = 0; n < 8; ++n) {
+        const int j = i + step[n];
+        const int nd = d + cost[n];
+        if (open_[j] && nd < dist_[j]) {
+          dist_[j] = nd;
+          buckets[nd % kBuckets].push_back(j);
+          ++pending;
         }
+      }
     }
     bucket.clear();
   }
   metres_.resize(g.size());
   const float unit = g.resolution() / kStraight;
-  for (std::size_t i = 0; i < g.size(); ++i)
-    metres_[i] = dist[i] == std::numeric_limits<int>::max() ? std::numeric_limits<float>::infinity()
-                                                            : dist[i] * unit;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const int d = dist_[static_cast<std::size_t>(r + 1) * pc + c + 1];
+      metres_[static_cast<std::size_t>(r) * cols + c] =
+          d == kUnreached ? std::numeric_limits<float>::infinity() : d * unit;
+    }
 }
 
 float FootstepHeuristic::steps(const Footstep& f) const {

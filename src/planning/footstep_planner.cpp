@@ -86,12 +86,22 @@ Plan FootstepPlanner::plan(const PredictionMapSet::ConstPtr& maps, const RobotPo
 Plan FootstepPlanner::planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left,
                                    const Footstep& right, const RobotPose& goal,
                                    double start_time) {
+  return repairFromFeet(maps, left, right, goal, start_time, {});
+}
+
+Plan FootstepPlanner::repairFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left,
+                                     const Footstep& right, const RobotPose& goal,
+                                     double start_time, const std::vector<Footstep>& rest) {
   if (!std::isfinite(left.x) || !std::isfinite(left.y) || !std::isfinite(left.yaw) ||
       !std::isfinite(right.x) || !std::isfinite(right.y) || !std::isfinite(right.yaw))
     throw Error("FootstepPlanner::planFromFeet: a start foot is not finite");
+  for (const Footstep& f : rest)
+    if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.yaw) ||
+        !std::isfinite(f.time))
+      throw Error("FootstepPlanner::repairFromFeet: a step of the rest is not finite");
   const Footstep feet[2] = {left, right};
   const RobotPose mid{0.5f * (left.x + right.x), 0.5f * (left.y + right.y), left.yaw};
-  return planImpl(maps, mid, feet, goal, start_time);
+  return planImpl(maps, mid, feet, goal, start_time, rest.empty() ? nullptr : &rest);
 }
 
 namespace {
@@ -228,7 +238,8 @@ std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const Rob
 }
 
 Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start,
-                               const Footstep* feet, const RobotPose& goal, double start_time) {
+                               const Footstep* feet, const RobotPose& goal, double start_time,
+                               const std::vector<Footstep>* rest) {
   FootstepSearch::Problem problem;
   problem.started = std::chrono::steady_clock::now();
   checkInputs(maps_ptr, start, goal, start_time);
@@ -254,6 +265,7 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
                    params_.goal_tolerance + 0.5f * params_.robot.stance_width);
   validator_.prepare(maps, params_.robot, params_.edge_margin, predict);
   fillProblem(maps, goal, start_time, problem);
+  problem.rest = rest;
   const FootstepSearch search(problem);
   // Anytime: a greedy pass first (a plan fast), then lower weights down to heuristic_weight
   // while the budget lasts, keeping the cheapest plan.
@@ -277,6 +289,7 @@ void FootstepPlanner::fillProblem(const PredictionMapSet& maps, const RobotPose&
   p.goal = goal;
   p.start_time = start_time;
   p.actions = &actions_;
+  p.reach = ActionBounds::of(actions_);
   p.heuristic = &heuristic_;
   p.validator = &validator_;
   p.grid = maps.geometry();

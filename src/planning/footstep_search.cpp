@@ -1,8 +1,10 @@
 #include "footstep_search.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <queue>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace predmap {
@@ -48,6 +50,73 @@ bool FootstepSearch::atGoal(const Node& n, const Node& parent) const {
   return feetAtGoal(n.stance, parent.stance, p_.goal, p_.goal_tolerance);
 }
 
+ActionBounds ActionBounds::of(const std::vector<FootstepPlanner::Action>& actions) {
+  ActionBounds b;
+  if (actions.empty()) return b;
+  b = {actions[0].dx, actions[0].dx,   actions[0].dy,
+       actions[0].dy, actions[0].dyaw, actions[0].dyaw};
+  for (const FootstepPlanner::Action& a : actions) {
+    b.dx_min = std::min(b.dx_min, a.dx), b.dx_max = std::max(b.dx_max, a.dx);
+    b.dy_min = std::min(b.dy_min, a.dy), b.dy_max = std::max(b.dy_max, a.dy);
+    b.dyaw_min = std::min(b.dyaw_min, a.dyaw), b.dyaw_max = std::max(b.dyaw_max, a.dyaw);
+  }
+  return b;
+}
+
+// The landing in the stance foot's frame, as an action would place it (the inverse of
+// run()'s placement), inside the action set's box (1 mm, 1 mrad of rounding slack).
+bool FootstepSearch::withinReach(const Footstep& stance, const Footstep& landing) const {
+  constexpr float kSlack = 1e-3f;
+  const float sign = landing.foot == Foot::Left ? 1.f : -1.f;
+  const float cy = std::cos(stance.yaw), sy = std::sin(stance.yaw);
+  const float ex = landing.x - stance.x, ey = landing.y - stance.y;
+  const float dx = cy * ex + sy * ey, dy = sign * (-sy * ex + cy * ey) - p_.stance_width;
+  const float dyaw = sign * wrapAngle(landing.yaw - stance.yaw);
+  const ActionBounds& b = p_.reach;
+  return dx >= b.dx_min - kSlack && dx <= b.dx_max + kSlack && dy >= b.dy_min - kSlack &&
+         dy <= b.dy_max + kSlack && dyaw >= b.dyaw_min - kSlack && dyaw <= b.dyaw_max + kSlack;
+}
+
+bool FootstepSearch::restHolds(std::size_t j, const Footstep& stance, const Footstep& from,
+                               double t_land, std::vector<Footstep>& tail) const {
+  const std::vector<Footstep>& rest = *p_.rest;
+  const double shift = t_land - rest[j].time;
+  tail.clear();
+  Footstep standing = stance, lifting = from;
+  for (std::size_t k = j; k < rest.size(); ++k) {
+    Footstep landing = rest[k];
+    if (landing.foot != lifting.foot) return false;
+    landing.time += shift;
+    if (!p_.validator->accept(standing, lifting, landing, landing.time - p_.step_duration,
+                              landing.time))
+      return false;
+    tail.push_back(landing);
+    lifting = standing, standing = landing;
+  }
+  return true;
+}
+
+bool FootstepSearch::rejoin(const std::vector<Node>& nodes, int id, Plan& best) const {
+  const Node& cur = nodes[id];
+  const double t_land = p_.start_time + (cur.step + 1) * p_.step_duration;
+  std::vector<Footstep> tail;
+  for (std::size_t j = 0; j < p_.rest->size(); ++j) {
+    const Footstep& s = (*p_.rest)[j];
+    if (s.foot != cur.swing_from.foot || !withinReach(cur.stance, s) ||
+        !restHolds(j, cur.stance, cur.swing_from, t_land, tail))
+      continue;
+    // Each old step costs at least one (an action's cost is >= 1).
+    const float cost = cur.g + static_cast<float>(tail.size());
+    if (best.found() && cost >= best.cost) return false;
+    trace(nodes, id, cost, best);
+    best.rejoined = true;
+    best.rejoined_from = best.footsteps.size();
+    best.footsteps.insert(best.footsteps.end(), tail.begin(), tail.end());
+    return true;
+  }
+  return false;
+}
+
 void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, Plan& best) {
   if (best.found() && cost >= best.cost) return;
   std::vector<Footstep> rev;
@@ -56,6 +125,7 @@ void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, P
     if (nodes[i].parent < 0) rev.push_back(nodes[i].swing_from);
   }
   best.footsteps.assign(rev.rbegin(), rev.rend());
+  best.rejoined = false;
   best.cost = cost;
   best.status = Plan::Status::Found;
 }
@@ -68,6 +138,10 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   std::unordered_set<std::uint64_t> closed;
   closed.reserve(1 << 14);
+  // The cheapest g each state has been generated with: a candidate that cannot beat it is
+  // not validated (the closed set would keep only one of them anyway).
+  std::unordered_map<std::uint64_t, float> generated;
+  generated.reserve(1 << 15);
   for (const auto& [stance, other] :
        {std::pair<Footstep, Footstep>{p_.left, p_.right}, {p_.right, p_.left}}) {
     Node n;
@@ -89,6 +163,7 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     const float sign = swing_side == Foot::Left ? 1.f : -1.f;
     const double t_lift = p_.start_time + cur.step * p_.step_duration;
     const double t_land = t_lift + p_.step_duration;
+    if (p_.rest && rejoin(nodes, id, best)) return Plan::Status::Found;
     const float cy = std::cos(cur.stance.yaw), sy = std::sin(cur.stance.yaw);
     for (const FootstepPlanner::Action& a : *p_.actions) {
       Node n;
@@ -101,8 +176,12 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
           swing_side, cur.stance.x + cy * lx - sy * ly,          cur.stance.y + sy * lx + cy * ly,
           0.f,        wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
       const float hn = h.steps(n.stance);
-      if (std::isinf(hn) || closed.count(key(n))) continue;
+      const std::uint64_t k = key(n);
+      if (std::isinf(hn) || closed.count(k)) continue;
+      const auto seen = generated.find(k);
+      if (seen != generated.end() && seen->second <= n.g) continue;
       if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land)) continue;
+      generated[k] = n.g;
       nodes.push_back(n);
       const int nid = static_cast<int>(nodes.size()) - 1;
       if (atGoal(n, cur)) {

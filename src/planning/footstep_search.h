@@ -13,6 +13,14 @@
 
 namespace predmap {
 
+/// The box the action set spans, in the stance foot's frame (dx forward, dy outward beyond
+/// the stance width, dyaw toward the swing side): a placement inside it is a step the robot
+/// can take (the set is a grid over that box; its corners are actions).
+struct ActionBounds {
+  float dx_min = 0.f, dx_max = 0.f, dy_min = 0.f, dy_max = 0.f, dyaw_min = 0.f, dyaw_max = 0.f;
+  static ActionBounds of(const std::vector<FootstepPlanner::Action>& actions);
+};
+
 /// What every pass of the search shares: the start feet (z known), the goal, the parts,
 /// the limits.
 struct FootstepSearchProblem {
@@ -22,6 +30,9 @@ struct FootstepSearchProblem {
   const std::vector<FootstepPlanner::Action>* actions = nullptr;
   const FootstepHeuristic* heuristic = nullptr;
   const StepValidator* validator = nullptr;
+  ActionBounds reach;  // of *actions
+  // A repair's old steps (FootstepPlanner::repairFromFeet), or nullptr.
+  const std::vector<Footstep>* rest = nullptr;
   GridGeometry grid;  // for the closed set's position bins
   float stance_width = 0.2f;
   double step_duration = 0.8;
@@ -61,6 +72,15 @@ private:
   };
   std::uint64_t key(const Node& n) const;
   bool atGoal(const Node& n, const Node& parent) const;
+  /// Whether the swing foot of node id can land on a step of p_.rest from which the rest
+  /// holds, shifted in time; if so, the plan through id and that rest goes into best.
+  bool rejoin(const std::vector<Node>& nodes, int id, Plan& best) const;
+  /// The rest of p_.rest from step j on, landed at t_land instead of its own time, checked
+  /// step by step from the stance foot (stance) and the swing foot's start (from); false at
+  /// the first step that fails or that does not alternate feet.
+  bool restHolds(std::size_t j, const Footstep& stance, const Footstep& from, double t_land,
+                 std::vector<Footstep>& tail) const;
+  bool withinReach(const Footstep& stance, const Footstep& landing) const;
   static void trace(const std::vector<Node>& nodes, int id, float cost, Plan& best);
 
   const Problem& p_;

@@ -108,9 +108,15 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
     approaching_ = false;
     return Status::AtGoal;
   }
-  if (has_rest && !approaching_ && endsAtGoal() && restHolds(*maps, walk.size())) {
-    last_time_ = now;
-    return Status::Kept;
+  // The rest of a plan to the goal is kept if it holds, else repaired: the search may end
+  // on it where it holds again.
+  std::vector<Footstep> old_rest;
+  if (has_rest && !approaching_ && endsAtGoal()) {
+    if (restHolds(*maps, walk.size())) {
+      last_time_ = now;
+      return Status::Kept;
+    }
+    old_rest.assign(walk_.begin() + static_cast<std::ptrdiff_t>(walk.size()), walk_.end());
   }
   const auto [left, right] = latestFeet(walk, walk.back().time);
   // The first new step lifts when the last kept one has landed, or now if the robot stands.
@@ -127,7 +133,7 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
     last_time_ = now;
     return Status::Approaching;
   }
-  Plan plan = planner_.planFromFeet(maps, left, right, target, from);
+  Plan plan = planner_.repairFromFeet(maps, left, right, target, from, old_rest);
   last_time_ = now;
   ++replans_;
   if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal) {

@@ -9,14 +9,20 @@
 namespace predmap {
 
 void StepValidator::AreaCount::build(const GridGeometry& g,
-                                     const std::function<bool(std::size_t)>& flag) {
+                                     const std::vector<std::uint8_t>& flags) {
   cols = g.cols() + 1;
   sum.assign(static_cast<std::size_t>(g.rows() + 1) * cols, 0);
-  for (int r = 0; r < g.rows(); ++r)
-    for (int c = 0; c < g.cols(); ++c)
-      sum[(r + 1) * cols + c + 1] = flag(static_cast<std::size_t>(r) * g.cols() + c) +
-                                    sum[r * cols + c + 1] + sum[(r + 1) * cols + c] -
-                                    sum[r * cols + c];
+  for (int r = 0; r < g.rows(); ++r) {
+    // Row r + 1 is row r's plus the running sum along this row.
+    const std::uint8_t* f = flags.data() + static_cast<std::size_t>(r) * g.cols();
+    const int* above = sum.data() + static_cast<std::size_t>(r) * cols;
+    int* out = sum.data() + static_cast<std::size_t>(r + 1) * cols;
+    int run = 0;
+    for (int c = 0; c < g.cols(); ++c) {
+      run += f[c];
+      out[c + 1] = above[c + 1] + run;
+    }
+  }
 }
 
 int StepValidator::AreaCount::count(int r0, int c0, int r1, int c1) const {
@@ -51,12 +57,13 @@ void StepValidator::prepare(const PredictionMapSet& maps, const RobotModel& robo
   // A swing's clearance is at least the lowest height plus max_step_height: cells below
   // that never block one.
   const float low = lowest + robot.max_step_height;
-  tall_.build(g, [&](std::size_t i) { return std::isfinite(h[i]) && h[i] > low; });
+  flags_.resize(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) flags_[i] = std::isfinite(h[i]) && h[i] > low;
+  tall_.build(g, flags_);
   const std::uint64_t bits = predict ? ~std::uint64_t{0} : 1u;
-  occupied_.build(g, [&](std::size_t i) {
-    return (maps.occupancy(Index(static_cast<int>(i / g.cols()), static_cast<int>(i % g.cols()))) &
-            bits) != 0;
-  });
+  const std::uint64_t* occupancy = maps.occupancyLayer().data().data();
+  for (std::size_t i = 0; i < g.size(); ++i) flags_[i] = (occupancy[i] & bits) != 0;
+  occupied_.build(g, flags_);
 }
 
 // The four corners of the sole (half a cell inside, so they are the corner cells): the

@@ -284,3 +284,91 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   EXPECT_GT(bar, 0.f);
   EXPECT_LE(bar, 1.0f);
 }
+
+namespace {
+// The index of the first step of plan (after its two start feet) that fails in maps, each
+// step checked in the map of its time from the feet before it; plan's size if none does.
+std::size_t firstFailingStep(const PredictionMapSet& maps, const FootstepPlanner::Parameters& p,
+                             const std::vector<Footstep>& plan) {
+  StepValidator v;
+  v.prepare(maps, p.robot, p.edge_margin, p.mode == FootstepPlanner::Mode::Prediction);
+  for (std::size_t k = 2; k < plan.size(); ++k) {
+    Footstep landing = plan[k];
+    if (!v.accept(plan[k - 1], plan[k - 2], landing, landing.time - p.robot.step_duration,
+                  landing.time))
+      return k;
+  }
+  return plan.size();
+}
+}  // namespace
+
+// The gap scene one frame later: the ball's new prediction blocks one step of the plan made
+// on the frame before. The repair searches from the same feet but ends where it can step
+// back onto the old plan and the rest of it holds (here after a detour of a few steps), in
+// a fraction of a full search's expansions; every step holds in the new maps and the walk
+// is collision-free against the truth.
+TEST(FootstepPlanner, RepairEndsOnTheOldPlanWhereItHoldsAgain) {
+  const sim::Scenario sc = sim::gapScenario();
+  const auto before = observe(sc, 1.0), after = observe(sc, 1.0 + 1.0 / 30);
+  FootstepPlanner::Parameters p = testParameters(FootstepPlanner::Mode::Prediction);
+  p.max_expansions = 5000;  // the closed loop's
+  FootstepPlanner planner(p);
+  const auto [left, right] = FootstepPlanner::feetAt(taskStart(), p.robot.stance_width, NAN);
+  const Plan old = planner.planFromFeet(before, left, right, taskGoal(), 1.0);
+  ASSERT_TRUE(old.found()) << old.reason;
+  const std::size_t blocked = firstFailingStep(*after, p, old.footsteps);
+  ASSERT_LT(blocked, old.footsteps.size()) << "the old plan should fail in the new maps";
+  const std::vector<Footstep> rest(old.footsteps.begin() + 2, old.footsteps.end());
+
+  const Plan full = planner.planFromFeet(after, left, right, taskGoal(), 1.0);
+  const Plan repaired = planner.repairFromFeet(after, left, right, taskGoal(), 1.0, rest);
+  ASSERT_TRUE(full.found()) << full.reason;
+  ASSERT_TRUE(repaired.found()) << repaired.reason;
+  std::cout << "old plan: " << old.footsteps.size() << " footsteps, step " << blocked
+            << " blocked; full search " << full.expansions << " expansions, " << full.planning_ms
+            << " ms; repair " << repaired.expansions << " expansions, " << repaired.planning_ms
+            << " ms, " << repaired.footsteps.size() << " footsteps\n";
+  EXPECT_LE(2 * repaired.expansions, full.expansions);
+  EXPECT_FALSE(full.rejoined);
+  ASSERT_TRUE(repaired.rejoined);
+  EXPECT_GT(repaired.rejoined_from, 2u) << "a detour first";
+  const std::vector<Footstep>& walk = repaired.footsteps;
+  EXPECT_EQ(firstFailingStep(*after, p, walk), walk.size()) << "every step holds";
+  for (std::size_t k = 3; k < walk.size(); ++k) {
+    EXPECT_NE(walk[k].foot, walk[k - 1].foot) << k;
+    EXPECT_NEAR(walk[k].time - walk[k - 1].time, p.robot.step_duration, 1e-9) << k;
+  }
+  // It ends with the old plan's last steps, in place (their times may have moved).
+  const Footstep& a = walk.back();
+  const Footstep& b = old.footsteps.back();
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_FALSE(sim::executePlan(sc.scene, walk, p.robot).collided);
+
+  // A rest that holds from the first step: the repair is the old plan, found at once.
+  const Plan same = planner.repairFromFeet(before, left, right, taskGoal(), 1.0, rest);
+  ASSERT_TRUE(same.found());
+  EXPECT_EQ(same.expansions, 1);
+  EXPECT_TRUE(same.rejoined);
+  EXPECT_EQ(same.rejoined_from, 2u);
+  ASSERT_EQ(same.footsteps.size(), old.footsteps.size());
+  for (std::size_t k = 0; k < old.footsteps.size(); ++k) {
+    EXPECT_EQ(same.footsteps[k].x, old.footsteps[k].x) << k;
+    EXPECT_EQ(same.footsteps[k].time, old.footsteps[k].time) << k;
+  }
+  // A rest whose feet do not alternate is never rejoined: the search is planFromFeet's.
+  std::vector<Footstep> lefts = rest;
+  for (Footstep& f : lefts) f.foot = Foot::Left;
+  const Plan plain = planner.repairFromFeet(after, left, right, taskGoal(), 1.0, lefts);
+  EXPECT_EQ(plain.expansions, full.expansions);
+  EXPECT_FALSE(plain.rejoined);
+  // Steps that are not finite are an error naming the rest.
+  std::vector<Footstep> bad = rest;
+  bad[3].y = NAN;
+  try {
+    planner.repairFromFeet(after, left, right, taskGoal(), 1.0, bad);
+    ADD_FAILURE() << "a NaN step should be an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rest"), std::string::npos) << e.what();
+  }
+}

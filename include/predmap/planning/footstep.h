@@ -42,6 +42,10 @@ struct Plan {
   double first_plan_ms = 0.0;
   long first_plan_expansions = 0;
   float final_weight = 0.f;  ///< the lowest heuristic weight whose search completed
+  /// A repair (FootstepPlanner::repairFromFeet) that ended on the old plan's rest: the
+  /// footsteps after rejoined_from are the old ones, shifted in time.
+  bool rejoined = false;
+  std::size_t rejoined_from = 0;
 };
 
 }  // namespace predmap

@@ -38,6 +38,9 @@ private:
   float reach_ = 1.f, slack_ = 0.f;
   std::vector<std::uint8_t> wall_;
   std::vector<float> metres_;
+  std::vector<float> row_min_;      // markWalls()' scratch
+  std::vector<std::uint8_t> open_;  // build()'s scratch on the padded grid: not a wall
+  std::vector<int> dist_;           // ... and the distances there, 1/5 cell
 };
 
 }  // namespace predmap

@@ -90,6 +90,19 @@ public:
   Plan planFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left,
                     const Footstep& right, const RobotPose& goal, double start_time);
 
+  /// planFromFeet() that may end on the rest of an earlier plan to the same goal (a repair,
+  /// for a plan blocked in one place by newer maps): the search also stops at the first
+  /// state from which the swing foot can land on one of rest's steps (within the action
+  /// set's reach of the stance foot) and every step of rest from there on, shifted in
+  /// time by the same amount, holds in these maps. The plan then ends with those steps
+  /// (their z and times updated). rest: steps in landing order, alternating feet, as
+  /// Plan::footsteps after its start feet; empty: planFromFeet(). The search expands
+  /// states in the same order as planFromFeet(), so it finds a plan whenever that does,
+  /// with fewer expansions when the old plan is blocked early and rejoined soon.
+  Plan repairFromFeet(const PredictionMapSet::ConstPtr& maps, const Footstep& left,
+                      const Footstep& right, const RobotPose& goal, double start_time,
+                      const std::vector<Footstep>& rest);
+
   /// The two feet of a robot pose: either side of its midpoint, stance_width apart, at
   /// height z and time t.
   static std::pair<Footstep, Footstep> feetAt(const RobotPose& pose, float stance_width,
@@ -100,8 +113,10 @@ public:
 
 private:
   /// plan() and planFromFeet(): feet == nullptr places and checks the feet of start.
+  /// rest: the old steps a repair may end on (nullptr: none).
   Plan planImpl(const PredictionMapSet::ConstPtr& maps, const RobotPose& start,
-                const Footstep* feet, const RobotPose& goal, double start_time);
+                const Footstep* feet, const RobotPose& goal, double start_time,
+                const std::vector<Footstep>* rest = nullptr);
   void checkInputs(const PredictionMapSet::ConstPtr& maps, const RobotPose& start,
                    const RobotPose& goal, double start_time) const;
   bool startFeet(const PredictionMapSet& maps, const RobotPose& start, const Footstep* feet,

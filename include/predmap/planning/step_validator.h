@@ -7,7 +7,6 @@
 #include <predmap/prediction/prediction_map_set.h>
 
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 namespace predmap {
@@ -54,7 +53,8 @@ private:
   struct AreaCount {
     std::vector<int> sum;
     int cols = 0;
-    void build(const GridGeometry& g, const std::function<bool(std::size_t)>& flag);
+    /// From one flag per cell (row-major, the grid's size).
+    void build(const GridGeometry& g, const std::vector<std::uint8_t>& flags);
     int count(int r0, int c0, int r1, int c1) const;  // inclusive, clipped by the caller
     bool any(const GridGeometry& g, const Position& lo,
              const Position& hi) const;  // in a metric box
@@ -69,6 +69,7 @@ private:
   bool predict_ = true;
   AreaCount tall_;      // cells higher than the lowest one plus max_step_height
   AreaCount occupied_;  // cells a predicted object covers in some map (static: in the current one)
+  std::vector<std::uint8_t> flags_;  // prepare()'s scratch, its storage kept
 };
 
 }  // namespace predmap

@@ -182,6 +182,8 @@ public:
                    LabelGrid* labels = nullptr) const;
   /// The base map: the static scene with the dynamic objects removed.
   const HeightGrid& baseHeights() const { return d_.base_height; }
+  /// The occupancy bits of every cell (occupancy(i) as one layer, for scans of the grid).
+  const GridLayer<std::uint64_t>& occupancyLayer() const { return d_.occupancy; }
   const ClassGrid& baseClasses() const { return d_.base_class; }
   const LabelGrid& baseLabels() const { return d_.base_label; }
   const DistanceGrid& baseEdgeDistance() const { return d_.base_edge; }
