@@ -25,7 +25,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     else if (a == "--observe")
       o.observe = args.number(a, 0, 600);
     else if (a == "--fps")
-      o.fps = args.number(a, 0.01, 1000);
+      o.fps = args.number(a, 0.01, 1000), o.fps_given = true;
     else if (a == "--stop-on-bad-frame")
       o.stop_on_bad_frame = true;
     else if (parsePlannerOption(a, args, o.planning) ||

@@ -15,6 +15,7 @@ struct PlanOptions {
   std::string scenario, pcd, maps, out, poses_file;  // maps: --maps FILE
   std::uint32_t seed = 1;
   double observe = 1.0, fps = 30.0;
+  bool fps_given = false;          // --fps wins over the stamps in the PCD files' names
   bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted
   PlannerOptions planning;         // start, goal, mode and budget
   MappingOptions mapping;          // --pcd: the global map's file options

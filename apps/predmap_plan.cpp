@@ -44,8 +44,8 @@ void printHelp(const char* argv0) {
       "                     reported\n"
       "  --seed S           the random scenario's seed (default 1)\n"
       "  --observe T        seconds of observation before planning (default 1)\n"
-      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default "
-      "30);\n"
+      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default:\n"
+      "                     the stamps in the file names, as PCL's grabber writes them, else 30);\n"
       "  --poses FILE       with --pcd: stamps and poses, 'stamp x y z qx qy qz qw' per file (as\n"
       "                     predmap_sim writes poses.txt); overrides --fps and the VIEWPOINTs\n"
       "                     an unreadable file is skipped with a message and counted\n"
@@ -101,6 +101,8 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
   Pipeline pipeline(o.config);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   const double fps = o.fps;
+  const std::vector<double> named =
+      o.fps_given ? std::vector<double>() : predmap_apps::stampsFromFileNames(files);
   const bool stop_on_bad_frame = o.stop_on_bad_frame;
   PredictionMapSet::ConstPtr set;
   std::size_t skipped = 0;
@@ -109,7 +111,8 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
       if (poses.empty())
-        set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud), i / fps);
+        set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud),
+                                             named.empty() ? i / fps : named[i]);
       else
         set = pipeline.update<pcl::PointXYZ>(cloud, poses[i].pose, poses[i].stamp);
     } catch (const Error& e) {

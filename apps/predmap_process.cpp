@@ -133,7 +133,9 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
   try {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     predmap::loadPcd(o.files[i].string(), *cloud);
-    stamp = o.poses.empty() ? static_cast<double>(i) / o.fps : o.poses[i].stamp;
+    stamp = !o.poses.empty()    ? o.poses[i].stamp
+            : !o.stamps.empty() ? o.stamps[i]
+                                : static_cast<double>(i) / o.fps;
     set = pipeline.update<pcl::PointXYZ>(cloud, framePose(o, i, *cloud, o.files[i]), stamp);
     return true;
   } catch (const predmap::Error& e) {
@@ -147,6 +149,9 @@ int run(const Options& o) {
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   fs::create_directories(o.out);
   Summary summary(fs::path(o.out) / "summary.json");
+  if (o.files.size() > 1 && !o.stamps.empty())
+    std::cerr << "time stamps from the file names: " << o.files.size() << " frames over "
+              << o.stamps.back() << " s\n";
   try {
     for (std::size_t i = 0; i < o.files.size(); ++i) {
       double stamp = 0.0;
@@ -166,8 +171,8 @@ int run(const Options& o) {
       std::snprintf(name, sizeof name, "frame_%04zu", i);
       writeFrame(fs::path(o.out) / name, pipeline, *set, o.save_maps);
       summary.addFrame(i, o.files[i], stamp, pipeline, *set);
-      std::cerr << progress << pipeline.heights().countKnown() << " known cells, "
-                << pipeline.segmentation().segments.size() << " segments, "
+      std::cerr << progress << "t = " << stamp << " s, " << pipeline.heights().countKnown()
+                << " known cells, " << pipeline.segmentation().segments.size() << " segments, "
                 << pipeline.objects().size() << " objects (" << set->objects().size()
                 << " dynamic), cycle " << pipeline.timings().total << " ms -> "
                 << (fs::path(o.out) / name).string() << "\n";

@@ -32,7 +32,9 @@ void printProcessHelp(const char* argv0) {
       "  --level                estimate a level pose from the dominant plane (the floor)\n"
       "  default                the PCD's VIEWPOINT\n"
       "Time stamps:\n"
-      "  --fps F                frame i at i / F seconds (default 30; ignored with --poses)\n"
+      "  --fps F                frame i at i / F seconds (ignored with --poses); default: the\n"
+      "                         stamps in the file names when every name has one, as PCL's\n"
+      "                         grabber writes them (frame_20121214T142255.814212.pcd), else 30\n"
       "%s"
       "  --maps K               predicted maps (default 20)\n"
       "%s"
@@ -129,6 +131,7 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
       continue;
     if (a == "--fps") {
       o.fps = args.number(a, 0.01, 1000);
+      o.fps_given = true;
     } else if (a == "--maps") {
       c.prediction.maps =
           static_cast<int>(args.integer(a, 0, predmap::PredictionMapSet::kMaxMaps - 1));
@@ -164,6 +167,8 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
     if (o.poses.size() != o.files.size())
       throw predmap::Error("poses file '" + poses_file + "' has " + std::to_string(o.poses.size()) +
                            " poses for " + std::to_string(o.files.size()) + " input files");
+  } else if (!o.fps_given) {
+    o.stamps = stampsFromFileNames(o.files);
   }
   return true;
 }

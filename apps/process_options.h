@@ -26,6 +26,8 @@ struct Options {
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   std::vector<StampedPose> poses;  // from --poses, one per file
   double fps = 30.0;
+  bool fps_given = false;      // --fps given: it wins over the stamps in the file names
+  std::vector<double> stamps;  // from the files' names (see stampsFromFileNames), or empty
   MappingOptions mapping;
   predmap::PipelineConfig config;
 };

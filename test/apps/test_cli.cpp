@@ -2,6 +2,7 @@
 // parse, trail junk, are not finite or are out of range, and unknown options are errors
 // that name the option.
 #include "cli.h"
+#include "input_files.h"
 #include "output_files.h"
 #include "plan_options.h"
 #include "process_options.h"
@@ -80,6 +81,45 @@ TEST(Cli, ProcessOptions) {
   const std::string long_path(5000, 'a');
   expectError(parse, {long_path, "--out", "o"}, "neither a file nor a directory");
   expectError(parse, {pcd, "--out", "o", "--poses", long_path}, "not a regular file");
+}
+
+// PCL's OpenNI grabber names its frames by their ISO time: predmap_process takes the stamps
+// from there unless --poses or --fps says otherwise (the real sequence is 4 fps, not 30).
+TEST(Cli, StampsFromGrabberFileNames) {
+  using Paths = std::vector<std::filesystem::path>;
+  const auto stamps = stampsFromFileNames({"d/frame_20121214T142255.814212.pcd",
+                                           "d/frame_20121214T142256.068683.pcd",
+                                           "frame_20121214T142256.332395.pcd"});
+  ASSERT_EQ(stamps.size(), 3u);
+  EXPECT_EQ(stamps[0], 0.0);
+  EXPECT_NEAR(stamps[1], 0.254471, 1e-6);
+  EXPECT_NEAR(stamps[2], 0.518183, 1e-6);
+  // Across midnight and a year's end; whole seconds and a comma as the decimal mark.
+  const auto night = stampsFromFileNames({"a_20121231T235959,5.pcd", "b_20130101T000000.pcd"});
+  ASSERT_EQ(night.size(), 2u);
+  EXPECT_NEAR(night[1], 0.5, 1e-9);
+  // Any name without a stamp, an impossible date or stamps that do not increase: none.
+  EXPECT_TRUE(stampsFromFileNames(Paths{"frame_0000.pcd", "frame_0001.pcd"}).empty());
+  EXPECT_TRUE(stampsFromFileNames(Paths{"x_20121214T142255.pcd", "frame_0001.pcd"}).empty());
+  EXPECT_TRUE(stampsFromFileNames(Paths{"x_20121314T142255.pcd"}).empty());
+  EXPECT_TRUE(stampsFromFileNames(Paths{"x_20121214T142255.pcd", "y_20121214T142255.pcd"}).empty());
+  EXPECT_TRUE(stampsFromFileNames(Paths{"x_2012121T142255.pcd"}).empty());
+
+  // predmap_process: file-name stamps by default, --fps wins, fig5's names have none.
+  std::filesystem::create_directories("stamps_dir");
+  for (const char* n : {"frame_20121214T142255.814212.pcd", "frame_20121214T142256.068683.pcd"})
+    std::ofstream(std::string("stamps_dir/") + n) << "not a cloud: only the names count here";
+  const auto parsed = [](std::vector<std::string> args) {
+    args.insert(args.begin(), "prog");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    Options o;
+    parseProcessOptions(static_cast<int>(args.size()), argv.data(), o);
+    return o;
+  };
+  EXPECT_EQ(parsed({"stamps_dir", "--out", "o"}).stamps.size(), 2u);
+  EXPECT_TRUE(parsed({"stamps_dir", "--out", "o", "--fps", "15"}).stamps.empty());
+  EXPECT_TRUE(parsed({std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5", "--out", "o"}).stamps.empty());
 }
 
 TEST(Cli, SimPlanViewerOptions) {
