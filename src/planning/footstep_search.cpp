@@ -96,9 +96,9 @@ bool FootstepSearch::restHolds(std::size_t j, const Footstep& stance, const Foot
   return true;
 }
 
-bool FootstepSearch::rejoin(const std::vector<Node>& nodes, int id, Plan& best) const {
+bool FootstepSearch::rejoin(const std::vector<Node>& nodes, int id, double t_land,
+                            Plan& best) const {
   const Node& cur = nodes[id];
-  const double t_land = p_.start_time + (cur.step + 1) * p_.step_duration;
   std::vector<Footstep> tail;
   for (std::size_t j = 0; j < p_.rest->size(); ++j) {
     const Footstep& s = (*p_.rest)[j];
@@ -163,7 +163,7 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     const float sign = swing_side == Foot::Left ? 1.f : -1.f;
     const double t_lift = p_.start_time + cur.step * p_.step_duration;
     const double t_land = t_lift + p_.step_duration;
-    if (p_.rest && rejoin(nodes, id, best)) return Plan::Status::Found;
+    if (p_.rest && rejoin(nodes, id, t_land, best)) return Plan::Status::Found;
     const float cy = std::cos(cur.stance.yaw), sy = std::sin(cur.stance.yaw);
     for (const FootstepPlanner::Action& a : *p_.actions) {
       Node n;

@@ -72,9 +72,10 @@ private:
   };
   std::uint64_t key(const Node& n) const;
   bool atGoal(const Node& n, const Node& parent) const;
-  /// Whether the swing foot of node id can land on a step of p_.rest from which the rest
-  /// holds, shifted in time; if so, the plan through id and that rest goes into best.
-  bool rejoin(const std::vector<Node>& nodes, int id, Plan& best) const;
+  /// Whether the swing foot of node id, landing at t_land, can land on a step of p_.rest
+  /// from which the rest holds, shifted in time; if so, the plan through id and that rest
+  /// goes into best.
+  bool rejoin(const std::vector<Node>& nodes, int id, double t_land, Plan& best) const;
   /// The rest of p_.rest from step j on, landed at t_land instead of its own time, checked
   /// step by step from the stance foot (stance) and the swing foot's start (from); false at
   /// the first step that fails or that does not alternate feet.

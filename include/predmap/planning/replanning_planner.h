@@ -19,9 +19,12 @@ namespace predmap {
 /// current plan (time for planning and for the walking controller). The rest of the current
 /// plan is checked step by step in the new maps with the planner's own StepValidator (each
 /// step in the map of its time); if every step still holds, it is kept (warm: under a
-/// millisecond, BM_Replan, instead of a search). Otherwise the rest is planned anew with
-/// FootstepPlanner::planFromFeet from the two feet the kept steps leave, the first new step
-/// lifting when the last kept one has landed (or now, when the robot stands). When no plan is found
+/// millisecond, BM_Replan, instead of a search). Otherwise the rest is repaired with
+/// FootstepPlanner::repairFromFeet from the two feet the kept steps leave, the first new step
+/// lifting when the last kept one has landed (or now, when the robot stands): the search ends
+/// as soon as it can step back onto the old rest where that holds again (a detour around
+/// the step a new prediction blocks: BM_Replan on gap, 3.5 ms instead of 16 ms for a
+/// whole new search), or at the goal. When no plan is found
 /// the walk ends after the kept steps: the robot stops and stands, and a later replan may
 /// find a way again. A goal the maps do not show as a foothold (a head camera sees it only
 /// as it comes nearer; it may lie in a shadow) is approached: the walk heads for the nearest
@@ -42,7 +45,7 @@ public:
   };
   enum class Status {
     Kept,       ///< the current plan's rest holds in the new maps: it stays
-    Replanned,  ///< a new plan to the goal from the kept steps
+    Replanned,  ///< a new plan to the goal from the kept steps (lastPlan().rejoined: a repair)
     AtGoal,     ///< the kept steps end at the goal: nothing to plan
     /// the goal does not fit in the maps (unseen, in a shadow) or lies beyond their grid:
     /// walking toward the nearest pose that does (Plan::nearest_goal) or toward the goal,
