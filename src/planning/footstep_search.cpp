@@ -138,8 +138,11 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   std::unordered_set<std::uint64_t> closed;
   closed.reserve(1 << 14);
-  // The cheapest g each state has been generated with: a candidate that cannot beat it is
-  // not validated (the closed set would keep only one of them anyway).
+  // The lowest f each state (closed-set bin) has been generated with: a candidate that
+  // cannot beat it is not validated, since the one generated before it leaves the open set
+  // first (ties go to the earlier node) and closes the bin, so it would never be expanded.
+  // The search order is the same as validating it (but for a later anytime pass's pruning
+  // by the best cost, which may drop the earlier node and not the later one).
   std::unordered_map<std::uint64_t, float> generated;
   generated.reserve(1 << 15);
   for (const auto& [stance, other] :
@@ -178,17 +181,19 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
       const float hn = h.steps(n.stance);
       const std::uint64_t k = key(n);
       if (std::isinf(hn) || closed.count(k)) continue;
+      const float f = n.g + w * hn;
       const auto seen = generated.find(k);
-      if (seen != generated.end() && seen->second <= n.g) continue;
+      const bool dominated = seen != generated.end() && seen->second <= f;
+      if (dominated && !atGoal(n, cur)) continue;  // the goal test is on generation
       if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land)) continue;
-      generated[k] = n.g;
+      if (!dominated) generated[k] = f;
       nodes.push_back(n);
       const int nid = static_cast<int>(nodes.size()) - 1;
       if (atGoal(n, cur)) {
         trace(nodes, nid, n.g, best);
         return Plan::Status::Found;
       }
-      open.push({n.g + w * hn, nid});
+      open.push({f, nid});
     }
   }
   return Plan::Status::Unreachable;

@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
       if (!preset && !planExists(task.scenario)) {
         std::lock_guard<std::mutex> lock(mutex);
         ++skipped;
+        if (verbose) std::fprintf(stderr, "%s: skipped (no open-loop plan)\n", task.name.c_str());
         continue;
       }
       ClosedLoopResult r[2];
