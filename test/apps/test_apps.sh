@@ -31,6 +31,15 @@ for f in grid.pcd segments.json height.png classes.png edges.png predictions.png
   check '[ -s "$work/out/frame_0000/$f" ] && [ -s "$work/out/frame_0001/$f" ]' "$f per frame"
 done
 check '[ -s "$work/out/summary.json" ]' "summary.json written"
+# A recording named as PCL's OpenNI grabber names its frames: the stamps come from the names.
+mkdir -p "$work/grabber"
+cp "$work/seq/cloud_0000.pcd" "$work/grabber/frame_20121214T235959.900000.pcd"
+cp "$work/seq/cloud_0001.pcd" "$work/grabber/frame_20121215T000000.150000.pcd"
+expect_exit 0 "predmap_process on grabber-named files" "$process" "$work/grabber" --out "$work/gout"
+check 'grep -q "time stamps from the file names: 2 frames over 0.25 s" "$work/out.txt"' "stamps from the file names, across midnight"
+check 'grep -q "\[2/2\].*t = 0.25 s" "$work/out.txt"' "the second frame at 0.25 s"
+expect_exit 0 "predmap_process --fps wins over the names" "$process" "$work/grabber" --fps 10 --out "$work/gout2"
+check 'grep -q "\[2/2\].*t = 0.1 s" "$work/out.txt" && ! grep -q "from the file names" "$work/out.txt"' "--fps 10: the second frame at 0.1 s"
 check 'grep -q "\[2/2\].*segments.*objects.*cycle" "$work/out.txt"' "progress line per frame"
 check 'head -c 400 "$work/out/frame_0000/grid.pcd" | grep -q "FIELDS x y z label"' "grid.pcd is PointXYZL"
 if command -v python3 >/dev/null; then
