@@ -130,6 +130,23 @@ void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, P
   best.status = Plan::Status::Found;
 }
 
+FootstepSearch::Node FootstepSearch::successor(const Node& cur, int id,
+                                               const FootstepPlanner::Action& a, float cy, float sy,
+                                               double t_land) const {
+  const Foot swing_side = cur.swing_from.foot;
+  const float sign = swing_side == Foot::Left ? 1.f : -1.f;
+  Node n;
+  n.parent = id;
+  n.step = cur.step + 1;
+  n.g = cur.g + a.cost;
+  n.swing_from = cur.stance;
+  const float lx = a.dx, ly = sign * (p_.stance_width + a.dy);
+  n.stance = {
+      swing_side, cur.stance.x + cy * lx - sy * ly,          cur.stance.y + sy * lx + cy * ly,
+      0.f,        wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
+  return n;
+}
+
 Plan::Status FootstepSearch::run(float w, Plan& best) const {
   const FootstepHeuristic& h = *p_.heuristic;
   std::vector<Node> nodes;
@@ -162,22 +179,12 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     if (!closed.insert(key(nodes[id])).second) continue;
     ++best.expansions;
     const Node cur = nodes[id];
-    const Foot swing_side = cur.swing_from.foot;
-    const float sign = swing_side == Foot::Left ? 1.f : -1.f;
     const double t_lift = p_.start_time + cur.step * p_.step_duration;
     const double t_land = t_lift + p_.step_duration;
     if (p_.rest && rejoin(nodes, id, t_land, best)) return Plan::Status::Found;
     const float cy = std::cos(cur.stance.yaw), sy = std::sin(cur.stance.yaw);
     for (const FootstepPlanner::Action& a : *p_.actions) {
-      Node n;
-      n.parent = id;
-      n.step = cur.step + 1;
-      n.g = cur.g + a.cost;
-      n.swing_from = cur.stance;
-      const float lx = a.dx, ly = sign * (p_.stance_width + a.dy);
-      n.stance = {
-          swing_side, cur.stance.x + cy * lx - sy * ly,          cur.stance.y + sy * lx + cy * ly,
-          0.f,        wrapAngle(cur.stance.yaw + sign * a.dyaw), t_land};
+      Node n = successor(cur, id, a, cy, sy, t_land);
       const float hn = h.steps(n.stance);
       const std::uint64_t k = key(n);
       if (std::isinf(hn) || closed.count(k)) continue;

@@ -72,6 +72,10 @@ private:
   };
   std::uint64_t key(const Node& n) const;
   bool atGoal(const Node& n, const Node& parent) const;
+  /// The node that action a makes of node cur (index id; cy, sy: the cosine and sine of
+  /// its stance yaw), its swing foot landing at t_land.
+  Node successor(const Node& cur, int id, const FootstepPlanner::Action& a, float cy, float sy,
+                 double t_land) const;
   /// Whether the swing foot of node id, landing at t_land, can land on a step of p_.rest
   /// from which the rest holds, shifted in time; if so, the plan through id and that rest
   /// goes into best.

@@ -91,14 +91,18 @@ std::size_t ReplanningPlanner::keptSteps(double now) const {
   return std::min(walk_.size(), n + static_cast<std::size_t>(params_.committed_steps));
 }
 
-ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::ConstPtr& maps,
-                                                    double now) {
+void ReplanningPlanner::checkReplan(const PredictionMapSet::ConstPtr& maps, double now) const {
   if (!started_) throw Error("ReplanningPlanner::replan: no walk: call start() first");
   if (!maps) throw Error("ReplanningPlanner::replan: no prediction map set");
   if (!std::isfinite(now) || now < last_time_)
     throw Error("ReplanningPlanner::replan: time " + std::to_string(now) +
                 " is not finite or before the previous replan's or the start's, " +
                 std::to_string(last_time_));
+}
+
+ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::ConstPtr& maps,
+                                                    double now) {
+  checkReplan(maps, now);
   std::vector<Footstep> walk(walk_.begin(),
                              walk_.begin() + static_cast<std::ptrdiff_t>(keptSteps(now)));
   const bool has_rest = walk_.size() > walk.size();

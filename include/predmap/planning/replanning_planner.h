@@ -89,6 +89,8 @@ public:
   const Parameters& parameters() const { return params_; }
 
 private:
+  /// Throws predmap::Error for the bad input replan() names.
+  void checkReplan(const PredictionMapSet::ConstPtr& maps, double now) const;
   std::size_t keptSteps(double now) const;
   /// Whether walk_'s steps from index first on all hold in maps; their heights updated.
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
