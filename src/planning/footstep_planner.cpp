@@ -99,9 +99,12 @@ Plan FootstepPlanner::repairFromFeet(const PredictionMapSet::ConstPtr& maps, con
     if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.yaw) ||
         !std::isfinite(f.time))
       throw Error("FootstepPlanner::repairFromFeet: a step of the rest is not finite");
+  // A rest whose feet do not alternate is not a plan's: it is never rejoined.
+  bool alternates = !rest.empty();
+  for (std::size_t k = 1; k < rest.size(); ++k) alternates &= rest[k].foot != rest[k - 1].foot;
   const Footstep feet[2] = {left, right};
   const RobotPose mid{0.5f * (left.x + right.x), 0.5f * (left.y + right.y), left.yaw};
-  return planImpl(maps, mid, feet, goal, start_time, rest.empty() ? nullptr : &rest);
+  return planImpl(maps, mid, feet, goal, start_time, alternates ? &rest : nullptr);
 }
 
 namespace {

@@ -77,33 +77,17 @@ bool FootstepSearch::withinReach(const Footstep& stance, const Footstep& landing
          dy <= b.dy_max + kSlack && dyaw >= b.dyaw_min - kSlack && dyaw <= b.dyaw_max + kSlack;
 }
 
-bool FootstepSearch::restHolds(std::size_t j, const Footstep& stance, const Footstep& from,
-                               double t_land, std::vector<Footstep>& tail) const {
-  const std::vector<Footstep>& rest = *p_.rest;
-  const double shift = t_land - rest[j].time;
-  tail.clear();
-  Footstep standing = stance, lifting = from;
-  for (std::size_t k = j; k < rest.size(); ++k) {
-    Footstep landing = rest[k];
-    if (landing.foot != lifting.foot) return false;
-    landing.time += shift;
-    if (!p_.validator->accept(standing, lifting, landing, landing.time - p_.step_duration,
-                              landing.time))
-      return false;
-    tail.push_back(landing);
-    lifting = standing, standing = landing;
-  }
-  return true;
-}
-
 bool FootstepSearch::rejoin(const std::vector<Node>& nodes, int id, double t_land,
                             Plan& best) const {
   const Node& cur = nodes[id];
   std::vector<Footstep> tail;
   for (std::size_t j = 0; j < p_.rest->size(); ++j) {
     const Footstep& s = (*p_.rest)[j];
-    if (s.foot != cur.swing_from.foot || !withinReach(cur.stance, s) ||
-        !restHolds(j, cur.stance, cur.swing_from, t_land, tail))
+    if (s.foot != cur.swing_from.foot || !withinReach(cur.stance, s)) continue;
+    const bool stance_left = cur.stance.foot == Foot::Left;
+    if (!p_.validator->walkHolds(stance_left ? cur.stance : cur.swing_from,
+                                 stance_left ? cur.swing_from : cur.stance, &s,
+                                 p_.rest->data() + p_.rest->size(), t_land - s.time, &tail))
       continue;
     // Each old step costs at least one (an action's cost is >= 1).
     const float cost = cur.g + static_cast<float>(tail.size());

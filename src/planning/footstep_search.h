@@ -31,7 +31,7 @@ struct FootstepSearchProblem {
   const FootstepHeuristic* heuristic = nullptr;
   const StepValidator* validator = nullptr;
   ActionBounds reach;  // of *actions
-  // A repair's old steps (FootstepPlanner::repairFromFeet), or nullptr.
+  // A repair's old steps, alternating feet (FootstepPlanner::repairFromFeet), or nullptr.
   const std::vector<Footstep>* rest = nullptr;
   GridGeometry grid;  // for the closed set's position bins
   float stance_width = 0.2f;
@@ -80,11 +80,6 @@ private:
   /// from which the rest holds, shifted in time; if so, the plan through id and that rest
   /// goes into best.
   bool rejoin(const std::vector<Node>& nodes, int id, double t_land, Plan& best) const;
-  /// The rest of p_.rest from step j on, landed at t_land instead of its own time, checked
-  /// step by step from the stance foot (stance) and the swing foot's start (from); false at
-  /// the first step that fails or that does not alternate feet.
-  bool restHolds(std::size_t j, const Footstep& stance, const Footstep& from, double t_land,
-                 std::vector<Footstep>& tail) const;
   bool withinReach(const Footstep& stance, const Footstep& landing) const;
   static void trace(const std::vector<Node>& nodes, int id, float cost, Plan& best);
 

@@ -185,17 +185,14 @@ void ReplanningPlanner::adopt(std::vector<Footstep> walk) {
 bool ReplanningPlanner::restHolds(const PredictionMapSet& maps, std::size_t first) {
   const FootstepPlanner::Parameters& p = params_.planner;
   validator_.prepare(maps, p.robot, p.edge_margin, p.mode == FootstepPlanner::Mode::Prediction);
-  std::vector<Footstep> walk(walk_.begin(), walk_.begin() + static_cast<std::ptrdiff_t>(first));
-  for (std::size_t k = first; k < walk_.size(); ++k) {
-    const auto [left, right] = latestFeet(walk, walk.back().time);
-    Footstep landing = walk_[k];
-    const bool is_left = landing.foot == Foot::Left;
-    if (!validator_.accept(is_left ? right : left, is_left ? left : right, landing,
-                           landing.time - p.robot.step_duration, landing.time))
-      return false;
-    walk.push_back(landing);
-  }
-  walk_ = std::move(walk);
+  const std::vector<Footstep> kept(walk_.begin(),
+                                   walk_.begin() + static_cast<std::ptrdiff_t>(first));
+  const auto [left, right] = latestFeet(kept, kept.back().time);
+  std::vector<Footstep> rest;
+  if (!validator_.walkHolds(left, right, walk_.data() + first, walk_.data() + walk_.size(), 0.0,
+                            &rest))
+    return false;
+  std::copy(rest.begin(), rest.end(), walk_.begin() + static_cast<std::ptrdiff_t>(first));
   return true;
 }
 

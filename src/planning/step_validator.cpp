@@ -102,6 +102,23 @@ bool StepValidator::accept(const Footstep& stance, const Footstep& swing_from, F
          swingClear(swing_from, landing, stance.z, t_lift, t_land);
 }
 
+bool StepValidator::walkHolds(Footstep left, Footstep right, const Footstep* first,
+                              const Footstep* last, double shift,
+                              std::vector<Footstep>* out) const {
+  if (out) out->clear();
+  for (const Footstep* step = first; step != last; ++step) {
+    Footstep landing = *step;
+    landing.time += shift;
+    const bool is_left = landing.foot == Foot::Left;
+    if (!accept(is_left ? right : left, is_left ? left : right, landing,
+                landing.time - robot_.step_duration, landing.time))
+      return false;
+    (is_left ? left : right) = landing;
+    if (out) out->push_back(landing);
+  }
+  return true;
+}
+
 bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float stance_z,
                                double t_lift, double t_land) const {
   const PredictionMapSet& maps = *maps_;

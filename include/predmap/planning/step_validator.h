@@ -40,6 +40,14 @@ public:
   bool accept(const Footstep& stance, const Footstep& swing_from, Footstep& landing, double t_lift,
               double t_land) const;
 
+  /// Whether the steps [first, last) (landing order) can be taken one after another from
+  /// the feet left and right, each with the latest foot of the other side standing, landed
+  /// shift seconds later than its own time and checked in the map of that time (lifting one
+  /// step duration before). On true, out (if not null) receives the steps with their
+  /// foothold heights and new times.
+  bool walkHolds(Footstep left, Footstep right, const Footstep* first, const Footstep* last,
+                 double shift, std::vector<Footstep>* out) const;
+
   /// The swing part alone: the sole's sweep from from to to clears everything (stance_z:
   /// the standing foot's height).
   bool swingClear(const Footstep& from, const Footstep& to, float stance_z, double t_lift,
