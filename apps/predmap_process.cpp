@@ -24,12 +24,21 @@ using predmap_apps::Options;
 
 namespace {
 
-// The sensor pose of frame i by the option that chose it.
+// The sensor pose of frame i by the option that chose it. --level levels every frame on
+// its floor but holds one pose while the camera stands still on it (level).
 Eigen::Isometry3f framePose(const Options& o, std::size_t i,
-                            const pcl::PointCloud<pcl::PointXYZ>& cloud, const fs::path& file) {
+                            const pcl::PointCloud<pcl::PointXYZ>& cloud, const fs::path& file,
+                            predmap::LevelPoseSmoother& level) {
   if (!o.poses.empty()) return o.poses[i].pose;
   if (o.has_pose) return o.pose;
-  if (o.level) return predmap::estimateLevelPose(cloud).pose;
+  if (o.level) {
+    const bool held = level.heldFrames() > 0;
+    const Eigen::Isometry3f pose = level.update(predmap::estimateLevelPose(cloud));
+    if (level.restarted() && held)
+      std::cerr << file.filename().string()
+                << ": the camera moved against the floor: levelled anew on this frame\n";
+    return pose;
+  }
   Eigen::Isometry3f pose = predmap::viewpointPose(cloud);
   if (!predmap::hasViewpoint(cloud))
     std::cerr
@@ -128,7 +137,8 @@ private:
 
 // Loads frame i and runs one cycle; false (with the reason) for a frame that is bad input:
 // an unreadable PCD, a cloud without finite points, a floor that cannot be found.
-bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, double& stamp,
+bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline,
+                  predmap::LevelPoseSmoother& level, double& stamp,
                   predmap::PredictionMapSet::ConstPtr& set, std::string& why) {
   try {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
@@ -136,7 +146,7 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
     stamp = !o.poses.empty()    ? o.poses[i].stamp
             : !o.stamps.empty() ? o.stamps[i]
                                 : static_cast<double>(i) / o.fps;
-    set = pipeline.update<pcl::PointXYZ>(cloud, framePose(o, i, *cloud, o.files[i]), stamp);
+    set = pipeline.update<pcl::PointXYZ>(cloud, framePose(o, i, *cloud, o.files[i], level), stamp);
     return true;
   } catch (const predmap::Error& e) {
     why = e.what();
@@ -146,6 +156,7 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
 
 int run(const Options& o) {
   predmap::Pipeline pipeline(o.config);
+  predmap::LevelPoseSmoother level;
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   fs::create_directories(o.out);
   Summary summary(fs::path(o.out) / "summary.json");
@@ -160,7 +171,7 @@ int run(const Options& o) {
       const std::string progress = "[" + std::to_string(i + 1) + "/" +
                                    std::to_string(o.files.size()) + "] " +
                                    o.files[i].filename().string() + ": ";
-      if (!processFrame(o, i, pipeline, stamp, set, why)) {
+      if (!processFrame(o, i, pipeline, level, stamp, set, why)) {
         // A single input file that is bad is the run's error, in one line.
         if (o.stop_on_bad_frame || o.files.size() == 1) throw predmap::Error(why);
         std::cerr << progress << "skipped: " << why << "\n";

@@ -62,3 +62,87 @@ TEST(RealRecordings, LevelsTheGrabberFramesOnTheCarpet) {
 }
 
 }  // namespace
+
+namespace {
+
+// A plane n.p + d = 0 in the sensor frame whose normal is tilted from `n` by `tilt` radians
+// about the sensor's x axis.
+Eigen::Vector4f tiltedPlane(const Eigen::Vector3f& n, float d, float tilt) {
+  const Eigen::Vector3f t = Eigen::AngleAxisf(tilt, Eigen::Vector3f::UnitX()) * n;
+  return Eigen::Vector4f(t.x(), t.y(), t.z(), d);
+}
+
+float angleBetween(const Eigen::Isometry3f& a, const Eigen::Isometry3f& b) {
+  return Eigen::AngleAxisf(a.linear().transpose() * b.linear()).angle();
+}
+
+}  // namespace
+
+// A still camera whose per-frame floor estimates jitter by +-0.3 degrees and +-3 mm: one
+// pose is held and converges to the mean; a tilt of 3 degrees or a 5 cm drop starts over.
+TEST(LevelPoseSmoother, HoldsAStillCameraAndFollowsAMovedOne) {
+  const Eigen::Vector3f n = Eigen::Vector3f(0.f, -0.7f, -0.7f).normalized();  // 45 deg down
+  const float d = 1.2f;
+  const Eigen::Isometry3f truth = levelPoseFromPlane(tiltedPlane(n, d, 0.f));
+  LevelPoseSmoother smoother;
+  float raw_error = 0.f, held_error = 0.f, held_step = 0.f;
+  Eigen::Isometry3f last = Eigen::Isometry3f::Identity();
+  for (int k = 0; k < 40; ++k) {
+    LevelPose frame;
+    const float jitter = (k % 2 ? 1.f : -1.f) * 0.0052f;  // 0.3 degrees
+    frame.plane = tiltedPlane(n, d + (k % 3 - 1) * 0.003f, jitter);
+    const Eigen::Isometry3f pose = smoother.update(frame);
+    EXPECT_EQ(smoother.restarted(), k == 0) << k;
+    if (k >= 10) {
+      raw_error = std::max(raw_error, angleBetween(levelPoseFromPlane(frame.plane), truth));
+      held_error = std::max(held_error, angleBetween(pose, truth));
+      held_step = std::max(held_step, angleBetween(pose, last));
+    }
+    last = pose;
+  }
+  EXPECT_NEAR(raw_error, 0.0052f, 1e-4f);
+  EXPECT_LT(held_error, raw_error / 5);  // a running mean over 10 frames of +-jitter
+  EXPECT_LT(held_step, raw_error / 5);
+  EXPECT_EQ(smoother.heldFrames(), 40);
+  // The camera tilts down by 3 degrees: levelled anew on that frame, exactly.
+  LevelPose tilted;
+  tilted.plane = tiltedPlane(n, d, 0.052f);
+  EXPECT_TRUE(smoother.update(tilted).isApprox(levelPoseFromPlane(tilted.plane), 1e-5f));
+  EXPECT_TRUE(smoother.restarted());
+  EXPECT_EQ(smoother.heldFrames(), 1);
+  // ... and drops by 5 cm.
+  LevelPose lower = tilted;
+  lower.plane[3] = d - 0.05f;
+  smoother.update(lower);
+  EXPECT_TRUE(smoother.restarted());
+  EXPECT_NEAR(smoother.plane()[3], d - 0.05f, 1e-5f);
+}
+
+TEST(LevelPoseSmoother, BadPlanesAndParametersAreErrors) {
+  LevelPoseSmoother smoother;
+  LevelPose frame;
+  frame.plane = Eigen::Vector4f(0.f, -1.f, 0.f, 1.f);
+  smoother.update(frame);
+  const Eigen::Vector4f held = smoother.plane();
+  for (const Eigen::Vector4f& bad :
+       {Eigen::Vector4f(0.f, 0.f, 0.f, 1.f), Eigen::Vector4f(NAN, -1.f, 0.f, 1.f),
+        Eigen::Vector4f(0.f, -1.f, 0.f, INFINITY)}) {
+    frame.plane = bad;
+    try {
+      smoother.update(frame);
+      ADD_FAILURE() << bad.transpose();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("plane"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(smoother.plane(), held) << "unchanged by a rejected frame";
+  }
+  LevelPoseSmoother::Parameters p;
+  p.memory = 0;
+  EXPECT_THROW(LevelPoseSmoother{p}, Error);
+  p = {};
+  p.max_tilt = NAN;
+  EXPECT_THROW(LevelPoseSmoother{p}, Error);
+  p = {};
+  p.max_offset = -1.f;
+  EXPECT_THROW(LevelPoseSmoother{p}, Error);
+}

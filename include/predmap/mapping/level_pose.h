@@ -38,6 +38,47 @@ LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance
 /// (n toward the sensor, d > 0), as described for LevelPose::pose.
 Eigen::Isometry3f levelPoseFromPlane(const Eigen::Vector4f& plane);
 
+/// One level pose for the frames of a recording without poses: held while the camera stands
+/// still on its floor, started over when it tilts or changes height.
+///
+/// Why: each frame's own floor (estimateLevelPose) differs from the last by a few tenths of
+/// a degree (RANSAC's inliers change with the depth noise; a hand-held camera shakes), and
+/// such a tilt moves an object 1.5 m away by about a centimetre: levelled frame by frame,
+/// a static scene seems to move, and a thin object's jitter adds up to a track marked dynamic.
+/// A frame whose floor plane lies within max_tilt and max_offset of the held one (both in
+/// the sensor frame) joins the held plane, a running mean over the last `memory` frames;
+/// any other frame starts over from its own plane (restarted()).
+class LevelPoseSmoother {
+public:
+  struct Parameters {
+    float max_tilt = 0.0175f;  ///< rad (1 degree) between a frame's floor normal and the held one
+    float max_offset = 0.02f;  ///< m between their distances from the sensor
+    int memory = 10;           ///< frames the running mean weighs (a frame adds 1 / min(k, memory))
+  };
+
+  LevelPoseSmoother() = default;
+  explicit LevelPoseSmoother(const Parameters& p) { setParameters(p); }
+  /// Throws predmap::Error naming a parameter out of range.
+  void setParameters(const Parameters& p);
+
+  /// The pose for a frame whose own levelling gave `frame` (its plane is used). Throws
+  /// predmap::Error, holding what it held, if the plane is not finite or has no normal.
+  Eigen::Isometry3f update(const LevelPose& frame);
+  /// Whether the last update started over: the first frame, or the camera moved.
+  bool restarted() const { return restarted_; }
+  /// Frames in the held plane since it was last started over.
+  int heldFrames() const { return frames_; }
+  /// The held plane, n.p + d = 0 in the sensor frame with |n| = 1.
+  const Eigen::Vector4f& plane() const { return plane_; }
+  void reset() { frames_ = 0, restarted_ = false, plane_.setZero(); }
+
+private:
+  Parameters params_;
+  Eigen::Vector4f plane_ = Eigen::Vector4f::Zero();
+  int frames_ = 0;
+  bool restarted_ = false;
+};
+
 }  // namespace predmap
 
 #ifdef PCL_NO_PRECOMPILE
