@@ -142,10 +142,11 @@ void MotionPredictor::fitImpl(const TrackHistory& h, MotionModel& m, MotionClass
   while (w0 > 0 && h.back().stamp - h[w0 - 1].stamp < params_.window - 1e-6) --w0;
   w0 = std::min(w0, n - params_.min_frames);
   if (fitStatic(h, w0, m)) return;
-  fitAlong(h, motionStart(h, w0), cls, allow_linear, m);
+  // Spread out, but not along any path: its tracked point jumped with its outline.
+  if (!fitAlong(h, motionStart(h, w0), cls, allow_linear, m)) staticModel(h, w0, m);
 }
 
-bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) const {
+double MotionPredictor::staticModel(const TrackHistory& h, int w0, MotionModel& m) const {
   const int n = static_cast<int>(h.size()), count = n - w0;
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (int k = w0; k < n; ++k) mean += h[k].position.cast<double>();
@@ -157,18 +158,26 @@ bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) c
     spread = std::max(spread, d.norm());
     cov += d * d.transpose();
   }
-  if (spread <= params_.static_distance) {
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / count);
-    m.kind = MotionModel::Kind::Static;
-    m.origin = mean.cast<float>();
-    // Never below the noise floor: the centroid of a grid's cells is never exact.
-    m.rms_along =
-        std::max(double(params_.noise_floor), std::sqrt(std::max(0.0, eig.eigenvalues()[1])));
-    m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
-    m.since = h[w0].stamp;
-    m.frames = count;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / count);
+  m.kind = MotionModel::Kind::Static;
+  m.physics = MotionModel::Physics::None;
+  m.origin = mean.cast<float>();
+  // Never below the noise floor: the centroid of a grid's cells is never exact.
+  m.rms_along =
+      std::max(double(params_.noise_floor), std::sqrt(std::max(0.0, eig.eigenvalues()[1])));
+  m.rms_across = std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
+  m.since = h[w0].stamp;
+  m.frames = count;
+  return spread;
+}
+
+bool MotionPredictor::fitStatic(const TrackHistory& h, int w0, MotionModel& m) const {
+  MotionModel still = m;
+  if (staticModel(h, w0, still) <= params_.static_distance) {
+    m = still;
     return true;
   }
+  const int n = static_cast<int>(h.size()), count = n - w0;
   // Stopped within the window (a box that came to rest): the last third of the samples
   // barely moves, relative to the static test's speed (static_distance over the window).
   const int recent = std::max(3, count / 3);
@@ -237,7 +246,7 @@ int MotionPredictor::motionStart(const TrackHistory& h, int w0) const {
   return start;
 }
 
-void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear,
+bool MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear,
                                MotionModel& m) const {
   const int n = static_cast<int>(h.size()), count = n - first;
   m.since = h[first].stamp;
@@ -287,6 +296,7 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   const Eigen::Matrix2d H2 = H3.bottomRightCorner<2, 2>();
   const Eigen::Vector2d b2 = b3.tail<2>();
   const Eigen::Vector2d lin = newtonLeastSquares<2>(H2, b2, ss, inv2, rss2);
+  if (allow_linear && !movesAlongLine(ss, rss2, count)) return false;
   double noise3 = count > 3 ? rss3 / (count - 3) : 0.0;
   // (A track spanning absurd stamps can overflow the sums: such a fit gets no prior and
   // falls back to the line below.)
@@ -338,6 +348,20 @@ void MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
     m.initial_speed = 0.0;  // oriented along the motion
   m.direction = dir.cast<float>();
   m.origin = (mean + dir * C).cast<float>();
+  return true;
+}
+
+bool MotionPredictor::movesAlongLine(double rss_still, double rss_line, int count) const {
+  if (count <= 2) return true;  // no residual to judge by (min_frames = 2)
+  // Student's t at 97.5% (two-sided 95%) for 1-10 degrees of freedom, then 1.96 + 2.4 / dof
+  // (within 0.01 of the table beyond).
+  static constexpr double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571,
+                                  2.447,  2.365, 2.306, 2.262, 2.228};
+  const int dof = count - 2;
+  const double t = dof <= 10 ? kT[dof - 1] : 1.96 + 2.4 / dof;
+  const double floor = double(params_.noise_floor) * params_.noise_floor;
+  const double noise = std::max(rss_line / dof, floor);
+  return std::max(0.0, rss_still - rss_line) / noise > t * t;
 }
 
 void MotionPredictor::passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss,

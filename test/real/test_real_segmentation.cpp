@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+
 namespace {
 
 TEST(RealRecordings, MosdTableIsOnePlaneAndObjectsAreSeparate) {
@@ -81,6 +83,34 @@ TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
   EXPECT_LE(pipeline.objects().size(), 8u);
   for (const predmap::Object& o : pipeline.objects())
     EXPECT_GE(o.height, 0.05f) << "an object flat on the floor";
+}
+
+}  // namespace
+
+namespace {
+
+// pcl_grabber_sequence: a hand-held camera over a still scene (a box, a laptop, a thin
+// object on the carpet), three frames at ~4 fps, levelled as `predmap_process --level`
+// does: one held pose (each frame's own levelling jitters by ~0.3 degrees, which moved the
+// thin object's centroid by 1 cm more per frame and marked its track dynamic). No track moves.
+TEST(RealRecordings, StaticGrabberReplayHasNoMovingTrack) {
+  PREDMAP_REQUIRE_REAL_DATA(dir);
+  const std::pair<const char*, double> frames[] = {
+      {"frame_20121214T142255.814212.pcd", 0.0},
+      {"frame_20121214T142256.068683.pcd", 0.254471},
+      {"frame_20121214T142256.332395.pcd", 0.518183}};
+  predmap::Pipeline pipeline;
+  predmap::LevelPoseSmoother level;
+  for (const auto& [name, stamp] : frames) {
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    predmap::loadPcd(dir + "/pcl_grabber_sequence/" + name, *cloud);
+    const Eigen::Isometry3f pose = level.update(predmap::estimateLevelPose(*cloud));
+    EXPECT_EQ(level.restarted(), stamp == 0.0) << name << ": the camera did not move";
+    pipeline.update<pcl::PointXYZ>(cloud, pose, stamp);
+  }
+  EXPECT_GE(pipeline.tracker().tracks().size(), 3u);
+  for (const predmap::Track& t : pipeline.tracker().tracks())
+    EXPECT_FALSE(t.model.dynamic()) << "track " << t.id << " at " << t.history.back().position.transpose();
 }
 
 }  // namespace

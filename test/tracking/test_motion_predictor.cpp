@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <tuple>
 
 using namespace predmap;
 
@@ -298,6 +299,39 @@ TEST(MotionPredictor, StaticAndShortTracks) {
   EXPECT_NEAR(m.uncertainty(10.0), 2.f * p.getParameters().noise_floor, 1e-6f);
   m.view_sigma = 0.05;
   EXPECT_GT(m.uncertainty(10.0), 0.1f);
+}
+
+// A tracked point that jumps with its object's outline (pcl_grabber_sequence's thin object:
+// 3 frames at 4 fps, 3-5 cm apart, back and forth across its axis) is spread beyond the
+// static distance but follows no line: static. The same spread along a line, even with
+// the grid's millimetre jitter, moves.
+TEST(MotionPredictor, AnOutlineThatJumpsDoesNotMove) {
+  MotionPredictor p;
+  MotionModel m;
+  const TrackHistory jumps = {{0.0, {1.4387f, 0.1035f}},
+                              {0.254471, {1.4499f, 0.1334f}},
+                              {0.518183, {1.4238f, 0.1642f}}};
+  p.fit(jumps, m);
+  EXPECT_EQ(m.kind, MotionModel::Kind::Static);
+  EXPECT_NEAR(m.origin.y(), 0.1337f, 1e-3f);  // at their mean
+  EXPECT_GT(m.uncertainty(10.0), 0.04f);      // ... as uncertain as they are spread
+  // The thin object's next frames: still static.
+  TrackHistory longer = jumps;
+  for (const auto& [t, x, y] : {std::tuple<double, float, float>{0.77, 1.435f, 0.115f},
+                                {1.02, 1.446f, 0.150f},
+                                {1.27, 1.429f, 0.128f}})
+    longer.push_back({t, {x, y}});
+  p.fit(longer, m);
+  EXPECT_EQ(m.kind, MotionModel::Kind::Static);
+  // A ball rolling at 0.2 m/s seen at 4 fps, 2 mm jitter: three frames suffice.
+  std::mt19937 rng(5);
+  std::normal_distribution<float> jitter(0.f, 0.002f);
+  TrackHistory rolls;
+  for (int k = 0; k < 3; ++k)
+    rolls.push_back({k * 0.25, {1.f + 0.2f * k * 0.25f + jitter(rng), 0.5f + jitter(rng)}});
+  p.fit(rolls, m);
+  EXPECT_TRUE(m.dynamic());
+  EXPECT_NEAR(m.velocity(0.5).x(), 0.2f, 0.03f);
 }
 
 TEST(MotionPredictor, UncertaintyGrowsWithTheHorizon) {

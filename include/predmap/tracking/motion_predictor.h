@@ -91,7 +91,12 @@ struct MotionModel {
 ///
 /// - The window is the samples of the last `window` seconds. Static when every one of them
 ///   lies within static_distance of their mean, or when the last third of them moved less
-///   than that distance scaled to their share of the window (it came to rest within it).
+///   than that distance scaled to their share of the window (it came to rest within it), or
+///   when they do not move along a line significantly: an F test of the line's fit against
+///   standing still, F = (RSS_still - RSS_line) / (RSS_line / (n - 2)) (noise at least
+///   noise_floor) at the 95% point of F(1, n - 2). A thin object whose ends come and go with
+///   the depth noise has a centroid that jumps by centimetres from frame to frame, back and
+///   forth; a moving object's follows its path within millimetres.
 /// - Older samples join the fit while they are one motion with the latest: going back in
 ///   doubling steps from the core (the window's last third, the paper's 0.3 s, >= 10
 ///   samples), the residual variance of one constant-acceleration path (per axis) stays
@@ -170,9 +175,16 @@ private:
   bool fitStatic(const TrackHistory& h, int w0, MotionModel& m) const;
   /// The oldest sample that is one motion with the window [w0, n).
   int motionStart(const TrackHistory& h, int w0) const;
-  /// The line or parabola along the principal axis of the samples [first, n).
-  void fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear,
+  /// The line or parabola along the principal axis of the samples [first, n); false (m
+  /// unfinished) when allow_linear and the line does not move significantly.
+  bool fitAlong(const TrackHistory& h, int first, MotionClass cls, bool allow_linear,
                 MotionModel& m) const;
+  /// Whether a line explains the positions along the axis significantly better than standing
+  /// still (see the class comment); the residual sums of squares of both, count samples.
+  bool movesAlongLine(double rss_still, double rss_line, int count) const;
+  /// m made static at the mean of the samples [w0, n); returns their largest distance
+  /// from that mean.
+  double staticModel(const TrackHistory& h, int w0, MotionModel& m) const;
   /// A passive object's parabola: the deceleration prior that explains the data better,
   /// and the posterior parabola under it (par, inv3 and rss3 replaced; m.physics set).
   void passivePrior(const Eigen::Matrix3d& H3, const Eigen::Vector3d& b3, double ss, double noise,
