@@ -90,6 +90,10 @@ TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
   predmap_eval::ScenarioRun run(sc, path, o.noise);
   const bool verbose = std::getenv("PREDMAP_EVAL_VERBOSE") != nullptr;
   predmap_eval::TrackingScorer scorer(20, verbose);
+  std::vector<char> still;
+  for (const sim::Primitive& p : sc.scene.objects)
+    still.push_back(p.motion.type == sim::Motion::Type::Static);
+  scorer.setStill(still);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int k = 0; k <= static_cast<int>(o.seconds * o.fps); ++k) {
@@ -107,8 +111,8 @@ TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
 void printRow(const std::string& name, const TrackingScore* s, int paths) {
   std::printf("| %s |", name.c_str());
   for (int p = 0; p < paths; ++p)
-    std::printf(" %d | %d | %d | %d | %.3f |", s[p].gt, s[p].misses, s[p].false_positives,
-                s[p].switches, s[p].mota());
+    std::printf(" %d | %d | %d | %d | %.3f | %d / %d |", s[p].gt, s[p].misses,
+                s[p].false_positives, s[p].switches, s[p].mota(), s[p].still_moving, s[p].still);
   std::printf("\n");
 }
 
@@ -135,10 +139,10 @@ int main(int argc, char** argv) {
     std::printf("| scenario |");
     for (InputPath p : paths) {
       const char* n = predmap_eval::pathName(p);
-      std::printf(" %s: objects | misses | false pos. | switches | MOTA |", n);
+      std::printf(" %s: objects | misses | false pos. | switches | MOTA | still moving |", n);
     }
     std::printf("\n|---|");
-    for (int p = 0; p < np; ++p) std::printf("---|---|---|---|---|");
+    for (int p = 0; p < np; ++p) std::printf("---|---|---|---|---|---|");
     std::printf("\n");
     TrackingScore total[2];
     for (const sim::Scenario& sc : scenes) {

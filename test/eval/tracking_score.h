@@ -16,15 +16,20 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <utility>
 #include <vector>
 
 namespace predmap_eval {
 
 struct TrackingScore {
   int gt = 0, misses = 0, false_positives = 0, switches = 0;
+  /// Found objects that never move (TrackingScorer::setStill), and those of them whose track
+  /// was moving (a dynamic motion model: its prediction sweeps the map), counted per frame.
+  int still = 0, still_moving = 0;
   double mota() const { return gt ? 1.0 - double(misses + false_positives + switches) / gt : 1.0; }
   TrackingScore& operator+=(const TrackingScore& o) {
     gt += o.gt, misses += o.misses, false_positives += o.false_positives, switches += o.switches;
+    still += o.still, still_moving += o.still_moving;
     return *this;
   }
 };
@@ -40,14 +45,21 @@ public:
   void frame(const predmap::LabelGrid& truth, const std::vector<int>& visible_cells,
              const std::vector<predmap::Object>& objects, const predmap::ObjectTracker& tracker) {
     std::vector<int> ids(objects.size());
-    for (std::size_t k = 0; k < objects.size(); ++k)
-      ids[k] = tracker.tracks()[tracker.objectTracks()[k]].id;
-    frame(truth, visible_cells, objects, ids);
+    std::vector<char> moving(objects.size());
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      const predmap::Track& t = tracker.tracks()[tracker.objectTracks()[k]];
+      ids[k] = t.id;
+      moving[k] = t.model.dynamic();
+    }
+    frame(truth, visible_cells, objects, ids, &moving);
   }
+  /// Object i never moves when still[i] (the scene's static primitives).
+  void setStill(std::vector<char> still) { still_ = std::move(still); }
   /// The same with the track id of each object given (ids[k] for objects[k]): a subset of
-  /// a frame's objects can be scored.
+  /// a frame's objects can be scored; moving[k]: whether objects[k]'s track moves.
   void frame(const predmap::LabelGrid& truth, const std::vector<int>& visible_cells,
-             const std::vector<predmap::Object>& objects, const std::vector<int>& ids) {
+             const std::vector<predmap::Object>& objects, const std::vector<int>& ids,
+             const std::vector<char>* moving = nullptr) {
     std::vector<int> owner(objects.size(), 0);
     for (std::size_t k = 0; k < objects.size(); ++k) owner[k] = majorityLabel(truth, objects[k]);
     for (std::size_t i = 0; i < visible_cells.size(); ++i) {
@@ -67,6 +79,13 @@ public:
       }
       owner[best] = -1;  // used: a second detection of the same object is a false positive
       const int id = ids[best];
+      if (moving && i < still_.size() && still_[i]) {
+        ++score_.still;
+        if ((*moving)[best]) {
+          ++score_.still_moving;
+          if (verbose_) std::fprintf(stderr, "  still object %zu moving (track %d)\n", i, id);
+        }
+      }
       auto it = last_id_.find(label);
       if (it != last_id_.end() && it->second != id) {
         ++score_.switches;
@@ -117,6 +136,7 @@ private:
   int min_cells_;
   bool verbose_;
   TrackingScore score_;
+  std::vector<char> still_;
   std::map<int, int> last_id_;  // ground-truth label -> last track id
 };
 
