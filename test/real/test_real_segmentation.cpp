@@ -1,11 +1,17 @@
 // Segmentation on real recordings (skipped when ../shared/data/real is absent).
+#include "eval/real_background.h"
 #include "eval/real_segmentation.h"
+#include "eval/tracking_score.h"
 #include "test_helpers.h"
 
 #include <predmap/pipeline/pipeline.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <utility>
 
 namespace {
@@ -111,6 +117,72 @@ TEST(RealRecordings, StaticGrabberReplayHasNoMovingTrack) {
   EXPECT_GE(pipeline.tracker().tracks().size(), 3u);
   for (const predmap::Track& t : pipeline.tracker().tracks())
     EXPECT_FALSE(t.model.dynamic()) << "track " << t.id << " at " << t.history.back().position.transpose();
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 13 item 5: a ball rolls and a box slides on the real carpet of pcl_grabber_sequence
+// (eval/real_background.h: ray cast into the recording's depth images with its intrinsics,
+// occluded by and occluding the real objects). Both are tracked (MOTA over the simulated
+// objects, the recording's own box, laptop and thin object not counted), keep their ids,
+// and the box's stopping point is predicted while it slides.
+TEST(RealRecordings, SimulatedObjectsOnTheGrabberBackground) {
+  PREDMAP_REQUIRE_REAL_DATA(dir);
+  using predmap::sim::Motion;
+  using predmap::sim::Primitive;
+  predmap::sim::Scene scene;
+  Primitive ball = Primitive::sphere({1.55f, 0.45f, 0.08f}, 0.08f);
+  ball.motion = Motion::rolling({-0.4f, 0.f}, 0.02f);  // carpet: stops 0.41 m on, at 2 s
+  Primitive box = Primitive::box({0.95f, 0.75f, 0.075f}, {0.2f, 0.2f, 0.15f});
+  box.motion = Motion::sliding({0.f, -1.5f}, 0.2f);  // stops 0.57 m on, at 0.77 s
+  scene.objects = {ball, box};
+  predmap_eval::RealBackgroundRun run(dir, scene);
+  const Eigen::Vector2f box_rest = run.simulation().state(1, 30.0).position.head<2>();
+  predmap_eval::TrackingScorer scorer(20, std::getenv("PREDMAP_TEST_VERBOSE") != nullptr);
+  std::vector<float> stop_errors;
+  int real_frames = 0, real_moving = 0;  // the recording's objects, and those marked dynamic
+  for (int k = 0; k < 90; ++k) {
+    const double t = k / 30.0;
+    run.step(k, t);
+    const predmap::Pipeline& p = run.pipeline();
+    std::vector<predmap::Object> scored;
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < p.objects().size(); ++i) {
+      const predmap::Track& tr = p.tracker().tracks()[p.tracker().objectTracks()[i]];
+      if (run.isRealObject(p.objects()[i])) {
+        ++real_frames;
+        real_moving += tr.model.dynamic();
+        continue;
+      }
+      scored.push_back(p.objects()[i]);
+      ids.push_back(tr.id);
+    }
+    scorer.frame(run.truth().labels, run.visibleCells(), scored, ids);
+    // The box's predicted stopping point while it slides (from 0.4 s: 0.25 s in view).
+    const Eigen::Vector2f at = run.simulation().state(1, t).position.head<2>();
+    if (t < 0.4 || t > 0.75) continue;
+    float err = INFINITY;
+    for (const predmap::Track& tr : p.tracker().tracks())
+      if (tr.unseen == 0 && (tr.history.back().position - at).norm() < 0.15f)
+        err = std::min(err, (tr.model.stopPoint() - box_rest).norm());
+    stop_errors.push_back(err);
+  }
+  const predmap_eval::TrackingScore& s = scorer.score();
+  std::cout << "simulated objects on the real background: " << s.gt << " object frames, "
+            << s.misses << " misses, " << s.false_positives << " false positives, "
+            << s.switches << " identity switches, MOTA " << s.mota() << "; box stopping point"
+            << " error while sliding (0.4-0.75 s):";
+  for (float e : stop_errors) std::cout << " " << e;
+  std::cout << " m; the recording's objects marked dynamic in " << real_moving << " of "
+            << real_frames << " object frames\n";
+  EXPECT_GE(s.gt, 150);  // both seen for most of the 90 frames
+  EXPECT_GE(s.mota(), 0.95);
+  EXPECT_EQ(s.switches, 0);
+  ASSERT_FALSE(stop_errors.empty());
+  std::sort(stop_errors.begin(), stop_errors.end());
+  EXPECT_LE(stop_errors[stop_errors.size() / 2], 0.15f);
 }
 
 }  // namespace
