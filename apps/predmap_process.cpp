@@ -33,7 +33,7 @@ Eigen::Isometry3f framePose(const Options& o, std::size_t i,
   if (o.has_pose) return o.pose;
   if (o.level) {
     const bool held = level.heldFrames() > 0;
-    const Eigen::Isometry3f pose = level.update(predmap::estimateLevelPose(cloud));
+    Eigen::Isometry3f pose = level.update(predmap::estimateLevelPose(cloud));
     if (level.restarted() && held)
       std::cerr << file.filename().string()
                 << ": the camera moved against the floor: levelled anew on this frame\n";

@@ -9,7 +9,8 @@
 // each (default 4) at F fps (default 30), each frame after the first lost with
 // probability P (default 0, from a fixed seed). The camera path renders 640 x 480 clouds
 // with depth noise SIGMA z^2 (default 0.002) and runs the Pipeline from them with its
-// online global map. Scoring: tracking_score.h. The bars (--min-mota, --max-switches)
+// online global map. Scoring: tracking_score.h ("still moving": the frames in which an
+// object that never moves is found with a dynamic track). The bars (--min-mota, --max-switches)
 // apply to the camera path's totals and make it a test: exit 1 when missed.
 #include <predmap/common/error.h>
 
@@ -111,8 +112,8 @@ TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
 void printRow(const std::string& name, const TrackingScore* s, int paths) {
   std::printf("| %s |", name.c_str());
   for (int p = 0; p < paths; ++p)
-    std::printf(" %d | %d | %d | %d | %.3f | %d / %d |", s[p].gt, s[p].misses,
-                s[p].false_positives, s[p].switches, s[p].mota(), s[p].still_moving, s[p].still);
+    std::printf(" %d | %d | %d | %d | %.3f | %d / %d |", s[p].gt, s[p].misses, s[p].false_positives,
+                s[p].switches, s[p].mota(), s[p].still_moving, s[p].still);
   std::printf("\n");
 }
 

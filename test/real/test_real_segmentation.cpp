@@ -101,10 +101,9 @@ namespace {
 // thin object's centroid by 1 cm more per frame and marked its track dynamic). No track moves.
 TEST(RealRecordings, StaticGrabberReplayHasNoMovingTrack) {
   PREDMAP_REQUIRE_REAL_DATA(dir);
-  const std::pair<const char*, double> frames[] = {
-      {"frame_20121214T142255.814212.pcd", 0.0},
-      {"frame_20121214T142256.068683.pcd", 0.254471},
-      {"frame_20121214T142256.332395.pcd", 0.518183}};
+  const std::pair<const char*, double> frames[] = {{"frame_20121214T142255.814212.pcd", 0.0},
+                                                   {"frame_20121214T142256.068683.pcd", 0.254471},
+                                                   {"frame_20121214T142256.332395.pcd", 0.518183}};
   predmap::Pipeline pipeline;
   predmap::LevelPoseSmoother level;
   for (const auto& [name, stamp] : frames) {
@@ -116,7 +115,8 @@ TEST(RealRecordings, StaticGrabberReplayHasNoMovingTrack) {
   }
   EXPECT_GE(pipeline.tracker().tracks().size(), 3u);
   for (const predmap::Track& t : pipeline.tracker().tracks())
-    EXPECT_FALSE(t.model.dynamic()) << "track " << t.id << " at " << t.history.back().position.transpose();
+    EXPECT_FALSE(t.model.dynamic())
+        << "track " << t.id << " at " << t.history.back().position.transpose();
 }
 
 }  // namespace
@@ -171,8 +171,8 @@ TEST(RealRecordings, SimulatedObjectsOnTheGrabberBackground) {
   }
   const predmap_eval::TrackingScore& s = scorer.score();
   std::cout << "simulated objects on the real background: " << s.gt << " object frames, "
-            << s.misses << " misses, " << s.false_positives << " false positives, "
-            << s.switches << " identity switches, MOTA " << s.mota() << "; box stopping point"
+            << s.misses << " misses, " << s.false_positives << " false positives, " << s.switches
+            << " identity switches, MOTA " << s.mota() << "; box stopping point"
             << " error while sliding (0.4-0.75 s):";
   for (float e : stop_errors) std::cout << " " << e;
   std::cout << " m; the recording's objects marked dynamic in " << real_moving << " of "

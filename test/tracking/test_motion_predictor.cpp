@@ -308,9 +308,8 @@ TEST(MotionPredictor, StaticAndShortTracks) {
 TEST(MotionPredictor, AnOutlineThatJumpsDoesNotMove) {
   MotionPredictor p;
   MotionModel m;
-  const TrackHistory jumps = {{0.0, {1.4387f, 0.1035f}},
-                              {0.254471, {1.4499f, 0.1334f}},
-                              {0.518183, {1.4238f, 0.1642f}}};
+  const TrackHistory jumps = {
+      {0.0, {1.4387f, 0.1035f}}, {0.254471, {1.4499f, 0.1334f}}, {0.518183, {1.4238f, 0.1642f}}};
   p.fit(jumps, m);
   EXPECT_EQ(m.kind, MotionModel::Kind::Static);
   EXPECT_NEAR(m.origin.y(), 0.1337f, 1e-3f);  // at their mean
