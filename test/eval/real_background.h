@@ -21,7 +21,6 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -40,12 +39,13 @@ inline predmap::sim::CameraIntrinsics readIntrinsics(const std::string& path) {
   predmap::sim::CameraIntrinsics k;
   k.max_range = 10.f;  // the recording's own range: anything the objects are nearer than
   auto field = [&](const char* name) {
-    const std::regex re(std::string("<") + name + ">\\s*([-0-9.eE+]+)\\s*</" + name + ">");
-    std::smatch m;
-    const std::string block = s.substr(depth);
-    if (!std::regex_search(block, m, re))
+    const std::string open = std::string("<") + name + ">";
+    const std::size_t at = s.find(open, depth);
+    float value = 0.f;
+    if (at == std::string::npos || !(std::istringstream(s.substr(at + open.size(), 32)) >> value) ||
+        !std::isfinite(value))
       throw predmap::Error(std::string("readIntrinsics: no ") + name + " in " + path);
-    return std::stof(m[1].str());
+    return value;
   };
   k.fx = field("focal_length_x");
   k.fy = field("focal_length_y");
