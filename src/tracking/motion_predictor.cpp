@@ -296,7 +296,15 @@ bool MotionPredictor::fitAlong(const TrackHistory& h, int first, MotionClass cls
   const Eigen::Matrix2d H2 = H3.bottomRightCorner<2, 2>();
   const Eigen::Vector2d b2 = b3.tail<2>();
   const Eigen::Vector2d lin = newtonLeastSquares<2>(H2, b2, ss, inv2, rss2);
-  if (allow_linear && !movesAlongLine(ss, rss2, count)) return false;
+  // It moves only if a line explains its positions significantly better than standing still
+  // (see the class comment) and travels far enough: twice the static distance over its span,
+  // as far as a jitter-free line whose samples the static test lets lie that far from their
+  // mean (a tracked point that drifts a few centimetres while the map fills in an object's
+  // outline does not move).
+  const double span = h.back().stamp - h[first].stamp;
+  if (allow_linear &&
+      (!movesAlongLine(ss, rss2, count) || std::abs(lin[0]) * span < 2.0 * params_.static_distance))
+    return false;
   double noise3 = count > 3 ? rss3 / (count - 3) : 0.0;
   // (A track spanning absurd stamps can overflow the sums: such a fit gets no prior and
   // falls back to the line below.)

@@ -127,7 +127,7 @@ namespace {
 // (eval/real_background.h: ray cast into the recording's depth images with its intrinsics,
 // occluded by and occluding the real objects). Both are tracked (MOTA over the simulated
 // objects, the recording's own box, laptop and thin object not counted), keep their ids,
-// and the box's stopping point is predicted while it slides.
+// the box's stopping point is predicted while it slides, and the real objects stay still.
 TEST(RealRecordings, SimulatedObjectsOnTheGrabberBackground) {
   PREDMAP_REQUIRE_REAL_DATA(dir);
   using predmap::sim::Motion;
@@ -180,6 +180,9 @@ TEST(RealRecordings, SimulatedObjectsOnTheGrabberBackground) {
   EXPECT_GE(s.gt, 150);  // both seen for most of the 90 frames
   EXPECT_GE(s.mota(), 0.95);
   EXPECT_EQ(s.switches, 0);
+  // The recording's box, laptop and thin object stay still too (the online map, fed frames
+  // a centimetre apart, grows the laptop's outline over the first 0.7 s).
+  EXPECT_LE(real_moving, real_frames / 50);
   ASSERT_FALSE(stop_errors.empty());
   std::sort(stop_errors.begin(), stop_errors.end());
   EXPECT_LE(stop_errors[stop_errors.size() / 2], 0.15f);

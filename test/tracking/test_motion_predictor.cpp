@@ -333,6 +333,24 @@ TEST(MotionPredictor, AnOutlineThatJumpsDoesNotMove) {
   EXPECT_NEAR(m.velocity(0.5).x(), 0.2f, 0.03f);
 }
 
+// A tracked point that drifts 2.5 cm in a second with +-1.5 cm of jitter (an object whose
+// outline the online map fills in while the camera shakes): spread beyond the static
+// distance, and the drift is significant over 30 frames, but a line that travels less than
+// twice the static distance does not move. The same jitter on 10 cm of travel moves.
+TEST(MotionPredictor, ADriftOfAFewCentimetresDoesNotMove) {
+  MotionPredictor p;
+  MotionModel m;
+  for (const float travel : {0.025f, 0.10f}) {
+    TrackHistory h;
+    for (int k = 0; k < 30; ++k) {
+      const float jitter = (k % 3 - 1) * 0.015f;
+      h.push_back({k / 30.0, {1.f + travel * k / 29.f + jitter, 0.5f - jitter}});
+    }
+    p.fit(h, m);
+    EXPECT_EQ(m.dynamic(), travel > 0.05f) << travel;
+  }
+}
+
 TEST(MotionPredictor, UncertaintyGrowsWithTheHorizon) {
   const TrackHistory h = observe(slidingBox({0.f, 1.f}, 0.05f), 10, 30.0, 0.0, 0.003f, 2);
   MotionModel m;

@@ -94,9 +94,11 @@ struct MotionModel {
 ///   than that distance scaled to their share of the window (it came to rest within it), or
 ///   when they do not move along a line significantly: an F test of the line's fit against
 ///   standing still, F = (RSS_still - RSS_line) / (RSS_line / (n - 2)) (noise at least
-///   noise_floor) at the 95% point of F(1, n - 2). A thin object whose ends come and go with
-///   the depth noise has a centroid that jumps by centimetres from frame to frame, back and
-///   forth; a moving object's follows its path within millimetres.
+///   noise_floor) at the 95% point of F(1, n - 2), or when that line travels less than twice
+///   static_distance over the fit's span. A thin object whose ends come and go with the depth
+///   noise has a centroid that jumps by centimetres from frame to frame, back and forth, and
+///   one whose outline the online map fills in drifts a little one way; a moving object's
+///   follows its path within millimetres.
 /// - Older samples join the fit while they are one motion with the latest: going back in
 ///   doubling steps from the core (the window's last third, the paper's 0.3 s, >= 10
 ///   samples), the residual variance of one constant-acceleration path (per axis) stays
