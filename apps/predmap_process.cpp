@@ -66,6 +66,10 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
   png("edges.png", predmap::renderEdges(set.baseClasses(), set.baseEdgeDistance(),
                                         std::max(set.inflationRadius(), 1e-3f)));
   png("predictions.png", predmap::renderPredictions(set));
+  std::vector<int> ids;  // each object's track id, so one object keeps its colour over frames
+  for (const int t : p.tracker().objectTracks())
+    ids.push_back(t >= 0 ? p.tracker().tracks()[static_cast<std::size_t>(t)].id : 0);
+  png("objects.png", predmap::renderObjects(p.segmentation().classes, p.objects(), ids));
   if (save_maps) writeAtomically(file("maps.bin"), [&](const std::string& tmp) { set.save(tmp); });
 }
 

@@ -196,9 +196,8 @@ add_executable(predmap_eval_tracking eval/predmap_eval_tracking.cpp)
 target_include_directories(predmap_eval_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(predmap_eval_tracking PRIVATE predmap)
 predmap_target_options(predmap_eval_tracking)
-# A floor of today's figures (issue 13's bar is 0.98; docs/results.md, "Tracking through
-# the camera"). The gap preset is left out: its 5 cm x 4 cm bar breaks into fragments
-# through the camera.
+# Issue 13's bar, MOTA >= 0.98 with no identity switch, on the presets and four random
+# scenes together (docs/results.md, "Tracking through the camera"; today 0.987).
 # Under the sanitizers (~10 times slower) one preset and one random scene, without the bars:
 # memory errors show on any scene.
 if(PREDMAP_SANITIZE OR PREDMAP_SANITIZE_THREAD)
@@ -206,8 +205,8 @@ if(PREDMAP_SANITIZE OR PREDMAP_SANITIZE_THREAD)
            COMMAND predmap_eval_tracking --presets crossing --random 1 --camera-only)
 else()
   add_test(NAME camera.tracking
-           COMMAND predmap_eval_tracking --presets crossing,fig5,oncoming --random 4 --camera-only
-                   --min-mota 0.97 --max-switches 0)
+           COMMAND predmap_eval_tracking --presets gap,crossing,fig5,oncoming --random 4
+                   --camera-only --min-mota 0.98 --max-switches 0)
 endif()
 set_tests_properties(camera.tracking PROPERTIES TIMEOUT 600)
 # Prediction through the simulated camera: issue 16's bars for the long-horizon motion

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 
 namespace predmap {
 
@@ -48,6 +49,22 @@ struct Canvas {
   }
 };
 
+// Well-separated hues for successive ids (golden-angle steps around the hue circle).
+Rgb idColour(int id) {
+  const float hue = std::fmod(static_cast<float>(id) * 137.508f, 360.f) / 60.f;
+  const float x = 1.f - std::fabs(std::fmod(hue, 2.f) - 1.f);
+  const int sector = static_cast<int>(hue) % 6;
+  static constexpr int kR[6] = {0, 1, 2, 2, 1, 0}, kG[6] = {1, 0, 0, 1, 2, 2},
+                       kB[6] = {2, 2, 1, 0, 0, 1};  // per sector: which of (1, x, 0) each gets
+  const float v[3] = {1.f, x, 0.f};
+  const auto level = [](float f) { return static_cast<std::uint8_t>(std::lround(60 + 195 * f)); };
+  return {level(v[kR[sector]]), level(v[kG[sector]]), level(v[kB[sector]])};
+}
+
+void dim(Rgb& colour) {
+  for (auto& v : colour) v = static_cast<std::uint8_t>(v / 3);
+}
+
 }  // namespace
 
 RgbImage renderClasses(const ClassGrid& classes) {
@@ -88,6 +105,31 @@ RgbImage renderPredictions(const PredictionMapSet& set) {
       }
       canvas.set(r, c, colour);
     }
+  return canvas.img;
+}
+
+RgbImage renderObjects(const ClassGrid& classes, const std::vector<Object>& objects,
+                       const std::vector<int>& ids) {
+  if (ids.size() != objects.size())
+    throw Error("renderObjects: " + std::to_string(ids.size()) + " ids for " +
+                std::to_string(objects.size()) + " objects");
+  const GridGeometry& g = classes.geometry();
+  Canvas canvas(g);
+  for (int r = 0; r < g.rows(); ++r)
+    for (int c = 0; c < g.cols(); ++c) {
+      Rgb colour = classColour(classes(r, c));
+      dim(colour);
+      canvas.set(r, c, colour);
+    }
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const Rgb colour = idColour(ids[i]);
+    for (const Object::Cell& cell : objects[i].cells) {
+      const int r = objects[i].cell.row + cell.dr, c = objects[i].cell.col + cell.dc;
+      if (r < 0 || c < 0 || r >= g.rows() || c >= g.cols())
+        throw Error("renderObjects: object " + std::to_string(i) + " has a cell outside the grid");
+      canvas.set(r, c, colour);
+    }
+  }
   return canvas.img;
 }
 

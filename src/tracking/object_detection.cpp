@@ -19,6 +19,9 @@ void ObjectDetection::setParameters(const Parameters& p) {
   if (!(p.split_height >= 0.f) || !std::isfinite(p.split_height))
     detail::throwInvalid("ObjectDetection", "split_height", p.split_height,
                          "must be finite and >= 0");
+  if (!(p.step_height >= 0.f) || !std::isfinite(p.step_height))
+    detail::throwInvalid("ObjectDetection", "step_height", p.step_height,
+                         "must be finite and >= 0");
   if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
     detail::throwInvalid("ObjectDetection", "flat_top_tolerance", p.flat_top_tolerance,
                          "must be finite and >= 0");
@@ -53,13 +56,14 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   if (support)
     base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) /
            support->plane[2];
+  cell_area_ = g.resolution() * g.resolution();
   mergeTouchingSegments(seg, support);
   markCandidates(grid, seg, base);
   connectRaisedCells(g);
   mergeFringeParts();
   groupCells();
 
-  const float cell_area = g.resolution() * g.resolution();
+  const float cell_area = cell_area_;
   std::size_t found = 0;  // objects[0, found) hold this frame's objects; the rest is reused storage
   for (std::size_t k = 0; k + 1 < group_begin_.size(); ++k) {
     const std::uint32_t* first = order_.data() + group_begin_[k];
@@ -196,6 +200,8 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
     reserveFor(*v, count + 1);
   reserveFor(cand_, count);
   reserveFor(part_top_, count);
+  reserveFor(stepped_, count);
+  reserveFor(steps_, 2 * count);  // each raised cell looks at two neighbours
   cand_.resize(count);
   parent_.resize(count);
   std::uint32_t k = 0;
@@ -212,9 +218,16 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
       cand.segment = s.id;
       cand.above = above;
       cand.raised = above >= connect;
+      cand.planar = s.cls == CellClass::Planar;
       parent_[k] = cand.raised ? k : kNone;  // low cells are placed later
     }
   }
+}
+
+bool ObjectDetection::isStep(const Candidate& a, const Candidate& b) const {
+  const Candidate& lo = a.above < b.above ? a : b;
+  const Candidate& hi = a.above < b.above ? b : a;
+  return lo.above < params_.split_height && !lo.planar && hi.above - lo.above > params_.step_height;
 }
 
 void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
@@ -232,6 +245,10 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
     for (const std::uint32_t j : {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone,
                                   ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone}) {
       if (j == kNone || !cand_[j].raised) continue;
+      if (isStep(ck, cand_[j])) {
+        steps_.push_back({k, j});
+        continue;
+      }
       const std::uint32_t b = findRoot(parent_, j);
       if (a < b)
         parent_[b] = a;
@@ -240,6 +257,7 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
     }
   }
   queue_.clear();
+  stepped_.assign(n, 0);
   part_cells_.resize(n);
   part_top_.resize(n);
   for (std::uint32_t k = 0; k < n; ++k) {
@@ -280,6 +298,13 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
       }
   }
   flush();
+  // A part on the low side of a step (a cable guard against a wall) is an object of its own.
+  for (const auto& [a, b] : steps_) {
+    const std::uint32_t ra = parent_[a], rb = parent_[b];
+    if (ra == rb) continue;
+    stepped_[cand_[a].above < cand_[b].above ? ra : rb] = 1;
+  }
+  steps_.clear();
 }
 
 void ObjectDetection::mergeFringeParts() {
@@ -291,8 +316,10 @@ void ObjectDetection::mergeFringeParts() {
     std::uint32_t& best = principal_[findRoot(seg_parent_, cand_[k].segment)];
     if (best == kNone || part_cells_[k] > part_cells_[best]) best = k;
   }
+  const float min_cells = params_.min_area / cell_area_;
   for (std::uint32_t k = 0; k < n; ++k) {
     if (parent_[k] != k || part_top_[k] >= params_.split_height) continue;
+    if (stepped_[k] && part_cells_[k] >= min_cells) continue;  // an object beside a step
     const std::uint32_t best = principal_[findRoot(seg_parent_, cand_[k].segment)];
     if (best != k) parent_[k] = best;
   }

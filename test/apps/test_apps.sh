@@ -27,7 +27,7 @@ done
 expect_exit 0 "same seed, same output" "$sim" --scenario random --frames 1 --qvga --noise 0.003 --dropout 0.05 --quantize 0.001 --seed 3 --out "$work/random2"
 check 'cmp -s "$work/random/cloud_0000.pcd" "$work/random2/cloud_0000.pcd"' "deterministic from the seed"
 expect_exit 0 "predmap_process on the sequence" "$process" "$work/seq" --poses "$work/seq/poses.txt" --out "$work/out"
-for f in grid.pcd segments.json height.png classes.png edges.png predictions.png; do
+for f in grid.pcd segments.json height.png classes.png edges.png predictions.png objects.png; do
   check '[ -s "$work/out/frame_0000/$f" ] && [ -s "$work/out/frame_0001/$f" ]' "$f per frame"
 done
 check '[ -s "$work/out/summary.json" ]' "summary.json written"

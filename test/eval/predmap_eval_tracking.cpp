@@ -1,7 +1,8 @@
 // predmap_eval_tracking: MOTA and identity switches of the Pipeline's tracking against the
 // simulator's truth, on the true top views and through the simulated head camera, side by
 // side.
-// PREDMAP_EVAL_VERBOSE=1 prints every miss, false positive and switch to stderr.
+// PREDMAP_EVAL_VERBOSE=1 prints every miss, false positive and switch to stderr;
+// PREDMAP_EVAL_MAPS=1 with it draws each false positive's cells against the truth.
 // Usage: predmap_eval_tracking [--seconds S] [--fps F] [--drop P] [--random N] [--noise SIGMA]
 //        [--first-seed N] [--presets LIST] [--camera-only] [--min-mota M] [--max-switches K]
 // Scenarios: the presets (comma-separated, default crossing,fig5,gap,oncoming; 'none') and

@@ -13,8 +13,10 @@
 #include <predmap/tracking/object_detection.h>
 #include <predmap/tracking/object_tracker.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <utility>
 #include <vector>
@@ -61,7 +63,9 @@ public:
              const std::vector<predmap::Object>& objects, const std::vector<int>& ids,
              const std::vector<char>* moving = nullptr) {
     std::vector<int> owner(objects.size(), 0);
-    for (std::size_t k = 0; k < objects.size(); ++k) owner[k] = majorityLabel(truth, objects[k]);
+    std::vector<std::pair<int, int>> best_vote(objects.size());
+    for (std::size_t k = 0; k < objects.size(); ++k)
+      owner[k] = majorityLabel(truth, objects[k], best_vote[k]);
     for (std::size_t i = 0; i < visible_cells.size(); ++i) {
       if (visible_cells[i] < min_cells_) continue;
       const int label = static_cast<int>(i) + 1;
@@ -99,10 +103,14 @@ public:
       if (owner[k] == -1) continue;
       ++score_.false_positives;
       if (verbose_)
-        std::fprintf(stderr, "  false positive: %zu cells at (%.2f, %.2f), %.3f m tall, %s\n",
+        std::fprintf(stderr,
+                     "  false positive: %zu cells at (%.2f, %.2f), %.3f m tall, %s (most on "
+                     "object %d: %d cells)\n",
                      objects[k].cells.size(), objects[k].centroid.x(), objects[k].centroid.y(),
                      objects[k].height,
-                     owner[k] ? "a second detection of one object" : "on no object");
+                     owner[k] ? "a second detection of one object" : "on no object",
+                     best_vote[k].first - 1, best_vote[k].second);
+      if (verbose_ && std::getenv("PREDMAP_EVAL_MAPS")) drawFalsePositive(truth, objects[k]);
     }
   }
 
@@ -110,8 +118,10 @@ public:
 
 private:
   // The object label that holds more than half of the detection's cells (a cell counts
-  // for a label when the label is at the cell or a 4-neighbour); 0 when none does.
-  static int majorityLabel(const predmap::LabelGrid& truth, const predmap::Object& o) {
+  // for a label when the label is at the cell or a 4-neighbour); 0 when none does. best:
+  // the label with the most votes and its votes (0, 0 when no cell is on an object).
+  static int majorityLabel(const predmap::LabelGrid& truth, const predmap::Object& o,
+                           std::pair<int, int>& best) {
     std::map<std::uint32_t, int> votes;
     const auto& L = truth.data();
     for (const auto& c : o.cells) {
@@ -128,9 +138,35 @@ private:
       }
       for (int j = 0; j < n; ++j) ++votes[seen[j]];
     }
+    best = {0, 0};
     for (const auto& [label, count] : votes)
-      if (2 * count > static_cast<int>(o.cells.size())) return static_cast<int>(label);
-    return 0;
+      if (count > best.second) best = {static_cast<int>(label), count};
+    return 2 * best.second > static_cast<int>(o.cells.size()) ? best.first : 0;
+  }
+
+  // With PREDMAP_EVAL_MAPS set, a false positive's cells and the truth around them, one
+  // character a cell, +y up: '#' the detection on the floor, a digit the detection on an
+  // object (its label, the object's index + 1, mod 10), a letter an object's cell outside
+  // the detection ('a' + label mod 10), '.' the floor. Row numbers on the left.
+  static void drawFalsePositive(const predmap::LabelGrid& truth, const predmap::Object& o) {
+    const auto& L = truth.data();
+    std::vector<char> det(L.size(), 0);
+    int r0 = 1 << 30, r1 = -1, c0 = 1 << 30, c1 = -1;
+    for (const auto& c : o.cells) {
+      const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
+      det[r * L.cols() + col] = 1;
+      r0 = std::min(r0, r), r1 = std::max(r1, r), c0 = std::min(c0, col), c1 = std::max(c1, col);
+    }
+    for (int r = std::min(static_cast<int>(L.rows()) - 1, r1 + 6); r >= std::max(0, r0 - 6); --r) {
+      std::fprintf(stderr, "   %3d ", r);
+      for (int c = std::max(0, c0 - 6); c <= std::min(static_cast<int>(L.cols()) - 1, c1 + 6);
+           ++c) {
+        const bool d = det[r * L.cols() + c];
+        const unsigned l = L(r, c);
+        std::fputc(d ? (l ? '0' + l % 10 : '#') : (l ? 'a' + l % 10 : '.'), stderr);
+      }
+      std::fputc('\n', stderr);
+    }
   }
 
   int min_cells_;

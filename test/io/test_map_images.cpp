@@ -6,9 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "planning/planning_helpers.h"
 
@@ -56,6 +59,29 @@ TEST(MapImages, EdgesDarkenTowardsZeroDistance) {
   EXPECT_THROW(renderEdges(classes, dist, NAN), Error);
   EXPECT_THROW(renderEdges(classes, DistanceGrid(GridGeometry(Position(0, 0), 0.1f, 3, 3)), 0.1f),
                Error);
+}
+
+TEST(MapImages, ObjectsHaveAColourPerTrackOverTheDimmedClasses) {
+  ClassGrid classes(kGeom, CellClass::Planar);
+  std::vector<Object> objects(3);
+  objects[0].cell = Index(0, 0);
+  objects[0].cells = {{0, 0, 0.1f}, {0, 1, 0.1f}};  // cells (0, 0) and (0, 1)
+  objects[1].cell = Index(1, 2);
+  objects[1].cells = {{0, 0, 0.2f}};
+  objects[2].cell = Index(1, 0);
+  objects[2].cells = {{0, 0, 0.2f}};
+  const RgbImage img = renderObjects(classes, objects, {4, 9, 4});
+  EXPECT_EQ(pixel(img, 1, 1), (Rgb{20, 56, 26}));  // floor: the planar colour, a third
+  EXPECT_EQ(pixel(img, 0, 0), pixel(img, 0, 1));   // one object, one colour
+  EXPECT_EQ(pixel(img, 0, 0), pixel(img, 1, 0));   // and one track's objects alike
+  EXPECT_NE(pixel(img, 0, 0), pixel(img, 1, 2));   // another track's differs
+  for (const auto& cell : {std::pair{0, 0}, std::pair{1, 2}}) {
+    const Rgb p = pixel(img, cell.first, cell.second);
+    EXPECT_GE(std::max({p[0], p[1], p[2]}), 250) << "bright, unlike the dimmed classes";
+  }
+  EXPECT_THROW(renderObjects(classes, objects, {1, 2}), Error);
+  objects[1].cells[0].dc = 1;  // column 3 of a 3-column grid
+  EXPECT_THROW(renderObjects(classes, objects, {4, 9, 4}), Error);
 }
 
 TEST(MapImages, PredictionsColourEachCellByItsFirstCoveringMap) {

@@ -114,6 +114,44 @@ TEST(ObjectDetection, CloseObjectsStayApartAndLowFringesStayWithTheirObject) {
   EXPECT_THROW(ObjectDetection bad(p), Error);
 }
 
+// The gap scenario's row: a 5 cm x 4 cm bar (a cable guard) between two 0.6 m blocks that
+// it touches. The step from the bar to a block keeps them apart: three objects, the bar
+// with its own height and footprint (it used to be a fringe of a block, so the bar was
+// never an object). A 12 cm step beside a 0.2 m box is no step: one object.
+TEST(ObjectDetection, ALowBarAgainstTallBlocksIsAnObjectOfItsOwn) {
+  const GridGeometry grid(Position(0.5f, -2.f), 0.02f, 200, 200);
+  const sim::Scenario gap = sim::gapScenario();
+  sim::Scene row;
+  for (const sim::Primitive& p : gap.scene.objects)
+    if (p.motion.type == sim::Motion::Type::Static && p.position.y() > 0.f)
+      row.objects.push_back(p);
+  ASSERT_EQ(row.objects.size(), 3u);
+  for (std::uint32_t seed : {0u, 1u, 2u, 3u}) {
+    Frontend f;
+    const auto& objects =
+        f.run(sim::renderTopView(row, grid, seed ? 0.005f : 0.f, seed).heights, 0.0);
+    ASSERT_EQ(objects.size(), 3u) << "seed " << seed;
+    int bars = 0;
+    for (const Object& o : objects) {
+      if (o.height > 0.1f) continue;
+      ++bars;
+      EXPECT_NEAR(o.height, 0.05f, 0.015f) << "seed " << seed;
+      EXPECT_NEAR(o.centroid.y(), 0.9f, 0.03f) << "seed " << seed;
+      EXPECT_GT(o.area, 0.7f * 0.04f) << "seed " << seed;  // its 0.028 m^2 footprint
+      EXPECT_LT(o.area, 0.7f * 0.10f) << "seed " << seed;  // and a cell of rim on each side
+    }
+    EXPECT_EQ(bars, 1) << "seed " << seed;
+  }
+  sim::Scene kerb;
+  kerb.objects.push_back(sim::Primitive::box({2.f, 0.f, 0.1f}, {0.4f, 0.4f, 0.2f}));
+  kerb.objects.push_back(sim::Primitive::box({2.f, 0.3f, 0.03f}, {0.4f, 0.2f, 0.06f}));
+  Frontend f;
+  EXPECT_EQ(f.run(sim::renderTopView(kerb, grid).heights, 0.0).size(), 1u);
+  ObjectDetection::Parameters p;
+  p.step_height = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(ObjectDetection bad(p), Error);
+}
+
 TEST(ObjectDetection, NothingOnAnEmptyFloorAndBadParameters) {
   const GridGeometry g(Position(0, 0), 0.02f, 50, 50);
   Frontend f;

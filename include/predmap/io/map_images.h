@@ -5,6 +5,9 @@
 /// horizon. All images share grid_png.h's orientation (+y up, +x right, one pixel a cell).
 #include <predmap/io/grid_png.h>
 #include <predmap/prediction/prediction_map_set.h>
+#include <predmap/tracking/object_detection.h>
+
+#include <vector>
 
 namespace predmap {
 
@@ -20,5 +23,12 @@ RgbImage renderEdges(const ClassGrid& classes, const DistanceGrid& edge_distance
 /// in some map coloured by the earliest such map time: red now, through yellow, to blue at
 /// the horizon (as in the paper's Fig. 5).
 RgbImage renderPredictions(const PredictionMapSet& set);
+
+/// The classes, dimmed, with the cells of each detected object in a colour of its own,
+/// chosen by ids[i] (the track id of objects[i]; objects with equal ids share a colour), so
+/// that two touching objects show as two. Throws predmap::Error if ids and objects differ
+/// in size or an object's cell lies outside the grid.
+RgbImage renderObjects(const ClassGrid& classes, const std::vector<Object>& objects,
+                       const std::vector<int>& ids);
 
 }  // namespace predmap

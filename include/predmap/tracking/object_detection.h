@@ -58,10 +58,12 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 /// a planar top plus a non-planar rim; a low candidate cell (a rim on the floor, or the
 /// floor between two close objects, which the normals' windows make non-planar) joins the
 /// object nearest to it through low cells (a band between two objects is cut down its
-/// middle), or none, so it never bridges two objects into one. Of the parts so kept
-/// apart within one group of touching segments, those lower than split_height stay with
-/// the group's largest part. An object is kept when its area is in [min_area, max_area]
-/// and it rises at least min_rise above the support.
+/// middle), or none, so it never bridges two objects into one. Raised neighbours across a
+/// step (a low non-planar cell beside one more than step_height above it) are not joined.
+/// Of the parts so kept apart within one group of touching segments, those lower than
+/// split_height stay with the group's largest part, unless a step set them apart and they
+/// cover min_area. An object is kept when its area is in [min_area, max_area] and it
+/// rises at least min_rise above the support.
 class ObjectDetection {
 public:
   using Ptr = std::shared_ptr<ObjectDetection>;
@@ -74,6 +76,11 @@ public:
     /// objects when they rise this far above the support, m; a lower part (the fringe of
     /// a depth camera's striped far floor, a bit of rim) stays with the group's largest.
     float split_height = 0.08f;
+    /// Raised neighbours whose heights differ by more than this are not joined when the
+    /// lower one is below split_height and not planar, m: a cable guard against a wall, a
+    /// kerb against a box, two people joined by their low fringe. Such a low part is an
+    /// object of its own when it covers min_area (not a fringe of the taller one).
+    float step_height = 0.25f;
     /// Cells this close below an object's highest cell count as its top (Object::top_share), m.
     float flat_top_tolerance = 0.03f;
   };
@@ -114,7 +121,10 @@ private:
     std::uint32_t cell, r, c, segment;  // offset, row, column, segment id
     float above;                        // height above the support
     bool raised;                        // above >= min_rise / 2
+    bool planar;                        // its segment is planar
   };
+  /// Whether raised neighbours a and b are kept apart (Parameters::step_height).
+  bool isStep(const Candidate& a, const Candidate& b) const;
   std::vector<Candidate> cand_;            // per k
   std::vector<std::uint32_t> parent_;      // per k: union-find over candidates (kNone: unplaced)
   std::vector<std::uint32_t> queue_;       // breadth-first search
@@ -125,6 +135,9 @@ private:
       fill_;  // per root: group; per k: group; per group: next slot
   std::vector<std::uint32_t> order_, group_begin_;  // candidates (k) by group; group starts
   std::vector<Object::Cell> scratch_;               // a group's cells, in absolute (row, col)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> steps_;  // raised neighbours kept apart
+  std::vector<std::uint8_t> stepped_;  // per part root: on the low side of a step
+  float cell_area_ = 0.f;              // of this frame's grid, m^2
 };
 
 }  // namespace predmap
