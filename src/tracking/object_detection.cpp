@@ -22,6 +22,9 @@ void ObjectDetection::setParameters(const Parameters& p) {
   if (!(p.step_height >= 0.f) || !std::isfinite(p.step_height))
     detail::throwInvalid("ObjectDetection", "step_height", p.step_height,
                          "must be finite and >= 0");
+  if (!(p.valley_depth >= 0.f) || !std::isfinite(p.valley_depth))
+    detail::throwInvalid("ObjectDetection", "valley_depth", p.valley_depth,
+                         "must be finite and >= 0");
   if (!(p.flat_top_tolerance >= 0.f) || !std::isfinite(p.flat_top_tolerance))
     detail::throwInvalid("ObjectDetection", "flat_top_tolerance", p.flat_top_tolerance,
                          "must be finite and >= 0");
@@ -202,6 +205,8 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   reserveFor(part_top_, count);
   reserveFor(stepped_, count);
   reserveFor(steps_, 2 * count);  // each raised cell looks at two neighbours
+  reserveFor(by_height_, count);
+  reserveFor(bin_start_, 512);  // 1 cm bins: up to 5 m above the support
   cand_.resize(count);
   parent_.resize(count);
   std::uint32_t k = 0;
@@ -224,10 +229,72 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   }
 }
 
-bool ObjectDetection::isStep(const Candidate& a, const Candidate& b) const {
-  const Candidate& lo = a.above < b.above ? a : b;
-  const Candidate& hi = a.above < b.above ? b : a;
-  return lo.above < params_.split_height && !lo.planar && hi.above - lo.above > params_.step_height;
+void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
+                      rows = static_cast<std::uint32_t>(g.rows());
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
+  // Only a part whose top rises valley_depth above the lowest raised cell can hold two
+  // peaks with a saddle between them: its cells are joined again, from the highest down.
+  // (parent_[k] is k's root here: connectRaisedCells flattened the trees.)
+  const float tall = params_.valley_depth + 0.5f * params_.min_rise;
+  float top = 0.f;
+  for (std::uint32_t k = 0; k < n; ++k) {  // one pass gives each part its top: roots come first
+    const Candidate& ck = cand_[k];
+    if (!ck.raised) continue;
+    float& t = part_top_[parent_[k]];
+    t = parent_[k] == k ? ck.above : std::max(t, ck.above);
+    top = std::max(top, ck.above);
+  }
+  if (top < tall) return;
+  // A counting sort of the tall parts' cells on 1 cm bins, highest first.
+  constexpr float kBin = 0.01f;
+  const std::uint32_t bins = static_cast<std::uint32_t>(top / kBin) + 2;
+  const auto binOf = [&](float above) {
+    return bins - 1 - std::min(bins - 1, static_cast<std::uint32_t>(std::max(0.f, above) / kBin));
+  };
+  bin_start_.assign(bins + 1, 0u);
+  by_height_.clear();
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (cand_[k].raised && part_top_[parent_[k]] >= tall) {
+      ++bin_start_[binOf(cand_[k].above) + 1];
+      by_height_.push_back(k);
+    }
+  for (std::uint32_t b = 0; b < bins; ++b) bin_start_[b + 1] += bin_start_[b];
+  order_.resize(by_height_.size());
+  for (const std::uint32_t k : by_height_) order_[bin_start_[binOf(cand_[k].above)]++] = k;
+  for (const std::uint32_t k : by_height_) parent_[k] = kNone;
+  // Each cell joins the part of a placed neighbour; two parts that meet at it join unless
+  // both peaks rise valley_depth above it and both cover min_area (two people side by
+  // side). A root is its part's highest cell, so its height is the part's peak.
+  const float min_cells = params_.min_area / cell_area_;  // part_cells_ here: cells placed per root
+  for (const std::uint32_t k : order_) {
+    const Candidate& ck = cand_[k];
+    std::uint32_t a = kNone;  // k's part, once it joined one
+    parent_[k] = k;
+    part_cells_[k] = 1;
+    for (const std::uint32_t j :
+         {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
+          ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
+          ck.r > 0 ? slot_[ck.cell - cols] : kNone}) {
+      if (j == kNone || !cand_[j].raised || parent_[j] == kNone || isStep(ck, cand_[j])) continue;
+      const std::uint32_t b = findRoot(parent_, j);
+      if (b == a) continue;
+      if (a == kNone) {  // k joins its first placed neighbour's part
+        parent_[k] = b;
+        ++part_cells_[b];
+        a = b;
+        continue;
+      }
+      if (std::min(cand_[a].above, cand_[b].above) - ck.above >= params_.valley_depth &&
+          part_cells_[a] >= min_cells && part_cells_[b] >= min_cells)
+        continue;  // a saddle: k stays with a
+      const std::uint32_t hi = cand_[a].above >= cand_[b].above ? a : b, lo = hi == a ? b : a;
+      parent_[lo] = hi;
+      part_cells_[hi] += part_cells_[lo];
+      a = hi;
+    }
+  }
+  for (const std::uint32_t k : order_) parent_[k] = findRoot(parent_, k);
 }
 
 void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
@@ -256,13 +323,15 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
         parent_[a] = b, a = b;
     }
   }
-  queue_.clear();
-  stepped_.assign(n, 0);
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (cand_[k].raised) parent_[k] = parent_[parent_[k]];
   part_cells_.resize(n);
   part_top_.resize(n);
+  if (params_.valley_depth > 0.f) splitAtSaddles(g);
+  queue_.clear();
+  stepped_.assign(n, 0);
   for (std::uint32_t k = 0; k < n; ++k) {
     if (!cand_[k].raised) continue;
-    parent_[k] = parent_[parent_[k]];
     if (parent_[k] == k) part_cells_[k] = 0, part_top_[k] = -INFINITY;
     queue_.push_back(k);
   }

@@ -70,10 +70,11 @@ TEST(RealRecordings, FloorScenesKeepObjectsOffTheFloor) {
 // five_people (Kinect, VGA): the floor holds ~13% of the points, a wall more. Levelling
 // finds the floor (the largest plane below the camera's horizon), the same pose every time,
 // and the default pipeline on that pose sees the people and nothing flat on the floor (the
-// Kinect's depth steps used to give ~15 objects 3-5 cm tall). The two people nearest the
-// camera on the left touch through their low fringe: they are two objects (the step from
-// that fringe up to each keeps them apart; they used to be one), so four people-sized
-// objects (1.5-2 m tall) are seen, of the five, and the objects besides are bits of wall.
+// Kinect's depth steps used to give ~15 objects 3-5 cm tall). Each of the five people is an
+// object of its own (1.5-2 m tall): the two nearest the camera on the left touch through
+// their low fringe (the step from it up to each keeps them apart), the two in the middle
+// shoulder to shoulder (a saddle 0.5 m below their heads); both pairs used to be one
+// object each. The other objects are a person cut by the image's edge and bits of wall.
 TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
   PREDMAP_REQUIRE_REAL_DATA(dir);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
@@ -89,13 +90,13 @@ TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
   predmap::Pipeline pipeline;
   pipeline.update<pcl::PointXYZRGBA>(cloud, lp.pose, 0.0);
   EXPECT_GE(pipeline.objects().size(), 3u);
-  EXPECT_LE(pipeline.objects().size(), 9u);
+  EXPECT_LE(pipeline.objects().size(), 10u);
   int people = 0;
   for (const predmap::Object& o : pipeline.objects()) {
     EXPECT_GE(o.height, 0.05f) << "an object flat on the floor";
     people += o.height > 1.5f && o.height < 2.f;
   }
-  EXPECT_GE(people, 4);
+  EXPECT_EQ(people, 5);
 }
 
 }  // namespace

@@ -152,6 +152,39 @@ TEST(ObjectDetection, ALowBarAgainstTallBlocksIsAnObjectOfItsOwn) {
   EXPECT_THROW(ObjectDetection bad(p), Error);
 }
 
+// Two people shoulder to shoulder, as a height map sees them: two 1.75 m columns joined by
+// a 1.2 m bridge. Each head rises 0.55 m above the saddle: two objects, each with its own
+// head. A bridge at 1.5 m (0.25 m below the heads) or a chair (a 0.45 m seat against a 0.9 m
+// back: the seat is no peak) is one object.
+TEST(ObjectDetection, TwoPeaksAboveASaddleAreTwoObjects) {
+  const GridGeometry grid(Position(0.5f, -2.f), 0.02f, 200, 200);
+  const auto pair = [](float bridge) {
+    sim::Scene s;
+    s.objects.push_back(sim::Primitive::cylinder({2.f, -0.25f, 0.875f}, 0.15f, 1.75f));
+    s.objects.push_back(sim::Primitive::cylinder({2.f, 0.25f, 0.875f}, 0.15f, 1.75f));
+    s.objects.push_back(sim::Primitive::box({2.f, 0.f, bridge / 2}, {0.2f, 0.3f, bridge}));
+    return s;
+  };
+  for (std::uint32_t seed : {0u, 1u, 2u}) {
+    Frontend f;
+    const auto& objects =
+        f.run(sim::renderTopView(pair(1.2f), grid, seed ? 0.005f : 0.f, seed).heights, 0.0);
+    ASSERT_EQ(objects.size(), 2u) << "seed " << seed;
+    EXPECT_NEAR(std::abs(objects[0].top_centre.y()), 0.25f, 0.03f);
+    EXPECT_NEAR(std::abs(objects[1].top_centre.y()), 0.25f, 0.03f);
+    EXPECT_LT(objects[0].top_centre.y() * objects[1].top_centre.y(), 0.f) << "one head each";
+  }
+  Frontend f;
+  EXPECT_EQ(f.run(sim::renderTopView(pair(1.5f), grid).heights, 0.0).size(), 1u);
+  sim::Scene chair;
+  chair.objects.push_back(sim::Primitive::box({2.f, 0.f, 0.225f}, {0.45f, 0.45f, 0.45f}));
+  chair.objects.push_back(sim::Primitive::box({2.25f, 0.f, 0.45f}, {0.05f, 0.45f, 0.9f}));
+  EXPECT_EQ(f.run(sim::renderTopView(chair, grid).heights, 0.0).size(), 1u);
+  ObjectDetection::Parameters p;
+  p.valley_depth = -1.f;
+  EXPECT_THROW(ObjectDetection bad(p), Error);
+}
+
 TEST(ObjectDetection, NothingOnAnEmptyFloorAndBadParameters) {
   const GridGeometry g(Position(0, 0), 0.02f, 50, 50);
   Frontend f;

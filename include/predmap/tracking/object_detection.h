@@ -59,7 +59,9 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 /// floor between two close objects, which the normals' windows make non-planar) joins the
 /// object nearest to it through low cells (a band between two objects is cut down its
 /// middle), or none, so it never bridges two objects into one. Raised neighbours across a
-/// step (a low non-planar cell beside one more than step_height above it) are not joined.
+/// step (a low non-planar cell beside one more than step_height above it) are not joined,
+/// and a part with two peaks that each rise valley_depth above the saddle between them is
+/// two parts.
 /// Of the parts so kept apart within one group of touching segments, those lower than
 /// split_height stay with the group's largest part, unless a step set them apart and they
 /// cover min_area. An object is kept when its area is in [min_area, max_area] and it
@@ -81,6 +83,11 @@ public:
     /// kerb against a box, two people joined by their low fringe. Such a low part is an
     /// object of its own when it covers min_area (not a fringe of the taller one).
     float step_height = 0.25f;
+    /// Two peaks of one part that each rise this far above the lowest cell on the highest
+    /// path between them (a saddle: two people shoulder to shoulder) are two objects when
+    /// each covers min_area, m; 0: never. A box, a ball or a person with a raised arm has no
+    /// such saddle.
+    float valley_depth = 0.4f;
     /// Cells this close below an object's highest cell count as its top (Object::top_share), m.
     float flat_top_tolerance = 0.03f;
   };
@@ -124,7 +131,12 @@ private:
     bool planar;                        // its segment is planar
   };
   /// Whether raised neighbours a and b are kept apart (Parameters::step_height).
-  bool isStep(const Candidate& a, const Candidate& b) const;
+  bool isStep(const Candidate& a, const Candidate& b) const {
+    const Candidate& lo = a.above < b.above ? a : b;
+    const Candidate& hi = a.above < b.above ? b : a;
+    return lo.above < params_.split_height && !lo.planar &&
+           hi.above - lo.above > params_.step_height;
+  }
   std::vector<Candidate> cand_;            // per k
   std::vector<std::uint32_t> parent_;      // per k: union-find over candidates (kNone: unplaced)
   std::vector<std::uint32_t> queue_;       // breadth-first search
@@ -136,8 +148,12 @@ private:
   std::vector<std::uint32_t> order_, group_begin_;  // candidates (k) by group; group starts
   std::vector<Object::Cell> scratch_;               // a group's cells, in absolute (row, col)
   std::vector<std::pair<std::uint32_t, std::uint32_t>> steps_;  // raised neighbours kept apart
-  std::vector<std::uint8_t> stepped_;  // per part root: on the low side of a step
-  float cell_area_ = 0.f;              // of this frame's grid, m^2
+  std::vector<std::uint8_t> stepped_;                 // per part root: on the low side of a step
+  float cell_area_ = 0.f;                             // of this frame's grid, m^2
+  std::vector<std::uint32_t> bin_start_, by_height_;  // splitAtSaddles' counting sort
+  /// Joins the cells of the parts tall enough for a saddle again, from the highest down,
+  /// keeping apart two peaks that each rise valley_depth above where they meet.
+  void splitAtSaddles(const GridGeometry& g);
 };
 
 }  // namespace predmap
