@@ -26,6 +26,10 @@ const char* const kPipelineHelp =
     "Objects and tracking:\n"
     "  --min-area M2 --max-area M2   object size range (default 0.005 1.5)\n"
     "  --min-rise M           objects rise this far above the floor (default 0.03)\n"
+    "  --step-height M        a low part beside one this much higher is an object of its\n"
+    "                         own (default 0.25)\n"
+    "  --valley-depth M       two peaks this far above the saddle between them are two\n"
+    "                         objects (default 0.4; 0: never)\n"
     "  --static-distance M    tracks that move less are static (default 0.03)\n"
     "Prediction maps:\n"
     "  --time-step S          seconds between maps (default 0.5)\n"
@@ -49,6 +53,8 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
       {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
       {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},
       {"--min-rise", {0, 10, [&](double v) { c.detection.min_rise = v; }}},
+      {"--step-height", {0, 10, [&](double v) { c.detection.step_height = v; }}},
+      {"--valley-depth", {0, 10, [&](double v) { c.detection.valley_depth = v; }}},
       {"--static-distance", {0, 100, [&](double v) { c.motion.static_distance = v; }}},
       {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
       {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},

@@ -70,6 +70,18 @@ TEST(Cli, ProcessOptions) {
   const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
   EXPECT_EQ(errorOf(parse, {pcd, "--out", "o", "--fps", "15", "--pose", "0,0,1.65,0,0.7,0"}), "");
   expectError(parse, {pcd, "--out", "o", "--resolution", "1e-7"}, "--resolution");
+  {
+    Options o;
+    std::vector<std::string> args = {"predmap_process", pcd,   "--out",          "o",
+                                     "--step-height",   "0.3", "--valley-depth", "0"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    parseProcessOptions(static_cast<int>(args.size()), argv.data(), o);
+    EXPECT_FLOAT_EQ(o.config.detection.step_height, 0.3f);
+    EXPECT_EQ(o.config.detection.valley_depth, 0.f);
+  }
+  expectError(parse, {pcd, "--out", "o", "--valley-depth", "-1"}, "--valley-depth");
   expectError(parse, {pcd, "--out", "o", "--rows", "2.5"}, "--rows");
   expectError(parse, {pcd, "--out", "o", "--maps", "64"}, "--maps");
   expectError(parse, {pcd, "--out", "o", "--fps"}, "--fps needs a value");
