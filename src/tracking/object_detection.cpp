@@ -60,7 +60,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) /
            support->plane[2];
   cell_area_ = g.resolution() * g.resolution();
-  mergeTouchingSegments(seg, support);
+  mergeTouchingSegments(seg, support, base);
   markCandidates(grid, seg, base);
   connectRaisedCells(g);
   mergeFringeParts();
@@ -148,11 +148,23 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
   o.top_centre = (sum / static_cast<double>(at_top)).cast<float>();
 }
 
-void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const Segment* support) {
+bool ObjectDetection::isFloorPiece(const Segment& s, const Segment* support,
+                                   const Eigen::Vector3f& base) const {
+  if (!support || s.cls != CellClass::Planar || !s.plane.allFinite()) return false;
+  const Eigen::Vector3f& p = s.centroid;
+  const float above = p.z() - (base.x() * p.x() + base.y() * p.y() + base.z());
+  constexpr float kCosMaxTilt = 0.98481f;  // cos 10 degrees
+  return std::abs(above) < params_.min_rise &&
+         std::abs(s.plane.head<3>().dot(support->plane.head<3>())) >= kCosMaxTilt;
+}
+
+void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const Segment* support,
+                                            const Eigen::Vector3f& base) {
   const GridGeometry& g = seg.labels.geometry();
   auto candidate = [&](std::uint32_t id) {
-    return id != 0 && (!support || id != support->id) &&
-           seg.segments[id - 1].area < params_.max_area;
+    if (id == 0 || (support && id == support->id)) return false;
+    const Segment& s = seg.segments[id - 1];
+    return s.area < params_.max_area && !isFloorPiece(s, support, base);
   };
   const std::size_t n = seg.segments.size() + 1;
   for (auto* v : {&seg_parent_, &group_cells_, &principal_}) reserveFor(*v, n);

@@ -74,7 +74,10 @@ TEST(RealRecordings, FloorScenesKeepObjectsOffTheFloor) {
 // object of its own (1.5-2 m tall): the two nearest the camera on the left touch through
 // their low fringe (the step from it up to each keeps them apart), the two in the middle
 // shoulder to shoulder (a saddle 0.5 m below their heads); both pairs used to be one
-// object each. The other objects are a person cut by the image's edge and bits of wall.
+// object each. No person carries a strip of the far floor (the Kinect's far floor breaks
+// into planar strips tilted a few degrees, which used to join the people they touch: a
+// person's object was up to 0.9 m^2). The other objects are a person cut by the image's
+// edge, bits of wall and a few small things at the grid's far edge.
 TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
   PREDMAP_REQUIRE_REAL_DATA(dir);
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>>();
@@ -90,11 +93,13 @@ TEST(RealRecordings, FivePeopleLevelledOnTheFloorWithoutFlatObjects) {
   predmap::Pipeline pipeline;
   pipeline.update<pcl::PointXYZRGBA>(cloud, lp.pose, 0.0);
   EXPECT_GE(pipeline.objects().size(), 3u);
-  EXPECT_LE(pipeline.objects().size(), 10u);
+  EXPECT_LE(pipeline.objects().size(), 12u);
   int people = 0;
   for (const predmap::Object& o : pipeline.objects()) {
     EXPECT_GE(o.height, 0.05f) << "an object flat on the floor";
-    people += o.height > 1.5f && o.height < 2.f;
+    if (o.height < 1.5f || o.height > 2.f) continue;
+    ++people;
+    EXPECT_LT(o.area, 0.25f) << "a person with a strip of floor";
   }
   EXPECT_EQ(people, 5);
 }

@@ -52,17 +52,16 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 
 /// Turns a segmentation into objects. The supporting surface is the largest planar
 /// segment (the floor or a table). Every other segment smaller than max_area is a
-/// candidate; touching candidates larger together than max_area are floor or wall, and the
-/// cells of the others are candidate cells. Candidate cells that rise at least min_rise / 2
-/// above the support ("raised") and touch (4-neighbourhood) form one object, since a box is
-/// a planar top plus a non-planar rim; a low candidate cell (a rim on the floor, or the
-/// floor between two close objects, which the normals' windows make non-planar) joins the
-/// object nearest to it through low cells (a band between two objects is cut down its
-/// middle), or none, so it never bridges two objects into one. Raised neighbours across a
-/// step (a low non-planar cell beside one more than step_height above it) are not joined,
-/// and a part with two peaks that each rise valley_depth above the saddle between them is
-/// two parts.
-/// Of the parts so kept apart within one group of touching segments, those lower than
+/// candidate, but for planar pieces at the support's height and tilt (floor); touching candidates
+/// larger together than max_area are floor or wall, and the cells of the others are candidate
+/// cells. Candidate cells that rise at least min_rise / 2 above the support ("raised") and touch
+/// (4-neighbourhood) form one object, since a box is a planar top plus a non-planar rim; a low
+/// candidate cell (a rim on the floor, or the floor between two close objects, which the normals'
+/// windows make non-planar) joins the object nearest to it through low cells (a band between two
+/// objects is cut down its middle), or none, so it never bridges two objects into one. Raised
+/// neighbours across a step (a low non-planar cell beside one more than step_height above it) are
+/// not joined, and a part with two peaks that each rise valley_depth above the saddle between them
+/// is two parts. Of the parts so kept apart within one group of touching segments, those lower than
 /// split_height stay with the group's largest part, unless a step set them apart and they
 /// cover min_area. An object is kept when its area is in [min_area, max_area] and it
 /// rises at least min_rise above the support.
@@ -105,8 +104,14 @@ public:
 
 private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
-  /// Unions touching candidate segments and counts each group's cells.
-  void mergeTouchingSegments(const SegmentationResult& seg, const Segment* support);
+  /// Whether s is a piece of the floor: planar, tilted less than 10 degrees from the
+  /// support and with its centroid within min_rise / 2 of it (a depth camera's far floor
+  /// breaks into strips tilted a few degrees, which would join whatever they touch).
+  bool isFloorPiece(const Segment& s, const Segment* support, const Eigen::Vector3f& base) const;
+  /// Unions touching candidate segments (not the support, not floor pieces, smaller than
+  /// max_area) and counts each group's cells.
+  void mergeTouchingSegments(const SegmentationResult& seg, const Segment* support,
+                             const Eigen::Vector3f& base);
   /// Lists the cells of the groups within max_area and marks the raised ones.
   void markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
                       const Eigen::Vector3f& base);
