@@ -258,11 +258,13 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
     top = std::max(top, ck.above);
   }
   if (top < tall) return;
-  // A counting sort of the tall parts' cells on 1 cm bins, highest first.
-  constexpr float kBin = 0.01f;
-  const std::uint32_t bins = static_cast<std::uint32_t>(top / kBin) + 2;
+  // A counting sort of the tall parts' cells on 1 cm bins, highest first (cells over 5 m
+  // share the top bin: a grid handed in directly may hold any finite height).
+  constexpr float kBin = 0.01f, kCap = 5.f;
+  const std::uint32_t bins = static_cast<std::uint32_t>(std::min(top, kCap) / kBin) + 2;
   const auto binOf = [&](float above) {
-    return bins - 1 - std::min(bins - 1, static_cast<std::uint32_t>(std::max(0.f, above) / kBin));
+    const auto bin = static_cast<std::uint32_t>(std::clamp(above, 0.f, kCap) / kBin);
+    return bins - 1 - std::min(bins - 1, bin);
   };
   bin_start_.assign(bins + 1, 0u);
   by_height_.clear();

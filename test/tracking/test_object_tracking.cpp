@@ -190,6 +190,12 @@ TEST(ObjectDetection, NothingOnAnEmptyFloorAndBadParameters) {
   Frontend f;
   EXPECT_TRUE(f.run(HeightGrid(g, 0.f), 0.0).empty());
   EXPECT_TRUE(f.run(HeightGrid(g), 0.0).empty());  // all unknown
+  // Absurd heights (a grid handed in directly): two 1e30 m towers beside each other are
+  // found without a bin per centimetre of their height.
+  HeightGrid towers(g, 0.f);
+  for (int r = 10; r < 20; ++r)
+    for (int c = 10; c < 30; ++c) towers(r, c) = c < 20 ? 1e30f : 3e30f;
+  EXPECT_FALSE(f.run(towers, 0.0).empty());
   ObjectDetection::Parameters p;
   p.max_area = -1.f;
   EXPECT_THROW(ObjectDetection bad(p), Error);
