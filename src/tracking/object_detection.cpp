@@ -170,23 +170,25 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
   for (auto* v : {&seg_parent_, &group_cells_, &principal_}) reserveFor(*v, n);
   seg_parent_.resize(n);
   group_cells_.assign(n, 0u);
+  // Candidacy is decided once per segment; afterwards seg_parent_[id] != kNone says it.
   for (std::uint32_t i = 0; i < n; ++i) seg_parent_[i] = candidate(i) ? i : kNone;
+  const auto isCandidate = [&](std::uint32_t id) { return seg_parent_[id] != kNone; };
   // Only the candidates' own cells are visited (not the whole grid): looking right and
   // down from every candidate cell finds every pair of touching candidates.
   const std::uint32_t* l = seg.labels.data().data();
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
                       rows = static_cast<std::uint32_t>(g.rows());
   for (const Segment& s : seg.segments) {
-    if (!candidate(s.id)) continue;
+    if (!isCandidate(s.id)) continue;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
       const std::uint32_t i = *it, c = i % cols, r = i / cols;
       for (const std::uint32_t b : {c + 1 < cols ? l[i + 1] : 0u, r + 1 < rows ? l[i + cols] : 0u})
-        if (b != s.id && candidate(b))
+        if (b != s.id && isCandidate(b))
           seg_parent_[findRoot(seg_parent_, s.id)] = findRoot(seg_parent_, b);
     }
   }
   for (const Segment& s : seg.segments)
-    if (candidate(s.id))
+    if (isCandidate(s.id))
       group_cells_[findRoot(seg_parent_, s.id)] += static_cast<std::uint32_t>(s.cell_count);
 }
 
