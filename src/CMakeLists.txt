@@ -36,6 +36,7 @@ predmap_layer(core
   filters/hole_filling.cpp
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp
+  segmentation/planar_segmentation_join.cpp
   tracking/assignment.cpp
   tracking/motion_predictor.cpp
   tracking/object_detection.cpp

@@ -2,13 +2,21 @@
 #include <predmap/common/simd.h>
 #include <predmap/segmentation/planar_segmentation.h>
 
-#include <Eigen/Cholesky>
+#include "planar_segmentation_detail.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
 namespace predmap {
+
+using detail::fitPlane;
+using detail::kEligible;
+using detail::kGrowDown;
+using detail::kGrowRight;
+using detail::kHasNormal;
+using detail::kSeedDown;
+using detail::kSeedRight;
 
 namespace {
 constexpr float kDegToRad = static_cast<float>(M_PI / 180.0);
@@ -18,45 +26,6 @@ void checkAngle(const char* name, float deg) {
     detail::throwInvalid("PlanarSegmentation", name, deg, "must be in (0, 90] degrees");
 }
 }  // namespace
-
-/// Sums for the least-squares plane z = a x + b y + c of a segment's cells, relative to the
-/// grid origin for conditioning. The cell-coordinate moments are exact integers; only the
-/// height moments are floating point.
-struct PlanarSegmentation::PlaneSums {
-  double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
-
-  /// Accumulates cells (packed row << 16 | col) with heights z[k], for cell size res.
-  std::uint32_t min_r = 0xffffu, min_c = 0xffffu, max_r = 0, max_c = 0;  // cell bounds
-
-  void accumulate(const std::uint32_t* rc, const std::uint32_t* cell, const float* h,
-                  std::uint32_t count, double res) {
-    std::int64_t sc = 0, sr = 0, scc = 0, srr = 0, src = 0;
-    // Two sets of height accumulators break the floating-point dependency chains.
-    double sz[2] = {0, 0}, scz[2] = {0, 0}, srz[2] = {0, 0}, szz[2] = {0, 0};
-    for (std::uint32_t k = 0; k < count; ++k) {
-      const std::uint32_t ur = (rc[k] >> 16) & 0x7fffu, uc = rc[k] & 0xffffu;
-      min_r = std::min(min_r, ur), max_r = std::max(max_r, ur);
-      min_c = std::min(min_c, uc), max_c = std::max(max_c, uc);
-      const std::int64_t r = ur, c = uc;
-      const double hz = h[cell[k]];
-      sc += c, sr += r, scc += c * c, srr += r * r, src += r * c;
-      const int a = k & 1;
-      sz[a] += hz, scz[a] += c * hz, srz[a] += r * hz, szz[a] += hz * hz;
-    }
-    // Cell centres: x = (c + 0.5) res, y = (r + 0.5) res.
-    n = count;
-    const double Sz = sz[0] + sz[1], Scz = scz[0] + scz[1], Srz = srz[0] + srz[1];
-    x = res * (sc + 0.5 * n);
-    y = res * (sr + 0.5 * n);
-    z = Sz;
-    xx = res * res * (scc + sc + 0.25 * n);
-    yy = res * res * (srr + sr + 0.25 * n);
-    xy = res * res * (src + 0.5 * sr + 0.5 * sc + 0.25 * n);
-    xz = res * (Scz + 0.5 * Sz);
-    yz = res * (Srz + 0.5 * Sz);
-    zz = szz[0] + szz[1];
-  }
-};
 
 void PlanarSegmentation::setParameters(const Parameters& p) {
   checkAngle("seed_angle_deg", p.seed_angle_deg);
@@ -83,6 +52,15 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
     detail::throwInvalid("PlanarSegmentation", "plateau_rim_share", p.plateau_rim_share,
                          "must be in (0, 1]");
   checkAngle("plateau_max_tilt_deg", p.plateau_max_tilt_deg);
+  if (!(p.coplanar_ratio >= 0.f) || !std::isfinite(p.coplanar_ratio))
+    detail::throwInvalid("PlanarSegmentation", "coplanar_ratio", p.coplanar_ratio,
+                         "must be finite and >= 0");
+  if (!(p.on_plane_ratio >= 0.f) || !std::isfinite(p.on_plane_ratio))
+    detail::throwInvalid("PlanarSegmentation", "on_plane_ratio", p.on_plane_ratio,
+                         "must be finite and >= 0");
+  if (!(p.coplanar_floor >= 0.f) || !std::isfinite(p.coplanar_floor))
+    detail::throwInvalid("PlanarSegmentation", "coplanar_floor", p.coplanar_floor,
+                         "must be finite and >= 0");
   params_ = p;
   cos_seed_ = std::cos(p.seed_angle_deg * kDegToRad);
   cos_grow_ = std::cos(p.grow_angle_deg * kDegToRad);
@@ -91,14 +69,6 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
 }
 
 namespace {
-enum CellFlag : std::uint8_t {
-  kEligible = 1,  // has a normal within max_slope of vertical and a finite height
-  kHasNormal = 2,
-  kGrowRight = 4,   // normal within grow_angle of the next column's
-  kGrowDown = 8,    // ... of the next row's
-  kSeedRight = 16,  // normal within seed_angle of the next column's
-  kSeedDown = 32,   // ... of the next row's
-};
 
 // Queue entries pack (row << 16 | col); bit 31 marks a leaf attached from another leaf.
 constexpr std::uint32_t kOuterLeafBit = 1u << 31;
@@ -165,14 +135,21 @@ bool PlanarSegmentation::isSeed(int rows, int cols, int r, int c, bool relaxed) 
 }
 
 void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, bool planar,
-                                       SegmentationResult& out) const {
-  const GridGeometry& g = grid.geometry();
-  const float res = g.resolution();
+                                       SegmentationResult& out) {
   // The plane-fit sums, in one tight pass over the segment's cells (kept out of the
   // breadth-first search, where they would not stay in registers).
   PlaneSums s;
   s.accumulate(rc_.data(), out.cells.data() + seg.first_cell, grid.data().data(), seg.cell_count,
-               res);
+               grid.geometry().resolution());
+  if (moments_.size() < seg.id) moments_.resize(seg.id);
+  moments_[seg.id - 1] = s;
+  applyFit(grid.geometry(), seg);
+  classify(grid, seg, planar, out, true);
+}
+
+void PlanarSegmentation::applyFit(const GridGeometry& g, Segment& seg) const {
+  const Moments& s = moments_[seg.id - 1];
+  const float res = g.resolution();
   seg.area = seg.cell_count * res * res;
   seg.centroid = Eigen::Vector3f(static_cast<float>(s.x / s.n) + g.origin().x(),
                                  static_cast<float>(s.y / s.n) + g.origin().y(),
@@ -183,27 +160,29 @@ void PlanarSegmentation::finishSegment(const HeightGrid& grid, Segment& seg, boo
   seg.max = g.cellCentre(seg.max_cell);
   seg.plane.setConstant(NAN);
   seg.deviation = 0.f;
-  if (s.n >= 3) {
-    Eigen::Matrix3d A;
-    A << s.xx, s.xy, s.x, s.xy, s.yy, s.y, s.x, s.y, s.n;
-    const Eigen::Vector3d rhs(s.xz, s.yz, s.z);
-    const Eigen::Vector3d abc = A.ldlt().solve(rhs);
-    if (abc.allFinite()) {
-      // Residual sum of squares of the least-squares fit, from the sums alone.
-      const double rss = std::max(0.0, s.zz - abc.dot(rhs));
-      const double norm = std::sqrt(1.0 + abc[0] * abc[0] + abc[1] * abc[1]);
-      seg.deviation = static_cast<float>(std::sqrt(rss / s.n) / norm);
-      const double c0 = abc[2] - abc[0] * g.origin().x() - abc[1] * g.origin().y();
-      seg.plane =
-          Eigen::Vector4f(static_cast<float>(-abc[0] / norm), static_cast<float>(-abc[1] / norm),
-                          static_cast<float>(1.0 / norm), static_cast<float>(-c0 / norm));
-    }
+  Eigen::Vector3d abc;
+  double deviation = 0.0;
+  if (fitPlane(s, abc, deviation)) {
+    const double norm = std::sqrt(1.0 + abc[0] * abc[0] + abc[1] * abc[1]);
+    seg.deviation = static_cast<float>(deviation);
+    const double c0 = abc[2] - abc[0] * g.origin().x() - abc[1] * g.origin().y();
+    seg.plane =
+        Eigen::Vector4f(static_cast<float>(-abc[0] / norm), static_cast<float>(-abc[1] / norm),
+                        static_cast<float>(1.0 / norm), static_cast<float>(-c0 / norm));
   }
+}
+
+void PlanarSegmentation::classify(const HeightGrid& grid, Segment& seg, bool planar,
+                                  const SegmentationResult& out, bool packed) {
   if (planar && !(seg.deviation <= params_.max_deviation)) planar = false;
   const int cells = static_cast<int>(seg.cell_count);
-  if (planar && cells < params_.min_planar_cells)
+  if (planar && cells < params_.min_planar_cells) {
     planar = params_.min_plateau_cells > 0 && cells >= params_.min_plateau_cells &&
-             seg.plane[2] >= cos_plateau_tilt_ && isRaisedPlateau(grid, seg, out, true);
+             seg.plane[2] >= cos_plateau_tilt_;
+    if (planar && !packed)
+      packCells(out.cells.data() + seg.first_cell, seg.cell_count, grid.cols());
+    planar = planar && isRaisedPlateau(grid, seg, out, true);
+  }
   seg.cls = planar ? CellClass::Planar : CellClass::NonPlanar;
 }
 
@@ -507,7 +486,9 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   // plateau tests.
   for (const std::uint32_t i : relaxed_seeds_)
     if (label[i] == 0) growPlanar(grid, static_cast<int>(i), out);
+  mergeCoplanarRegions(grid, out);
   splitRaisedPlateaus(grid, out);
+  absorbOnPlaneCells(grid, out);
   for (std::size_t i = 0; i < g.size(); ++i)
     if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
   out.cells.resize(cursor_);  // shrinks only: the storage stays for the next call

@@ -91,6 +91,10 @@ void BM_Tracking(benchmark::State& state) {
     benchmark::DoNotOptimize(tracker.tracks().data());
   }
   state.counters["objects"] = static_cast<double>(objects.size());
+  std::size_t cells = 0;
+  for (const auto& o : objects) cells += o.cells.size();
+  state.counters["cells"] = static_cast<double>(cells);
+  state.counters["segments"] = static_cast<double>(result.segments.size());
 }
 BENCHMARK(BM_Tracking)->Unit(benchmark::kMillisecond);
 

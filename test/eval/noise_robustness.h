@@ -101,6 +101,21 @@ private:
            std::to_string(s.deviation) + ", share " + std::to_string(share(cells, top)) +
            (top == floor ? " (the floor)" : "");
     }
+    // Every segment under the top's interior, so that a top split in parts shows its parts.
+    std::map<std::uint32_t, int> count;
+    for (const int i : cells) ++count[result_.labels.data().data()[i]];
+    d += "; under it:";
+    for (const auto& [l, n] : count) {
+      d += " " + std::to_string(n) + " in ";
+      if (l == 0) {
+        d += "none";
+        continue;
+      }
+      const predmap::Segment& s = result_.segments[l - 1];
+      d += std::to_string(l) +
+           (s.cls == predmap::CellClass::Planar ? " (planar, " : " (non-planar, ") +
+           std::to_string(s.cell_count) + ")";
+    }
     return d;
   }
   // Chebyshev distance (up to 3) from (r, c) to a cell of another label or the border.

@@ -186,6 +186,95 @@ TEST(PlanarSegmentation, ALowStepsTopIsSplitFromTheFloor) {
   EXPECT_NE(why.find("in the floor segment"), std::string::npos) << why;
 }
 
+// Noise tilts a few normals of a flat top past grow_angle, so the top grows from two seeds
+// into two regions (two planar halves, or a region and a remnant under min_planar_cells):
+// random scenes 449, 556, 600 and 926 at 2.5 cm. Joined again, each top is one planar
+// segment; without the step at least three of the four are not.
+TEST(PlanarSegmentation, ATopThatGrewInTwoPartsIsOneSegment) {
+  PlanarSegmentation::Parameters p, off;
+  off.coplanar_ratio = 0.f;
+  int robust = 0, robust_off = 0;
+  std::string why;
+  for (const std::uint32_t k : {449u, 556u, 600u, 926u}) {
+    const sim::Scenario sc = sim::randomScenario(k);
+    EXPECT_TRUE(predmap_eval::NoiseRobustness(sc, p).robust(0.025f, k, &why)) << k << ": " << why;
+    robust += predmap_eval::NoiseRobustness(sc, p).robust(0.025f, k);
+    robust_off += predmap_eval::NoiseRobustness(sc, off).robust(0.025f, k);
+  }
+  EXPECT_EQ(robust, 4);
+  EXPECT_LE(robust_off, 1);
+}
+
+// Two flat regions that touch (the normals given by hand: the right half's tilted 30
+// degrees, past grow_angle) are one region when their heights agree and two when a step
+// of 1.5 cm parts them, although one plane (a union's deviation of under 1 cm) would fit
+// them both within max_deviation.
+TEST(PlanarSegmentation, RegionsAStepApartStayApart) {
+  const GridGeometry geom(Position(0.f, 0.f), 0.02f, 40, 40);
+  NormalGrid n(geom);
+  n.nx.data().setZero();
+  n.ny.data().setZero();
+  n.nz.data().setOnes();
+  n.nx.data().rightCols(20).setConstant(0.5f);
+  n.nz.data().rightCols(20).setConstant(std::sqrt(0.75f));
+  PlanarSegmentation::Parameters off;
+  off.coplanar_ratio = 0.f;
+  for (const float step : {0.f, 0.002f, 0.015f}) {
+    HeightGrid g(geom, 0.f);
+    g.data().rightCols(20).setConstant(step);
+    SegmentationResult r;
+    PlanarSegmentation().segment(g, n, r);
+    const bool one = r.labels(20, 5) == r.labels(20, 35);
+    EXPECT_EQ(one, step < 0.005f) << step;
+    EXPECT_EQ(r.classes(20, 5), CellClass::Planar) << step;
+    EXPECT_EQ(r.classes(20, 35), CellClass::Planar) << step;
+    PlanarSegmentation(off).segment(g, n, r);
+    EXPECT_NE(r.labels(20, 5), r.labels(20, 35)) << step;  // they touch, grown apart
+  }
+}
+
+// Under noise a few cells inside a top have normals tilted past grow_angle from all their
+// neighbours', or past max_slope: no region takes them, and the rim's non-planar segment
+// would (random scenes 271, 756, 930 and 945 at 2.5 cm). Cells on the top's plane join it.
+TEST(PlanarSegmentation, CellsOnAPlanarTopsPlaneJoinIt) {
+  PlanarSegmentation::Parameters p, off;
+  off.on_plane_ratio = 0.f;
+  int robust = 0, robust_off = 0;
+  std::string why;
+  for (const std::uint32_t k : {271u, 756u, 930u, 945u}) {
+    const sim::Scenario sc = sim::randomScenario(k);
+    const bool ok = predmap_eval::NoiseRobustness(sc, p).robust(0.025f, k, &why);
+    EXPECT_TRUE(ok) << k << ": " << why;
+    robust += ok;
+    robust_off += predmap_eval::NoiseRobustness(sc, off).robust(0.025f, k);
+  }
+  EXPECT_EQ(robust, 4);
+  EXPECT_LE(robust_off, 1);
+}
+
+// An edge cell lies off the top's plane: with the step on, a box's planar top still ends
+// inside its outline (its rim stays non-planar), on an exact top view and under noise.
+TEST(PlanarSegmentation, OnPlaneCellsNeverReachOverAnEdge) {
+  sim::Scene s;
+  s.objects.push_back(sim::Primitive::box({0.8f, 0.6f, 0.1f}, {0.4f, 0.3f, 0.2f}));
+  for (const float sigma : {0.f, 0.015f}) {
+    HeightGrid noisy = sim::renderTopView(s, kGeom, sigma, 5).heights, filtered;
+    MedianFilter3x3().filter(noisy, filtered);
+    const SegmentationResult r = segmentGrid(filtered);
+    const std::uint32_t top = r.labels(30, 40);
+    ASSERT_NE(top, 0u);
+    EXPECT_EQ(r.segments[top - 1].cls, CellClass::Planar) << sigma;
+    // The box spans x in [0.6, 1.0), y in [0.45, 0.75): columns 30-49, rows 22-37.
+    const Segment& t = r.segments[top - 1];
+    EXPECT_GE(t.min_cell.col, 30) << sigma;
+    EXPECT_LE(t.max_cell.col, 49) << sigma;
+    EXPECT_GE(t.min_cell.row, 22) << sigma;
+    EXPECT_LE(t.max_cell.row, 37) << sigma;
+    for (auto it = r.cellsBegin(t); it != r.cellsEnd(t); ++it)
+      ASSERT_NEAR(filtered.data().data()[*it], 0.2f, 0.06f) << sigma;
+  }
+}
+
 TEST(PlanarSegmentation, UnknownInfiniteAndTinyGrids) {
   HeightGrid unknown(kGeom);
   SegmentationResult r = segmentGrid(unknown);
@@ -240,6 +329,15 @@ TEST(PlanarSegmentation, BadParametersAndMismatchedNormals) {
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
   p = {};
   p.plateau_max_tilt_deg = 0.f;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.coplanar_ratio = -1.f;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.coplanar_floor = NAN;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.on_plane_ratio = INFINITY;
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
   NormalGrid n(GridGeometry(Position(0, 0), 0.02f, 10, 10));
   SegmentationResult out;

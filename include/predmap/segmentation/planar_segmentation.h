@@ -28,11 +28,24 @@ namespace predmap {
 ///    whose standard deviation of distances to its plane exceeds max_deviation, or with
 ///    fewer than min_planar_cells cells, becomes non-planar (unless, with at least
 ///    min_plateau_cells, its rim falls away on most sides: a small object's flat top).
-/// 4. A low step's top that joined a large planar segment (the 3x3 normals of a 5 cm step
+/// 4. Touching grown regions that lie on one plane are one region, classified again by 3:
+///    noise can tilt a few normals of a flat top by more than grow_angle, so that it grows
+///    from two seeds into two regions (or a region and a remnant too small to be planar).
+///    Two touching regions join when the mean height step between their touching cells
+///    and the RMS distance of each one's cells to their union's plane are at most
+///    coplanar_ratio times the larger of their deviations (at least coplanar_floor), and
+///    the union's deviation stays within max_deviation: a step or a crease of more than
+///    about twice the noise keeps them apart.
+/// 5. A low step's top that joined a large planar segment (the 3x3 normals of a 5 cm step
 ///    on a 2 cm grid tilt both of its sides alike, so noise can bridge the edge) is split
 ///    off: the segment's cells more than plateau_step / 2 above its plane, connected, with
 ///    at least min_plateau_cells and a rim that falls away, become a segment of their own.
-/// 5. All remaining known cells are grown into non-planar segments by 4-connectivity.
+/// 6. Cells that no region took but that lie on a planar segment's plane join it: an
+///    unlabelled cell next to it, with a normal within max_slope of vertical and a height
+///    within on_plane_ratio times its deviation (at least coplanar_floor) of its plane
+///    (under noise, a few cells inside a top have normals tilted past grow_angle from
+///    all their neighbours'). An edge cell, whose window spans the drop, lies off the plane.
+/// 7. All remaining known cells are grown into non-planar segments by 4-connectivity.
 /// There is no cap on the number of segments.
 class PlanarSegmentation {
 public:
@@ -69,7 +82,7 @@ public:
     /// Patches of floor noise fail this (their surroundings are at their height), and so
     /// do steeper patches (a ball's flank, a top carved at a grazing angle); a ball's cap
     /// seen from above or the side within 25 degrees passes, harmless to a planner since
-    /// such a region holds no foot at 2 cm. 0 turns the rule (and step 4) off.
+    /// such a region holds no foot at 2 cm. 0 turns the rule (and step 5) off.
     int min_plateau_cells = 12;
     float plateau_step = 0.03f;
     float plateau_reach = 0.06f;
@@ -78,6 +91,14 @@ public:
     /// Height difference up to which a cell without a normal joins a neighbouring
     /// surface, metres.
     float attach_tolerance = 0.03f;
+    /// Step 4: touching regions whose step and distances to their union's plane are
+    /// within this many times their larger deviation join; 0 turns the step off.
+    float coplanar_ratio = 2.f;
+    /// Steps 4 and 6: the tolerance on a noise-free grid (deviation 0), metres.
+    float coplanar_floor = 0.005f;
+    /// Step 6: cells this many times a planar segment's deviation from its plane join it;
+    /// 0 turns the step off.
+    float on_plane_ratio = 3.f;
   };
 
   PlanarSegmentation() { setParameters(Parameters()); }
@@ -92,11 +113,33 @@ public:
   void segment(const HeightGrid& grid, const NormalGrid& normals, SegmentationResult& out);
 
 private:
+  /// The sums of a least-squares plane fit z = a x + b y + c over a segment's cells,
+  /// relative to the grid origin; a union's are the sums of its parts'.
+  struct Moments {
+    double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
+    std::uint32_t min_r = 0xffffu, min_c = 0xffffu, max_r = 0, max_c = 0;  // cell bounds
+    Moments& operator+=(const Moments& o);
+  };
   struct PlaneSums;
+  /// Step 4: touching_ from the labels (one entry per touching pair of regions).
+  void collectTouching(const HeightGrid& grid, const SegmentationResult& out);
+  void mergeCoplanarRegions(const HeightGrid& grid, SegmentationResult& out);
+  /// Relabels and lays out out's segments after step 4 (root_[id]: the id each joined).
+  void joinRegions(const HeightGrid& grid, SegmentationResult& out);
+  /// Step 6: planes_ from the planar segments; false if there is none.
+  bool preparePlanes(const GridGeometry& g, const SegmentationResult& out);
+  void absorbOnPlaneCells(const HeightGrid& grid, SegmentationResult& out);
+  /// Lays out out.cells again with absorbed_'s cells appended to their segments' ranges.
+  void appendAbsorbed(const HeightGrid& grid, SegmentationResult& out);
   void growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
   void growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
-  void finishSegment(const HeightGrid& grid, Segment& s, bool planar,
-                     SegmentationResult& out) const;
+  /// Sums s's cells (packed in rc_), then applyFit and classify.
+  void finishSegment(const HeightGrid& grid, Segment& s, bool planar, SegmentationResult& out);
+  /// s's area, centroid, bounds, plane and deviation from its sums (moments_).
+  void applyFit(const GridGeometry& g, Segment& s) const;
+  /// s's class from its fit (and its rim, for a small one; packed: rc_ holds its cells).
+  void classify(const HeightGrid& grid, Segment& s, bool planar, const SegmentationResult& out,
+                bool packed);
   bool isRaisedPlateau(const HeightGrid& grid, const Segment& s, const SegmentationResult& out,
                        bool unknown_falls) const;
   void splitRaisedPlateaus(const HeightGrid& grid, SegmentationResult& out);
@@ -116,6 +159,21 @@ private:
   std::vector<std::uint32_t> raised_, parts_;  // splitRaisedPlateaus' candidates and components
   std::vector<std::uint32_t> relaxed_seeds_;   // cells that pass the grow_angle seed test only
   std::size_t cursor_ = 0;                     // cells taken so far in this call
+  std::vector<Moments> moments_;               // per segment (id - 1), from finishSegment
+  struct Touch {  // step 4: two touching regions (a < b), the summed height steps a -> b
+    std::uint32_t a, b;
+    float step;
+    std::uint32_t count;  // touching cell pairs
+  };
+  std::vector<Touch> touching_;
+  std::vector<std::uint32_t> root_, new_id_, fill_;  // step 4: union-find, relabelling
+  std::vector<std::uint32_t> cells_copy_;
+  std::vector<std::uint32_t> absorbed_, queue_;  // step 6: the cells taken; cells to look at
+  struct PlaneRow {                              // step 6, per segment id: z over (r, c)
+    float z0, zr, zc, tolerance;                 // tolerance < 0: not planar
+  };
+  std::vector<PlaneRow> planes_;
+  std::vector<Segment> segments_copy_;
 };
 
 }  // namespace predmap

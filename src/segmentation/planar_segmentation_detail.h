@@ -1,0 +1,97 @@
+#pragma once
+// Internal to PlanarSegmentation's sources (planar_segmentation.cpp and
+// planar_segmentation_join.cpp): the per-cell flags of region growing and the plane-fit sums.
+#include <predmap/segmentation/planar_segmentation.h>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace predmap {
+
+namespace detail {
+/// The per-cell tests of region growing (PlanarSegmentation::computeFlags).
+enum CellFlag : std::uint8_t {
+  kEligible = 1,  // has a normal within max_slope of vertical and a finite height
+  kHasNormal = 2,
+  kGrowRight = 4,   // normal within grow_angle of the next column's
+  kGrowDown = 8,    // ... of the next row's
+  kSeedRight = 16,  // normal within seed_angle of the next column's
+  kSeedDown = 32,   // ... of the next row's
+};
+
+// The least-squares plane z = abc[0] x + abc[1] y + abc[2] of m (grid-origin frame) and
+// the standard deviation of the distances to it; false if it is not determined.
+template <typename M>
+inline bool fitPlane(const M& m, Eigen::Vector3d& abc, double& deviation) {
+  if (m.n < 3) return false;
+  Eigen::Matrix3d A;
+  A << m.xx, m.xy, m.x, m.xy, m.yy, m.y, m.x, m.y, m.n;
+  const Eigen::Vector3d rhs(m.xz, m.yz, m.z);
+  abc = A.ldlt().solve(rhs);
+  if (!abc.allFinite()) return false;
+  // Residual sum of squares of the least-squares fit, from the sums alone.
+  const double rss = std::max(0.0, m.zz - abc.dot(rhs));
+  deviation = std::sqrt(rss / m.n) / std::sqrt(1.0 + abc[0] * abc[0] + abc[1] * abc[1]);
+  return true;
+}
+
+// RMS distance of the cells summed in m to the plane z = abc[0] x + abc[1] y + abc[2].
+template <typename M>
+inline double rmsDistance(const M& m, const Eigen::Vector3d& abc) {
+  const double a = abc[0], b = abc[1], c = abc[2];
+  // Sum of (z - a x - b y - c)^2, expanded into the moments.
+  const double ss = m.zz - 2.0 * (a * m.xz + b * m.yz + c * m.z) + a * a * m.xx +
+                    2.0 * a * b * m.xy + b * b * m.yy + 2.0 * a * c * m.x + 2.0 * b * c * m.y +
+                    c * c * m.n;
+  return std::sqrt(std::max(0.0, ss) / m.n) / std::sqrt(1.0 + a * a + b * b);
+}
+
+}  // namespace detail
+
+/// Sums for the least-squares plane z = a x + b y + c of a segment's cells, relative to the
+/// grid origin for conditioning. The cell-coordinate moments are exact integers; only the
+/// height moments are floating point.
+struct PlanarSegmentation::PlaneSums : Moments {
+  /// Accumulates cells (packed row << 16 | col) with heights z[k], for cell size res.
+  void accumulate(const std::uint32_t* rc, const std::uint32_t* cell, const float* h,
+                  std::uint32_t count, double res) {
+    std::int64_t sc = 0, sr = 0, scc = 0, srr = 0, src = 0;
+    // Two sets of height accumulators break the floating-point dependency chains.
+    double sz[2] = {0, 0}, scz[2] = {0, 0}, srz[2] = {0, 0}, szz[2] = {0, 0};
+    for (std::uint32_t k = 0; k < count; ++k) {
+      const std::uint32_t ur = (rc[k] >> 16) & 0x7fffu, uc = rc[k] & 0xffffu;
+      min_r = std::min(min_r, ur), max_r = std::max(max_r, ur);
+      min_c = std::min(min_c, uc), max_c = std::max(max_c, uc);
+      const std::int64_t r = ur, c = uc;
+      const double hz = h[cell[k]];
+      sc += c, sr += r, scc += c * c, srr += r * r, src += r * c;
+      const int a = k & 1;
+      sz[a] += hz, scz[a] += c * hz, srz[a] += r * hz, szz[a] += hz * hz;
+    }
+    // Cell centres: x = (c + 0.5) res, y = (r + 0.5) res.
+    n = count;
+    const double Sz = sz[0] + sz[1], Scz = scz[0] + scz[1], Srz = srz[0] + srz[1];
+    x = res * (sc + 0.5 * n);
+    y = res * (sr + 0.5 * n);
+    z = Sz;
+    xx = res * res * (scc + sc + 0.25 * n);
+    yy = res * res * (srr + sr + 0.25 * n);
+    xy = res * res * (src + 0.5 * sr + 0.5 * sc + 0.25 * n);
+    xz = res * (Scz + 0.5 * Sz);
+    yz = res * (Srz + 0.5 * Sz);
+    zz = szz[0] + szz[1];
+  }
+};
+
+inline PlanarSegmentation::Moments& PlanarSegmentation::Moments::operator+=(const Moments& o) {
+  n += o.n, x += o.x, y += o.y, z += o.z, xx += o.xx, xy += o.xy, yy += o.yy;
+  xz += o.xz, yz += o.yz, zz += o.zz;
+  min_r = std::min(min_r, o.min_r), min_c = std::min(min_c, o.min_c);
+  max_r = std::max(max_r, o.max_r), max_c = std::max(max_c, o.max_c);
+  return *this;
+}
+
+}  // namespace predmap
