@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <set>
+#include <utility>
 
 using namespace predmap;
 
@@ -186,21 +187,30 @@ TEST(PlanarSegmentation, ALowStepsTopIsSplitFromTheFloor) {
   EXPECT_NE(why.find("in the floor segment"), std::string::npos) << why;
 }
 
+// How many of random scenes `maps` (noise seed = scene) are robust at 2.5 cm with the
+// default parameters and with `off`; each failure with the defaults is reported.
+std::pair<int, int> robustAt2p5cm(std::initializer_list<std::uint32_t> maps,
+                                  const PlanarSegmentation::Parameters& off) {
+  int robust = 0, robust_off = 0;
+  std::string why;
+  for (const std::uint32_t k : maps) {
+    const sim::Scenario sc = sim::randomScenario(k);
+    const bool ok = predmap_eval::NoiseRobustness(sc, {}).robust(0.025f, k, &why);
+    EXPECT_TRUE(ok) << "map " << k << ": " << why;
+    robust += ok;
+    robust_off += predmap_eval::NoiseRobustness(sc, off).robust(0.025f, k);
+  }
+  return {robust, robust_off};
+}
+
 // Noise tilts a few normals of a flat top past grow_angle, so the top grows from two seeds
 // into two regions (two planar halves, or a region and a remnant under min_planar_cells):
 // random scenes 449, 556, 600 and 926 at 2.5 cm. Joined again, each top is one planar
 // segment; without the step at least three of the four are not.
 TEST(PlanarSegmentation, ATopThatGrewInTwoPartsIsOneSegment) {
-  PlanarSegmentation::Parameters p, off;
+  PlanarSegmentation::Parameters off;
   off.coplanar_ratio = 0.f;
-  int robust = 0, robust_off = 0;
-  std::string why;
-  for (const std::uint32_t k : {449u, 556u, 600u, 926u}) {
-    const sim::Scenario sc = sim::randomScenario(k);
-    EXPECT_TRUE(predmap_eval::NoiseRobustness(sc, p).robust(0.025f, k, &why)) << k << ": " << why;
-    robust += predmap_eval::NoiseRobustness(sc, p).robust(0.025f, k);
-    robust_off += predmap_eval::NoiseRobustness(sc, off).robust(0.025f, k);
-  }
+  const auto [robust, robust_off] = robustAt2p5cm({449u, 556u, 600u, 926u}, off);
   EXPECT_EQ(robust, 4);
   EXPECT_LE(robust_off, 1);
 }
@@ -237,17 +247,9 @@ TEST(PlanarSegmentation, RegionsAStepApartStayApart) {
 // neighbours', or past max_slope: no region takes them, and the rim's non-planar segment
 // would (random scenes 271, 756, 930 and 945 at 2.5 cm). Cells on the top's plane join it.
 TEST(PlanarSegmentation, CellsOnAPlanarTopsPlaneJoinIt) {
-  PlanarSegmentation::Parameters p, off;
+  PlanarSegmentation::Parameters off;
   off.on_plane_ratio = 0.f;
-  int robust = 0, robust_off = 0;
-  std::string why;
-  for (const std::uint32_t k : {271u, 756u, 930u, 945u}) {
-    const sim::Scenario sc = sim::randomScenario(k);
-    const bool ok = predmap_eval::NoiseRobustness(sc, p).robust(0.025f, k, &why);
-    EXPECT_TRUE(ok) << k << ": " << why;
-    robust += ok;
-    robust_off += predmap_eval::NoiseRobustness(sc, off).robust(0.025f, k);
-  }
+  const auto [robust, robust_off] = robustAt2p5cm({271u, 756u, 930u, 945u}, off);
   EXPECT_EQ(robust, 4);
   EXPECT_LE(robust_off, 1);
 }
