@@ -242,13 +242,9 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
     if (host.cls != CellClass::Planar || host.cell_count < 2u * params_.min_planar_cells ||
         !host.plane.allFinite())
       continue;
-    // The host plane's height over cell (r, c): z0 + zr r + zc c (n.p + d = 0 solved for z).
-    const Eigen::Vector4f pl = host.plane;
-    const float res = g.resolution();
-    const float z0 =
-        -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) /
-        pl[2];
-    const float zc = -pl[0] * res / pl[2], zr = -pl[1] * res / pl[2];
+    // The host plane's height over cell (r, c): z0 + zr r + zc c.
+    const Eigen::Vector3f plane = detail::planeOverCells(g, host.plane);
+    const float z0 = plane[0], zr = plane[1], zc = plane[2];
     raised_.clear();
     const int c0 = host.min_cell.col, c1 = host.max_cell.col;
     for (int r = host.min_cell.row; r <= host.max_cell.row; ++r) {
@@ -263,7 +259,7 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
           raised_.push_back(static_cast<std::uint32_t>(row + c));
     }
     if (raised_.size() >= static_cast<std::size_t>(params_.min_plateau_cells))
-      splitHost(grid, k, Eigen::Vector3f(z0, zr, zc), out);
+      splitHost(grid, k, plane, out);
   }
 }
 

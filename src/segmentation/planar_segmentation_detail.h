@@ -49,6 +49,15 @@ inline double rmsDistance(const M& m, const Eigen::Vector3d& abc) {
   return std::sqrt(std::max(0.0, ss) / m.n) / std::sqrt(1.0 + a * a + b * b);
 }
 
+/// A plane n.p + d = 0 as a height over cell (r, c) of g: z[0] + z[1] r + z[2] c.
+inline Eigen::Vector3f planeOverCells(const GridGeometry& g, const Eigen::Vector4f& pl) {
+  const float res = g.resolution();
+  return Eigen::Vector3f(
+      -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) /
+          pl[2],
+      -pl[1] * res / pl[2], -pl[0] * res / pl[2]);
+}
+
 }  // namespace detail
 
 /// Sums for the least-squares plane z = a x + b y + c of a segment's cells, relative to the

@@ -167,7 +167,6 @@ void PlanarSegmentation::joinRegions(const HeightGrid& grid, SegmentationResult&
 }
 
 bool PlanarSegmentation::preparePlanes(const GridGeometry& g, const SegmentationResult& out) {
-  const float res = g.resolution();
   planes_.resize(out.segments.size() + 1);
   planes_[0].tolerance = -1.f;
   bool any = false;
@@ -175,12 +174,8 @@ bool PlanarSegmentation::preparePlanes(const GridGeometry& g, const Segmentation
     PlaneRow& p = planes_[s.id];
     p.tolerance = -1.f;
     if (s.cls != CellClass::Planar || !s.plane.allFinite()) continue;
-    // n.p + d = 0 solved for z, over cell (r, c).
-    const Eigen::Vector4f& pl = s.plane;
-    p.z0 =
-        -(pl[0] * (g.origin().x() + 0.5f * res) + pl[1] * (g.origin().y() + 0.5f * res) + pl[3]) /
-        pl[2];
-    p.zc = -pl[0] * res / pl[2], p.zr = -pl[1] * res / pl[2];
+    const Eigen::Vector3f z = detail::planeOverCells(g, s.plane);
+    p.z0 = z[0], p.zr = z[1], p.zc = z[2];
     p.tolerance = std::max(params_.coplanar_floor, params_.on_plane_ratio * s.deviation);
     any = true;
   }

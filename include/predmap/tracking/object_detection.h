@@ -105,7 +105,7 @@ public:
 private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
   /// Whether s is a piece of the floor: planar, tilted less than 10 degrees from the
-  /// support and with its centroid within min_rise / 2 of it (a depth camera's far floor
+  /// support and with its centroid within min_rise of it (a depth camera's far floor
   /// breaks into strips tilted a few degrees, which would join whatever they touch).
   bool isFloorPiece(const Segment& s, const Segment* support, const Eigen::Vector3f& base) const;
   /// Unions touching candidate segments (not the support, not floor pieces, smaller than
