@@ -52,6 +52,7 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
     detail::throwInvalid("PlanarSegmentation", "plateau_rim_share", p.plateau_rim_share,
                          "must be in (0, 1]");
   checkAngle("plateau_max_tilt_deg", p.plateau_max_tilt_deg);
+  checkAngle("step_parallel_deg", p.step_parallel_deg);
   if (!(p.coplanar_ratio >= 0.f) || !std::isfinite(p.coplanar_ratio))
     detail::throwInvalid("PlanarSegmentation", "coplanar_ratio", p.coplanar_ratio,
                          "must be finite and >= 0");
@@ -66,6 +67,7 @@ void PlanarSegmentation::setParameters(const Parameters& p) {
   cos_grow_ = std::cos(p.grow_angle_deg * kDegToRad);
   cos_slope_ = std::cos(p.max_slope_deg * kDegToRad);
   cos_plateau_tilt_ = std::cos(p.plateau_max_tilt_deg * kDegToRad);
+  cos_step_parallel_ = std::cos(p.step_parallel_deg * kDegToRad);
 }
 
 namespace {

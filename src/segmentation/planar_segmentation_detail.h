@@ -103,4 +103,10 @@ inline PlanarSegmentation::Moments& PlanarSegmentation::Moments::operator+=(cons
   return *this;
 }
 
+inline PlanarSegmentation::Moments& PlanarSegmentation::Moments::operator-=(const Moments& o) {
+  n -= o.n, x -= o.x, y -= o.y, z -= o.z, xx -= o.xx, xy -= o.xy, yy -= o.yy;
+  xz -= o.xz, yz -= o.yz, zz -= o.zz;
+  return *this;
+}
+
 }  // namespace predmap

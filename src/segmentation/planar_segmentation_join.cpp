@@ -25,6 +25,23 @@ int touchingInRow(const std::uint32_t* __restrict label, const std::uint32_t* __
   return count;
 }
 
+// Calls pair(i, j) for every two 4-neighbouring cells of two different labelled regions
+// (a vectorized count per row first: most rows hold no such pair).
+template <typename Pair>
+void forEachTouchingPair(const std::uint32_t* label, int rows, int cols, Pair&& pair) {
+  const auto both = [&](std::size_t i, std::size_t j) {
+    if (label[i] != 0 && label[j] != 0 && label[i] != label[j]) pair(i, j);
+  };
+  for (int r = 0; r < rows; ++r) {
+    const std::size_t row = static_cast<std::size_t>(r) * cols;
+    const std::uint32_t* l = label + row;
+    if (touchingInRow(l, l + 1, cols - 1) > 0)
+      for (int c = 0; c + 1 < cols; ++c) both(row + c, row + c + 1);
+    if (r + 1 < rows && touchingInRow(l, l + cols, cols) > 0)
+      for (int c = 0; c < cols; ++c) both(row + c, row + c + cols);
+  }
+}
+
 // How many of a row's cells are known and unlabelled.
 PREDMAP_SIMD_CLONES
 int unlabelledInRow(const float* __restrict h, const std::uint32_t* __restrict label, int n) {
@@ -43,19 +60,10 @@ void PlanarSegmentation::collectTouching(const HeightGrid& grid, const Segmentat
   touching_.clear();
   // Each touching pair of cells: its regions (smaller id first) and the height step from
   // the smaller id's cell to the other's.
-  const auto add = [&](std::size_t i, std::size_t j) {
+  forEachTouchingPair(label, rows, cols, [&](std::size_t i, std::size_t j) {
     const std::uint32_t a = label[i], b = label[j];
-    if (a == 0 || b == 0 || a == b) return;
     touching_.push_back({std::min(a, b), std::max(a, b), a < b ? h[j] - h[i] : h[i] - h[j], 1});
-  };
-  for (int r = 0; r < rows; ++r) {
-    const std::size_t row = static_cast<std::size_t>(r) * cols;
-    const std::uint32_t* l = label + row;
-    if (touchingInRow(l, l + 1, cols - 1) > 0)
-      for (int c = 0; c + 1 < cols; ++c) add(row + c, row + c + 1);
-    if (r + 1 < rows && touchingInRow(l, l + cols, cols) > 0)
-      for (int c = 0; c < cols; ++c) add(row + c, row + c + cols);
-  }
+  });
   // One entry per pair of regions, with the summed steps of its touching cells.
   std::sort(touching_.begin(), touching_.end(),
             [](const Touch& x, const Touch& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
@@ -182,8 +190,68 @@ bool PlanarSegmentation::preparePlanes(const GridGeometry& g, const Segmentation
   return any;
 }
 
+void PlanarSegmentation::moveOffPlaneCells(const HeightGrid& grid, SegmentationResult& out) {
+  const int rows = grid.rows(), cols = grid.cols();
+  const float* h = grid.data().data();
+  std::uint32_t* label = out.labels.data().data();
+  // Off its own plane and on the plane of the planar segment it touches: the cell is that
+  // segment's (the distances in units of each plane's tolerance).
+  const auto offBy = [&](std::uint32_t id, std::uint32_t i) {
+    const PlaneRow& p = planes_[id];
+    const float r = static_cast<float>(i / cols), c = static_cast<float>(i % cols);
+    return std::abs(h[i] - (p.z0 + p.zr * r + p.zc * c)) / p.tolerance;
+  };
+  // Cells of a planar segment that touch another planar segment; a cell that moves puts
+  // its neighbours back.
+  queue_.clear();
+  forEachTouchingPair(label, rows, cols, [&](std::size_t i, std::size_t j) {
+    if (planes_[label[i]].tolerance > 0.f && planes_[label[j]].tolerance > 0.f) {
+      queue_.push_back(static_cast<std::uint32_t>(i));
+      queue_.push_back(static_cast<std::uint32_t>(j));
+    }
+  });
+  lost_.assign(out.segments.size() + 1, 0u);
+  for (std::size_t q = 0; q < queue_.size(); ++q) {
+    const std::uint32_t i = queue_[q], from = label[i];
+    // Off by a step's height too (plateau_step, as step 5's rim test): where two planar
+    // surfaces meet without a step (a warped real floor beside a box), cells stay.
+    // (A segment keeps at least 3 cells: its plane stays determined.)
+    if (planes_[from].tolerance <= 0.f || out.segments[from - 1].cell_count - lost_[from] <= 3 ||
+        offBy(from, i) <= std::max(1.f, params_.plateau_step / planes_[from].tolerance))
+      continue;
+    const int r = static_cast<int>(i / cols), c = static_cast<int>(i % cols);
+    const std::uint32_t around[4] = {c > 0 ? label[i - 1] : 0u, c + 1 < cols ? label[i + 1] : 0u,
+                                     r > 0 ? label[i - cols] : 0u,
+                                     r + 1 < rows ? label[i + cols] : 0u};
+    std::uint32_t best = 0;
+    float best_score = 1.f;
+    const Eigen::Vector3f own = out.segments[from - 1].plane.head<3>();
+    for (const std::uint32_t id : around) {
+      if (id == from || planes_[id].tolerance <= 0.f) continue;
+      // A step's faces are parallel; two planes at an angle meet in a crease, where a
+      // cell near both is no one's rim.
+      if (!(std::abs(own.dot(out.segments[id - 1].plane.head<3>())) >= cos_step_parallel_))
+        continue;
+      const float score = offBy(id, i);
+      if (score <= best_score) best = id, best_score = score;
+    }
+    if (best == 0) continue;
+    label[i] = best;
+    ++lost_[from];
+    moved_.push_back({i, from});
+    absorbed_.push_back(i);
+    if (c > 0) queue_.push_back(i - 1);
+    if (c + 1 < cols) queue_.push_back(i + 1);
+    if (r > 0) queue_.push_back(i - cols);
+    if (r + 1 < rows) queue_.push_back(i + cols);
+  }
+}
+
 void PlanarSegmentation::absorbOnPlaneCells(const HeightGrid& grid, SegmentationResult& out) {
   if (params_.on_plane_ratio <= 0.f || !preparePlanes(grid.geometry(), out)) return;
+  absorbed_.clear();
+  moved_.clear();
+  moveOffPlaneCells(grid, out);
   const int rows = grid.rows(), cols = grid.cols();
   const float* h = grid.data().data();
   const std::uint8_t* f = flags_.data();
@@ -198,7 +266,6 @@ void PlanarSegmentation::absorbOnPlaneCells(const HeightGrid& grid, Segmentation
       if (label[row + c] == 0 && h[row + c] - h[row + c] == 0.f)
         queue_.push_back(static_cast<std::uint32_t>(row + c));
   }
-  absorbed_.clear();
   for (std::size_t q = 0; q < queue_.size(); ++q) {
     const std::uint32_t i = queue_[q];
     if (label[i] != 0) continue;
@@ -243,18 +310,30 @@ void PlanarSegmentation::appendAbsorbed(const HeightGrid& grid, SegmentationResu
   fill_.assign(n + 1, 0u);
   std::uint32_t start = 0;
   for (Segment& s : out.segments) {
-    std::copy(cells_copy_.begin() + s.first_cell, cells_copy_.begin() + s.first_cell + s.cell_count,
-              out.cells.begin() + start);
+    const auto from = cells_copy_.begin() + s.first_cell;
     s.first_cell = start;
+    if (moved_.empty()) {
+      std::copy(from, from + s.cell_count, out.cells.begin() + start);
+    } else {  // without the cells that moved to another segment (moveOffPlaneCells)
+      const std::uint32_t id = s.id;
+      s.cell_count = static_cast<std::uint32_t>(
+          std::copy_if(from, from + s.cell_count, out.cells.begin() + start,
+                       [&](std::uint32_t i) { return label[i] == id; }) -
+          (out.cells.begin() + start));
+    }
     fill_[s.id] = start + s.cell_count;  // where its absorbed cells go
     start += s.cell_count + extra[s.id];
   }
   for (const std::uint32_t i : absorbed_) out.cells[fill_[label[i]]++] = i;
   cursor_ = start;
+  removeMovedSums(grid, out);
   // The planes are fitted again with the new cells' sums added (their class stays: every
-  // new cell lies on the plane).
+  // new cell lies on the plane, and a segment that lost cells lost cells off its plane).
   for (Segment& s : out.segments) {
-    if (extra[s.id] == 0) continue;
+    if (extra[s.id] == 0) {
+      if (!moved_.empty() && lost_[s.id] != 0) applyFit(grid.geometry(), s);
+      continue;
+    }
     const std::uint32_t* added = out.cells.data() + s.first_cell + s.cell_count;
     packCells(added, extra[s.id], grid.cols());
     PlaneSums sums;
@@ -263,6 +342,34 @@ void PlanarSegmentation::appendAbsorbed(const HeightGrid& grid, SegmentationResu
     moments_[s.id - 1] += sums;
     s.cell_count += extra[s.id];
     applyFit(grid.geometry(), s);
+  }
+}
+
+void PlanarSegmentation::removeMovedSums(const HeightGrid& grid, SegmentationResult& out) {
+  // The sums of the cells that moved away leave their old segments' (a few cells, one by
+  // one); a segment that lost a cell on its bounds finds its bounds again from its cells.
+  const int cols = grid.cols();
+  constexpr std::uint32_t kOnBounds = 0x80000000u;  // a flag in lost_
+  for (const Moved& m : moved_) {
+    packCells(&m.cell, 1, cols);
+    PlaneSums one;
+    one.accumulate(rc_.data(), &m.cell, grid.data().data(), 1, grid.geometry().resolution());
+    Moments& s = moments_[m.from - 1];
+    s -= one;
+    if (one.min_r == s.min_r || one.min_r == s.max_r || one.min_c == s.min_c ||
+        one.min_c == s.max_c)
+      lost_[m.from] |= kOnBounds;
+  }
+  for (Segment& seg : out.segments) {
+    if (!(lost_[seg.id] & kOnBounds)) continue;
+    Moments& s = moments_[seg.id - 1];
+    s.min_r = s.min_c = 0xffffu, s.max_r = s.max_c = 0;
+    for (std::uint32_t k = 0; k < seg.cell_count; ++k) {
+      const std::uint32_t i = out.cells[seg.first_cell + k];
+      const std::uint32_t r = i / cols, c = i % cols;
+      s.min_r = std::min(s.min_r, r), s.max_r = std::max(s.max_r, r);
+      s.min_c = std::min(s.min_c, c), s.max_c = std::max(s.max_c, c);
+    }
   }
 }
 

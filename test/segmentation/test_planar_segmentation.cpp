@@ -243,6 +243,62 @@ TEST(PlanarSegmentation, RegionsAStepApartStayApart) {
   }
 }
 
+// The floor grows into a low step's rim where noise leaves the rim's normals near the
+// floor's (random scenes 795, 6035 and 6185 at 2 cm: boxes 6-7 cm tall). Hand-made normals:
+// the floor vertical, the rim cells (rows 10-14 of column 30) 10 degrees off it, the step's
+// top 30 degrees the other way, so that the rim grows with the floor but not with the top.
+TEST(PlanarSegmentation, AStepsRimThatTheFloorGrewIntoGoesToTheStep) {
+  const GridGeometry geom(Position(0.f, 0.f), 0.02f, 40, 40);
+  NormalGrid n(geom);
+  n.nx.data().setZero();
+  n.ny.data().setZero();
+  n.nz.data().setOnes();
+  const float rim = 10.f * static_cast<float>(M_PI) / 180.f,
+              top = -30.f * static_cast<float>(M_PI) / 180.f;
+  n.nx.data().rightCols(10).setConstant(std::sin(top));
+  n.nz.data().rightCols(10).setConstant(std::cos(top));
+  for (int r = 10; r < 15; ++r) n.nx(r, 30) = std::sin(rim), n.nz(r, 30) = std::cos(rim);
+  HeightGrid g(geom, 0.f);
+  g.data().rightCols(10).setConstant(0.06f);
+  PlanarSegmentation::Parameters off;
+  off.on_plane_ratio = 0.f;
+  SegmentationResult with, without;
+  PlanarSegmentation().segment(g, n, with);
+  PlanarSegmentation(off).segment(g, n, without);
+  const std::uint32_t floor = with.labels(20, 5), step = with.labels(20, 35);
+  ASSERT_NE(floor, step);
+  for (int r = 10; r < 15; ++r) {
+    EXPECT_EQ(without.labels(r, 30), without.labels(20, 5)) << r;  // the floor grew into it
+    EXPECT_EQ(with.labels(r, 30), step) << r;
+  }
+  EXPECT_EQ(with.classes(20, 5), CellClass::Planar);
+  EXPECT_EQ(with.classes(20, 35), CellClass::Planar);
+  // Both planes are fitted without the moved cells: the floor level again, the step whole.
+  const Segment& f = with.segments[floor - 1];
+  const Segment& t = with.segments[step - 1];
+  EXPECT_EQ(f.cell_count, 30u * 40u);
+  EXPECT_EQ(t.cell_count, 10u * 40u);
+  EXPECT_LT(f.deviation, 1e-4f);
+  EXPECT_NEAR(f.centroid.z(), 0.f, 1e-5f);
+  EXPECT_EQ(f.max_cell.col, 29);
+  EXPECT_EQ(t.min_cell.col, 30);
+  EXPECT_EQ(t.min_cell.row, 0);
+  std::size_t cells = 0;
+  for (const Segment& s : with.segments) {
+    for (std::uint32_t k = 0; k < s.cell_count; ++k)
+      EXPECT_EQ(with.labels.data().data()[with.cells[s.first_cell + k]], s.id);
+    cells += s.cell_count;
+  }
+  EXPECT_EQ(cells, with.cells.size());
+  // A slanted face (25 degrees) is no step's top: where it meets the floor, cells stay.
+  for (int c = 30; c < 40; ++c)
+    for (int r = 0; r < 40; ++r) g(r, c) = 0.06f + std::tan(0.4363f) * 0.02f * (c - 30);
+  PlanarSegmentation().segment(g, n, with);
+  ASSERT_NE(with.labels(20, 5), with.labels(20, 35));
+  EXPECT_EQ(with.classes(20, 35), CellClass::Planar);
+  for (int r = 10; r < 15; ++r) EXPECT_EQ(with.labels(r, 30), with.labels(20, 5)) << r;
+}
+
 // Under noise a few cells inside a top have normals tilted past grow_angle from all their
 // neighbours', or past max_slope: no region takes them, and the rim's non-planar segment
 // would (random scenes 271, 756, 930 and 945 at 2.5 cm). Cells on the top's plane join it.
@@ -340,6 +396,9 @@ TEST(PlanarSegmentation, BadParametersAndMismatchedNormals) {
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
   p = {};
   p.on_plane_ratio = INFINITY;
+  EXPECT_THROW(PlanarSegmentation seg(p), Error);
+  p = {};
+  p.step_parallel_deg = NAN;
   EXPECT_THROW(PlanarSegmentation seg(p), Error);
   NormalGrid n(GridGeometry(Position(0, 0), 0.02f, 10, 10));
   SegmentationResult out;

@@ -45,6 +45,11 @@ namespace predmap {
 ///    within on_plane_ratio times its deviation (at least coplanar_floor) of its plane
 ///    (under noise, a few cells inside a top have normals tilted past grow_angle from
 ///    all their neighbours'). An edge cell, whose window spans the drop, lies off the plane.
+///    Before that, a planar segment's cell that lies off its plane by more than that
+///    tolerance and plateau_step, and within tolerance of a touching planar segment's
+///    plane parallel to its own (step_parallel_deg), moves to that segment: a low step's
+///    rim that the floor grew into (its normals, smoothed over 3x3, bridged the edge) goes
+///    to the step's top.
 /// 7. All remaining known cells are grown into non-planar segments by 4-connectivity.
 /// There is no cap on the number of segments.
 class PlanarSegmentation {
@@ -99,6 +104,10 @@ public:
     /// Step 6: cells this many times a planar segment's deviation from its plane join it;
     /// 0 turns the step off.
     float on_plane_ratio = 3.f;
+    /// Step 6: a cell moves from one planar segment to another only if their planes are
+    /// parallel within this angle, degrees (a step's faces; a 50-cell top's fit under 2 cm
+    /// of noise tilts by a few degrees, a real scene's slanted faces by tens).
+    float step_parallel_deg = 10.f;
   };
 
   PlanarSegmentation() { setParameters(Parameters()); }
@@ -119,6 +128,8 @@ private:
     double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
     std::uint32_t min_r = 0xffffu, min_c = 0xffffu, max_r = 0, max_c = 0;  // cell bounds
     Moments& operator+=(const Moments& o);
+    /// The sums only: the bounds stay (the caller finds them again if they moved).
+    Moments& operator-=(const Moments& o);
   };
   struct PlaneSums;
   /// Step 4: touching_ from the labels (one entry per touching pair of regions).
@@ -128,9 +139,14 @@ private:
   void joinRegions(const HeightGrid& grid, SegmentationResult& out);
   /// Step 6: planes_ from the planar segments; false if there is none.
   bool preparePlanes(const GridGeometry& g, const SegmentationResult& out);
+  /// Step 6, first: a planar segment's cells off its plane that lie on a touching planar
+  /// segment's move to it (moved_, absorbed_).
+  void moveOffPlaneCells(const HeightGrid& grid, SegmentationResult& out);
   void absorbOnPlaneCells(const HeightGrid& grid, SegmentationResult& out);
   /// Lays out out.cells again with absorbed_'s cells appended to their segments' ranges.
   void appendAbsorbed(const HeightGrid& grid, SegmentationResult& out);
+  /// The moved cells' sums out of their old segments' moments_ (and bounds found again).
+  void removeMovedSums(const HeightGrid& grid, SegmentationResult& out);
   void growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
   void growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
   /// Sums s's cells (packed in rc_), then applyFit and classify.
@@ -151,7 +167,8 @@ private:
   bool isSeed(int rows, int cols, int r, int c, bool relaxed) const;
 
   Parameters params_;
-  float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f, cos_plateau_tilt_ = 0.f;
+  float cos_seed_ = 0.f, cos_grow_ = 0.f, cos_slope_ = 0.f, cos_plateau_tilt_ = 0.f,
+        cos_step_parallel_ = 0.f;
   std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
   std::vector<float> nan_row_;
   std::vector<CellClass> class_of_;  // class per segment id, for the class layer
@@ -173,6 +190,11 @@ private:
     float z0, zr, zc, tolerance;                 // tolerance < 0: not planar
   };
   std::vector<PlaneRow> planes_;
+  struct Moved {  // step 6: a cell that moved from one planar segment to a touching one
+    std::uint32_t cell, from;
+  };
+  std::vector<Moved> moved_;
+  std::vector<std::uint32_t> lost_;  // step 6: cells each segment id lost to another
   std::vector<Segment> segments_copy_;
 };
 
