@@ -213,8 +213,8 @@ void PlanarSegmentation::moveOffPlaneCells(const HeightGrid& grid, SegmentationR
   lost_.assign(out.segments.size() + 1, 0u);
   for (std::size_t q = 0; q < queue_.size(); ++q) {
     const std::uint32_t i = queue_[q], from = label[i];
-    // Off by a step's height too (plateau_step, as step 5's rim test): where two planar
-    // surfaces meet without a step (a warped real floor beside a box), cells stay.
+    // Off by a step's height too (plateau_step, as step 5's rim test): a smooth plane's
+    // tolerance can be 1-2 cm, and cells that little off it are no step's.
     // (A segment keeps at least 3 cells: its plane stays determined.)
     if (planes_[from].tolerance <= 0.f || out.segments[from - 1].cell_count - lost_[from] <= 3 ||
         offBy(from, i) <= std::max(1.f, params_.plateau_step / planes_[from].tolerance))
