@@ -331,7 +331,7 @@ void PlanarSegmentation::appendAbsorbed(const HeightGrid& grid, SegmentationResu
   // new cell lies on the plane, and a segment that lost cells lost cells off its plane).
   for (Segment& s : out.segments) {
     if (extra[s.id] == 0) {
-      if (!moved_.empty() && lost_[s.id] != 0) applyFit(grid.geometry(), s);
+      if (lost_[s.id] != 0) applyFit(grid.geometry(), s);  // (lost_: moveOffPlaneCells)
       continue;
     }
     const std::uint32_t* added = out.cells.data() + s.first_cell + s.cell_count;
