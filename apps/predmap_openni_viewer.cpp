@@ -190,17 +190,21 @@ void draw(pcl::visualization::PCLVisualizer& viewer, const predmap::PredictionMa
   viewer.setPointCloudRenderingProperties(pcl::visualization::PCL_VISUALIZER_POINT_SIZE, 3, "map");
   viewer.removeAllShapes();
   const int last = std::max(1, set.mapCount() - 1);
-  for (const auto& o : set.objects()) {
+  const auto& objects = set.objects();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const auto& o = objects[i];
+    // Shape ids per entry: a track's early-stop hypothesis shares its track id.
+    const std::string entry = std::to_string(i);
     for (int k = 0; k < set.mapCount(); k += 2) {
       const auto& pl = set.placement(o, k);
       const double t = static_cast<double>(k) / last;
       pcl::PointXYZ c(pl.position.x(), pl.position.y(), o.top);
       viewer.addSphere(c, 0.04 + 0.5 * pl.growth, 1.0 - t, 0.3, t,
-                       "obj" + std::to_string(o.track_id) + "_" + std::to_string(k));
+                       "obj" + entry + "_" + std::to_string(k));
     }
+    if (i > 0 && objects[i - 1].track_id == o.track_id) continue;  // labelled once
     pcl::PointXYZ label(o.centroid.x(), o.centroid.y(), o.top + 0.15f);
-    viewer.addText3D("#" + std::to_string(o.track_id), label, 0.08, 1, 1, 1,
-                     "id" + std::to_string(o.track_id));
+    viewer.addText3D("#" + std::to_string(o.track_id), label, 0.08, 1, 1, 1, "id" + entry);
   }
 }
 
@@ -269,7 +273,7 @@ bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer,
   std::snprintf(
       status, sizeof status,
       "frame %ld: %.1f fps, cycle %.2f ms, latency %.1f ms, dropped %ld, %zu moving objects",
-      processed, fps, cycle, latency, dropped, set.objects().size());
+      processed, fps, cycle, latency, dropped, set.predictedTracks());
   if (!viewer) {
     std::printf("%s\n", status);
     std::fflush(stdout);

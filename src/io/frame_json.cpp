@@ -43,6 +43,7 @@ void writeObject(std::ostream& o, const Object& obj, const Track* track,
   writeJsonArray(o, obj.centroid, 3);
   o << ", \"area\": " << JsonNumber{obj.area} << ", \"height\": " << JsonNumber{obj.height}
     << ", \"dynamic\": " << (model.dynamic() ? "true" : "false")
+    << ", \"at_view_edge\": " << (obj.at_view_edge ? "true" : "false")
     << ",\n     \"motion\": {\"model\": \"" << modelName(model.kind)
     << "\", \"t_ref\": " << JsonNumber{model.t_ref} << ", \"origin\": ";
   writeJsonArray(o, model.origin, 2);
@@ -54,8 +55,11 @@ void writeObject(std::ostream& o, const Object& obj, const Track* track,
     << "},\n     \"predictions\": [";
   // The set's placements for dynamic objects; static ones stay where they are.
   const PredictionMapSet::PredictedObject* po = nullptr;
-  for (const auto& p : set.objects())
-    if (track && p.track_id == track->id) po = &p;
+  for (const auto& p : set.objects())  // the first entry of a track is its nominal one
+    if (track && p.track_id == track->id) {
+      po = &p;
+      break;
+    }
   for (int k = 0; k < set.mapCount(); ++k) {
     const Eigen::Vector2f at = po ? set.placement(*po, k).position : obj.centroid.head<2>();
     const float growth = po ? set.placement(*po, k).growth : 0.f;

@@ -17,6 +17,9 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config), grid_(config
     detail::throwInvalid("Pipeline", "config.follow.ahead", f.ahead, "must be within +-1000 m");
   if (!(f.margin >= 0.f && f.margin <= 1e3f))
     detail::throwInvalid("Pipeline", "config.follow.margin", f.margin, "must be in [0, 1000] m");
+  if (config.view_edge_pixels < 0 || config.view_edge_pixels > 1000)
+    detail::throwInvalid("Pipeline", "config.view_edge_pixels", config.view_edge_pixels,
+                         "must be in [0, 1000]");
   if (!(config.height_band_min < config.height_band_max))
     throw Error("Pipeline: config.height_band_min must be below config.height_band_max");
   segmentation_.setParameters(config.segmentation);
@@ -128,6 +131,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const HeightGrid& raw, double stamp)
     throw Error("Pipeline::update: the grid's geometry is not the pipeline's (grid())");
   checkStamp(stamp);
   if (&raw != &raw_) raw_ = raw;
+  edge_cells_.clear();  // a top view has no image border
   return runFromRaw(stamp, 0.0, nullptr);
 }
 
@@ -165,6 +169,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   times_.segmentation = lap();
   detection_.detect(filtered_, seg_, stamp, objects_);
   splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance, objects_);
+  flagViewEdge();
   times_.detection = lap();
   tracker_.update(objects_, stamp);
   last_stamp_ = stamp;
@@ -190,6 +195,31 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
                  times_.normals + times_.segmentation + times_.detection + times_.tracking +
                  times_.prediction + times_.mapping;
   return snapshot;
+}
+
+void Pipeline::flagViewEdge() {
+  for (Object& o : objects_) o.at_view_edge = false;
+  if (edge_cells_.empty() || objects_.empty()) return;
+  const GridGeometry& g = grid_;
+  if (edge_mask_.geometry() != g) edge_mask_.reset(g, 0);  // all clear between frames
+  // Grown by one cell: the border pixels that hit an object may fall in a neighbour of its
+  // cells (a cell's height is its highest point's).
+  const auto forEachGrown = [&g](std::uint32_t offset, std::uint8_t value, MaskGrid& mask) {
+    const int r = static_cast<int>(offset) / g.cols(), c = static_cast<int>(offset) % g.cols();
+    for (int rr = std::max(0, r - 1); rr <= std::min(g.rows() - 1, r + 1); ++rr)
+      for (int cc = std::max(0, c - 1); cc <= std::min(g.cols() - 1, c + 1); ++cc)
+        mask(rr, cc) = value;
+  };
+  for (const std::uint32_t e : edge_cells_) forEachGrown(e, 1, edge_mask_);
+  for (Object& o : objects_)
+    for (const Object::Cell& c : o.cells) {
+      const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
+      if (r >= 0 && r < g.rows() && col >= 0 && col < g.cols() && edge_mask_(r, col)) {
+        o.at_view_edge = true;
+        break;
+      }
+    }
+  for (const std::uint32_t e : edge_cells_) forEachGrown(e, 0, edge_mask_);
 }
 
 bool Pipeline::confirmedStatic(const Track& track) const {

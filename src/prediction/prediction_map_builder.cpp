@@ -25,6 +25,8 @@ void PredictionMapBuilder::setParameters(const Parameters& p) {
     detail::throwInvalid(w, "attach_tolerance", p.attach_tolerance, "must be finite and >= 0");
   if (p.predict_unseen_frames < 0)
     detail::throwInvalid(w, "predict_unseen_frames", p.predict_unseen_frames, "must be >= 0");
+  if (!(p.early_stop_sigmas >= 0.f && p.early_stop_sigmas <= 10.f))
+    detail::throwInvalid(w, "early_stop_sigmas", p.early_stop_sigmas, "must be in [0, 10]");
   params_ = p;
 }
 
@@ -139,21 +141,10 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   po.model = m;
   po.centroid = o.centroid;
   po.first_placement = out.placements.size();
-  const Eigen::Vector2f seen_at = m.predict(m.t_ref);
+  addPlacements(m, o, stamp, -1, out);
   float max_growth_cells = 0.f;
-  for (int k = 0; k < out.maps; ++k) {
-    const double tk = stamp + k * params_.time_step;
-    PredictionMapSet::Placement pl;
-    const Eigen::Vector2f disp = m.predict(tk) - seen_at;
-    pl.position = o.centroid.head<2>() + disp;
-    pl.shift = Index(static_cast<int>(std::lround(disp.y() / res)),
-                     static_cast<int>(std::lround(disp.x() / res)));
-    const float u = params_.uncertainty_scale * m.uncertainty(tk);
-    pl.growth = std::isfinite(u) ? std::min(u, params_.max_growth) : params_.max_growth;
-    pl.growth_cells = pl.growth / res;
-    max_growth_cells = std::max(max_growth_cells, pl.growth_cells);
-    out.placements.push_back(pl);
-  }
+  for (std::size_t k = po.first_placement; k < out.placements.size(); ++k)
+    max_growth_cells = std::max(max_growth_cells, out.placements[k].growth_cells);
   // The template window: the footprint's bounding box plus the largest growth, the
   // inflation radius and a cell of slack, so that distances at its rim never matter.
   Index lo(footprint_[0].dr, footprint_[0].dc), hi = lo;
@@ -182,6 +173,68 @@ void PredictionMapBuilder::addTemplate(const Track& t, const Segment* support, d
   edt_.compute(seeds_.data(), po.window_rows, po.window_cols, margin,
                out.window_distance.data() + po.window_offset);
   out.objects.push_back(po);
+  MotionModel early;
+  if (!earlyStop(m, early)) return;
+  // The hypothesis shares the template; it is kept only where it leaves the nominal
+  // placement's growth (else it adds nothing but work for every query).
+  const std::size_t first = out.placements.size();
+  addPlacements(early, o, stamp, static_cast<std::ptrdiff_t>(po.first_placement), out);
+  bool beyond = false;
+  for (int k = 0; k < out.maps && !beyond; ++k) {
+    const PredictionMapSet::Placement& a = out.placements[po.first_placement + k];
+    const PredictionMapSet::Placement& b = out.placements[first + k];
+    const Index d = a.shift - b.shift;
+    beyond =
+        std::hypot(static_cast<float>(d.row), static_cast<float>(d.col)) > a.growth_cells + 1.f;
+  }
+  if (!beyond) {
+    out.placements.resize(first);
+    return;
+  }
+  PredictionMapSet::PredictedObject hedge = po;
+  hedge.model = early;
+  hedge.first_placement = first;
+  out.objects.push_back(hedge);
+}
+
+bool PredictionMapBuilder::earlyStop(const MotionModel& m, MotionModel& early) const {
+  if (!(params_.early_stop_sigmas > 0.f) || !(params_.uncertainty_scale > 0.f)) return false;
+  // A passive object never speeds up by itself: a fit that has it coast or accelerate (the
+  // view's bias: a ball whose seen part grows) is hedged from coasting on.
+  if (m.kind != MotionModel::Kind::Parabolic || m.physics == MotionModel::Physics::None ||
+      !(m.initial_speed > 0.0))
+    return false;
+  // The standard error of the quadratic term (the prior's, for a short track).
+  const double se = m.sigma_along * std::sqrt(std::max(0.0, m.inv_normal(0, 0)));
+  if (!(se > 0.0) || !std::isfinite(se)) return false;
+  early = m;
+  early.half_acceleration = std::min(m.half_acceleration, 0.0) - params_.early_stop_sigmas * se;
+  early.stop_tau = -early.initial_speed / (2.0 * early.half_acceleration);
+  return true;
+}
+
+void PredictionMapBuilder::addPlacements(const MotionModel& m, const Object& o, double stamp,
+                                         std::ptrdiff_t growths_from,
+                                         PredictionMapSet::Data& out) const {
+  const float res = out.base_height.geometry().resolution();
+  const Eigen::Vector2f seen_at = m.predict(m.t_ref);
+  for (int k = 0; k < out.maps; ++k) {
+    const double tk = stamp + k * params_.time_step;
+    PredictionMapSet::Placement pl;
+    const Eigen::Vector2f disp = m.predict(tk) - seen_at;
+    pl.position = o.centroid.head<2>() + disp;
+    pl.shift = Index(static_cast<int>(std::lround(disp.y() / res)),
+                     static_cast<int>(std::lround(disp.x() / res)));
+    if (growths_from >= 0) {  // an index, not a pointer: push_back may move the placements
+      const PredictionMapSet::Placement& g = out.placements[growths_from + k];
+      pl.growth = g.growth, pl.growth_cells = g.growth_cells;
+    } else {
+      const float u = params_.uncertainty_scale * m.uncertainty(tk);
+      pl.growth = std::isfinite(u) ? std::min(u, params_.max_growth) : params_.max_growth;
+      pl.growth_cells = pl.growth / res;
+    }
+    out.placements.push_back(pl);
+  }
 }
 
 void PredictionMapBuilder::markOccupancy(PredictionMapSet::Data& out) const {

@@ -48,6 +48,13 @@ PredictionMapSet::Data PredictionMapSet::release() {
   return out;
 }
 
+std::size_t PredictionMapSet::predictedTracks() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < d_.objects.size(); ++i)
+    n += i == 0 || d_.objects[i - 1].track_id != d_.objects[i].track_id;
+  return n;
+}
+
 PredictionMapSet::MapIndex PredictionMapSet::mapIndex(double t) const {
   MapIndex m;
   const double x = (t - d_.t0) / d_.dt;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -39,6 +40,8 @@ void ObjectTracker::setParameters(const Parameters& p) {
   if (!(p.view_bias_scale >= 0.f) || !std::isfinite(p.view_bias_scale))
     detail::throwInvalid("ObjectTracker", "view_bias_scale", p.view_bias_scale,
                          "must be finite and >= 0");
+  if (p.whole_samples < 1)
+    detail::throwInvalid("ObjectTracker", "whole_samples", p.whole_samples, "must be >= 1");
   if (p.keep_unseen_frames < 0)
     detail::throwInvalid("ObjectTracker", "keep_unseen_frames", p.keep_unseen_frames,
                          "must be >= 0");
@@ -48,6 +51,7 @@ void ObjectTracker::setParameters(const Parameters& p) {
     detail::throwInvalid("ObjectTracker", "gate_interval", p.gate_interval,
                          "must be finite and > 0");
   params_ = p;
+  whole_.reserve(historyCapacity());  // allocated once: fitSamples copies into it
 }
 
 void ObjectTracker::moveGrid(const Index& by) {
@@ -176,6 +180,16 @@ void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) con
   h.erase(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(old));
 }
 
+const TrackHistory& ObjectTracker::fitSamples(const TrackHistory& h) {
+  int whole = 0;
+  for (const TrackSample& s : h) whole += !s.partial;
+  if (whole == static_cast<int>(h.size()) || whole < params_.whole_samples) return h;
+  whole_.clear();
+  std::copy_if(h.begin(), h.end(), std::back_inserter(whole_),
+               [](const TrackSample& s) { return !s.partial; });
+  return whole_;
+}
+
 void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
   if (!std::isfinite(stamp) || !(stamp > last_stamp_)) {
     std::ostringstream s;
@@ -227,8 +241,8 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     t.last = objects[i];
     t.unseen = 0;
     classify(t, objects[i]);
-    appendSample(t.history, {stamp, points_[i]});
-    predictor_.fit(t.history, t.model, t.motion_class);
+    appendSample(t.history, {stamp, points_[i], objects[i].at_view_edge});
+    predictor_.fit(fitSamples(t.history), t.model, t.motion_class);
     t.model.view_sigma = params_.view_bias_scale * t.view_bias;
     object_track_[i] = j;
   }

@@ -91,8 +91,11 @@ TEST(FrameJson, DescribesTheCycleItWasWrittenFrom) {
     // A dynamic object's predictions are the set's placements of its track.
     const int track_id = o["track_id"].asInt();
     const PredictionMapSet::PredictedObject* po = nullptr;
-    for (const auto& p : set.objects())
-      if (p.track_id == track_id) po = &p;
+    for (const auto& p : set.objects())  // the first entry: the nominal prediction
+      if (p.track_id == track_id) {
+        po = &p;
+        break;
+      }
     ASSERT_NE(po, nullptr) << "track " << track_id;
     for (int k = 0; k < set.mapCount(); k += 5) {
       EXPECT_FLOAT_EQ(o["predictions"][k]["x"].asFloat(), set.placement(*po, k).position.x());
@@ -101,7 +104,7 @@ TEST(FrameJson, DescribesTheCycleItWasWrittenFrom) {
     // stop_time: a number, or null for motion that does not stop.
     EXPECT_TRUE(o["motion"]["stop_time"].isNull() || o["motion"]["stop_time"].isDouble());
   }
-  EXPECT_EQ(dynamic, static_cast<int>(set.objects().size()));
+  EXPECT_EQ(dynamic, static_cast<int>(set.predictedTracks()));
   EXPECT_GT(dynamic, 0);
 }
 

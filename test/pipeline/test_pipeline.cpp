@@ -12,6 +12,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <iostream>
+
 using namespace predmap;
 
 namespace {
@@ -63,9 +66,63 @@ TEST(Pipeline, Fig5CloudsToPredictionMapsWithShadowFilling) {
   EXPECT_EQ(set, pipeline.latest());
   EXPECT_EQ(set->mapCount(), 21);
   EXPECT_DOUBLE_EQ(set->stamp(), 11 / 30.0);
-  EXPECT_EQ(set->objects().size(), 3u);  // the three moving objects
+  EXPECT_EQ(set->predictedTracks(), 3u);  // the three moving objects
   // The tall box's shadow was filled from the global map.
   EXPECT_GT((pipeline.filledCells().data() != 0).count(), 100);
+}
+
+// Issue 13 item 4: a ball rolling into the image at its side is flagged at_view_edge while
+// the border cuts it and not once it is in view, and its track's fit leaves the cut frames
+// out, whose centroid runs faster than the ball as more of it comes into view. An
+// unorganized cloud (no image) and a top view flag nothing.
+TEST(Pipeline, ObjectsCutByTheImageBorderAreFlaggedAndLeftOutOfTheFit) {
+  sim::Scenario sc = sim::fig5Scenario();
+  sc.scene.objects.clear();
+  sim::Primitive ball = sim::Primitive::sphere({1.7f, -1.6f, 0.15f}, 0.15f);
+  ball.motion = sim::Motion::rolling({0.f, 0.6f}, 0.002f);
+  sc.scene.objects.push_back(ball);
+  const sim::Simulation sim(sc.scene);
+  const auto run = [&](int view_edge_pixels, std::vector<int>* flags) {
+    PipelineConfig c = configFor(sc);
+    c.view_edge_pixels = view_edge_pixels;
+    Pipeline pipeline(c);
+    for (int f = 0; f < 45; ++f) {
+      pipeline.update<pcl::PointXYZ>(render(sc, f / 30.0), sc.camera_pose, f / 30.0);
+      if (!flags) continue;
+      if (pipeline.objects().size() != 1u) {
+        flags->push_back(-1);  // not seen (yet), or not as one object
+        continue;
+      }
+      flags->push_back(pipeline.objects()[0].at_view_edge ? 1 : 0);
+    }
+    const int track = pipeline.tracker().objectTracks().at(0);
+    const MotionModel& m = pipeline.tracker().tracks().at(static_cast<std::size_t>(track)).model;
+    return (m.velocity(44 / 30.0) - sim.state(0, 44 / 30.0).velocity).norm();
+  };
+  std::vector<int> flags;
+  const float error = run(2, &flags);
+  const auto first_seen = std::find_if(flags.begin(), flags.end(), [](int v) { return v >= 0; });
+  ASSERT_NE(first_seen, flags.end());
+  EXPECT_EQ(*first_seen, 1) << "the ball enters the image cut by its border";
+  EXPECT_TRUE(std::all_of(flags.end() - 15, flags.end(), [](int v) { return v == 0; }))
+      << "the ball is in view for the last 0.5 s";
+  const float blind_error = run(0, nullptr);
+  EXPECT_LT(error, 0.05f);
+  EXPECT_LT(error, blind_error);
+  std::cout << "speed error " << error << " m/s (" << blind_error << " without the flag)\n";
+
+  // Unorganized, the same points flag nothing; nor does a top view.
+  Pipeline pipeline(configFor(sc));
+  auto flat = std::make_shared<Cloud>(*render(sc, 0.5));
+  flat->width = static_cast<std::uint32_t>(flat->size()), flat->height = 1;
+  pipeline.update<pcl::PointXYZ>(flat, sc.camera_pose, 0.5);
+  ASSERT_FALSE(pipeline.objects().empty());
+  for (const Object& o : pipeline.objects()) EXPECT_FALSE(o.at_view_edge);
+  pipeline.update(sim::renderTopView(sim.sceneAt(0.6), sc.grid).heights, 0.6);
+  for (const Object& o : pipeline.objects()) EXPECT_FALSE(o.at_view_edge);
+  PipelineConfig bad = configFor(sc);
+  bad.view_edge_pixels = -1;
+  EXPECT_THROW(Pipeline p(bad), Error);
 }
 
 TEST(Pipeline, OtherPointTypesGoThroughTheSamePath) {

@@ -59,7 +59,7 @@ void rehash(std::string& b) {
 
 TEST(PredictionMapFile, RoundTripIsBitExact) {
   const auto set = fig5Set();
-  ASSERT_EQ(set->objects().size(), 3u);
+  ASSERT_EQ(set->predictedTracks(), 3u);
   const std::string bytes = saved(*set);
   const auto back = loaded(bytes);
   EXPECT_EQ(saved(*back), bytes) << "saving the loaded set writes the same bytes";

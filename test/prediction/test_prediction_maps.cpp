@@ -179,6 +179,57 @@ TEST(PredictionMaps, UncertaintyGrowsTheFootprints) {
   }
 }
 
+// A passive object's early-stop hypothesis: a second entry for the same track, with the
+// same template and growths, placed as if it decelerated early_stop_sigmas standard errors
+// harder: it stops sooner, never further along the path than the nominal entry. fig5's ball
+// after 0.3 s (its deceleration is mostly the rolling prior's guess) gets one; with the
+// hypothesis off, every track has one entry. Free objects never get one.
+TEST(PredictionMaps, PassiveObjectsAreAlsoPlacedWhereTheyWouldStopSooner) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  PipelineConfig c;
+  c.grid = sc.grid;
+  Pipeline pipeline(c);
+  const auto set = runSequence(sc, 0.3, pipeline);
+  const auto& objects = set->objects();
+  int hedged = 0;
+  for (std::size_t i = 1; i < objects.size(); ++i) {
+    if (objects[i].track_id != objects[i - 1].track_id) continue;
+    ++hedged;
+    const PredictionMapSet::PredictedObject& nominal = objects[i - 1];
+    const PredictionMapSet::PredictedObject& early = objects[i];
+    ASSERT_NE(nominal.model.physics, MotionModel::Physics::None);
+    EXPECT_EQ(early.window_offset, nominal.window_offset);  // one template
+    EXPECT_LT(early.model.stop_tau, nominal.model.stop_tau);
+    EXPECT_LT(early.model.half_acceleration, std::min(nominal.model.half_acceleration, 0.0));
+    const Eigen::Vector2f from = set->placement(nominal, 0).position;
+    const Eigen::Vector2f along = nominal.model.direction;
+    float apart = 0.f;
+    for (int k = 0; k < set->mapCount(); ++k) {
+      const auto& a = set->placement(nominal, k);
+      const auto& b = set->placement(early, k);
+      EXPECT_EQ(a.growth, b.growth) << k;
+      EXPECT_LE((b.position - from).dot(along), (a.position - from).dot(along) + 1e-4f) << k;
+      apart = std::max(apart, (a.position - b.position).norm() - a.growth);
+    }
+    EXPECT_GT(apart, 0.f) << "kept only where it leaves the nominal growth";
+    if (i + 1 < objects.size()) {
+      EXPECT_NE(objects[i + 1].track_id, early.track_id);
+    }
+  }
+  EXPECT_GE(hedged, 1);
+  c.prediction.early_stop_sigmas = 0.f;
+  Pipeline off(c);
+  const auto plain = runSequence(sc, 0.3, off);
+  for (std::size_t i = 1; i < plain->objects().size(); ++i)
+    EXPECT_NE(plain->objects()[i].track_id, plain->objects()[i - 1].track_id);
+  EXPECT_EQ(plain->objects().size() + static_cast<std::size_t>(hedged), objects.size());
+  PredictionMapBuilder::Parameters bad;
+  bad.early_stop_sigmas = -1.f;
+  EXPECT_THROW(PredictionMapBuilder b(bad), Error);
+  bad.early_stop_sigmas = NAN;
+  EXPECT_THROW(PredictionMapBuilder b(bad), Error);
+}
+
 TEST(PredictionMapSet, MapIndexRoundsToTheNearestAndClamps) {
   const sim::Scenario sc = sim::fig5Scenario();
   Pipeline pipeline(paperConfig(sc));

@@ -463,6 +463,53 @@ TEST(ObjectTracker, TheViewBiasWidensTheUncertainty) {
   EXPECT_THROW(ObjectTracker bad(p), Error);
 }
 
+// An object entering the image at its side: while it is cut by the border its centroid lags
+// its centre and catches up as more of it comes into view (here 1 cm a frame), so it moves
+// faster than the object (a rolling ball fitted as speeding up). Once
+// the track has whole_samples samples seen whole, its fit leaves the partly seen ones out;
+// until then it fits them all (the only data there is).
+TEST(ObjectTracker, PartlySeenSamplesLeaveTheFitOnceTheObjectIsSeenWhole) {
+  ObjectTracker tracker;
+  const int whole_samples = ObjectTracker::Parameters().whole_samples;
+  Object o;
+  o.height = 0.2f;
+  const float speed = 0.5f;  // m/s along +y
+  const int partial_frames = 12;
+  for (int f = 0; f < partial_frames + 15; ++f) {
+    const double t = f / 30.0;
+    float y = -1.f + speed * static_cast<float>(t);
+    o.at_view_edge = f < partial_frames;
+    if (o.at_view_edge) y -= 0.01f * static_cast<float>(partial_frames - f);  // behind, catching up
+    o.centroid = Eigen::Vector3f(2.f, y, 0.1f);
+    tracker.update({o}, t);
+    const Track& track = tracker.tracks().at(0);
+    const int whole = std::max(0, f + 1 - partial_frames);
+    ASSERT_EQ(track.history.size(), static_cast<std::size_t>(f + 1));
+    EXPECT_EQ(track.history.back().partial, o.at_view_edge);
+    if (whole >= whole_samples) {
+      EXPECT_LE(track.model.frames, whole) << "frame " << f;
+      EXPECT_NEAR(track.model.velocity(t).y(), speed, 0.02f) << "frame " << f;
+    } else if (f >= 3) {
+      EXPECT_EQ(track.model.frames, f + 1) << "frame " << f;  // every sample, partial or not
+    }
+  }
+  // Without the flag the same positions give a track that runs fast.
+  ObjectTracker blind;
+  for (int f = 0; f < partial_frames + whole_samples; ++f) {
+    const double t = f / 30.0;
+    float y = -1.f + speed * static_cast<float>(t);
+    if (f < partial_frames) y -= 0.01f * static_cast<float>(partial_frames - f);
+    o.at_view_edge = false;
+    o.centroid = Eigen::Vector3f(2.f, y, 0.1f);
+    blind.update({o}, t);
+  }
+  const double t_end = (partial_frames + whole_samples - 1) / 30.0;
+  EXPECT_GT(std::abs(blind.tracks().at(0).model.velocity(t_end).y() - speed), 0.05f);
+  ObjectTracker::Parameters p;
+  p.whole_samples = 0;
+  EXPECT_THROW(ObjectTracker bad(p), Error);
+}
+
 // The tracked point: a flat top seen well is followed by its centre (the head camera sees a
 // box's top whole, while the centroid of its seen cells leans toward the camera); a dome,
 // a top of a few grazing cells, or an object made by hand by its centroid.

@@ -110,6 +110,12 @@ private:
   bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);
   PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms,
                                         const Eigen::Isometry3f* integrate_from);
+  /// The cells (offsets in grid_) that the points within config.view_edge_pixels of an
+  /// organized cloud's image border fall in, into edge_cells_ (none for other clouds).
+  template <typename PointT>
+  void collectViewEdge(const pcl::PointCloud<PointT>& cloud, const Eigen::Isometry3f& pose);
+  /// Sets each object's at_view_edge: a cell of it is at or next to an edge cell.
+  void flagViewEdge();
   /// Static, and tracked for config.mapping.confirm_static seconds (or a full history).
   bool confirmedStatic(const Track& track) const;
   /// Integrates measured_ without the cells of objects not confirmed static.
@@ -136,6 +142,8 @@ private:
   HeightGrid measured_;   // the median-filtered heights before any filling, for mapping
   MaskGrid exclude_;      // cells left out of mapping (moving objects and their margin)
   MaskGrid filled_;
+  std::vector<std::uint32_t> edge_cells_;  // collectViewEdge's cells, this frame
+  MaskGrid edge_mask_;                     // edge cells grown by one, set only in flagViewEdge
   NormalGrid n_;
   SegmentationResult seg_;
   std::vector<Object> objects_;

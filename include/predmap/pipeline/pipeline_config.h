@@ -64,6 +64,10 @@ struct PipelineConfig {
   GridFollowing follow;
   /// Points outside this band of map-frame heights are dropped by the projection, m.
   float height_band_min = -1.f, height_band_max = 2.5f;
+  /// An object with a point within this many pixels of an organized cloud's image border is
+  /// cut by it (Object::at_view_edge), and its track fits its motion without such frames
+  /// once it has seen it whole (ObjectTracker::Parameters::whole_samples); 0: never.
+  int view_edge_pixels = 2;
   /// The 3x3 median filter (off only for noise-free input such as the simulator's).
   bool median_filter = true;
   /// Fill unknown cells from the global map (when one is set) and use its raster for the

@@ -7,6 +7,7 @@
 #include <predmap/segmentation/segment.h>
 #include <predmap/tracking/object_tracker.h>
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -46,6 +47,14 @@ public:
     bool fill_from_support = true;
     /// Dynamic tracks missed for up to this many frames are still predicted.
     int predict_unseen_frames = 1;
+    /// A passive object that decelerates (a sliding box, a rolling ball: MotionModel::Physics)
+    /// is also placed where it would be if it decelerated this many standard errors harder
+    /// than its fit (a second entry of the set for the same track, with the same template and
+    /// growth), wherever that lies beyond the nominal placement's growth. A short track's
+    /// deceleration is mostly its prior's guess, and a ball on a rougher floor stops on the
+    /// path that the nominal prediction, and a growth capped at max_growth, left free.
+    /// 0: off (as with uncertainty_scale 0).
+    float early_stop_sigmas = 2.f;
   };
 
   PredictionMapBuilder() = default;
@@ -74,6 +83,14 @@ private:
   void addTemplate(const Track& t, const Segment* support, double stamp,
                    PredictionMapSet::Data& out);
   void markOccupancy(PredictionMapSet::Data& out) const;
+  /// m decelerating early_stop_sigmas standard errors harder, into early; false when m is
+  /// not a passive object's decelerating parabola or the hypothesis is off.
+  bool earlyStop(const MotionModel& m, MotionModel& early) const;
+  /// The placements of model m for maps 0..K (positions relative to where m saw the object,
+  /// at the template's centroid), with the growths of the K placements from growths_from
+  /// on or, if it is negative, m's own.
+  void addPlacements(const MotionModel& m, const Object& o, double stamp,
+                     std::ptrdiff_t growths_from, PredictionMapSet::Data& out) const;
 
   Parameters params_;
   EdgeDistance edt_;

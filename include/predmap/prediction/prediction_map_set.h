@@ -21,7 +21,9 @@ namespace predmap {
 /// base map (the static scene: the dynamic objects removed and their cells filled, with
 /// heights, labels, classes and edge distances) plus, per dynamic object, one footprint
 /// template (its cells' heights and a distance-to-footprint window) and a placement per
-/// map (a shift and a growth radius). A query combines the base cell with the placements
+/// map (a shift and a growth radius); a track may have a second entry with the same
+/// template, its early-stop hypothesis (PredictionMapBuilder::Parameters::early_stop_sigmas),
+/// after its first, nominal one. A query combines the base cell with the placements
 /// of its map that cover it; materialize() writes out a full map. A per-cell occupancy
 /// bitmask over the maps answers interval queries without touching the maps.
 ///
@@ -172,7 +174,11 @@ public:
   /// false (first, last untouched) if none does.
   bool occupiedInterval(const Position& p, double& first, double& last) const;
 
+  /// Per predicted track its nominal entry, and after it any hypothesis of the same track
+  /// (same track_id; see the class comment).
   const std::vector<PredictedObject>& objects() const { return d_.objects; }
+  /// The tracks the set predicts: objects() without the hypotheses.
+  std::size_t predictedTracks() const;
   const Placement& placement(const PredictedObject& o, int k) const {
     return d_.placements[o.first_placement + k];
   }

@@ -16,6 +16,8 @@ namespace predmap {
 struct TrackSample {
   double stamp = 0.0;
   Eigen::Vector2f position = Eigen::Vector2f::Zero();
+  /// The detection was cut by the image border (Object::at_view_edge): a biased position.
+  bool partial = false;
 };
 using TrackHistory = std::vector<TrackSample>;
 

@@ -42,6 +42,10 @@ struct Object {
   std::vector<Cell> cells;
   Index cell = Index::Zero();           ///< the cell that cells are relative to (the centroid's)
   std::vector<std::uint32_t> segments;  ///< ids of the segments it is made of
+  /// Cut by the border of the camera's image (set by the Pipeline from an organized cloud):
+  /// part of it is out of view, so its centroid and top centre are not where its centre is,
+  /// and they move as more or less of it comes into view.
+  bool at_view_edge = false;
 };
 
 /// Sets o.top_share and o.top_centre from o.cells (relative to o.cell on grid): its top is

@@ -73,6 +73,12 @@ public:
     /// two thirds of the balls, through the simulated head camera: docs/results.md,
     /// "Calibrated uncertainty").
     float view_bias_scale = 2.f;
+    /// A track's partly seen samples (Object::at_view_edge) are left out of its motion fit
+    /// once it has this many samples seen whole: an object entering the image at its side
+    /// has a centroid that runs ahead of it while more of it comes into view (a rolling ball
+    /// fitted as accelerating), one leaving it a centroid that lags. Until then every sample
+    /// is fitted, the best there is.
+    int whole_samples = 5;
     int keep_unseen_frames = 5;  ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
     /// tree over where the tracks are looked for (radius where S = min_score) and the
@@ -85,7 +91,7 @@ public:
     double gate_interval = 1.0 / 30.0;
   };
 
-  ObjectTracker() = default;
+  ObjectTracker() : ObjectTracker(Parameters()) {}
   explicit ObjectTracker(const Parameters& p, const MotionPredictor::Parameters& m = {});
   /// Throws predmap::Error naming a parameter out of range.
   void setParameters(const Parameters& p);
@@ -117,6 +123,9 @@ private:
   void classify(Track& t, const Object& o) const;
   /// Appends a sample to a track's history and thins out its older part.
   void appendSample(TrackHistory& h, const TrackSample& sample) const;
+  /// The samples a track's motion is fitted to: its history, or only its whole samples
+  /// (in whole_) once it has whole_samples of them (Parameters::whole_samples).
+  const TrackHistory& fitSamples(const TrackHistory& h);
   std::size_t historyCapacity() const;
 
   Parameters params_;
@@ -134,6 +143,7 @@ private:
       points_;                   // per object: its tracked point
   std::vector<int> new_index_;   // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
+  TrackHistory whole_;           // a track's whole samples, when its partial ones are left out
   int next_id_ = 1;
   double last_stamp_ = -std::numeric_limits<double>::infinity();
 };

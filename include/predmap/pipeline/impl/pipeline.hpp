@@ -48,10 +48,37 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   }
   if (move != Index::Zero()) moveGrid(move);
   raw_.swap(projected_);
+  collectViewEdge(*cloud, sensor_pose);
   const bool integrate = shouldIntegrate(sensor_pose);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return runFromRaw(stamp, ms, integrate ? &sensor_pose : nullptr);
+}
+
+template <typename PointT>
+void Pipeline::collectViewEdge(const pcl::PointCloud<PointT>& cloud,
+                               const Eigen::Isometry3f& pose) {
+  edge_cells_.clear();
+  const int m = config_.view_edge_pixels;
+  if (!cloud.isOrganized() || m <= 0) return;
+  const int w = static_cast<int>(cloud.width), h = static_cast<int>(cloud.height);
+  const auto mark = [&](int u, int v) {
+    const PointT& p = cloud(u, v);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
+    const Eigen::Vector3f q = pose * p.getVector3fMap();
+    Index i;
+    if (q.z() >= config_.height_band_min && q.z() <= config_.height_band_max &&
+        grid_.index(q.head<2>(), i))
+      edge_cells_.push_back(static_cast<std::uint32_t>(grid_.offset(i)));
+  };
+  for (int v = 0; v < h; ++v) {
+    if (v < m || v >= h - m) {  // a top or bottom row: all of it
+      for (int u = 0; u < w; ++u) mark(u, v);
+      continue;
+    }
+    for (int u = 0; u < std::min(m, w); ++u) mark(u, v);
+    for (int u = std::max(m, w - m); u < w; ++u) mark(u, v);
+  }
 }
 
 }  // namespace predmap
