@@ -202,24 +202,26 @@ void Pipeline::flagViewEdge() {
   if (edge_cells_.empty() || objects_.empty()) return;
   const GridGeometry& g = grid_;
   if (edge_mask_.geometry() != g) edge_mask_.reset(g, 0);  // all clear between frames
-  // Grown by one cell: the border pixels that hit an object may fall in a neighbour of its
-  // cells (a cell's height is its highest point's).
-  const auto forEachGrown = [&g](std::uint32_t offset, std::uint8_t value, MaskGrid& mask) {
-    const int r = static_cast<int>(offset) / g.cols(), c = static_cast<int>(offset) % g.cols();
-    for (int rr = std::max(0, r - 1); rr <= std::min(g.rows() - 1, r + 1); ++rr)
-      for (int cc = std::max(0, c - 1); cc <= std::min(g.cols() - 1, c + 1); ++cc)
-        mask(rr, cc) = value;
-  };
-  for (const std::uint32_t e : edge_cells_) forEachGrown(e, 1, edge_mask_);
+  for (const std::uint32_t e : edge_cells_) edge_mask_.data().data()[e] = 1;
+  // An object is cut when an edge cell is one of its cells or next to one: the border
+  // pixels that hit it may fall in a neighbour of its cells (a cell's height is its
+  // highest point's).
+  const int rows = g.rows(), cols = g.cols();
   for (Object& o : objects_)
     for (const Object::Cell& c : o.cells) {
       const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
-      if (r >= 0 && r < g.rows() && col >= 0 && col < g.cols() && edge_mask_(r, col)) {
+      bool edge = false;
+      for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1) && !edge; ++rr) {
+        const std::uint8_t* m = edge_mask_.row(rr);
+        for (int cc = std::max(0, col - 1); cc <= std::min(cols - 1, col + 1); ++cc)
+          edge = edge || m[cc] != 0;
+      }
+      if (edge) {
         o.at_view_edge = true;
         break;
       }
     }
-  for (const std::uint32_t e : edge_cells_) forEachGrown(e, 0, edge_mask_);
+  for (const std::uint32_t e : edge_cells_) edge_mask_.data().data()[e] = 0;
 }
 
 bool Pipeline::confirmedStatic(const Track& track) const {

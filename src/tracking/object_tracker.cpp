@@ -181,12 +181,18 @@ void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) con
 }
 
 const TrackHistory& ObjectTracker::fitSamples(const TrackHistory& h) {
-  int whole = 0;
-  for (const TrackSample& s : h) whole += !s.partial;
-  if (whole == static_cast<int>(h.size()) || whole < params_.whole_samples) return h;
+  // The partly seen samples before the latest whole one go (an object that came into view);
+  // those after it stay (one leaving the view: its model must follow the detections that
+  // association compares it with, or the track is lost at the border).
+  std::size_t last_whole = h.size();
+  int whole = 0, dropped = 0;
+  for (std::size_t i = 0; i < h.size(); ++i)
+    if (!h[i].partial) ++whole, last_whole = i;
+  for (std::size_t i = 0; i < last_whole && last_whole < h.size(); ++i) dropped += h[i].partial;
+  if (dropped == 0 || whole < params_.whole_samples) return h;
   whole_.clear();
-  std::copy_if(h.begin(), h.end(), std::back_inserter(whole_),
-               [](const TrackSample& s) { return !s.partial; });
+  for (std::size_t i = 0; i < h.size(); ++i)
+    if (!h[i].partial || i > last_whole) whole_.push_back(h[i]);
   return whole_;
 }
 
@@ -242,7 +248,13 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     t.unseen = 0;
     classify(t, objects[i]);
     appendSample(t.history, {stamp, points_[i], objects[i].at_view_edge});
-    predictor_.fit(fitSamples(t.history), t.model, t.motion_class);
+    const TrackHistory& samples = fitSamples(t.history);
+    predictor_.fit(samples, t.model, t.motion_class);
+    // The whole samples may correct a moving track's motion, but never stop it: a few of
+    // them at the end of a slide look static while the partly seen ones before moved (and a
+    // static track's cells go into the global map).
+    if (&samples != &t.history && !t.model.dynamic())
+      predictor_.fit(t.history, t.model, t.motion_class);
     t.model.view_sigma = params_.view_bias_scale * t.view_bias;
     object_track_[i] = j;
   }

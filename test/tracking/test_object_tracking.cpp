@@ -467,7 +467,8 @@ TEST(ObjectTracker, TheViewBiasWidensTheUncertainty) {
 // its centre and catches up as more of it comes into view (here 1 cm a frame), so it moves
 // faster than the object (a rolling ball fitted as speeding up). Once
 // the track has whole_samples samples seen whole, its fit leaves the partly seen ones out;
-// until then it fits them all (the only data there is).
+// until then it fits them all (the only data there is), and those of an object leaving the
+// view stay in.
 TEST(ObjectTracker, PartlySeenSamplesLeaveTheFitOnceTheObjectIsSeenWhole) {
   ObjectTracker tracker;
   const int whole_samples = ObjectTracker::Parameters().whole_samples;
@@ -493,6 +494,16 @@ TEST(ObjectTracker, PartlySeenSamplesLeaveTheFitOnceTheObjectIsSeenWhole) {
       EXPECT_EQ(track.model.frames, f + 1) << "frame " << f;  // every sample, partial or not
     }
   }
+  // Leaving the view: the partly seen samples after the whole ones stay in the fit (the
+  // model follows the detections that association compares it with).
+  for (int f = partial_frames + 15; f < partial_frames + 20; ++f) {
+    const double t = f / 30.0;
+    o.at_view_edge = true;
+    o.centroid = Eigen::Vector3f(2.f, -1.f + speed * static_cast<float>(t) - 0.005f, 0.1f);
+    tracker.update({o}, t);
+    ASSERT_EQ(tracker.tracks().size(), 1u);
+    EXPECT_EQ(tracker.tracks()[0].model.t_ref, t) << "the latest sample is fitted";
+  }
   // Without the flag the same positions give a track that runs fast.
   ObjectTracker blind;
   for (int f = 0; f < partial_frames + whole_samples; ++f) {
@@ -505,6 +516,18 @@ TEST(ObjectTracker, PartlySeenSamplesLeaveTheFitOnceTheObjectIsSeenWhole) {
   }
   const double t_end = (partial_frames + whole_samples - 1) / 30.0;
   EXPECT_GT(std::abs(blind.tracks().at(0).model.velocity(t_end).y() - speed), 0.05f);
+  // A few whole samples at the end of a slide that look static do not stop a track whose
+  // partly seen samples moved: the fit to all of them decides (a static track's cells
+  // would go into the global map while it still slides).
+  ObjectTracker sliding;
+  for (int f = 0; f < 20 + whole_samples; ++f) {
+    const double t = f / 30.0;
+    o.at_view_edge = f < 20;
+    o.centroid =
+        Eigen::Vector3f(2.f, -1.f + speed * static_cast<float>(std::min(f, 20)) / 30.f, 0.1f);
+    sliding.update({o}, t);
+  }
+  EXPECT_TRUE(sliding.tracks().at(0).model.dynamic());
   ObjectTracker::Parameters p;
   p.whole_samples = 0;
   EXPECT_THROW(ObjectTracker bad(p), Error);

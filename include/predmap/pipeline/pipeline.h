@@ -143,7 +143,7 @@ private:
   MaskGrid exclude_;      // cells left out of mapping (moving objects and their margin)
   MaskGrid filled_;
   std::vector<std::uint32_t> edge_cells_;  // collectViewEdge's cells, this frame
-  MaskGrid edge_mask_;                     // edge cells grown by one, set only in flagViewEdge
+  MaskGrid edge_mask_;                     // the edge cells, set only within flagViewEdge
   NormalGrid n_;
   SegmentationResult seg_;
   std::vector<Object> objects_;

@@ -73,11 +73,14 @@ public:
     /// two thirds of the balls, through the simulated head camera: docs/results.md,
     /// "Calibrated uncertainty").
     float view_bias_scale = 2.f;
-    /// A track's partly seen samples (Object::at_view_edge) are left out of its motion fit
-    /// once it has this many samples seen whole: an object entering the image at its side
-    /// has a centroid that runs ahead of it while more of it comes into view (a rolling ball
-    /// fitted as accelerating), one leaving it a centroid that lags. Until then every sample
-    /// is fitted, the best there is.
+    /// A track's partly seen samples (Object::at_view_edge) before its latest whole one are
+    /// left out of its motion fit once it has this many samples seen whole: an object
+    /// entering the image at its side has a centroid that runs ahead of it while more of it
+    /// comes into view (a rolling ball fitted as accelerating). Until then every sample is
+    /// fitted, the best there is; so are those of an object leaving the view, whose model
+    /// must follow the detections that association compares it with. A fit to the whole
+    /// samples that is not moving gives way to the fit to all of them: a few whole samples
+    /// at the end of a slide look static while the partly seen ones before them moved.
     int whole_samples = 5;
     int keep_unseen_frames = 5;  ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
@@ -123,8 +126,8 @@ private:
   void classify(Track& t, const Object& o) const;
   /// Appends a sample to a track's history and thins out its older part.
   void appendSample(TrackHistory& h, const TrackSample& sample) const;
-  /// The samples a track's motion is fitted to: its history, or only its whole samples
-  /// (in whole_) once it has whole_samples of them (Parameters::whole_samples).
+  /// The samples a track's motion is fitted to: its history, or (in whole_) without the
+  /// partial samples before its latest whole one once it has whole_samples whole samples.
   const TrackHistory& fitSamples(const TrackHistory& h);
   std::size_t historyCapacity() const;
 

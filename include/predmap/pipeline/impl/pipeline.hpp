@@ -71,11 +71,13 @@ void Pipeline::collectViewEdge(const pcl::PointCloud<PointT>& cloud,
         grid_.index(q.head<2>(), i))
       edge_cells_.push_back(static_cast<std::uint32_t>(grid_.offset(i)));
   };
-  for (int v = 0; v < h; ++v) {
-    if (v < m || v >= h - m) {  // a top or bottom row: all of it
-      for (int u = 0; u < w; ++u) mark(u, v);
-      continue;
-    }
+  for (int v = 0; v < std::min(m, h); ++v)  // the top and bottom rows: all of them
+    for (int u = 0; u < w; ++u) mark(u, v), mark(u, h - 1 - v);
+  // The side columns every few rows: each pixel there is a cache miss of its own (0.1 ms a
+  // VGA frame for all of them), and an object the side cuts spans many rows (a 0.12 m ball
+  // at 4.5 m: 14 VGA rows).
+  const int step = std::max(1, h / 120);
+  for (int v = m; v < h - m; v += step) {
     for (int u = 0; u < std::min(m, w); ++u) mark(u, v);
     for (int u = std::max(m, w - m); u < w; ++u) mark(u, v);
   }
