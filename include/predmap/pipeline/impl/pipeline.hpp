@@ -62,6 +62,8 @@ void Pipeline::collectViewEdge(const pcl::PointCloud<PointT>& cloud,
   const int m = config_.view_edge_pixels;
   if (!cloud.isOrganized() || m <= 0) return;
   const int w = static_cast<int>(cloud.width), h = static_cast<int>(cloud.height);
+  // A cloud whose width x height is not its size has no image to find a border in.
+  if (static_cast<std::size_t>(w) * static_cast<std::size_t>(h) != cloud.size()) return;
   const auto mark = [&](int u, int v) {
     const PointT& p = cloud(u, v);
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
