@@ -98,7 +98,7 @@ public:
     s << "    {\"frame\": " << i << ", \"file\": " << predmap::jsonString(file.filename().string())
       << ", \"stamp\": " << predmap::JsonNumber{stamp}
       << ", \"segments\": " << p.segmentation().segments.size()
-      << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.objects().size()
+      << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.predictedTracks()
       << ", \"ms\": {";
     writeTimes(s, p.timings());
     s << "}}";
@@ -188,7 +188,7 @@ int run(const Options& o) {
       summary.addFrame(i, o.files[i], stamp, pipeline, *set);
       std::cerr << progress << "t = " << stamp << " s, " << pipeline.heights().countKnown()
                 << " known cells, " << pipeline.segmentation().segments.size() << " segments, "
-                << pipeline.objects().size() << " objects (" << set->objects().size()
+                << pipeline.objects().size() << " objects (" << set->predictedTracks()
                 << " dynamic), cycle " << pipeline.timings().total << " ms -> "
                 << (fs::path(o.out) / name).string() << "\n";
     }
