@@ -214,8 +214,7 @@ TEST(FootstepPlanner, BadInput) {
 // Through the camera (fig5, the default head camera, 12 frames): the cells under the
 // robot's feet at x = 0.65 are outside the camera's view. plan() refuses that start;
 // planFromFeet takes the feet as given, puts them on the floor's support height, and walks
-// to the far goal (0.3 m to the right of the ball's path: after 0.4 s of its track, the
-// ball may stop on (3.0, 0.3), where its early-stop hypothesis puts it).
+// to the far goal.
 TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
   const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig config;
@@ -225,7 +224,7 @@ TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
   ASSERT_TRUE(std::isnan(set->height(Position(0.56f, 0.1f), set->stamp())))
       << "the heels are out of view";
   FootstepPlanner planner;
-  const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, -0.3f, 0.f};
+  const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, 0.f, 0.f};
   EXPECT_EQ(planner.plan(set, start, goal).status, Plan::Status::StartNotFoothold);
   const Footstep left{Foot::Left, 0.65f, 0.1f, NAN, 0.f, 0.0},
       right{Foot::Right, 0.65f, -0.1f, NAN, 0.f, 0.0};

@@ -188,6 +188,7 @@ TEST(PredictionMaps, PassiveObjectsAreAlsoPlacedWhereTheyWouldStopSooner) {
   const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig c;
   c.grid = sc.grid;
+  c.prediction.early_stop_sigmas = 2.f;  // off by default
   Pipeline pipeline(c);
   const auto set = runSequence(sc, 0.3, pipeline);
   const auto& objects = set->objects();
