@@ -54,7 +54,7 @@ public:
     /// deceleration is mostly its prior's guess, and a ball on a rougher floor stops on the
     /// path that the nominal prediction, and a growth capped at max_growth, left free.
     /// 0 (the default): off. At 2, camera-path planning collisions over 1 000 random scenes
-    /// fall from 5 to 2, but a goal near where a ball might stop is refused while its entry
+    /// fall from 6 to 2, but a goal near where a ball might stop is refused while its entry
     /// lasts (the planner checks the goal on the horizon map): the viewer on fig5 with
     /// `--goal 3.0 0 0` plans 7 of 18 frames instead of 16 (docs/results.md, session 18).
     float early_stop_sigmas = 0.f;
