@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -184,12 +183,12 @@ const TrackHistory& ObjectTracker::fitSamples(const TrackHistory& h) {
   // The partly seen samples before the latest whole one go (an object that came into view);
   // those after it stay (one leaving the view: its model must follow the detections that
   // association compares it with, or the track is lost at the border).
-  std::size_t last_whole = h.size();
-  int whole = 0, dropped = 0;
+  std::size_t last_whole = h.size(), whole = 0;
   for (std::size_t i = 0; i < h.size(); ++i)
     if (!h[i].partial) ++whole, last_whole = i;
-  for (std::size_t i = 0; i < last_whole && last_whole < h.size(); ++i) dropped += h[i].partial;
-  if (dropped == 0 || whole < params_.whole_samples) return h;
+  // Every whole sample lies at or before last_whole: the rest of those are partial.
+  const std::size_t dropped = last_whole < h.size() ? last_whole + 1 - whole : 0;
+  if (dropped == 0 || whole < static_cast<std::size_t>(params_.whole_samples)) return h;
   whole_.clear();
   for (std::size_t i = 0; i < h.size(); ++i)
     if (!h[i].partial || i > last_whole) whole_.push_back(h[i]);
