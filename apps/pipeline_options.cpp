@@ -35,7 +35,9 @@ const char* const kPipelineHelp =
     "  --time-step S          seconds between maps (default 0.5)\n"
     "  --inflation M          edge distances are capped here (default 0.15)\n"
     "  --uncertainty-scale F  footprint growth per unit of motion uncertainty (default 1;\n"
-    "                         0 = the paper's footprints)\n";
+    "                         0 = the paper's footprints)\n"
+    "  --early-stop F         also place a passive object where it stops if it decelerates\n"
+    "                         F standard errors harder than fitted (default 2; 0: off)\n";
 
 bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& grid,
                          predmap::PipelineConfig& c) {
@@ -59,6 +61,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
       {"--time-step", {0.01, 60, [&](double v) { c.prediction.time_step = v; }}},
       {"--inflation", {0, 10, [&](double v) { c.prediction.inflation_radius = v; }}},
       {"--uncertainty-scale", {0, 100, [&](double v) { c.prediction.uncertainty_scale = v; }}},
+      {"--early-stop", {0, 10, [&](double v) { c.prediction.early_stop_sigmas = v; }}},
       {"--follow-ahead", {-100, 100, [&](double v) { c.follow.ahead = static_cast<float>(v); }}},
       {"--follow-margin", {0, 100, [&](double v) { c.follow.margin = static_cast<float>(v); }}},
   };

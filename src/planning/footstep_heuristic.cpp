@@ -8,6 +8,8 @@ namespace predmap {
 
 namespace {
 constexpr float kOctileExcess = 1.0824f;  // the 5-7 metric over Euclidean distance, at worst
+// wall_'s bits: a cell under an object of the map that stands for "later", and a rim.
+constexpr std::uint8_t kObjectWall = 1, kRimWall = 2;
 }  // namespace
 
 void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_height,
@@ -24,7 +26,7 @@ void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_h
   // price of more expansions).
   const std::uint64_t bit = predict ? std::uint64_t{1} << (maps.mapCount() - 1) : 1u;
   const std::uint64_t* occupancy = maps.occupancyLayer().data().data();
-  for (std::size_t i = 0; i < g.size(); ++i) wall_[i] = (occupancy[i] & bit) != 0;
+  for (std::size_t i = 0; i < g.size(); ++i) wall_[i] = (occupancy[i] & bit) != 0 ? kObjectWall : 0;
   // A rim: a known cell more than max_step_height above the lowest known cell of its 3 x 3
   // window. The window's minimum is taken separably: over each row's three cells first
   // (unknown cells count as +inf), then over three rows.
@@ -45,7 +47,32 @@ void FootstepHeuristic::markWalls(const PredictionMapSet& maps, float max_step_h
     const float* down = r + 1 < rows ? m + cols : m;
     std::uint8_t* w = wall_.data() + static_cast<std::size_t>(r) * cols;
     for (int c = 0; c < cols; ++c)
-      if (std::isfinite(z[c])) w[c] |= z[c] - std::min({up[c], m[c], down[c]}) > max_step_height;
+      if (std::isfinite(z[c]) && z[c] - std::min({up[c], m[c], down[c]}) > max_step_height)
+        w[c] |= kRimWall;
+  }
+}
+
+// A goal inside the last map's objects (one predicted to come to rest there after the robot
+// can have arrived: the goal check let it through) is reached before the object comes, so
+// the object cells connected to it are not walls; rims stay walls.
+void FootstepHeuristic::openGoalBasin(const Index& goal) {
+  const int rows = geometry_.rows(), cols = geometry_.cols();
+  const auto at = [&](int r, int c) -> std::uint8_t& {
+    return wall_[static_cast<std::size_t>(r) * cols + c];
+  };
+  if (at(goal.row, goal.col) != kObjectWall) return;
+  std::vector<Index> stack{goal};
+  at(goal.row, goal.col) = 0;
+  while (!stack.empty()) {
+    const Index i = stack.back();
+    stack.pop_back();
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int r = i.row + dr, c = i.col + dc;
+        if (r < 0 || r >= rows || c < 0 || c >= cols || at(r, c) != kObjectWall) continue;
+        at(r, c) = 0;
+        stack.emplace_back(r, c);
+      }
   }
 }
 
@@ -55,6 +82,9 @@ void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goa
   geometry_ = g;
   reach_ = reach, slack_ = slack;
   markWalls(maps, max_step_height, predict);
+  Index gi = Index::Zero();
+  g.index(Position(goal.x, goal.y), gi);
+  if (predict) openGoalBasin(gi);
   const int rows = g.rows(), cols = g.cols();
   // Dial's algorithm (a bucket queue) on integer costs 5 (straight) and 7 (diagonal): linear
   // in the cells, where a binary heap took 4 ms for 200 x 200. 7/5 is within 1% of sqrt(2);
@@ -74,8 +104,6 @@ void FootstepHeuristic::build(const PredictionMapSet& maps, const RobotPose& goa
   const int cost[8] = {kStraight, kStraight, kStraight, kStraight,
                        kDiagonal, kDiagonal, kDiagonal, kDiagonal};
   std::vector<int> buckets[kBuckets];
-  Index gi = Index::Zero();
-  g.index(Position(goal.x, goal.y), gi);
   const int gp = (gi.row + 1) * pc + gi.col + 1;
   dist_[gp] = 0;
   buckets[0].push_back(gp);

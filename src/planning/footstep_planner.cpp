@@ -208,25 +208,38 @@ bool FootstepPlanner::startFeet(const PredictionMapSet& maps, const RobotPose& s
   return true;
 }
 
-// Whether both goal feet fit in the last map (why not, when they do not).
+// Whether both goal feet fit in one map from the earliest arrival to the horizon (why not
+// in the last map, when they do not). A goal that an object passes, or where one comes to
+// rest after the robot can be there, is not refused: the search checks every step, the
+// goal's included, in the map of its time, and what comes after the arrival is the
+// replanner's (the horizon alone refused goals near where a ball may stop, though the
+// robot is there and gone long before). The static planner knows only the current map's
+// objects and keeps the horizon check it always had, so that its figures stay comparable.
 bool FootstepPlanner::goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r,
-                               FootholdResult::Reason* why) const {
-  for (const Footstep* f : {&l, &r}) {
-    const auto res = checkFoothold(maps, footRect(*f, params_), maps.horizon(), 0.f);
-    if (!res.ok()) {
-      if (why) *why = res.reason;
-      return false;
+                               double arrival, FootholdResult::Reason* why) const {
+  const int last = maps.mapCount() - 1;
+  const int from = params_.mode == Mode::Prediction ? maps.mapIndex(arrival).index : last;
+  for (int k = last; k >= from; --k) {  // the last map first: the usual verdict, and the why
+    bool fits = true;
+    for (const Footstep* f : {&l, &r}) {
+      const auto res = checkFoothold(maps, footRect(*f, params_), maps.mapTime(k), 0.f);
+      if (!res.ok()) {
+        if (why && k == last) *why = res.reason;
+        fits = false;
+        break;
+      }
     }
+    if (fits) return true;
   }
-  return true;
+  return false;
 }
 
 std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const RobotPose& goal,
-                                         Plan& plan) const {
+                                         double arrival, Plan& plan) const {
   Footstep l, r;
   std::tie(l, r) = feetAt(goal, params_.robot.stance_width);
   FootholdResult::Reason why = FootholdResult::Reason::Ok;
-  if (goalFits(maps, l, r, &why)) return {};
+  if (goalFits(maps, l, r, arrival, &why) || goalRegionFits(maps, goal, arrival)) return {};
   std::string reason =
       why == FootholdResult::Reason::Unknown
           ? "the goal's cells are unknown (neither seen nor in the global map)"
@@ -235,9 +248,45 @@ std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const Rob
     std::tie(pl, pr) = feetAt(p, params_.robot.stance_width);
   };
   const auto fits = [&](const Footstep& pl, const Footstep& pr, FootholdResult::Reason* w) {
-    return goalFits(maps, pl, pr, w);
+    return goalFits(maps, pl, pr, arrival, w);
   };
   return reason + nearestGoalNote(maps, goal, place, fits, plan);
+}
+
+// The search ends at any stance whose midpoint is within goal_tolerance of the goal and
+// whose heading is within 0.5 rad of it: a goal whose exact feet are blocked (a ball
+// resting over one of them) is still reachable if such a stance fits. Sampled on a 2-cell
+// lattice at three headings; only refused goals get here.
+bool FootstepPlanner::goalRegionFits(const PredictionMapSet& maps, const RobotPose& goal,
+                                     double arrival) const {
+  const float step = 2.f * maps.geometry().resolution(), tol = params_.goal_tolerance;
+  const int n = static_cast<int>(tol / step);
+  for (const float dyaw : {0.f, -0.4f, 0.4f})
+    for (int i = -n; i <= n; ++i)
+      for (int j = -n; j <= n; ++j) {
+        if (step * std::hypot(static_cast<float>(i), static_cast<float>(j)) > tol) continue;
+        if (i == 0 && j == 0 && dyaw == 0.f) continue;  // the goal itself: checked already
+        Footstep l, r;
+        std::tie(l, r) = feetAt(RobotPose{goal.x + i * step, goal.y + j * step, goal.yaw + dyaw},
+                                params_.robot.stance_width);
+        Index unused;
+        if (maps.geometry().index(Position(l.x, l.y), unused) &&
+            maps.geometry().index(Position(r.x, r.y), unused) &&
+            goalFits(maps, l, r, arrival, nullptr))
+          return true;
+      }
+  return false;
+}
+
+double FootstepPlanner::earliestArrival(const Footstep& left, const Footstep& right,
+                                        const RobotPose& goal, double start_time,
+                                        float reach) const {
+  // A step swings a foot from at most one reach behind the stance foot to at most one
+  // ahead: the midpoint moves at most one reach.
+  const float d =
+      std::hypot(0.5f * (left.x + right.x) - goal.x, 0.5f * (left.y + right.y) - goal.y);
+  const float steps = std::max(0.f, d - params_.goal_tolerance) / std::max(reach, 1e-3f);
+  return start_time + std::floor(steps) * params_.robot.step_duration;
 }
 
 Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const RobotPose& start,
@@ -256,14 +305,15 @@ Plan FootstepPlanner::planImpl(const PredictionMapSet::ConstPtr& maps_ptr, const
         "plan from them with planFromFeet)";
     return plan;
   }
-  if (std::string why = goalProblem(maps, goal, plan); !why.empty()) {
+  float reach = 0.f;  // the farthest a step moves the stance foot
+  for (const Action& a : actions_)
+    reach = std::max(reach, std::hypot(a.dx, params_.robot.stance_width + a.dy));
+  const double arrival = earliestArrival(problem.left, problem.right, goal, start_time, reach);
+  if (std::string why = goalProblem(maps, goal, arrival, plan); !why.empty()) {
     plan.status = Plan::Status::GoalNotFoothold;
     plan.reason = std::move(why);
     return plan;
   }
-  float reach = 0.f;  // the farthest a step moves the stance foot
-  for (const Action& a : actions_)
-    reach = std::max(reach, std::hypot(a.dx, params_.robot.stance_width + a.dy));
   heuristic_.build(maps, goal, params_.robot.max_step_height, predict, reach,
                    params_.goal_tolerance + 0.5f * params_.robot.stance_width);
   validator_.prepare(maps, params_.robot, params_.edge_margin, predict);

@@ -240,12 +240,30 @@ void PredictionMapBuilder::addPlacements(const MotionModel& m, const Object& o, 
 void PredictionMapBuilder::markOccupancy(PredictionMapSet::Data& out) const {
   const GridGeometry& g = out.base_height.geometry();
   out.occupancy.reset(g, 0);
-  for (const PredictionMapSet::PredictedObject& o : out.objects) {
-    for (int k = 0; k < out.maps; ++k) {
-      const PredictionMapSet::Placement& pl = out.placements[o.first_placement + k];
-      const std::uint64_t bit = std::uint64_t{1} << k;
-      // Only cells within the growth of the footprint can be covered: skip the margin.
-      const int skip = static_cast<int>(std::ceil(params_.inflation_radius / g.resolution())) + 1;
+  // Only cells within the growth of the footprint can be covered: skip the margin.
+  const int skip = static_cast<int>(std::ceil(params_.inflation_radius / g.resolution())) + 1;
+  const auto same = [](const PredictionMapSet::Placement& a, const PredictionMapSet::Placement& b) {
+    return a.shift == b.shift && a.growth_cells == b.growth_cells;
+  };
+  for (std::size_t j = 0; j < out.objects.size(); ++j) {
+    const PredictionMapSet::PredictedObject& o = out.objects[j];
+    const PredictionMapSet::Placement* pls = out.placements.data() + o.first_placement;
+    // An early-stop entry shares its nominal entry's template (it follows it): where the
+    // two placements are the same, its cells are marked already.
+    const PredictionMapSet::Placement* nominal =
+        j > 0 && out.objects[j - 1].window_offset == o.window_offset
+            ? out.placements.data() + out.objects[j - 1].first_placement
+            : nullptr;
+    for (int k = 0; k < out.maps;) {
+      // The maps from k on with the same placement (an object at rest, its growth at the
+      // cap) share one pass over the window.
+      std::uint64_t bits = 0;
+      int e = k;
+      for (; e < out.maps && same(pls[e], pls[k]); ++e)
+        if (!nominal || !same(nominal[e], pls[e])) bits |= std::uint64_t{1} << e;
+      const PredictionMapSet::Placement& pl = pls[k];
+      k = e;
+      if (!bits) continue;
       const Index origin = o.window_origin + pl.shift;
       const int r0 = std::max(skip, -origin.row),
                 r1 = std::min(o.window_rows - skip, g.rows() - origin.row);
@@ -255,7 +273,7 @@ void PredictionMapBuilder::markOccupancy(PredictionMapSet::Data& out) const {
         const float* d = out.window_distance.data() + o.window_offset +
                          static_cast<std::size_t>(r) * o.window_cols;
         std::uint64_t* occ = out.occupancy.row(origin.row + r) + origin.col;
-        for (int c = c0; c < c1; ++c) occ[c] |= d[c] <= pl.growth_cells ? bit : 0u;
+        for (int c = c0; c < c1; ++c) occ[c] |= d[c] <= pl.growth_cells ? bits : 0u;
       }
     }
   }

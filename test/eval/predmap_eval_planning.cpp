@@ -4,7 +4,8 @@
 // the static and the prediction planner, and play both plans against the simulator's truth.
 // Through the camera the robot's feet are taken as given (planFromFeet: a head camera does
 // not see them); on top views they must stand on seen footholds, as in the paper.
-// Usage: predmap_eval_planning [N = 500] [FIRST_SEED = 1] [--camera]
+// Usage: predmap_eval_planning [N = 500] [FIRST_SEED = 1] [--camera] [--early-stop F]
+// (--early-stop: PredictionMapBuilder::Parameters::early_stop_sigmas, the library's 2 if left out)
 #include <predmap/sim/execution.h>
 
 #include <cmath>
@@ -20,8 +21,9 @@ using namespace predmap;
 
 namespace {
 
-PredictionMapSet::ConstPtr observeThroughCamera(const sim::Scenario& sc, double t0) {
-  predmap_eval::ScenarioRun run(sc, predmap_eval::InputPath::Camera);
+PredictionMapSet::ConstPtr observeThroughCamera(const sim::Scenario& sc, double t0,
+                                                const PipelineConfig& config) {
+  predmap_eval::ScenarioRun run(sc, predmap_eval::InputPath::Camera, 0.002f, config);
   PredictionMapSet::ConstPtr set;
   for (int f = 0; f / 30.0 <= t0 + 1e-9; ++f)
     set = run.step(f / 30.0, static_cast<std::uint32_t>(f + 1));
@@ -40,17 +42,21 @@ Plan planFromTaskFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr
 
 int main(int argc, char** argv) {
   bool camera = false;
+  PipelineConfig config;
   std::vector<const char*> numbers;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--camera"))
+    if (!std::strcmp(argv[i], "--camera")) {
       camera = true;
-    else
+    } else if (!std::strcmp(argv[i], "--early-stop") && i + 1 < argc) {
+      config.prediction.early_stop_sigmas = std::strtof(argv[++i], nullptr);
+    } else {
       numbers.push_back(argv[i]);
+    }
   }
   const int n = numbers.size() > 0 ? std::atoi(numbers[0]) : 500;
   const int first = numbers.size() > 1 ? std::atoi(numbers[1]) : 1;
   if (n <= 0 || numbers.size() > 2) {
-    std::fprintf(stderr, "usage: %s [N > 0] [FIRST_SEED] [--camera]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s [N > 0] [FIRST_SEED] [--camera] [--early-stop F]\n", argv[0]);
     return 2;
   }
   struct Stats {
@@ -63,8 +69,8 @@ int main(int argc, char** argv) {
   std::vector<double> ratio;
   for (int seed = first; seed < first + n; ++seed) {
     const sim::Scenario sc = sim::randomScenario(static_cast<std::uint32_t>(seed));
-    const auto top = predmap_test::observe(sc, 1.0);
-    const auto set = camera ? observeThroughCamera(sc, 1.0) : top;
+    const auto top = predmap_test::observe(sc, 1.0, config);
+    const auto set = camera ? observeThroughCamera(sc, 1.0, config) : top;
     double costs[2] = {0, 0};
     bool ok[2] = {false, false}, skip = false;
     for (int m = 0; m < 2; ++m) {

@@ -9,8 +9,10 @@
 
 namespace predmap_test {
 
-inline predmap::PredictionMapSet::ConstPtr observe(const predmap::sim::Scenario& sc, double t0) {
-  predmap::PipelineConfig c;
+inline predmap::PredictionMapSet::ConstPtr observe(
+    const predmap::sim::Scenario& sc, double t0,
+    const predmap::PipelineConfig& base = predmap::PipelineConfig()) {
+  predmap::PipelineConfig c = base;
   c.grid = sc.grid;
   predmap::Pipeline pipeline(c);
   const predmap::sim::Simulation sim(sc.scene);

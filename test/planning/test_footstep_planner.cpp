@@ -224,7 +224,9 @@ TEST(FootstepPlanner, PlansFromFeetTheCameraCannotSee) {
   ASSERT_TRUE(std::isnan(set->height(Position(0.56f, 0.1f), set->stamp())))
       << "the heels are out of view";
   FootstepPlanner planner;
-  const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, 0.f, 0.f};
+  // The goal 0.2 m right of (3.0, 0), where the ball may come to rest after 0.4 s seen (its
+  // early-stop entry covers every stance within the tolerance of (3.0, 0) from the arrival on).
+  const RobotPose start{0.65f, 0.f, 0.f}, goal{3.0f, -0.2f, 0.f};
   EXPECT_EQ(planner.plan(set, start, goal).status, Plan::Status::StartNotFoothold);
   const Footstep left{Foot::Left, 0.65f, 0.1f, NAN, 0.f, 0.0},
       right{Foot::Right, 0.65f, -0.1f, NAN, 0.f, 0.0};
@@ -283,6 +285,62 @@ TEST(FootstepPlanner, AnUnfitGoalNamesTheNearestOneThatFits) {
   const float bar = std::hypot(on_bar.nearest_goal.x - 2.2f, on_bar.nearest_goal.y - 0.9f);
   EXPECT_GT(bar, 0.f);
   EXPECT_LE(bar, 1.0f);
+}
+
+namespace {
+// fig5's frame with the objects replaced.
+sim::Scenario sceneWith(const std::vector<sim::Primitive>& objects) {
+  sim::Scenario sc = sim::fig5Scenario();
+  sc.scene.objects = objects;
+  return sc;
+}
+}  // namespace
+
+// The goal check asks what the search asks: any stance within goal_tolerance of the goal
+// (a post beside the goal's exact left foot does not refuse it), from the earliest time the
+// robot can be there (a ball that rolls onto the goal long after the robot has arrived
+// does not refuse it in prediction mode; the static planner keeps the horizon check).
+TEST(FootstepPlanner, TheGoalCheckTakesTheToleranceAndTheArrivalTime) {
+  const RobotPose start{0.65f, 0.f, 0.f};
+  {
+    const sim::Primitive post = sim::Primitive::box({2.0f, 0.2f, 0.3f}, {0.2f, 0.2f, 0.6f});
+    const sim::Scenario sc = sceneWith({post});
+    const auto set = observe(sc, 0.2);
+    FootstepPlanner planner(testParameters(FootstepPlanner::Mode::Prediction));
+    const RobotPose goal{2.0f, 0.f, 0.f};
+    const auto [l, r] = FootstepPlanner::feetAt(goal, 0.2f);
+    ASSERT_FALSE(checkFoothold(*set, Sole(Position(l.x, l.y), l.yaw), set->horizon(), 0.f).ok())
+        << "the exact left goal foot is beside the post";
+    const Plan plan = planner.plan(set, start, goal);
+    ASSERT_TRUE(plan.found()) << plan.reason;
+    const Footstep& a = plan.footsteps.back();
+    const Footstep& b = plan.footsteps[plan.footsteps.size() - 2];
+    EXPECT_LE(std::hypot(0.5f * (a.x + b.x) - goal.x, 0.5f * (a.y + b.y) - goal.y), 0.15f + 1e-4f);
+    EXPECT_FALSE(sim::executePlan(sc.scene, plan.footsteps, RobotModel()).collided);
+    // A goal on the post's top stays refused, with the reason.
+    EXPECT_EQ(planner.plan(set, start, RobotPose{2.0f, 0.35f, 0.f}).status,
+              Plan::Status::GoalNotFoothold);
+  }
+  // A ball rolling across the path toward the goal at 0.25 m/s (rolling resistance 0.001):
+  // it is predicted over the goal's left foot at the horizon (11 s) and reaches it at about
+  // 6.8 s; the robot stands there from about 2 s and has left the goal's cells by 5 s.
+  sim::Primitive ball = sim::Primitive::sphere({1.4f, 1.8f, 0.12f}, 0.12f);
+  ball.motion = sim::Motion::rolling({0.f, -0.25f}, 0.001f);
+  const sim::Scenario sc = sceneWith({ball});
+  const auto set = observe(sc, 1.0);
+  const RobotPose goal{1.4f, 0.f, 0.f};
+  FootstepPlanner prediction(testParameters(FootstepPlanner::Mode::Prediction));
+  const auto [l, r] = FootstepPlanner::feetAt(goal, 0.2f);
+  ASSERT_FALSE(checkFoothold(*set, Sole(Position(l.x, l.y), l.yaw), set->horizon(), 0.f).ok())
+      << "the ball is predicted over the goal at the horizon";
+  ASSERT_TRUE(checkFoothold(*set, Sole(Position(l.x, l.y), l.yaw), set->stamp() + 2.0, 0.f).ok());
+  const Plan plan = prediction.plan(set, start, goal, set->stamp());
+  ASSERT_TRUE(plan.found()) << plan.reason;
+  const sim::ExecutionResult exec = sim::executePlan(sc.scene, plan.footsteps, RobotModel());
+  EXPECT_FALSE(exec.collided) << exec.what;
+  const Plan st = FootstepPlanner(testParameters(FootstepPlanner::Mode::Static))
+                      .plan(set, start, goal, set->stamp());
+  EXPECT_EQ(st.status, Plan::Status::GoalNotFoothold) << st.reason;
 }
 
 namespace {

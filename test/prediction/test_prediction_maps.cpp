@@ -188,7 +188,7 @@ TEST(PredictionMaps, PassiveObjectsAreAlsoPlacedWhereTheyWouldStopSooner) {
   const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig c;
   c.grid = sc.grid;
-  c.prediction.early_stop_sigmas = 2.f;  // off by default
+  c.prediction.early_stop_sigmas = 2.f;  // the default, set for the comparison below
   Pipeline pipeline(c);
   const auto set = runSequence(sc, 0.3, pipeline);
   const auto& objects = set->objects();
@@ -229,6 +229,32 @@ TEST(PredictionMaps, PassiveObjectsAreAlsoPlacedWhereTheyWouldStopSooner) {
   EXPECT_THROW(PredictionMapBuilder b(bad), Error);
   bad.early_stop_sigmas = NAN;
   EXPECT_THROW(PredictionMapBuilder b(bad), Error);
+}
+
+// The occupancy bits (one pass per run of maps with the same placement, none where an
+// early-stop entry's placement is its nominal one's) are exactly the maps' dynamic cells.
+TEST(PredictionMaps, TheOccupancyBitsAreTheMapsDynamicCells) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  for (const float early_stop : {0.f, 2.f}) {
+    PipelineConfig c;
+    c.grid = sc.grid;
+    c.prediction.early_stop_sigmas = early_stop;
+    Pipeline pipeline(c);
+    const auto set = runSequence(sc, 0.3, pipeline);
+    ASSERT_GE(set->objects().size(), 3u);
+    const GridGeometry& g = set->geometry();
+    int covered = 0;
+    for (int r = 0; r < g.rows(); ++r)
+      for (int col = 0; col < g.cols(); ++col) {
+        const Index i(r, col);
+        for (int k = 0; k < set->mapCount(); ++k) {
+          const bool bit = (set->occupancy(i) >> k) & 1u;
+          ASSERT_EQ(bit, set->cell(i, k).dynamic) << r << " " << col << " map " << k;
+          covered += bit;
+        }
+      }
+    EXPECT_GT(covered, 1000) << early_stop;
+  }
 }
 
 TEST(PredictionMapSet, MapIndexRoundsToTheNearestAndClamps) {

@@ -33,6 +33,7 @@ public:
 
 private:
   void markWalls(const PredictionMapSet& maps, float max_step_height, bool predict);
+  void openGoalBasin(const Index& goal);
 
   GridGeometry geometry_;
   float reach_ = 1.f, slack_ = 0.f;

@@ -121,11 +121,17 @@ private:
                    const RobotPose& goal, double start_time) const;
   bool startFeet(const PredictionMapSet& maps, const RobotPose& start, const Footstep* feet,
                  double start_time, Footstep& left, Footstep& right) const;
-  bool goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r,
+  bool goalFits(const PredictionMapSet& maps, const Footstep& l, const Footstep& r, double arrival,
                 FootholdResult::Reason* why) const;
-  /// Empty if the goal's feet fit, else why not and the nearest goal that fits (also in
-  /// plan.nearest_goal).
-  std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal, Plan& plan) const;
+  /// Empty if the goal's feet fit from the earliest arrival on (see goalFits), else why
+  /// not and the nearest goal that fits (also in plan.nearest_goal).
+  std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal, double arrival,
+                          Plan& plan) const;
+  bool goalRegionFits(const PredictionMapSet& maps, const RobotPose& goal, double arrival) const;
+  /// The earliest time the feet can stand at the goal: a lower bound (the feet's midpoint
+  /// moves at most one reach per step), so that no reachable arrival is left out.
+  double earliestArrival(const Footstep& left, const Footstep& right, const RobotPose& goal,
+                         double start_time, float reach) const;
   void fillProblem(const PredictionMapSet& maps, const RobotPose& goal, double start_time,
                    FootstepSearchProblem& p) const;
   static void explainFailure(Plan::Status last, Plan& plan);

@@ -53,11 +53,12 @@ public:
     /// growth), wherever that lies beyond the nominal placement's growth. A short track's
     /// deceleration is mostly its prior's guess, and a ball on a rougher floor stops on the
     /// path that the nominal prediction, and a growth capped at max_growth, left free.
-    /// 0 (the default): off. At 2, camera-path planning collisions over 1 000 random scenes
-    /// fall from 6 to 2, but a goal near where a ball might stop is refused while its entry
-    /// lasts (the planner checks the goal on the horizon map): the viewer on fig5 with
-    /// `--goal 3.0 0 0` plans 7 of 18 frames instead of 16 (docs/results.md, session 18).
-    float early_stop_sigmas = 0.f;
+    /// 0: off. At 2 (the default), camera-path planning collisions on random scenes 1-500
+    /// fall from 6 to 2 of about 420 plans at no cost in plans found, now that the
+    /// planner's goal check takes any stance within its tolerance from the earliest arrival
+    /// on (docs/results.md, session 19; before it, the horizon alone refused goals near where
+    /// a ball might stop).
+    float early_stop_sigmas = 2.f;
   };
 
   PredictionMapBuilder() = default;
