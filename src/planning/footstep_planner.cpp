@@ -244,6 +244,10 @@ std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const Rob
       why == FootholdResult::Reason::Unknown
           ? "the goal's cells are unknown (neither seen nor in the global map)"
           : "the goal is not on a planar region (its feet do not fit on one planar segment)";
+  if (why != FootholdResult::Reason::Unknown && predictedAtGoal(maps, l, r))
+    reason +=
+        " while a predicted object is there (a moving or stopping object's footprint, "
+        "or its early-stop entry: early_stop_sigmas)";
   const auto place = [&](const RobotPose& p, Footstep& pl, Footstep& pr) {
     std::tie(pl, pr) = feetAt(p, params_.robot.stance_width);
   };
@@ -276,6 +280,19 @@ bool FootstepPlanner::goalRegionFits(const PredictionMapSet& maps, const RobotPo
           return true;
       }
   return false;
+}
+
+// Whether a placement of the last map lies over the goal's feet (the templates' windows:
+// a cell or two of slack).
+bool FootstepPlanner::predictedAtGoal(const PredictionMapSet& maps, const Footstep& l,
+                                      const Footstep& r) const {
+  Position lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+  for (const Footstep* f : {&l, &r})
+    for (const Position& c : footRect(*f, params_).corners())
+      lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  Index ilo, ihi;
+  if (!maps.geometry().index(lo, ilo) || !maps.geometry().index(hi, ihi)) return false;
+  return maps.placementsTouch(ilo, ihi, maps.mapCount() - 1);
 }
 
 double FootstepPlanner::earliestArrival(const Footstep& left, const Footstep& right,

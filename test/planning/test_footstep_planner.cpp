@@ -341,6 +341,7 @@ TEST(FootstepPlanner, TheGoalCheckTakesTheToleranceAndTheArrivalTime) {
   const Plan st = FootstepPlanner(testParameters(FootstepPlanner::Mode::Static))
                       .plan(set, start, goal, set->stamp());
   EXPECT_EQ(st.status, Plan::Status::GoalNotFoothold) << st.reason;
+  EXPECT_NE(st.reason.find("a predicted object is there"), std::string::npos) << st.reason;
 }
 
 namespace {

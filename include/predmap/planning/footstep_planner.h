@@ -127,6 +127,7 @@ private:
   /// not and the nearest goal that fits (also in plan.nearest_goal).
   std::string goalProblem(const PredictionMapSet& maps, const RobotPose& goal, double arrival,
                           Plan& plan) const;
+  bool predictedAtGoal(const PredictionMapSet& maps, const Footstep& l, const Footstep& r) const;
   bool goalRegionFits(const PredictionMapSet& maps, const RobotPose& goal, double arrival) const;
   /// The earliest time the feet can stand at the goal: a lower bound (the feet's midpoint
   /// moves at most one reach per step), so that no reachable arrival is left out.
