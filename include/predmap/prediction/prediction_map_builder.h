@@ -54,10 +54,10 @@ public:
     /// deceleration is mostly its prior's guess, and a ball on a rougher floor stops on the
     /// path that the nominal prediction, and a growth capped at max_growth, left free.
     /// 0: off. At 2 (the default), camera-path planning collisions on random scenes 1-500
-    /// fall from 6 to 2 of about 420 plans at no cost in plans found, now that the
-    /// planner's goal check takes any stance within its tolerance from the earliest arrival
-    /// on (docs/results.md, session 19; before it, the horizon alone refused goals near where
-    /// a ball might stop).
+    /// fall from 6 to 2 of about 420 plans for one plan fewer, now that the planner's goal
+    /// check takes any stance within its tolerance from the earliest arrival on
+    /// (docs/results.md, session 19; before it, the horizon alone refused goals near where a
+    /// ball might stop). A goal where a ball may come to rest is refused while it may.
     float early_stop_sigmas = 2.f;
   };
 
