@@ -86,6 +86,13 @@ PlanWorker::Result PlanWorker::planOn(const predmap::PredictionMapSet::ConstPtr&
     const auto [left, right] =
         predmap::FootstepPlanner::feetAt(options_.start, options_.params.robot.stance_width, NAN);
     r.plan = planner_.planFromFeet(set, left, right, goal, set->stamp());
+    if (r.plan.status == predmap::Plan::Status::GoalNotFoothold && r.plan.has_nearest_goal) {
+      r.goal_refused = r.plan.reason;
+      const predmap::RobotPose nearest = r.plan.nearest_goal;
+      r.plan = planner_.planFromFeet(set, left, right, nearest, set->stamp());
+      r.plan.has_nearest_goal = true;
+      r.plan.nearest_goal = nearest;
+    }
   } catch (const predmap::Error& e) {
     r.error = e.what();
   }
@@ -97,7 +104,14 @@ std::string PlanWorker::describe(const Result& r) {
   char text[160];
   std::snprintf(text, sizeof text, "%zu footsteps, cost %.1f, %ld expansions, %.1f ms",
                 r.plan.footsteps.size(), r.plan.cost, r.plan.expansions, r.plan.planning_ms);
-  return (r.plan.found() ? std::string("found, ") : "none (" + r.plan.reason + "), ") + text;
+  std::string toward;
+  if (!r.goal_refused.empty()) {
+    char at[64];
+    std::snprintf(at, sizeof at, "(%.2f, %.2f)", r.plan.nearest_goal.x, r.plan.nearest_goal.y);
+    toward = "toward " + std::string(at) + " (the goal: " + r.goal_refused + "): ";
+  }
+  return toward + (r.plan.found() ? std::string("found, ") : "none (" + r.plan.reason + "), ") +
+         text;
 }
 
 }  // namespace predmap_apps

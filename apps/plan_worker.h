@@ -19,12 +19,16 @@ namespace predmap_apps {
 class PlanWorker {
 public:
   /// One plan: for which frame's maps (and the maps themselves), to which goal; error is
-  /// set instead when the planner refused its input (a goal outside the map, ...).
+  /// set instead when the planner refused its input (a goal outside the map, ...). A goal
+  /// that is not a foothold (under a predicted object, not planar, unknown) is planned
+  /// toward the nearest goal that fits, as ReplanningPlanner walks: goal_refused then holds
+  /// why, and plan is the plan to plan.nearest_goal.
   struct Result {
     long frame = 0;
     predmap::PredictionMapSet::ConstPtr set;
     predmap::RobotPose goal;
     predmap::Plan plan;
+    std::string goal_refused;
     std::string error;
   };
 

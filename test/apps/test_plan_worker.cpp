@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 
 using predmap_apps::PlannerOptions;
 using predmap_apps::PlanWorker;
@@ -85,6 +86,35 @@ TEST(PlanWorker, PlansTheNewestMapsAndReplansForANewGoal) {
   EXPECT_EQ(PlanWorker::describe(r).rfind("error: ", 0), 0u) << PlanWorker::describe(r);
   worker.setGoal(kGoal);
   EXPECT_TRUE(next(worker, seen).plan.found());
+}
+
+// A goal on a ball at rest is not a foothold: the worker plans toward the nearest goal that
+// fits and says so, with the planner's reason.
+TEST(PlanWorker, PlansTowardTheNearestGoalWhenTheGoalIsNoFoothold) {
+  predmap::sim::Scenario sc = predmap::sim::scenarioByName("crossing");
+  sc.scene.objects = {predmap::sim::Primitive::sphere({2.5f, 0.f, 0.2f}, 0.2f)};
+  const auto sets = observe(sc);
+  PlannerOptions o;
+  o.start = kStart;
+  o.goal = {2.5f, 0.f, 0.f};
+  o.goal_given = true;
+  PlanWorker worker(o);
+  long seen = 0;
+  worker.post(sets.back(), 1);
+  const PlanWorker::Result r = next(worker, seen);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_FALSE(r.goal_refused.empty());
+  ASSERT_TRUE(r.plan.found()) << r.plan.reason;
+  ASSERT_TRUE(r.plan.has_nearest_goal);
+  const float d = std::hypot(r.plan.nearest_goal.x - 2.5f, r.plan.nearest_goal.y);
+  EXPECT_GT(d, 0.2f);
+  EXPECT_LE(d, 1.0f);
+  const predmap::Footstep& last = r.plan.footsteps.back();
+  EXPECT_LT(std::hypot(last.x - r.plan.nearest_goal.x, last.y - r.plan.nearest_goal.y), 0.3f);
+  const std::string text = PlanWorker::describe(r);
+  EXPECT_EQ(text.rfind("toward (", 0), 0u) << text;
+  EXPECT_NE(text.find("(the goal: the goal is not on a planar region"), std::string::npos) << text;
+  EXPECT_NE(text.find("): found, "), std::string::npos) << text;
 }
 
 TEST(PlanWorker, WaitsForAGoalAndJoinsWhilePlanning) {

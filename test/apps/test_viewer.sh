@@ -35,9 +35,9 @@ check 'grep -Eq "^plan for frame [0-9]+: found, [0-9]+ footsteps, cost [0-9.]+, 
 check '[ "$(grep -c "^plan for frame" "$work/out.txt")" -ge 3 ]' "plans follow the cycles ($(grep -c "^plan for frame" "$work/out.txt") plans)"
 n=$(sed -n 's/^done: \([0-9]*\) frames processed.*/\1/p' "$work/out.txt")
 # The last frame's outcome depends on how far the replay got when it was planned (fig5's
-# ball may stop on the goal early on: "none (... a predicted object is there ...)"), so the
-# check is that it was planned, with a plan or a reason.
-check 'grep "^plan for frame" "$work/out.txt" | tail -1 | grep -Eq "^plan for frame ${n:-x}: (found|none \(.+\))"' "the last frame (${n:-?}) planned at the end"
+# ball may stop on the goal early on: "toward (x, y) (the goal: ... a predicted object is
+# there ...): found, ..."), so the check is that it was planned, with a plan or a reason.
+check 'grep "^plan for frame" "$work/out.txt" | tail -1 | grep -Eq "^plan for frame ${n:-x}: (found|none \(.+\)|toward \(.+\): (found|none))"' "the last frame (${n:-?}) planned at the end"
 check 'ls "$work/plan"/plan_*.png >/dev/null 2>&1' "plan PNGs written"
 run 2 "a goal outside the grid is an error" "$viewer" --replay "$pcd" --headless --goal 9 0 0 --out "$work/nogoal"
 check 'grep -q -- "--goal (9, 0) lies outside the grid" "$work/out.txt"' "the error names --goal and the grid"
