@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <tuple>
+#include <vector>
 
 namespace predmap {
 
@@ -130,35 +132,42 @@ float supportHeight(const PredictionMapSet& maps, const Position& p, double t, f
 }  // namespace
 
 namespace {
-// "; the nearest goal whose feet fit: (x, y)" (same heading, within 1 m, on a 2-cell
-// lattice), or that there is none: so that the user can pick a goal the map knows.
-template <typename PlaceFeet, typename Fits>
-std::string nearestGoalNote(const PredictionMapSet& maps, const RobotPose& goal,
-                            PlaceFeet placeFeet, Fits fits, Plan& plan) {
-  const float step = 2.f * maps.geometry().resolution(), radius = 1.f;
+// The pose nearest to goal whose feet lie in the grid and fit: on a 2-cell lattice, at a
+// distance in (beyond, radius], at the headings goal.yaw + dyaws; nearest first (ties in
+// lattice order, then dyaws' order), so that the scan stops at the first fit. The goal pose
+// itself is the caller's (it was checked first).
+template <typename Fits>
+bool nearestFit(const PredictionMapSet& maps, const RobotPose& goal, float beyond, float radius,
+                std::initializer_list<float> dyaws, float stance_width, Fits fits, RobotPose& found,
+                float& distance) {
+  const float step = 2.f * maps.geometry().resolution();
   const int n = static_cast<int>(radius / step);
-  float best = std::numeric_limits<float>::infinity();
-  RobotPose found{};
+  struct Offset {
+    float d;
+    int i, j;
+  };
+  std::vector<Offset> offsets;
   for (int i = -n; i <= n; ++i)
     for (int j = -n; j <= n; ++j) {
       const float d = step * std::hypot(static_cast<float>(i), static_cast<float>(j));
-      if (d > radius || d >= best) continue;
-      const RobotPose p{goal.x + i * step, goal.y + j * step, goal.yaw};
-      Footstep l, r;
-      placeFeet(p, l, r);
-      Index unused;
-      if (!maps.geometry().index(Position(l.x, l.y), unused) ||
-          !maps.geometry().index(Position(r.x, r.y), unused))
-        continue;
-      if (fits(l, r, nullptr)) best = d, found = p;
+      if (d > beyond && d <= radius) offsets.push_back({d, i, j});
     }
-  if (!std::isfinite(best)) return "; no goal within 1 m has both feet on known planar ground";
-  plan.has_nearest_goal = true;
-  plan.nearest_goal = found;
-  char text[128];
-  std::snprintf(text, sizeof text, "; the nearest goal whose feet fit: (%.2f, %.2f), %.2f m away",
-                found.x, found.y, best);
-  return text;
+  std::stable_sort(offsets.begin(), offsets.end(),
+                   [](const Offset& a, const Offset& b) { return a.d < b.d; });
+  for (const Offset& o : offsets)
+    for (const float dyaw : dyaws) {
+      if (o.d == 0.f && dyaw == 0.f) continue;
+      const RobotPose p{goal.x + o.i * step, goal.y + o.j * step, goal.yaw + dyaw};
+      Footstep l, r;
+      std::tie(l, r) = FootstepPlanner::feetAt(p, stance_width);
+      Index unused;
+      if (maps.geometry().index(Position(l.x, l.y), unused) &&
+          maps.geometry().index(Position(r.x, r.y), unused) && fits(l, r)) {
+        found = p, distance = o.d;
+        return true;
+      }
+    }
+  return false;
 }
 }  // namespace
 
@@ -248,13 +257,22 @@ std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const Rob
     reason +=
         " while a predicted object is there (a moving or stopping object's footprint, "
         "or its early-stop entry: early_stop_sigmas)";
-  const auto place = [&](const RobotPose& p, Footstep& pl, Footstep& pr) {
-    std::tie(pl, pr) = feetAt(p, params_.robot.stance_width);
+  // "; the nearest goal whose feet fit" (same heading, within 1 m), so that the user can
+  // pick a goal the map knows. Those within the tolerance were tried by goalRegionFits.
+  const auto fits = [&](const Footstep& pl, const Footstep& pr) {
+    return goalFits(maps, pl, pr, arrival, nullptr);
   };
-  const auto fits = [&](const Footstep& pl, const Footstep& pr, FootholdResult::Reason* w) {
-    return goalFits(maps, pl, pr, arrival, w);
-  };
-  return reason + nearestGoalNote(maps, goal, place, fits, plan);
+  RobotPose found{};
+  float d = 0.f;
+  if (!nearestFit(maps, goal, params_.goal_tolerance, 1.f, {0.f}, params_.robot.stance_width, fits,
+                  found, d))
+    return reason + "; no goal within 1 m has both feet on known planar ground";
+  plan.has_nearest_goal = true;
+  plan.nearest_goal = found;
+  char text[128];
+  std::snprintf(text, sizeof text, "; the nearest goal whose feet fit: (%.2f, %.2f), %.2f m away",
+                found.x, found.y, d);
+  return reason + text;
 }
 
 // The search ends at any stance whose midpoint is within goal_tolerance of the goal and
@@ -263,23 +281,12 @@ std::string FootstepPlanner::goalProblem(const PredictionMapSet& maps, const Rob
 // lattice at three headings; only refused goals get here.
 bool FootstepPlanner::goalRegionFits(const PredictionMapSet& maps, const RobotPose& goal,
                                      double arrival) const {
-  const float step = 2.f * maps.geometry().resolution(), tol = params_.goal_tolerance;
-  const int n = static_cast<int>(tol / step);
-  for (const float dyaw : {0.f, -0.4f, 0.4f})
-    for (int i = -n; i <= n; ++i)
-      for (int j = -n; j <= n; ++j) {
-        if (step * std::hypot(static_cast<float>(i), static_cast<float>(j)) > tol) continue;
-        if (i == 0 && j == 0 && dyaw == 0.f) continue;  // the goal itself: checked already
-        Footstep l, r;
-        std::tie(l, r) = feetAt(RobotPose{goal.x + i * step, goal.y + j * step, goal.yaw + dyaw},
-                                params_.robot.stance_width);
-        Index unused;
-        if (maps.geometry().index(Position(l.x, l.y), unused) &&
-            maps.geometry().index(Position(r.x, r.y), unused) &&
-            goalFits(maps, l, r, arrival, nullptr))
-          return true;
-      }
-  return false;
+  RobotPose found{};
+  float d = 0.f;
+  return nearestFit(
+      maps, goal, -1.f, params_.goal_tolerance, {0.f, -0.4f, 0.4f}, params_.robot.stance_width,
+      [&](const Footstep& l, const Footstep& r) { return goalFits(maps, l, r, arrival, nullptr); },
+      found, d);
 }
 
 // Whether a placement of the last map lies over the goal's feet (the templates' windows:
