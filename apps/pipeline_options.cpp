@@ -26,6 +26,8 @@ const char* const kPipelineHelp =
     "Objects and tracking:\n"
     "  --min-area M2 --max-area M2   object size range (default 0.005 1.5)\n"
     "  --min-rise M           objects rise this far above the floor (default 0.03)\n"
+    "  --range-rise K         ... and K d^2 at d metres from the camera (default 0.0025:\n"
+    "                         its depth noise; 0: off)\n"
     "  --step-height M        a low part beside one this much higher is an object of its\n"
     "                         own (default 0.25)\n"
     "  --valley-depth M       two peaks this far above the saddle between them are two\n"
@@ -55,6 +57,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
       {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
       {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},
       {"--min-rise", {0, 10, [&](double v) { c.detection.min_rise = v; }}},
+      {"--range-rise", {0, 1, [&](double v) { c.detection.range_rise = v; }}},
       {"--step-height", {0, 10, [&](double v) { c.detection.step_height = v; }}},
       {"--valley-depth", {0, 10, [&](double v) { c.detection.valley_depth = v; }}},
       {"--static-distance", {0, 100, [&](double v) { c.motion.static_distance = v; }}},

@@ -10,6 +10,8 @@ const char* const kPlannerHelp =
     "  --start x y yaw    the robot's feet: their midpoint and heading (default 0.65 0 0), on\n"
     "                     camera input taken as given (a head camera does not see them)\n"
     "  --goal x y yaw     the goal pose (default 3.65 0 0)\n"
+    "  --goal-tolerance M the feet's midpoint ends within M of the goal (default 0.15)\n"
+    "  --edge-margin M    a foothold's cells keep M from segment edges (default 0.03)\n"
     "  --static           ignore prediction: check every step in the current map\n"
     "  --expansions N     the search's budget, the same on every machine (default 60000)\n"
     "  --budget MS        also a planning time limit (default none)\n";
@@ -20,6 +22,10 @@ bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o
     o.params.time_budget_ms = args.number(a, 1, 600000);
   } else if (a == "--expansions") {
     o.params.max_expansions = static_cast<long>(args.integer(a, 1, 100000000));
+  } else if (a == "--goal-tolerance") {
+    o.params.goal_tolerance = static_cast<float>(args.number(a, 0.0, 10.0));
+  } else if (a == "--edge-margin") {
+    o.params.edge_margin = static_cast<float>(args.number(a, 0.0, 1.0));
   } else if (a == "--static") {
     o.params.mode = predmap::FootstepPlanner::Mode::Static;
   } else if (a == "--start" || a == "--goal") {

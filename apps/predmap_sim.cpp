@@ -36,6 +36,11 @@ void printHelp(const char* argv0) {
       "  --seed S          random seed for noise and for the random scenario (default 1)\n"
       "  --quantize Q      round depth to multiples of Q metres, as a sensor does (default 0)\n"
       "  --qvga            render 320x240 (the Xtion's QVGA mode) instead of 640x480\n"
+      "  --survey          a survey for building a global map before the run: the static\n"
+      "                    objects only, the camera walking once around the grid's centre\n"
+      "                    over the frames (its height, pitch and distance kept), e.g.\n"
+      "                    --frames 72, then predmap_process DIR --poses DIR/poses.txt\n"
+      "                    --map-every 1 --save-global-map FILE\n"
       "  -h, --help        this text\n"
       "Writes into DIR:\n"
       "  cloud_NNNN.pcd    organized 640x480 (or 320x240) PointXYZ in the camera optical frame\n"
@@ -117,6 +122,7 @@ void writeHeader(std::ostream& j, const sim::Scenario& sc, const Options& o) {
     << ",\n  \"description\": " << jsonString(sc.description) << ",\n  \"seed\": " << o.seed
     << ",\n  \"fps\": " << JsonNumber{o.fps} << ",\n  \"frames\": " << o.frames
     << ",\n  \"noise\": " << JsonNumber{o.noise}
+    << ",\n  \"survey\": " << (o.survey ? "true" : "false")
     << ",\n  \"grid\": {\"origin\": " << vec({g.origin().x(), g.origin().y()})
     << ", \"resolution\": " << JsonNumber{g.resolution()} << ", \"rows\": " << g.rows()
     << ", \"cols\": " << g.cols() << "},\n  \"start\": " << vec({sc.start.x(), sc.start.y()})
@@ -133,7 +139,9 @@ void writeHeader(std::ostream& j, const sim::Scenario& sc, const Options& o) {
 }
 
 void run(const Options& o) {
-  const sim::Scenario sc = sim::scenarioByName(o.scenario, o.seed);
+  sim::Scenario sc = sim::scenarioByName(o.scenario, o.seed);
+  // A survey sees the static objects only (ids, ground truth and all), nothing moves.
+  if (o.survey) sc.scene = sim::surveyScene(sc);
   const fs::path out(o.out);
   std::error_code exists_ec, empty_ec;
   if (fs::exists(out, exists_ec) &&
@@ -155,7 +163,9 @@ void run(const Options& o) {
     pcl::PointCloud<pcl::PointXYZ> cloud;
     for (int f = 0; f < o.frames; ++f) {
       const double stamp = f / static_cast<double>(o.fps);
-      const Eigen::Isometry3f pose = sc.cameraPoseAt(stamp);  // the walk's camera moves
+      const Eigen::Isometry3f pose =  // the walk's camera moves; a survey's circles the grid
+          o.survey ? sim::surveyPoseAt(sc, f / static_cast<double>(o.frames))
+                   : sc.cameraPoseAt(stamp);
       const Eigen::Quaternionf q(pose.linear());
       const Eigen::Vector3f t = pose.translation();
       const sim::Scene scene = simulation.sceneAt(stamp);

@@ -26,6 +26,8 @@ SimOptions parseSimOptions(int argc, char** argv) {
       o.quantize = static_cast<float>(args.number(a, 0, 1));
     else if (a == "--qvga")
       o.qvga = true;
+    else if (a == "--survey")
+      o.survey = true;
     else
       throw predmap::Error("unknown argument '" + a.substr(0, 40) + "'; see --help");
   }

@@ -10,6 +10,7 @@ struct SimOptions {
   float fps = 30.f, noise = 0.f, dropout = 0.f, quantize = 0.f;
   unsigned seed = 1;
   bool qvga = false;
+  bool survey = false;  ///< the static scene from a camera walking around the grid
 };
 
 /// Parses argv (help is handled before). Throws predmap::Error naming the option for

@@ -183,12 +183,19 @@ if(NOT PREDMAP_SANITIZE AND NOT PREDMAP_SANITIZE_THREAD)
 endif()
 
 # The camera path's floor segmentation on a simulated sequence with ground truth, and as a
-# test on the bundled demo data: a floor of today's figures (docs/results.md).
+# test on the bundled demo data as scripts/demo runs it (with the survey's global map):
+# issue 13's bars for known cells and segments, and for the floor a bar of today's figure
+# (97.6%, issue 13 asks 98%; docs/results.md). Without the map: the shadows stay unknown.
 add_executable(predmap_eval_camera eval/predmap_eval_camera.cpp)
 target_link_libraries(predmap_eval_camera PRIVATE predmap)
 predmap_target_options(predmap_eval_camera)
 add_test(NAME camera.fig5_floor
-         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 85 --min-known 88 --max-segments 40)
+         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5
+                 --global-map ${PROJECT_SOURCE_DIR}/pcd/fig5/global_map.bt
+                 --min-floor 97.4 --min-known 97 --max-segments 40)
+add_test(NAME camera.fig5_floor_without_map
+         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 87 --min-known 89
+                 --max-segments 55)
 
 # Tracking (MOTA, identity switches) on top views and through the simulated camera, side
 # by side; the camera bars make it a test (docs/results.md).

@@ -132,11 +132,12 @@ PredictionMapSet::ConstPtr Pipeline::update(const HeightGrid& raw, double stamp)
   checkStamp(stamp);
   if (&raw != &raw_) raw_ = raw;
   edge_cells_.clear();  // a top view has no image border
-  return runFromRaw(stamp, 0.0, nullptr);
+  return runFromRaw(stamp, 0.0, nullptr, false);
 }
 
 PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_ms,
-                                                const Eigen::Isometry3f* integrate_from) {
+                                                const Eigen::Isometry3f* sensor_pose, bool map_it) {
+  const Eigen::Isometry3f* integrate_from = map_it ? sensor_pose : nullptr;
   using Clock = std::chrono::steady_clock;
   auto t = Clock::now();
   const auto lap = [&t]() {
@@ -167,7 +168,9 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   times_.normals = lap();
   segmentation_.segment(filtered_, n_, seg_);
   times_.segmentation = lap();
-  detection_.detect(filtered_, seg_, stamp, objects_);
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  if (sensor_pose) origin = sensor_pose->translation();
+  detection_.detect(filtered_, seg_, stamp, objects_, sensor_pose ? &origin : nullptr);
   splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance, objects_);
   flagViewEdge();
   times_.detection = lap();

@@ -12,6 +12,7 @@ namespace predmap {
 
 using detail::fitPlane;
 using detail::kEligible;
+using detail::kHasNormal;
 using detail::rmsDistance;
 
 namespace {
@@ -256,6 +257,8 @@ void PlanarSegmentation::absorbOnPlaneCells(const HeightGrid& grid, Segmentation
   const float* h = grid.data().data();
   const std::uint8_t* f = flags_.data();
   std::uint32_t* label = out.labels.data().data();
+  const Segment* largest = params_.support_takes_edges ? out.largestPlanar() : nullptr;
+  const std::uint32_t support = largest ? largest->id : 0u;  // best is never 0 below
   // The cells to look at: the unlabelled known ones (a vectorized count per row first: a
   // floor's rows hold few); a cell taken puts its unlabelled neighbours back in the queue.
   queue_.clear();
@@ -283,8 +286,11 @@ void PlanarSegmentation::absorbOnPlaneCells(const HeightGrid& grid, Segmentation
     }
     if (best == 0) continue;
     // A cell without a normal within max_slope joins only where the segment surrounds it
-    // on 3 sides (a noise pit inside a top); on the segment's rim it may be an edge.
-    if (!(f[i] & kEligible) &&
+    // on 3 sides (a noise pit inside a top); on the segment's rim it may be an edge. But a
+    // cell on the support's plane whose normal is steep is floor beside an object (its 3x3
+    // window holds the object's side): it joins the support.
+    const bool floor_edge = (f[i] & kHasNormal) && best == support;
+    if (!(f[i] & kEligible) && !floor_edge &&
         (around[0] == best) + (around[1] == best) + (around[2] == best) + (around[3] == best) < 3)
       continue;
     label[i] = best;

@@ -125,6 +125,28 @@ Eigen::Isometry3f Scenario::cameraPoseAt(double t) const {
   return pose;
 }
 
+Scene surveyScene(const Scenario& sc) {
+  Scene scene = sc.scene;
+  scene.objects.erase(
+      std::remove_if(scene.objects.begin(), scene.objects.end(),
+                     [](const Primitive& p) { return p.motion.type != Motion::Type::Static; }),
+      scene.objects.end());
+  return scene;
+}
+
+Eigen::Isometry3f surveyPoseAt(const Scenario& sc, double turn) {
+  const GridGeometry& g = sc.grid;
+  const Eigen::Vector2f half(0.5f * g.cols() * g.resolution(), 0.5f * g.rows() * g.resolution());
+  const Eigen::Vector2f centre = g.origin() + half;
+  const Eigen::Isometry3f start = sc.cameraPoseAt(0.0);
+  const Eigen::AngleAxisf spin(static_cast<float>(2.0 * M_PI * turn), Eigen::Vector3f::UnitZ());
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  pose.linear() = spin.toRotationMatrix() * start.linear();
+  const Eigen::Vector3f about(centre.x(), centre.y(), 0.f);
+  pose.translation() = about + spin * (start.translation() - about);
+  return pose;
+}
+
 namespace {
 // Radius of a primitive's footprint (its bounding circle on the floor).
 float footprintRadius(const Primitive& p) {

@@ -16,6 +16,8 @@ void ObjectDetection::setParameters(const Parameters& p) {
                          "must be finite and >= min_area");
   if (!std::isfinite(p.min_rise))
     detail::throwInvalid("ObjectDetection", "min_rise", p.min_rise, "must be finite");
+  if (!(p.range_rise >= 0.f) || !std::isfinite(p.range_rise))
+    detail::throwInvalid("ObjectDetection", "range_rise", p.range_rise, "must be finite and >= 0");
   if (!(p.split_height >= 0.f) || !std::isfinite(p.split_height))
     detail::throwInvalid("ObjectDetection", "split_height", p.split_height,
                          "must be finite and >= 0");
@@ -46,7 +48,7 @@ std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t x) {
 }  // namespace
 
 void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
-                             std::vector<Object>& objects) {
+                             std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin) {
   // objects keeps its elements' storage from call to call (no allocation per cycle).
   const GridGeometry& g = grid.geometry();
   if (seg.labels.geometry() != g || seg.labels.size() != g.size()) {
@@ -62,6 +64,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   cell_area_ = g.resolution() * g.resolution();
   mergeTouchingSegments(seg, support, base);
   markCandidates(grid, seg, base);
+  if (support) addSupportRing(grid, seg, support->id, base);
   connectRaisedCells(g);
   mergeFringeParts();
   groupCells();
@@ -91,6 +94,9 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
       scratch_.push_back({r, c, h});
     }
     if (top_above < params_.min_rise) continue;
+    const Eigen::Vector3f centroid = (sum / static_cast<double>(count)).cast<float>();
+    if (sensor_origin && top_above < params_.range_rise * (centroid - *sensor_origin).squaredNorm())
+      continue;  // within the depth noise at its range
     if (found == objects.size()) objects.emplace_back();
     Object& o = objects[found++];
     o.stamp = stamp;
@@ -104,7 +110,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     }
     std::sort(o.segments.begin(), o.segments.end());
     o.area = area;
-    o.centroid = (sum / static_cast<double>(count)).cast<float>();
+    o.centroid = centroid;
     o.height = top_above;
     o.min = g.cellCentre(lo);
     o.max = g.cellCentre(hi);
@@ -240,6 +246,54 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
       cand.planar = s.cls == CellClass::Planar;
       parent_[k] = cand.raised ? k : kNone;  // low cells are placed later
     }
+  }
+}
+
+void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationResult& seg,
+                                     std::uint32_t support, const Eigen::Vector3f& base) {
+  const GridGeometry& g = grid.geometry();
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
+                      rows = static_cast<std::uint32_t>(g.rows());
+  const std::uint32_t* l = seg.labels.data().data();
+  const auto count = static_cast<std::uint32_t>(cand_.size());
+  ring_.clear();
+  reserveFor(ring_, 4 * static_cast<std::size_t>(count));  // each cell has 4 neighbours
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const Candidate& ck = cand_[k];
+    if (!ck.raised) continue;
+    for (const std::uint32_t i :
+         {ck.c + 1 < cols ? ck.cell + 1 : kNone, ck.c > 0 ? ck.cell - 1 : kNone,
+          ck.r + 1 < rows ? ck.cell + cols : kNone, ck.r > 0 ? ck.cell - cols : kNone})
+      if (i != kNone && l[i] == support && slot_[i] == kNone) {
+        slot_[i] = count + static_cast<std::uint32_t>(ring_.size());
+        ring_.push_back({i, ck.segment});
+      }
+  }
+  if (ring_.empty()) return;
+  const std::size_t total = count + ring_.size();
+  for (auto* v :
+       {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
+    reserveFor(*v, total + 1);
+  reserveFor(cand_, total);
+  reserveFor(part_top_, total);
+  reserveFor(stepped_, total);
+  reserveFor(steps_, 2 * total);
+  reserveFor(by_height_, total);
+  cand_.resize(total);
+  parent_.resize(total, kNone);  // low cells, placed by connectRaisedCells
+  const float* h = grid.data().data();
+  const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
+              y0 = g.origin().y() + 0.5f * res;
+  for (std::size_t n = 0; n < ring_.size(); ++n) {
+    const std::uint32_t i = ring_[n].first, r = i / cols, c = i - r * cols;
+    Candidate& cand = cand_[count + n];
+    cand.cell = i;
+    cand.r = r;
+    cand.c = c;
+    cand.segment = ring_[n].second;  // the raised neighbour's: the support is no candidate
+    cand.above = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
+    cand.raised = false;
+    cand.planar = true;
   }
 }
 

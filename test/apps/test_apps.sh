@@ -57,6 +57,17 @@ expect_exit 0 "predmap_process with --pose and --fps" "$process" "$work/seq" --p
 expect_exit 0 "predmap_process with --level" "$process" "$work/seq/cloud_0000.pcd" --level --out "$work/out3"
 check '[ -s "$work/out3/frame_0000/segments.json" ]' "a single file with --level"
 
+# A survey of the static scene builds a global map (as pcd/fig5/global_map.bt was made).
+expect_exit 0 "predmap_sim --survey" "$sim" --scenario fig5 --frames 24 --qvga --survey --out "$work/survey"
+if command -v python3 >/dev/null; then
+  check 'python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d[\"survey\"] and len(d[\"objects\"])==3" "$work/survey/ground_truth.json"' "a survey holds the 3 static objects"
+fi
+check 'awk "NR == 13 { exit !(\$2 > 4.99 && \$2 < 5.01) }" "$work/survey/poses.txt"' "half-way round, the survey camera is at x = 5 m"
+expect_exit 0 "predmap_process builds a map from the survey" "$process" "$work/survey" --poses "$work/survey/poses.txt" --map-every 1 --save-global-map "$work/survey.bt" --out "$work/sout"
+check '[ -s "$work/survey.bt" ]' "the survey's map written"
+expect_exit 0 "predmap_process with the survey's map" "$process" "$work/seq" --poses "$work/seq/poses.txt" --global-map "$work/survey.bt" --out "$work/sout2"
+expect_exit 2 "--map-resolution out of range" "$process" "$work/seq" --map-resolution 0 --out "$work/sout3"
+check 'grep -q "map-resolution" "$work/out.txt"' "error names --map-resolution"
 expect_exit 0 "predmap_process on the bundled pcd/ data" "$process" "$pcd" --poses "$pcd/poses.txt" --out "$work/bundled"
 check '[ -s "$work/bundled/frame_0017/predictions.png" ]' "bundled sequence processed"
 
@@ -128,8 +139,10 @@ if [ -n "$plan" ]; then
   expect_exit 0 "predmap_plan --static" "$plan" --scenario crossing --static --out "$work/plan2"
   expect_exit 2 "predmap_plan start outside the map" "$plan" --scenario gap --start 9 0 0 --out "$work/plan3"
   check 'grep -q "outside the map" "$work/out.txt"' "error names the start"
-  expect_exit 1 "predmap_plan goal not planar" "$plan" --scenario gap --goal 2.2 0.9 0 --out "$work/plan4"
+  expect_exit 1 "predmap_plan goal not planar" "$plan" --scenario gap --goal 2.2 0.9 0 --goal-tolerance 0.05 --out "$work/plan4"
   check 'grep -q "planar region" "$work/out.txt"' "the reason is printed"
+  expect_exit 2 "predmap_plan negative goal tolerance" "$plan" --scenario gap --goal-tolerance -1 --out "$work/plan6"
+  check 'grep -q "goal-tolerance" "$work/out.txt"' "error names --goal-tolerance"
   expect_exit 2 "predmap_plan zero budget" "$plan" --scenario gap --budget 0 --out "$work/plan5"
   expect_exit 2 "predmap_plan zero expansions" "$plan" --scenario gap --expansions 0 --out "$work/plan5"
   expect_exit 1 "predmap_plan with too few expansions" "$plan" --scenario gap --expansions 5 --out "$work/plan5"

@@ -1,6 +1,6 @@
 // The online global map: GlobalMap::integrateHeights on the fig5 camera's projected grids
-// (640x480, 2 cm cells, 5 cm voxels), against OctoMap's own insertion of the same frame
-// (BM_OctomapInsertCloud, every voxel of every ray), in one run.
+// (640x480, 2 cm cells, 5 cm voxels; 2 cm for comparison), against OctoMap's own insertion of the
+// same frame (BM_OctomapInsertCloud, every voxel of every ray), in one run.
 #include <predmap/filters/height_grid_projection.h>
 #include <predmap/filters/median_filter_3x3.h>
 #include <predmap/mapping/global_map.h>
@@ -46,12 +46,13 @@ const Frames& frames() {
 }
 
 // One integration into a map that has seen the sequence before (steady state: the moving
-// boxes are not excluded here, so each frame also clears where they were).
+// boxes are not excluded here, so each frame also clears where they were); the argument is
+// the voxel size in cm (5: the pipeline's default; 2: the grid's cells).
 void BM_GlobalMapUpdate(benchmark::State& state) {
   const Frames& f = frames();
   const auto sc = predmap::sim::fig5Scenario();
   const Eigen::Vector3f origin = sc.camera_pose.translation();
-  predmap::GlobalMap map(0.05);
+  predmap::GlobalMap map(0.01 * static_cast<double>(state.range(0)));  // voxel size, cm
   predmap::GlobalMap::Integration params;
   for (const auto& g : f.grids) map.integrateHeights(g, nullptr, origin, -1.f, 2.5f, params);
   std::size_t i = 0, columns = 0, cleared = 0;
@@ -65,7 +66,7 @@ void BM_GlobalMapUpdate(benchmark::State& state) {
   state.counters["cleared"] = static_cast<double>(cleared) / state.iterations();
   state.counters["nodes"] = static_cast<double>(map.size());
 }
-BENCHMARK(BM_GlobalMapUpdate)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GlobalMapUpdate)->Arg(5)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // The raster of a window that follows the robot: each iteration moves the 200 x 200 window
 // by range(0) cells along x and back (a shift: the entered strip is computed from the

@@ -1,6 +1,7 @@
 // predmap_eval_camera: how the camera path segments the floor on a simulated PCD sequence
 // with ground truth (predmap_sim's output, e.g. the bundled pcd/fig5).
-// Usage: predmap_eval_camera SEQ_DIR [--no-hole-filling] [--no-online-map] [--min-floor PERCENT]
+// Usage: predmap_eval_camera SEQ_DIR [--global-map FILE] [--no-hole-filling] [--no-online-map]
+//        [--miss-image FILE.png] [--min-floor PERCENT]
 //        [--min-known PERCENT] [--max-segments N]   (the bars make it a test: exit 1 when
 //        the means miss them)
 // Per frame, over the ground-truth floor cells inside the camera's footprint (the cell
@@ -8,8 +9,13 @@
 // known (measured or filled), the share in the largest planar segment, and the number of
 // segments. The footprint includes the floor in the shadows of objects, which only a
 // global map can fill; the last three columns are over the cells the frame's camera sees
-// (the pixel's return at the cell's depth): what a frame can give by itself.
+// (the pixel's return at the cell's depth): what a frame can give by itself. The last,
+// over the footprint's floor cells with no object cell among their 8 neighbours: the misses
+// on objects' outlines left out.
+// --miss-image draws the last frame's footprint floor: green in the floor segment, blue in
+// another planar segment, red non-planar, yellow unknown; grey the truth's objects.
 #include <predmap/common/error.h>
+#include <predmap/io/grid_png.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/pipeline/pipeline.h>
 #include <predmap/sim/depth_camera.h>
@@ -66,20 +72,41 @@ bool seen(const pcl::PointCloud<pcl::PointXYZ>& cloud, int u, int v, float z) {
   return std::isfinite(m) && m > z - (0.008f * z * z + 0.05f);
 }
 
+// Whether a ground-truth object cell lies in the 3 x 3 cells around (r, c): the floor's
+// cells on an object's outline, which the object covers in part.
+bool besideObject(const pcl::PointCloud<pcl::PointXYZL>& truth, const GridGeometry& g, int r,
+                  int c) {
+  for (int dr = -1; dr <= 1; ++dr)
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int rr = r + dr, cc = c + dc;
+      if (rr >= 0 && cc >= 0 && rr < g.rows() && cc < g.cols() &&
+          truth[static_cast<std::size_t>(rr) * g.cols() + cc].label != 0)
+        return true;
+    }
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s SEQ_DIR [--no-hole-filling] [--no-online-map] [bars]\n",
-                 argv[0]);
+    std::fprintf(
+        stderr,
+        "usage: %s SEQ_DIR [--global-map FILE] [--no-hole-filling] [--no-online-map] [bars]\n",
+        argv[0]);
     return 2;
   }
   try {
     const fs::path dir(argv[1]);
     PipelineConfig config;
     double min_floor = 0.0, min_known = 0.0, max_segments = 1e9;
+    std::string global_map, miss_image;
     for (int a = 2; a < argc; ++a) {
-      if (!std::strcmp(argv[a], "--no-hole-filling"))
+      if (!std::strcmp(argv[a], "--global-map") && a + 1 < argc)
+        global_map = argv[++a];
+      else if (!std::strcmp(argv[a], "--miss-image") && a + 1 < argc)
+        miss_image = argv[++a];
+      else if (!std::strcmp(argv[a], "--no-hole-filling"))
         config.hole_filling.max_gap = 0;
       else if (!std::strcmp(argv[a], "--no-online-map"))
         config.mapping.enabled = false;
@@ -93,6 +120,8 @@ int main(int argc, char** argv) {
         throw Error(std::string("unknown argument '") + argv[a] + "'");
     }
     Pipeline pipeline(config);
+    if (!global_map.empty())
+      pipeline.setGlobalMap(std::make_shared<GlobalMap>(GlobalMap::load(global_map)));
     const auto poses = readPoses(dir / "poses.txt");
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(dir))
@@ -102,10 +131,12 @@ int main(int argc, char** argv) {
     int frames = 0;
     // Also over the floor cells the camera sees in that frame (not in an object's shadow):
     // what the frame itself can give, without a global map that saw the shadows before.
-    double sum_visible = 0, sum_known_visible = 0, sum_floor_visible = 0;
+    double sum_visible = 0, sum_known_visible = 0, sum_floor_visible = 0, sum_floor_away = 0;
+    double min_frame_floor = 100.0;
+    std::size_t max_frame_segments = 0;
     std::printf(
         "frame  footprint  known  floor_planar  segments  visible  known_of_visible  "
-        "floor_of_visible\n");
+        "floor_of_visible  floor_away\n");
     for (std::size_t i = 0; i < files.size() && i < poses.size(); ++i) {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
@@ -121,9 +152,22 @@ int main(int argc, char** argv) {
       const GridGeometry& g = config.grid;
       if (truth.size() != g.size()) throw Error("ground truth grid does not match the pipeline's");
       long footprint = 0, known = 0, planar = 0, visible = 0, known_v = 0, planar_v = 0;
+      long away = 0, planar_a = 0;  // the footprint's floor cells with no object cell around
+      constexpr int kScale = 3;     // pixels per cell, so that a ring of one cell shows
+      RgbImage image{kScale * g.cols(), kScale * g.rows(),
+                     std::vector<std::uint8_t>(3 * kScale * kScale * g.size(), 255)};
+      const auto paint = [&](int r, int c, std::uint32_t rgb) {
+        for (int dy = 0; dy < kScale; ++dy)
+          for (int dx = 0; dx < kScale; ++dx) {
+            const std::size_t y = static_cast<std::size_t>(kScale * (g.rows() - 1 - r) + dy);
+            std::uint8_t* px = &image.rgb[3 * (y * image.width + kScale * c + dx)];
+            px[0] = rgb >> 16, px[1] = (rgb >> 8) & 0xff, px[2] = rgb & 0xff;
+          }
+      };
       for (int r = 0; r < g.rows(); ++r)
         for (int c = 0; c < g.cols(); ++c) {
           const pcl::PointXYZL& t = truth[static_cast<std::size_t>(r) * g.cols() + c];
+          if (t.label != 0) paint(r, c, 0x909090);
           if (t.label != 0 || !std::isfinite(t.z)) continue;
           int u = 0, v = 0;
           float z = 0.f;
@@ -133,31 +177,49 @@ int main(int argc, char** argv) {
           const bool is_known = std::isfinite(pipeline.heights()(r, c));
           const bool is_floor = floor && seg.labels(r, c) == floor->id;
           known += is_known, planar += is_floor;
+          if (!besideObject(truth, g, r, c)) ++away, planar_a += is_floor;
+          const std::uint32_t id = seg.labels(r, c);
+          const bool other_planar = id != 0 && seg.segments[id - 1].cls == CellClass::Planar;
+          paint(r, c,
+                !is_known      ? 0xe0c000
+                : is_floor     ? 0x30a030
+                : other_planar ? 0x3060e0
+                               : 0xe03030);
           if (seen(*cloud, u, v, z)) ++visible, known_v += is_known, planar_v += is_floor;
         }
+      if (!miss_image.empty() && i + 1 == std::min(files.size(), poses.size()))
+        savePng(miss_image, image);
       const auto pct = [](long a, long b) { return b ? 100.0 * a / b : 0.0; };
       const double fk = pct(known, footprint), fp = pct(planar, footprint);
       const double vis = pct(visible, footprint), kv = pct(known_v, visible),
                    pv = pct(planar_v, visible);
-      std::printf("%5zu  %9ld  %5.1f%%  %11.1f%%  %8zu  %6.1f%%  %15.1f%%  %15.1f%%\n", i,
-                  footprint, fk, fp, seg.segments.size(), vis, kv, pv);
+      const double fa = pct(planar_a, away);
+      std::printf("%5zu  %9ld  %5.1f%%  %11.1f%%  %8zu  %6.1f%%  %15.1f%%  %15.1f%%  %9.1f%%\n", i,
+                  footprint, fk, fp, seg.segments.size(), vis, kv, pv, fa);
       if (i >= 3) {
         sum_known += fk, sum_floor += fp, sum_segments += seg.segments.size(), ++frames;
-        sum_visible += vis, sum_known_visible += kv, sum_floor_visible += pv;
+        sum_visible += vis, sum_known_visible += kv, sum_floor_visible += pv, sum_floor_away += fa;
+        min_frame_floor = std::min(min_frame_floor, fp);
+        max_frame_segments = std::max(max_frame_segments, seg.segments.size());
       }
     }
     if (!frames) throw Error("fewer than 4 frames");
     const double floor = sum_floor / frames, segments = sum_segments / frames,
                  known = sum_known / frames;
-    std::printf("frames 3..: mean known %.1f%%, floor planar %.1f%%, segments %.0f\n", known, floor,
-                segments);
+    std::printf(
+        "frames 3..: mean known %.1f%%, floor planar %.1f%% (lowest frame %.1f%%), segments %.0f "
+        "(most %zu)\n",
+        known, floor, min_frame_floor, segments, max_frame_segments);
     std::printf(
         "frames 3..: seen by the frame's camera %.1f%% of the footprint; of those, known %.1f%%, "
         "floor planar %.1f%%\n",
         sum_visible / frames, sum_known_visible / frames, sum_floor_visible / frames);
-    if (floor < min_floor || known < min_known || segments > max_segments) {
+    std::printf("frames 3..: floor planar %.1f%% of the footprint's floor beside no object cell\n",
+                sum_floor_away / frames);
+    if (floor < min_floor || known < min_known || max_frame_segments > max_segments) {
       std::printf(
-          "FAIL: below the bars (floor planar >= %.1f%%, known >= %.1f%%, segments <= %.0f)\n",
+          "FAIL: below the bars (mean floor planar >= %.1f%%, mean known >= %.1f%%, segments <= "
+          "%.0f in every frame)\n",
           min_floor, min_known, max_segments);
       return 1;
     }

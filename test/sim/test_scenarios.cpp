@@ -102,6 +102,38 @@ TEST(Scenarios, NoisyRenderingIsDeterministicFromTheSeed) {
   EXPECT_GT(nan, a.size() / 40);  // dropout and shadows
 }
 
+// A survey for the global map: the static objects only, and a camera that circles the grid's
+// centre once at the scenario camera's height, pitch and distance, always looking at it.
+TEST(Scenarios, SurveyCirclesTheGridAndSeesTheStaticSceneOnly) {
+  const Scenario s = fig5Scenario();
+  const Scene still = surveyScene(s);
+  ASSERT_EQ(still.objects.size(), 3u);
+  for (const auto& o : still.objects) EXPECT_EQ(o.motion.type, Motion::Type::Static);
+  const Eigen::Vector3f centre(2.5f, 0.f, 0.f);  // of the 4 m grid from (0.5, -2)
+  const Eigen::Isometry3f start = s.cameraPoseAt(0.0);
+  EXPECT_TRUE(surveyPoseAt(s, 0.0).isApprox(start, 1e-5f));
+  EXPECT_TRUE(surveyPoseAt(s, 1.0).isApprox(start, 1e-4f));
+  const auto ahead = [](const Eigen::Isometry3f& pose) {  // the optical axis, level
+    Eigen::Vector3f z = pose.linear().col(2);
+    z.z() = 0.f;
+    return z.normalized();
+  };
+  const float radius = (start.translation() - centre).head<2>().norm();
+  for (const double turn : {0.125, 0.25, 0.5, 0.8}) {
+    const Eigen::Isometry3f pose = surveyPoseAt(s, turn);
+    const Eigen::Vector3f to_centre = centre - pose.translation();
+    EXPECT_NEAR(pose.translation().z(), start.translation().z(), 1e-5f) << turn;
+    EXPECT_NEAR(to_centre.head<2>().norm(), radius, 1e-4f) << turn;
+    EXPECT_GT(ahead(pose).dot(Eigen::Vector3f(to_centre.x(), to_centre.y(), 0.f).normalized()),
+              0.9999f)
+        << turn;
+    EXPECT_NEAR(pose.linear().col(2).z(), start.linear().col(2).z(), 1e-5f) << "pitch " << turn;
+  }
+  // Half a turn: on the far side of the centre, looking back along -x.
+  EXPECT_NEAR(surveyPoseAt(s, 0.5).translation().x(), 2.f * centre.x(), 1e-4f);
+  EXPECT_NEAR(ahead(surveyPoseAt(s, 0.5)).x(), -1.f, 1e-4f);
+}
+
 TEST(Scenarios, UnknownNameIsAnError) {
   try {
     scenarioByName("nope");

@@ -66,8 +66,8 @@ TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
       EXPECT_GT(o->top_share, 0.55f) << i;
     }
   }
-  // The flat box, 0.5 m x 0.4 m = 0.2 m^2, plus the one-cell ring of edge cells on the
-  // floor side (1.8 m of outline x 0.02 m = 0.036 m^2, and the corners).
+  // The flat box, 0.5 m x 0.4 m = 0.2 m^2, plus the one-cell ring of floor cells beside it
+  // (1.8 m of outline x 0.02 m = 0.036 m^2, and the corners).
   const Object* flat = nullptr;
   for (const Object& d : objects)
     if ((d.centroid.head<2>() - Eigen::Vector2f(1.6f, -0.6f)).norm() < 0.05f) flat = &d;
@@ -78,8 +78,9 @@ TEST(ObjectDetection, Fig5ObjectsWithCentroidsAndSizes) {
 
 // A ball beside a box with a floor gap of 2-4 cells: the normals' windows make the gap's
 // floor non-planar, one segment with both rims, which used to join the two into one
-// object. Low cells never connect, so both are found, each with its own size; a few
-// centimetres of bump beside the box (below split_height) stay with the box.
+// object. Low cells never connect, so both are found, each with its own size. A few
+// centimetres of bump beside the box (below split_height) across a non-planar band stay
+// with the box; across floor they are an object of their own.
 TEST(ObjectDetection, CloseObjectsStayApartAndLowFringesStayWithTheirObject) {
   sim::Scene scene;
   scene.objects.push_back(sim::Primitive::box({2.f, 0.45f, 0.05f}, {0.7f, 0.5f, 0.1f}));
@@ -101,14 +102,21 @@ TEST(ObjectDetection, CloseObjectsStayApartAndLowFringesStayWithTheirObject) {
       }
     }
   }
-  // A 4 cm bump 4 cm beyond the box's far side, in the same non-planar band: not an
-  // object of its own, it stays with the box.
+  // A 4 cm bump 4 cm beyond the box's far side. The two cells of floor between them are
+  // floor (on its plane; their steep normals see the box and the bump), so the bump is an
+  // obstacle of its own. Where they are one non-planar band with both rims (a depth
+  // camera's noisy floor: here the floor keeps its edge cells out), the bump is a fringe
+  // of the box and stays with it.
   scene.objects.resize(1);
   scene.objects.push_back(sim::Primitive::box({2.f, 0.79f, 0.02f}, {0.2f, 0.1f, 0.04f}));
+  const HeightGrid bump =
+      sim::renderTopView(scene, GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200)).heights;
   Frontend f;
-  const auto& objects = f.run(
-      sim::renderTopView(scene, GridGeometry(Position(0.5f, -2.f), 0.02f, 200, 200)).heights, 0.0);
-  ASSERT_EQ(objects.size(), 1u);
+  EXPECT_EQ(f.run(bump, 0.0).size(), 2u);
+  PlanarSegmentation::Parameters band;
+  band.support_takes_edges = false;
+  f.segmentation.setParameters(band);
+  ASSERT_EQ(f.run(bump, 0.0).size(), 1u);
   ObjectDetection::Parameters p;
   p.split_height = -0.1f;
   EXPECT_THROW(ObjectDetection bad(p), Error);

@@ -108,8 +108,10 @@ private:
   Index followMove(const Eigen::Isometry3f& sensor_pose) const;
   /// Whether this cloud frame is integrated: the rate, and no pose jump since the last one.
   bool shouldIntegrate(const Eigen::Isometry3f& sensor_pose);
+  /// The cycle from raw_; sensor_pose: a cloud's (nullptr for a top view), integrated into
+  /// the global map when map_it.
   PredictionMapSet::ConstPtr runFromRaw(double stamp, double projection_ms,
-                                        const Eigen::Isometry3f* integrate_from);
+                                        const Eigen::Isometry3f* sensor_pose, bool map_it);
   /// The cells (offsets in grid_) that the points within config.view_edge_pixels of an
   /// organized cloud's image border fall in, into edge_cells_ (none for other clouds).
   template <typename PointT>

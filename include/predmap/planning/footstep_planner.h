@@ -45,7 +45,12 @@ public:
   };
   struct Parameters {
     RobotModel robot;  ///< feet, stance, step limits and duration (a REEM-C-sized humanoid)
-    float edge_margin = 0.02f;     ///< distance of a foothold from segment edges, m
+    /// Distance of a foothold's cells from segment edges, m: a cell and a half, since a
+    /// sole's cells are those whose centres it covers and an object's those whose centres
+    /// its outline covers, so the sole and the object each reach up to half a cell beyond
+    /// their cells (with 0.02, 6 of 460 top-view plans set a foot on a box's edge once the
+    /// floor took the cells beside objects).
+    float edge_margin = 0.03f;
     float goal_tolerance = 0.15f;  ///< the feet's midpoint within this of the goal, m
     /// The search's budget over all its passes (anytime: a plan found earlier is improved
     /// until it runs out): 60 000 expansions take 0.1-0.5 s on one core.

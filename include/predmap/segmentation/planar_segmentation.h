@@ -45,6 +45,8 @@ namespace predmap {
 ///    within on_plane_ratio times its deviation (at least coplanar_floor) of its plane
 ///    (under noise, a few cells inside a top have normals tilted past grow_angle from
 ///    all their neighbours'). An edge cell, whose window spans the drop, lies off the plane.
+///    The support (the largest planar segment) also takes such cells whose normals are steep
+///    (support_takes_edges): the floor beside an object, whose window spans the object's side.
 ///    Before that, a planar segment's cell that lies off its plane by more than that
 ///    tolerance and plateau_step, and within tolerance of a touching planar segment's
 ///    plane parallel to its own (step_parallel_deg), moves to that segment: a low step's
@@ -108,6 +110,12 @@ public:
     /// parallel within this angle, degrees (a step's faces; a 50-cell top's fit under 2 cm
     /// of noise tilts by a few degrees, a real scene's slanted faces by tens).
     float step_parallel_deg = 10.f;
+    /// Step 6: the support (the largest planar segment: the floor) also takes the cells on
+    /// its plane whose normals are steep, the floor beside an object: their 3x3 windows
+    /// hold the object's side, so without this every object has a ring of non-planar floor
+    /// cells around it (other planar segments keep their rims: taking them breaks each rim
+    /// into many small segments).
+    bool support_takes_edges = true;
   };
 
   PlanarSegmentation() { setParameters(Parameters()); }

@@ -56,6 +56,15 @@ Scenario walkScenario();
 /// Two to six randomized objects and motions, from the seed.
 Scenario randomScenario(std::uint32_t seed);
 
+/// A survey of the scenario's static scene, for building the global map before a run (the
+/// paper's prior map of the static environment): the scene with its static objects only
+/// (surveyScene) seen from a camera that walks once around the grid's centre over the
+/// survey (surveyPoseAt: turn 0 is the scenario's camera pose at t = 0, turn 1 the same pose
+/// again; every pose is that one turned about the vertical axis through the grid's centre,
+/// so it keeps its height, pitch and distance and looks at the centre from every side).
+Scene surveyScene(const Scenario& sc);
+Eigen::Isometry3f surveyPoseAt(const Scenario& sc, double turn);
+
 /// Names accepted by scenarioByName().
 std::vector<std::string> scenarioNames();
 /// The scenario of that name (the seed matters for "random" only); throws predmap::Error

@@ -58,7 +58,9 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 /// segment (the floor or a table). Every other segment smaller than max_area is a
 /// candidate, but for planar pieces at the support's height and tilt (floor); touching candidates
 /// larger together than max_area are floor or wall, and the cells of the others are candidate
-/// cells. Candidate cells that rise at least min_rise / 2 above the support ("raised") and touch
+/// cells, and so are the support's cells beside a raised one (below: the floor beside an object,
+/// whose 3x3 normals see its side). Candidate cells that rise at least min_rise / 2 above the
+/// support ("raised") and touch
 /// (4-neighbourhood) form one object, since a box is a planar top plus a non-planar rim; a low
 /// candidate cell (a rim on the floor, or the floor between two close objects, which the normals'
 /// windows make non-planar) joins the object nearest to it through low cells (a band between two
@@ -68,7 +70,7 @@ void describeTop(const GridGeometry& grid, float tolerance, Object& o);
 /// is two parts. Of the parts so kept apart within one group of touching segments, those lower than
 /// split_height stay with the group's largest part, unless a step set them apart and they
 /// cover min_area. An object is kept when its area is in [min_area, max_area] and it
-/// rises at least min_rise above the support.
+/// rises at least min_rise above the support (and, seen from a sensor, range_rise d^2).
 class ObjectDetection {
 public:
   using Ptr = std::shared_ptr<ObjectDetection>;
@@ -77,6 +79,12 @@ public:
     float min_area = 0.005f;  ///< m^2: smaller is noise (0.005 m^2 = 12 cells at 2 cm)
     float max_area = 1.5f;    ///< m^2: larger is floor or wall
     float min_rise = 0.03f;   ///< m above the support
+    /// Seen from a sensor (detect's sensor_origin), an object also rises at least range_rise
+    /// d^2 above the support, d its centroid's distance from the sensor (m): three standard
+    /// deviations of a structured-light camera's depth noise (0.002 d^2) after the 3x3
+    /// median, so that a patch of far floor noise (4 cm at 4.5 m) is no object; up to 3.5 m
+    /// min_rise decides. 0: off.
+    float range_rise = 0.0025f;
     /// Parts of one group of touching segments that the low cells keep apart are separate
     /// objects when they rise this far above the support, m; a lower part (the fringe of
     /// a depth camera's striped far floor, a bit of rim) stays with the group's largest.
@@ -101,10 +109,11 @@ public:
   void setParameters(const Parameters& p);
   const Parameters& getParameters() const { return params_; }
 
-  /// Detects the objects of one frame. Throws predmap::Error if the segmentation's grid
-  /// differs from the height grid's.
+  /// Detects the objects of one frame; sensor_origin (map frame), if given, raises the rise
+  /// an object needs with its range (Parameters::range_rise). Throws predmap::Error if the
+  /// segmentation's grid differs from the height grid's.
   void detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
-              std::vector<Object>& objects);
+              std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin = nullptr);
 
 private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
@@ -118,6 +127,12 @@ private:
                              const Eigen::Vector3f& base);
   /// Lists the cells of the groups within max_area and marks the raised ones.
   void markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
+                      const Eigen::Vector3f& base);
+  /// The support's cells beside a raised cell become low candidates of that cell's segment:
+  /// the floor beside an object, which the segmentation gives the floor (its height is the
+  /// floor's; PlanarSegmentation::Parameters::support_takes_edges), is where the object
+  /// rises from it, so its extent does not depend on which of those cells the floor took.
+  void addSupportRing(const HeightGrid& grid, const SegmentationResult& seg, std::uint32_t support,
                       const Eigen::Vector3f& base);
   /// Unions touching raised cells; gives each low cell to the nearest raised group.
   void connectRaisedCells(const GridGeometry& g);
@@ -160,6 +175,7 @@ private:
   std::vector<std::uint8_t> stepped_;                 // per part root: on the low side of a step
   float cell_area_ = 0.f;                             // of this frame's grid, m^2
   std::vector<std::uint32_t> bin_start_, by_height_;  // splitAtSaddles' counting sort
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ring_;  // addSupportRing: cell, segment
   /// Joins the cells of the parts tall enough for a saddle again, from the highest down,
   /// keeping apart two peaks that each rise valley_depth above where they meet.
   void splitAtSaddles(const GridGeometry& g);

@@ -52,7 +52,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   const bool integrate = shouldIntegrate(sensor_pose);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  return runFromRaw(stamp, ms, integrate ? &sensor_pose : nullptr);
+  return runFromRaw(stamp, ms, &sensor_pose, integrate);
 }
 
 template <typename PointT>
