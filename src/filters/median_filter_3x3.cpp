@@ -57,10 +57,49 @@ int mergeColumns(const float* __restrict lo, const float* __restrict mi, const f
   }
   return flagged;
 }
+
+// The partial-window rule over a whole row of windows at once, for rows that hold many
+// windows with unknown cells (the sparse far floor, where every other row can be empty):
+// as in gatherWindow, each window's unknown cells become +inf and -inf alternately, and
+// the median-of-9 network then runs on as many windows per instruction as a vector holds,
+// not on one gathered window after another. The order in which a window's unknown cells
+// get their signs does not matter: ceil(k/2) of them are above and floor(k/2) below all
+// known values either way. Interior windows only (columns 1 to cols - 2); only the flagged
+// ones are written.
+PREDMAP_SIMD_CLONES
+void partialRow(const float* __restrict up, const float* __restrict md, const float* __restrict dn,
+                const int* __restrict fix, float* __restrict out, int cols) {
+  for (int c = 1; c + 1 < cols; ++c) {
+    const float cells[9] = {up[c - 1], up[c], up[c + 1], md[c - 1], md[c],
+                            md[c + 1], dn[c - 1], dn[c], dn[c + 1]};
+    float v[9];
+    int unknown = 0;
+    for (int k = 0; k < 9; ++k) {
+      const float h = cells[k];
+      const bool known = h == h;
+      v[k] = known ? h : ((unknown & 1) ? -kInf : kInf);
+      unknown += !known;
+    }
+    sort2(v[1], v[2]), sort2(v[4], v[5]), sort2(v[7], v[8]);
+    sort2(v[0], v[1]), sort2(v[3], v[4]), sort2(v[6], v[7]);
+    sort2(v[1], v[2]), sort2(v[4], v[5]), sort2(v[7], v[8]);
+    sort2(v[0], v[3]), sort2(v[5], v[8]), sort2(v[4], v[7]);
+    sort2(v[3], v[6]), sort2(v[1], v[4]), sort2(v[2], v[5]);
+    sort2(v[4], v[7]), sort2(v[4], v[2]), sort2(v[6], v[4]);
+    sort2(v[4], v[2]);
+    const float m = v[4];
+    out[c] = fix[c] ? m : out[c];
+  }
+}
 }  // namespace
 
 namespace {
 constexpr int kLanes = 8;
+// A row with more flagged windows than cols / kRowPassShare takes partialRow: a gathered
+// window costs about as much as five windows of the row pass (tried from cols / 50 to
+// cols / 5 on BM_MedianFilter/200, /400 and BM_MedianFilterDemo: the low end costs the
+// benchmark grids up to 45%, the demo's grid gains about the same throughout).
+constexpr int kRowPassShare = 5;
 using Windows = float[9][kLanes];
 
 // Writes the 3x3 window of (r, c) into lane l. Unknown and outside cells are replaced
@@ -160,9 +199,16 @@ void MedianFilter3x3::filterRow(const HeightGrid& in, int r, float* out) {
               cols);
   const int flagged = mergeColumns(lo_.data(), mid_.data(), hi_.data(), unknown_.data(), md, out,
                                    fix_.data(), cols);
-  // Skip groups of eight unflagged windows at once: most rows hold a few flagged ones.
   const int* fix = fix_.data();
-  for (int c = 0, left = flagged; left > 0; c += 8) {
+  int left = flagged;
+  if (flagged > cols / kRowPassShare && r > 0 && r + 1 < in.rows()) {
+    partialRow(up, md, dn, fix, out, cols);
+    for (const int c : {0, cols - 1})
+      if (fix[c]) partial_.emplace_back(r, c);
+    return;
+  }
+  // Skip groups of eight unflagged windows at once: most rows hold a few flagged ones.
+  for (int c = 0; left > 0; c += 8) {
     if ((fix[c] | fix[c + 1] | fix[c + 2] | fix[c + 3] | fix[c + 4] | fix[c + 5] | fix[c + 6] |
          fix[c + 7]) == 0)
       continue;

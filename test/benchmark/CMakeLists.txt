@@ -8,6 +8,7 @@ add_executable(predmap_bench
   bench_pipeline.cpp
   bench_io.cpp
   bench_mapping.cpp
+  bench_demo_grids.cpp
 )
 # The PCL baselines run in the same program (PCL's filters, features, search, segmentation).
 target_link_libraries(predmap_bench PRIVATE predmap pcl_io pcl_filters pcl_features pcl_search

@@ -121,6 +121,21 @@ TEST(MedianFilter3x3, AgreesWithPclMedianFilterWithUnknownCells) {
   }
 }
 
+// Both paths for windows with unknown cells: rows with few of them gather them one by
+// one, rows with many (a far floor whose every other row is empty, as through a QVGA
+// camera) go through the row pass.
+TEST(MedianFilter3x3, AgreesWithPclMedianFilterOnStripedAndSparseGrids) {
+  for (unsigned seed : {4u, 9u}) {
+    HeightGrid g = randomGrid(seed, 0.01f);
+    for (int r = 20; r < g.rows(); r += 2)
+      for (int c = 0; c < g.cols(); ++c)
+        if ((c + r / 2) % 7 != 0) g(r, c) = HeightGrid::kUnknown;
+    HeightGrid out;
+    MedianFilter3x3().filter(g, out);
+    expectEqualGrids(out, pclMedian(g));
+  }
+}
+
 TEST(MedianFilter3x3, InPlaceAndTinyGrids) {
   HeightGrid g = randomGrid(5, 0.1f);
   HeightGrid expected;

@@ -23,8 +23,9 @@ namespace predmap {
 /// - a known centre whose window holds unknown cells, or reaches past the grid border, gets
 ///   the median of the known cells of its window (for an even count, the upper of the two
 ///   middle values). This is exactly what pcl::MedianFilter does on the organized form.
-/// Windows with a known centre and unknown cells are gathered, eight at a time, into a
-/// median-of-9 sorting network with the unknown cells replaced by +-inf; all others, the
+/// Windows with a known centre and unknown cells go through a median-of-9 sorting network
+/// with the unknown cells replaced by +-inf: gathered eight at a time where a row holds few
+/// of them, a whole row at once where it holds many (a sparse far floor); all others, the
 /// border ones included (through virtual +-inf cells, see prepareBorder), take the
 /// column-reuse path. Known heights
 /// are expected to be finite, as the projection produces them.
