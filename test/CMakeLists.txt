@@ -184,15 +184,17 @@ endif()
 
 # The camera path's floor segmentation on a simulated sequence with ground truth, and as a
 # test on the bundled demo data as scripts/demo runs it (with the survey's global map):
-# issue 13's bars for known cells and segments, and for the floor a bar of today's figure
-# (97.6%, issue 13 asks 98%; docs/results.md). Without the map: the shadows stay unknown.
+# issue 13's bars: known cells, segments, and 98% of the floor that no object covers in
+# part in the floor segment (98.4% today); over every floor cell of the label grid (cells
+# labelled by their centres, 97.6% today) a bar of today's figure (docs/results.md).
+# Without the map: the shadows stay unknown.
 add_executable(predmap_eval_camera eval/predmap_eval_camera.cpp)
-target_link_libraries(predmap_eval_camera PRIVATE predmap)
+target_link_libraries(predmap_eval_camera PRIVATE predmap JsonCpp::JsonCpp)
 predmap_target_options(predmap_eval_camera)
 add_test(NAME camera.fig5_floor
          COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5
                  --global-map ${PROJECT_SOURCE_DIR}/pcd/fig5/global_map.bt
-                 --min-floor 97.4 --min-known 97 --max-segments 40)
+                 --min-floor 97.4 --min-floor-untouched 98 --min-known 97 --max-segments 40)
 add_test(NAME camera.fig5_floor_without_map
          COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 87 --min-known 89
                  --max-segments 55)

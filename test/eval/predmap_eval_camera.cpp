@@ -1,19 +1,22 @@
 // predmap_eval_camera: how the camera path segments the floor on a simulated PCD sequence
 // with ground truth (predmap_sim's output, e.g. the bundled pcd/fig5).
 // Usage: predmap_eval_camera SEQ_DIR [--global-map FILE] [--no-hole-filling] [--no-online-map]
-//        [--miss-image FILE.png] [--min-floor PERCENT]
+//        [--miss-image FILE.png] [--min-floor PERCENT] [--min-floor-untouched PERCENT]
 //        [--min-known PERCENT] [--max-segments N]   (the bars make it a test: exit 1 when
 //        the means miss them)
 // Per frame, over the ground-truth floor cells inside the camera's footprint (the cell
 // centre projects into the image at a range <= the camera's 4.5 m): the share that is
 // known (measured or filled), the share in the largest planar segment, and the number of
 // segments. The footprint includes the floor in the shadows of objects, which only a
-// global map can fill; the last three columns are over the cells the frame's camera sees
+// global map can fill; the next three columns are over the cells the frame's camera sees
 // (the pixel's return at the cell's depth): what a frame can give by itself. The last,
-// over the footprint's floor cells with no object cell among their 8 neighbours: the misses
-// on objects' outlines left out.
+// over the footprint's floor cells that no object touches (by the objects' outlines in
+// ground_truth.json, not only by the cell centres of the label grid): the cells an object
+// covers in part hold its points, so a height map that keeps each cell's highest point
+// rightly gives them the object's height, and a foot there would touch the object.
 // --miss-image draws the last frame's footprint floor: green in the floor segment, blue in
-// another planar segment, red non-planar, yellow unknown; grey the truth's objects.
+// another planar segment, red non-planar, yellow unknown; grey the truth's objects, light
+// grey the floor cells outside the floor segment that an object covers in part.
 #include <predmap/common/error.h>
 #include <predmap/io/grid_png.h>
 #include <predmap/io/pcd_file.h>
@@ -21,6 +24,8 @@
 #include <predmap/sim/depth_camera.h>
 
 #include <pcl/point_types.h>
+
+#include <json/json.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -72,18 +77,65 @@ bool seen(const pcl::PointCloud<pcl::PointXYZ>& cloud, int u, int v, float z) {
   return std::isfinite(m) && m > z - (0.008f * z * z + 0.05f);
 }
 
-// Whether a ground-truth object cell lies in the 3 x 3 cells around (r, c): the floor's
-// cells on an object's outline, which the object covers in part.
-bool besideObject(const pcl::PointCloud<pcl::PointXYZL>& truth, const GridGeometry& g, int r,
-                  int c) {
-  for (int dr = -1; dr <= 1; ++dr)
-    for (int dc = -1; dc <= 1; ++dc) {
-      const int rr = r + dr, cc = c + dc;
-      if (rr >= 0 && cc >= 0 && rr < g.rows() && cc < g.cols() &&
-          truth[static_cast<std::size_t>(rr) * g.cols() + cc].label != 0)
-        return true;
+// An object's outline on the floor in one frame: a convex polygon, or a circle (x, y, r).
+struct Outline {
+  std::vector<Eigen::Vector2f> polygon;
+  Eigen::Vector3f circle{0.f, 0.f, -1.f};
+};
+
+// Per frame, the objects' outlines from predmap_sim's ground_truth.json.
+std::vector<std::vector<Outline>> readOutlines(const fs::path& file) {
+  std::ifstream in(file);
+  Json::Value root;
+  Json::CharReaderBuilder reader;
+  std::string errors;
+  if (!in || !Json::parseFromStream(reader, in, &root, &errors))
+    throw Error("cannot read the objects' outlines from " + file.string() + " " + errors);
+  std::vector<std::vector<Outline>> frames;
+  for (const Json::Value& frame : root["frames_data"]) {
+    std::vector<Outline>& outlines = frames.emplace_back();
+    for (const Json::Value& object : frame["objects"]) {
+      const Json::Value& f = object["footprint"];
+      Outline& o = outlines.emplace_back();
+      if (f.isMember("circle"))
+        o.circle = Eigen::Vector3f(f["circle"][0].asFloat(), f["circle"][1].asFloat(),
+                                   f["circle"][2].asFloat());
+      for (const Json::Value& v : f["polygon"]) o.polygon.emplace_back(v[0].asFloat(), v[1].asFloat());
+      if (o.circle.z() < 0.f && o.polygon.size() < 3)
+        throw Error(file.string() + ": an object's footprint is neither a circle nor a polygon");
     }
-  return false;
+  }
+  return frames;
+}
+
+// Whether an outline covers any part (more than a touching edge) of the square cell of
+// centre q and half side h: a circle by its distance to the square, a convex polygon by
+// separating axes (the square's two and the polygon's edge normals).
+bool covers(const Outline& o, const Eigen::Vector2f& q, float h) {
+  if (o.circle.z() >= 0.f) {
+    const Eigen::Vector2f d = (o.circle.head<2>() - q).cwiseAbs() - Eigen::Vector2f(h, h);
+    return d.cwiseMax(0.f).norm() < o.circle.z();
+  }
+  const auto separated = [&](const Eigen::Vector2f& axis) {
+    float lo = INFINITY, hi = -INFINITY;
+    for (const Eigen::Vector2f& v : o.polygon) {
+      const float x = axis.dot(v - q);
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    const float reach = h * (std::abs(axis.x()) + std::abs(axis.y()));
+    return lo >= reach || hi <= -reach;
+  };
+  if (separated(Eigen::Vector2f::UnitX()) || separated(Eigen::Vector2f::UnitY())) return false;
+  for (std::size_t k = 0; k < o.polygon.size(); ++k) {
+    const Eigen::Vector2f e = o.polygon[(k + 1) % o.polygon.size()] - o.polygon[k];
+    if (separated(Eigen::Vector2f(-e.y(), e.x()))) return false;
+  }
+  return true;
+}
+
+bool coveredByAny(const std::vector<Outline>& outlines, const Eigen::Vector2f& q, float h) {
+  return std::any_of(outlines.begin(), outlines.end(),
+                     [&](const Outline& o) { return covers(o, q, h); });
 }
 
 }  // namespace
@@ -99,7 +151,7 @@ int main(int argc, char** argv) {
   try {
     const fs::path dir(argv[1]);
     PipelineConfig config;
-    double min_floor = 0.0, min_known = 0.0, max_segments = 1e9;
+    double min_floor = 0.0, min_floor_untouched = 0.0, min_known = 0.0, max_segments = 1e9;
     std::string global_map, miss_image;
     for (int a = 2; a < argc; ++a) {
       if (!std::strcmp(argv[a], "--global-map") && a + 1 < argc)
@@ -114,6 +166,8 @@ int main(int argc, char** argv) {
         min_known = std::stod(argv[++a]);
       else if (!std::strcmp(argv[a], "--min-floor") && a + 1 < argc)
         min_floor = std::stod(argv[++a]);
+      else if (!std::strcmp(argv[a], "--min-floor-untouched") && a + 1 < argc)
+        min_floor_untouched = std::stod(argv[++a]);
       else if (!std::strcmp(argv[a], "--max-segments") && a + 1 < argc)
         max_segments = std::stod(argv[++a]);
       else
@@ -123,6 +177,7 @@ int main(int argc, char** argv) {
     if (!global_map.empty())
       pipeline.setGlobalMap(std::make_shared<GlobalMap>(GlobalMap::load(global_map)));
     const auto poses = readPoses(dir / "poses.txt");
+    const auto outlines = readOutlines(dir / "ground_truth.json");
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(dir))
       if (e.path().extension() == ".pcd") files.push_back(e.path());
@@ -131,12 +186,14 @@ int main(int argc, char** argv) {
     int frames = 0;
     // Also over the floor cells the camera sees in that frame (not in an object's shadow):
     // what the frame itself can give, without a global map that saw the shadows before.
-    double sum_visible = 0, sum_known_visible = 0, sum_floor_visible = 0, sum_floor_away = 0;
-    double min_frame_floor = 100.0;
+    double sum_visible = 0, sum_known_visible = 0, sum_floor_visible = 0, sum_floor_untouched = 0;
+    double min_frame_floor = 100.0, min_frame_untouched = 100.0;
     std::size_t max_frame_segments = 0;
     std::printf(
         "frame  footprint  known  floor_planar  segments  visible  known_of_visible  "
-        "floor_of_visible  floor_away\n");
+        "floor_of_visible  floor_untouched\n");
+    if (outlines.size() < std::min(files.size(), poses.size()))
+      throw Error("ground_truth.json has fewer frames than the sequence");
     for (std::size_t i = 0; i < files.size() && i < poses.size(); ++i) {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
@@ -152,7 +209,7 @@ int main(int argc, char** argv) {
       const GridGeometry& g = config.grid;
       if (truth.size() != g.size()) throw Error("ground truth grid does not match the pipeline's");
       long footprint = 0, known = 0, planar = 0, visible = 0, known_v = 0, planar_v = 0;
-      long away = 0, planar_a = 0;  // the footprint's floor cells with no object cell around
+      long untouched = 0, planar_u = 0;  // the footprint's floor cells no object covers in part
       constexpr int kScale = 3;     // pixels per cell, so that a ring of one cell shows
       RgbImage image{kScale * g.cols(), kScale * g.rows(),
                      std::vector<std::uint8_t>(3 * kScale * kScale * g.size(), 255)};
@@ -177,12 +234,15 @@ int main(int argc, char** argv) {
           const bool is_known = std::isfinite(pipeline.heights()(r, c));
           const bool is_floor = floor && seg.labels(r, c) == floor->id;
           known += is_known, planar += is_floor;
-          if (!besideObject(truth, g, r, c)) ++away, planar_a += is_floor;
+          const bool touched =
+              coveredByAny(outlines[i], Eigen::Vector2f(t.x, t.y), 0.5f * g.resolution());
+          if (!touched) ++untouched, planar_u += is_floor;
           const std::uint32_t id = seg.labels(r, c);
           const bool other_planar = id != 0 && seg.segments[id - 1].cls == CellClass::Planar;
           paint(r, c,
                 !is_known      ? 0xe0c000
                 : is_floor     ? 0x30a030
+                : touched      ? 0xc8c8c8
                 : other_planar ? 0x3060e0
                                : 0xe03030);
           if (seen(*cloud, u, v, z)) ++visible, known_v += is_known, planar_v += is_floor;
@@ -193,13 +253,14 @@ int main(int argc, char** argv) {
       const double fk = pct(known, footprint), fp = pct(planar, footprint);
       const double vis = pct(visible, footprint), kv = pct(known_v, visible),
                    pv = pct(planar_v, visible);
-      const double fa = pct(planar_a, away);
+      const double fu = pct(planar_u, untouched);
       std::printf("%5zu  %9ld  %5.1f%%  %11.1f%%  %8zu  %6.1f%%  %15.1f%%  %15.1f%%  %9.1f%%\n", i,
-                  footprint, fk, fp, seg.segments.size(), vis, kv, pv, fa);
+                  footprint, fk, fp, seg.segments.size(), vis, kv, pv, fu);
       if (i >= 3) {
         sum_known += fk, sum_floor += fp, sum_segments += seg.segments.size(), ++frames;
-        sum_visible += vis, sum_known_visible += kv, sum_floor_visible += pv, sum_floor_away += fa;
+        sum_visible += vis, sum_known_visible += kv, sum_floor_visible += pv, sum_floor_untouched += fu;
         min_frame_floor = std::min(min_frame_floor, fp);
+        min_frame_untouched = std::min(min_frame_untouched, fu);
         max_frame_segments = std::max(max_frame_segments, seg.segments.size());
       }
     }
@@ -214,13 +275,17 @@ int main(int argc, char** argv) {
         "frames 3..: seen by the frame's camera %.1f%% of the footprint; of those, known %.1f%%, "
         "floor planar %.1f%%\n",
         sum_visible / frames, sum_known_visible / frames, sum_floor_visible / frames);
-    std::printf("frames 3..: floor planar %.1f%% of the footprint's floor beside no object cell\n",
-                sum_floor_away / frames);
-    if (floor < min_floor || known < min_known || max_frame_segments > max_segments) {
+    const double untouched = sum_floor_untouched / frames;
+    std::printf(
+        "frames 3..: floor planar %.1f%% (lowest frame %.1f%%) of the footprint's floor that no "
+        "object covers in part\n",
+        untouched, min_frame_untouched);
+    if (floor < min_floor || untouched < min_floor_untouched || known < min_known ||
+        max_frame_segments > max_segments) {
       std::printf(
-          "FAIL: below the bars (mean floor planar >= %.1f%%, mean known >= %.1f%%, segments <= "
-          "%.0f in every frame)\n",
-          min_floor, min_known, max_segments);
+          "FAIL: below the bars (mean floor planar >= %.1f%%, of the floor no object covers in "
+          "part >= %.1f%%, mean known >= %.1f%%, segments <= %.0f in every frame)\n",
+          min_floor, min_floor_untouched, min_known, max_segments);
       return 1;
     }
     return 0;
