@@ -46,6 +46,8 @@ struct GlobalMap::Impl {
   };
   std::vector<Column> columns;
   std::vector<octomap::OcTreeKey> misses;  // the voxels seen through, each once
+  std::vector<std::uint8_t> support;       // per cell, the known cells of its 3x3 window
+  std::vector<std::uint8_t> across;        // per cell, the known cells of its row's three
   // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
   // back, computed once per window so that every path (full raster, integration, column
   // updates) agrees on cells whose centres lie on a voxel border.

@@ -19,6 +19,31 @@ namespace {
 
 constexpr int kKeyOffset = 32768;  // OcTree's tree_max_val for 16 levels
 
+// Per cell, how many cells of its 3x3 window (itself included, none beyond the border) are
+// known: three rows' known flags summed across, then the three sums down.
+void countSupport(const HeightGrid& heights, std::vector<std::uint8_t>& support,
+                  std::vector<std::uint8_t>& across) {
+  const int rows = heights.rows(), cols = heights.cols();
+  support.assign(static_cast<std::size_t>(rows) * cols, 0);
+  across.resize(static_cast<std::size_t>(rows) * cols);
+  for (int r = 0; r < rows; ++r) {
+    const float* h = heights.row(r);
+    std::uint8_t* a = across.data() + static_cast<std::size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c) {
+      const auto known = [&](int k) { return k >= 0 && k < cols && h[k] == h[k]; };
+      a[c] = static_cast<std::uint8_t>(known(c - 1) + known(c) + known(c + 1));
+    }
+  }
+  for (int r = 0; r < rows; ++r) {
+    std::uint8_t* s = support.data() + static_cast<std::size_t>(r) * cols;
+    for (int dr = -1; dr <= 1; ++dr) {
+      if (r + dr < 0 || r + dr >= rows) continue;
+      const std::uint8_t* a = across.data() + static_cast<std::size_t>(r + dr) * cols;
+      for (int c = 0; c < cols; ++c) s[c] = static_cast<std::uint8_t>(s[c] + a[c]);
+    }
+  }
+}
+
 }  // namespace
 
 GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& heights,
@@ -42,6 +67,9 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
   if (!(params.clear_margin >= 0.f) || !std::isfinite(params.clear_margin))
     detail::throwInvalid("GlobalMap::integrateHeights", "clear_margin", params.clear_margin,
                          "must be finite and >= 0");
+  if (params.min_support < 0 || params.min_support > 9)
+    detail::throwInvalid("GlobalMap::integrateHeights", "min_support", params.min_support,
+                         "must be in 0..9");
   heightRaster(heights.geometry(), min_z, max_z);  // the cache for this window and band
   Impl& m = *impl_;
   octomap::OcTree& tree = m.tree;
@@ -68,15 +96,21 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
   // surface that is every cell of the column (the mean of the cells in the highest voxel
   // alone would lean up wherever noise straddles a voxel border); at a step, the top side.
   const float near_top = 2.f * params.clear_margin;
+  const bool check_support = params.min_support > 1;
+  if (check_support) countSupport(heights, m.support, m.across);
+  const auto min_support = static_cast<std::uint8_t>(params.min_support);
   for (int pass = 0; pass < 2; ++pass)
     for (int r = 0; r < g.rows(); ++r) {
       const float* h = heights.row(r);
       const std::uint8_t* ex = exclude ? exclude->row(r) : nullptr;
+      const std::uint8_t* sup =
+          check_support ? m.support.data() + static_cast<std::size_t>(r) * g.cols() : nullptr;
       const float y = g.cellCentre(Index(r, 0)).y() - sensor_origin.y();
       Impl::Column* row_columns =
           m.columns.data() + static_cast<std::size_t>(w.row_key[r] - w.key_y0) * nx;
       for (int c = 0; c < g.cols(); ++c) {
-        if (!(h[c] >= min_z && h[c] <= max_z) || (ex && ex[c])) continue;  // also NaN
+        if (!(h[c] >= min_z && h[c] <= max_z) || (ex && ex[c]) || (sup && sup[c] < min_support))
+          continue;  // also NaN
         Impl::Column& col = row_columns[w.col_key[c] - w.key_x0];
         if (pass == 0) {
           const float x = g.cellCentre(Index(r, c)).x() - sensor_origin.x(),

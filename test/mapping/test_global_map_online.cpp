@@ -143,6 +143,26 @@ TEST(GlobalMapOnline, ExcludedCellsNeverEnterTheMap) {
   EXPECT_GT(map.heightRaster(kGrid, kMinZ, kMaxZ).countKnown(), 20000u) << "the rest is mapped";
 }
 
+// A lone measured cell (the noise's tail thrown into a shadow) stays out of the map; the
+// same cells in a row of three (a sparse far floor's stripe) go in.
+TEST(GlobalMapOnline, LoneCellsStayOutAndStripesGoIn) {
+  HeightGrid h(kGrid);
+  h(60, 100) = 0.04f;                              // lone
+  h(80, 100) = h(80, 101) = h(80, 102) = 0.01f;    // a stripe
+  h(100, 100) = h(101, 101) = h(102, 102) = 0.02f;  // a diagonal: 2 or 3 of 9 each
+  GlobalMap map(0.05);
+  integrate(map, h);
+  const HeightGrid& raster = map.heightRaster(kGrid, kMinZ, kMaxZ);
+  EXPECT_TRUE(std::isnan(raster(60, 100)));
+  EXPECT_NEAR(raster(80, 101), 0.01f, 1e-4f);
+  EXPECT_NEAR(raster(101, 101), 0.02f, 1e-4f) << "its centre cell has three of nine";
+  GlobalMap::Integration every;
+  every.min_support = 1;
+  GlobalMap all(0.05);
+  all.integrateHeights(h, nullptr, kCamera.translation(), kMinZ, kMaxZ, every);
+  EXPECT_NEAR(all.heightRaster(kGrid, kMinZ, kMaxZ)(60, 100), 0.04f, 1e-4f);
+}
+
 TEST(GlobalMapOnline, IncrementalRasterEqualsAFullRecomputation) {
   const sim::Scenario sc = sim::fig5Scenario();
   const sim::Simulation sim(sc.scene);
@@ -219,6 +239,11 @@ TEST(GlobalMapOnline, BadInputIsAnError) {
   EXPECT_THROW(map.integrateHeights(h, &other, kCamera.translation(), kMinZ, kMaxZ, p), Error);
   p.clear_margin = -1.f;
   EXPECT_THROW(map.integrateHeights(h, nullptr, kCamera.translation(), kMinZ, kMaxZ, p), Error);
+  p = GlobalMap::Integration();
+  for (const int bad : {-1, 10}) {
+    p.min_support = bad;
+    EXPECT_THROW(map.integrateHeights(h, nullptr, kCamera.translation(), kMinZ, kMaxZ, p), Error);
+  }
   EXPECT_EQ(map.size(), 0u) << "nothing was integrated";
   GlobalMap::Occupancy o;
   o.prob_miss = 0.6;

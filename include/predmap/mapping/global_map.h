@@ -51,6 +51,15 @@ public:
     /// Cells farther than this from the sensor are not integrated (depth noise grows with
     /// the square of the range), metres; <= 0: no limit.
     double max_range = 4.5;
+    /// A cell is integrated only if at least this many cells of its 3x3 window (itself
+    /// included) are known: a surface, even a sparse far floor's every other row, has
+    /// three in a row. Lone cells are the noise's tail: at the far edge of an object's
+    /// shadow, depth noise throws floor points toward the camera into the shadow, higher
+    /// than the floor (and the median's upper-median rule for partial windows keeps the
+    /// higher of two), so mapped they filled the shadow with phantoms 3-5 cm tall that
+    /// became objects (`predmap_eval_tracking --random 20`, docs/results.md). 0 or 1:
+    /// every known cell.
+    int min_support = 3;
   };
 
   /// What one integrateHeights did.
@@ -104,7 +113,8 @@ public:
   /// frame costs well under a millisecond, not OctoMap's ~100 ms; the raster of heights'
   /// window is updated over the touched columns only. Throws predmap::Error for a
   /// non-finite origin, a band that is not finite and at most 4096 voxels high, an exclude
-  /// mask of another geometry, or a negative clear_margin; nothing is changed then.
+  /// mask of another geometry, a negative clear_margin or a min_support outside 0..9;
+  /// nothing is changed then.
   IntegrationStats integrateHeights(const HeightGrid& heights, const MaskGrid* exclude,
                                     const Eigen::Vector3f& sensor_origin, float min_z, float max_z,
                                     const Integration& params);
