@@ -70,8 +70,8 @@ PREDMAP_SIMD_CLONES
 void partialRow(const float* __restrict up, const float* __restrict md, const float* __restrict dn,
                 const int* __restrict fix, float* __restrict out, int cols) {
   for (int c = 1; c + 1 < cols; ++c) {
-    const float cells[9] = {up[c - 1], up[c], up[c + 1], md[c - 1], md[c],
-                            md[c + 1], dn[c - 1], dn[c], dn[c + 1]};
+    const float cells[9] = {up[c - 1], up[c],     up[c + 1], md[c - 1], md[c],
+                            md[c + 1], dn[c - 1], dn[c],     dn[c + 1]};
     float v[9];
     int unknown = 0;
     for (int k = 0; k < 9; ++k) {

@@ -1,3 +1,5 @@
+#include "union_find.h"
+
 #include <predmap/common/error.h>
 #include <predmap/tracking/object_detection.h>
 
@@ -7,6 +9,8 @@
 #include <utility>
 
 namespace predmap {
+
+using detail::findRoot;
 
 void ObjectDetection::setParameters(const Parameters& p) {
   if (!(p.min_area >= 0.f) || !std::isfinite(p.min_area))
@@ -41,10 +45,6 @@ void reserveFor(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) v.reserve(n * 3 / 2 + 64);
 }
 
-std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
 }  // namespace
 
 void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
@@ -295,155 +295,6 @@ void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationR
     cand.raised = false;
     cand.planar = true;
   }
-}
-
-void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
-                      rows = static_cast<std::uint32_t>(g.rows());
-  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
-  // Only a part whose top rises valley_depth above the lowest raised cell can hold two
-  // peaks with a saddle between them: its cells are joined again, from the highest down.
-  // (parent_[k] is k's root here: connectRaisedCells flattened the trees.)
-  const float tall = params_.valley_depth + 0.5f * params_.min_rise;
-  float top = 0.f;
-  for (std::uint32_t k = 0; k < n; ++k) {  // one pass gives each part its top: roots come first
-    const Candidate& ck = cand_[k];
-    if (!ck.raised) continue;
-    float& t = part_top_[parent_[k]];
-    t = parent_[k] == k ? ck.above : std::max(t, ck.above);
-    top = std::max(top, ck.above);
-  }
-  if (top < tall) return;
-  // A counting sort of the tall parts' cells on 1 cm bins, highest first (cells over 5 m
-  // share the top bin: a grid handed in directly may hold any finite height).
-  constexpr float kBin = 0.01f, kCap = 5.f;
-  const std::uint32_t bins = static_cast<std::uint32_t>(std::min(top, kCap) / kBin) + 2;
-  const auto binOf = [&](float above) {
-    const auto bin = static_cast<std::uint32_t>(std::clamp(above, 0.f, kCap) / kBin);
-    return bins - 1 - std::min(bins - 1, bin);
-  };
-  bin_start_.assign(bins + 1, 0u);
-  by_height_.clear();
-  for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_[k].raised && part_top_[parent_[k]] >= tall) {
-      ++bin_start_[binOf(cand_[k].above) + 1];
-      by_height_.push_back(k);
-    }
-  for (std::uint32_t b = 0; b < bins; ++b) bin_start_[b + 1] += bin_start_[b];
-  order_.resize(by_height_.size());
-  for (const std::uint32_t k : by_height_) order_[bin_start_[binOf(cand_[k].above)]++] = k;
-  for (const std::uint32_t k : by_height_) parent_[k] = kNone;
-  // Each cell joins the part of a placed neighbour; two parts that meet at it join unless
-  // both peaks rise valley_depth above it and both cover min_area (two people side by
-  // side). A root is its part's highest cell, so its height is the part's peak.
-  const float min_cells = params_.min_area / cell_area_;  // part_cells_ here: cells placed per root
-  for (const std::uint32_t k : order_) {
-    const Candidate& ck = cand_[k];
-    std::uint32_t a = kNone;  // k's part, once it joined one
-    parent_[k] = k;
-    part_cells_[k] = 1;
-    for (const std::uint32_t j :
-         {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
-          ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
-          ck.r > 0 ? slot_[ck.cell - cols] : kNone}) {
-      if (j == kNone || !cand_[j].raised || parent_[j] == kNone || isStep(ck, cand_[j])) continue;
-      const std::uint32_t b = findRoot(parent_, j);
-      if (b == a) continue;
-      if (a == kNone) {  // k joins its first placed neighbour's part
-        parent_[k] = b;
-        ++part_cells_[b];
-        a = b;
-        continue;
-      }
-      if (std::min(cand_[a].above, cand_[b].above) - ck.above >= params_.valley_depth &&
-          part_cells_[a] >= min_cells && part_cells_[b] >= min_cells)
-        continue;  // a saddle: k stays with a
-      const std::uint32_t hi = cand_[a].above >= cand_[b].above ? a : b, lo = hi == a ? b : a;
-      parent_[lo] = hi;
-      part_cells_[hi] += part_cells_[lo];
-      a = hi;
-    }
-  }
-  for (const std::uint32_t k : order_) parent_[k] = findRoot(parent_, k);
-}
-
-void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
-                      rows = static_cast<std::uint32_t>(g.rows());
-  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
-  // Raised cells connect to raised 4-neighbours (looking right and down from each finds
-  // every pair). A root is the smallest index of its tree (the later root goes under the
-  // earlier), so every parent precedes its child and one pass in index order flattens the
-  // trees; after it, parent_[k] is k's root for every placed cell.
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const Candidate& ck = cand_[k];
-    if (!ck.raised) continue;
-    std::uint32_t a = findRoot(parent_, k);
-    for (const std::uint32_t j : {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone,
-                                  ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone}) {
-      if (j == kNone || !cand_[j].raised) continue;
-      if (isStep(ck, cand_[j])) {
-        steps_.push_back({k, j});
-        continue;
-      }
-      const std::uint32_t b = findRoot(parent_, j);
-      if (a < b)
-        parent_[b] = a;
-      else if (b < a)
-        parent_[a] = b, a = b;
-    }
-  }
-  for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_[k].raised) parent_[k] = parent_[parent_[k]];
-  part_cells_.resize(n);
-  part_top_.resize(n);
-  if (params_.valley_depth > 0.f) splitAtSaddles(g);
-  queue_.clear();
-  stepped_.assign(n, 0);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    if (!cand_[k].raised) continue;
-    if (parent_[k] == k) part_cells_[k] = 0, part_top_[k] = -INFINITY;
-    queue_.push_back(k);
-  }
-  // Low cells (a rim on the floor, the floor between two close objects) go to the object
-  // nearest through low cells: a breadth-first search from every raised cell at once, so a
-  // band of low cells between two objects is cut down its middle and never joins them.
-  // Each placed cell passes once, which counts the parts' cells and heights on the way
-  // (summed over runs of one root in registers: a read-modify-write per cell of the same
-  // counter waits for the previous one).
-  std::uint32_t run_root = kNone, run_cells = 0;
-  float run_top = -INFINITY;
-  auto flush = [&] {
-    if (run_root == kNone) return;
-    part_cells_[run_root] += run_cells;
-    part_top_[run_root] = std::max(part_top_[run_root], run_top);
-  };
-  for (std::size_t head = 0; head < queue_.size(); ++head) {
-    const std::uint32_t k = queue_[head], root = parent_[k];
-    const Candidate& ck = cand_[k];
-    if (root != run_root) {
-      flush();
-      run_root = root, run_cells = 0, run_top = -INFINITY;
-    }
-    ++run_cells;
-    run_top = std::max(run_top, ck.above);
-    for (const std::uint32_t j :
-         {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
-          ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
-          ck.r > 0 ? slot_[ck.cell - cols] : kNone})
-      if (j != kNone && parent_[j] == kNone) {  // only low cells are still unplaced
-        parent_[j] = root;
-        queue_.push_back(j);
-      }
-  }
-  flush();
-  // A part on the low side of a step (a cable guard against a wall) is an object of its own.
-  for (const auto& [a, b] : steps_) {
-    const std::uint32_t ra = parent_[a], rb = parent_[b];
-    if (ra == rb) continue;
-    stepped_[cand_[a].above < cand_[b].above ? ra : rb] = 1;
-  }
-  steps_.clear();
 }
 
 void ObjectDetection::mergeFringeParts() {

@@ -29,8 +29,8 @@ const predmap::Pipeline& demoPipeline() {
     predmap::PipelineConfig config;
     config.grid = predmap::GridGeometry(predmap::Position(0.5f, -2.f), 0.02f, 200, 200);
     auto p = std::make_unique<predmap::Pipeline>(config);
-    p->setGlobalMap(std::make_shared<predmap::GlobalMap>(
-        predmap::GlobalMap::load(kDemo + "global_map.bt")));
+    p->setGlobalMap(
+        std::make_shared<predmap::GlobalMap>(predmap::GlobalMap::load(kDemo + "global_map.bt")));
     std::ifstream poses(kDemo + "poses.txt");
     double t, x, y, z, qx, qy, qz, qw;
     for (int f = 0; f <= 10 && poses >> t >> x >> y >> z >> qx >> qy >> qz >> qw; ++f) {

@@ -100,7 +100,8 @@ std::vector<std::vector<Outline>> readOutlines(const fs::path& file) {
       if (f.isMember("circle"))
         o.circle = Eigen::Vector3f(f["circle"][0].asFloat(), f["circle"][1].asFloat(),
                                    f["circle"][2].asFloat());
-      for (const Json::Value& v : f["polygon"]) o.polygon.emplace_back(v[0].asFloat(), v[1].asFloat());
+      for (const Json::Value& v : f["polygon"])
+        o.polygon.emplace_back(v[0].asFloat(), v[1].asFloat());
       if (o.circle.z() < 0.f && o.polygon.size() < 3)
         throw Error(file.string() + ": an object's footprint is neither a circle nor a polygon");
     }
@@ -210,7 +211,7 @@ int main(int argc, char** argv) {
       if (truth.size() != g.size()) throw Error("ground truth grid does not match the pipeline's");
       long footprint = 0, known = 0, planar = 0, visible = 0, known_v = 0, planar_v = 0;
       long untouched = 0, planar_u = 0;  // the footprint's floor cells no object covers in part
-      constexpr int kScale = 3;     // pixels per cell, so that a ring of one cell shows
+      constexpr int kScale = 3;          // pixels per cell, so that a ring of one cell shows
       RgbImage image{kScale * g.cols(), kScale * g.rows(),
                      std::vector<std::uint8_t>(3 * kScale * kScale * g.size(), 255)};
       const auto paint = [&](int r, int c, std::uint32_t rgb) {
@@ -258,7 +259,8 @@ int main(int argc, char** argv) {
                   footprint, fk, fp, seg.segments.size(), vis, kv, pv, fu);
       if (i >= 3) {
         sum_known += fk, sum_floor += fp, sum_segments += seg.segments.size(), ++frames;
-        sum_visible += vis, sum_known_visible += kv, sum_floor_visible += pv, sum_floor_untouched += fu;
+        sum_visible += vis, sum_known_visible += kv, sum_floor_visible += pv,
+            sum_floor_untouched += fu;
         min_frame_floor = std::min(min_frame_floor, fp);
         min_frame_untouched = std::min(min_frame_untouched, fu);
         max_frame_segments = std::max(max_frame_segments, seg.segments.size());

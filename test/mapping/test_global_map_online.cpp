@@ -147,8 +147,8 @@ TEST(GlobalMapOnline, ExcludedCellsNeverEnterTheMap) {
 // same cells in a row of three (a sparse far floor's stripe) go in.
 TEST(GlobalMapOnline, LoneCellsStayOutAndStripesGoIn) {
   HeightGrid h(kGrid);
-  h(60, 100) = 0.04f;                              // lone
-  h(80, 100) = h(80, 101) = h(80, 102) = 0.01f;    // a stripe
+  h(60, 100) = 0.04f;                               // lone
+  h(80, 100) = h(80, 101) = h(80, 102) = 0.01f;     // a stripe
   h(100, 100) = h(101, 101) = h(102, 102) = 0.02f;  // a diagonal: 2 or 3 of 9 each
   GlobalMap map(0.05);
   integrate(map, h);
