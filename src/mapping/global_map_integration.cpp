@@ -20,19 +20,21 @@ namespace {
 constexpr int kKeyOffset = 32768;  // OcTree's tree_max_val for 16 levels
 
 // Per cell, how many cells of its 3x3 window (itself included, none beyond the border) are
-// known: three rows' known flags summed across, then the three sums down.
+// known: each row's known flags (padded by a zero either side) summed across in threes,
+// then three rows of those sums added; plain loops over contiguous bytes, which vectorize.
 void countSupport(const HeightGrid& heights, std::vector<std::uint8_t>& support,
                   std::vector<std::uint8_t>& across) {
   const int rows = heights.rows(), cols = heights.cols();
-  support.assign(static_cast<std::size_t>(rows) * cols, 0);
-  across.resize(static_cast<std::size_t>(rows) * cols);
+  const std::size_t n = static_cast<std::size_t>(rows) * cols;
+  support.assign(n, 0);
+  across.resize(n + cols + 2);          // each row's sums, then one row's padded flags
+  std::uint8_t* k = across.data() + n;  // k[c + 1]: whether column c is known
+  k[0] = k[cols + 1] = 0;
   for (int r = 0; r < rows; ++r) {
     const float* h = heights.row(r);
+    for (int c = 0; c < cols; ++c) k[c + 1] = h[c] == h[c];
     std::uint8_t* a = across.data() + static_cast<std::size_t>(r) * cols;
-    for (int c = 0; c < cols; ++c) {
-      const auto known = [&](int k) { return k >= 0 && k < cols && h[k] == h[k]; };
-      a[c] = static_cast<std::uint8_t>(known(c - 1) + known(c) + known(c + 1));
-    }
+    for (int c = 0; c < cols; ++c) a[c] = static_cast<std::uint8_t>(k[c] + k[c + 1] + k[c + 2]);
   }
   for (int r = 0; r < rows; ++r) {
     std::uint8_t* s = support.data() + static_cast<std::size_t>(r) * cols;
