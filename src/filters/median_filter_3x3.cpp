@@ -19,6 +19,16 @@ inline float med3(float a, float b, float c) {
   return std::max(std::min(a, b), std::min(std::max(a, b), c));
 }
 
+// The 19 compare-exchanges of the median-of-9 network (Paeth), applied by exchange(a, b)
+// to values a and b of nine; the median ends in value 4.
+template <typename Exchange>
+inline void median9Network(Exchange&& exchange) {
+  exchange(1, 2), exchange(4, 5), exchange(7, 8), exchange(0, 1), exchange(3, 4);
+  exchange(6, 7), exchange(1, 2), exchange(4, 5), exchange(7, 8), exchange(0, 3);
+  exchange(5, 8), exchange(4, 7), exchange(3, 6), exchange(1, 4), exchange(2, 5);
+  exchange(4, 7), exchange(4, 2), exchange(6, 4), exchange(4, 2);
+}
+
 // Sorts every column triple of rows up/md/dn once (each is shared by three windows) and
 // counts its unknown cells.
 PREDMAP_SIMD_CLONES
@@ -80,13 +90,7 @@ void partialRow(const float* __restrict up, const float* __restrict md, const fl
       v[k] = known ? h : ((unknown & 1) ? -kInf : kInf);
       unknown += !known;
     }
-    sort2(v[1], v[2]), sort2(v[4], v[5]), sort2(v[7], v[8]);
-    sort2(v[0], v[1]), sort2(v[3], v[4]), sort2(v[6], v[7]);
-    sort2(v[1], v[2]), sort2(v[4], v[5]), sort2(v[7], v[8]);
-    sort2(v[0], v[3]), sort2(v[5], v[8]), sort2(v[4], v[7]);
-    sort2(v[3], v[6]), sort2(v[1], v[4]), sort2(v[2], v[5]);
-    sort2(v[4], v[7]), sort2(v[4], v[2]), sort2(v[6], v[4]);
-    sort2(v[4], v[2]);
+    median9Network([&v](int a, int b) { sort2(v[a], v[b]); });
     const float m = v[4];
     out[c] = fix[c] ? m : out[c];
   }
@@ -135,13 +139,7 @@ inline void sortLanes(float* __restrict a, float* __restrict b) {
 // The 19-exchange median-of-9 network on kLanes windows at once; the median ends in v[4].
 PREDMAP_SIMD_CLONES
 void median9(Windows& v) {
-  sortLanes(v[1], v[2]), sortLanes(v[4], v[5]), sortLanes(v[7], v[8]);
-  sortLanes(v[0], v[1]), sortLanes(v[3], v[4]), sortLanes(v[6], v[7]);
-  sortLanes(v[1], v[2]), sortLanes(v[4], v[5]), sortLanes(v[7], v[8]);
-  sortLanes(v[0], v[3]), sortLanes(v[5], v[8]), sortLanes(v[4], v[7]);
-  sortLanes(v[3], v[6]), sortLanes(v[1], v[4]), sortLanes(v[2], v[5]);
-  sortLanes(v[4], v[7]), sortLanes(v[4], v[2]), sortLanes(v[6], v[4]);
-  sortLanes(v[4], v[2]);
+  median9Network([&v](int a, int b) { sortLanes(v[a], v[b]); });
 }
 }  // namespace
 

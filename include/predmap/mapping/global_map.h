@@ -79,8 +79,10 @@ public:
   ~GlobalMap();
 
   /// Loads a .bt (binary OcTree) or .ot (full OcTree) file. Throws predmap::Error naming
-  /// the file when it is missing, corrupt, or not an occupancy OcTree. A loaded map has no
-  /// measured heights: its raster holds voxel centres until the voxels are measured.
+  /// the file when it is missing, corrupt, or not an occupancy OcTree. A file that save()
+  /// wrote keeps the voxels' measured heights (a block after the tree, which OctoMap's own
+  /// readers ignore); a map from another OctoMap program has none: its raster holds voxel
+  /// centres until the voxels are measured.
   static GlobalMap load(const std::string& path);
   /// Saves as .bt or .ot, chosen by the extension. Throws predmap::Error on failure.
   void save(const std::string& path) const;
