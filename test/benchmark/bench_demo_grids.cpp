@@ -15,7 +15,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 
@@ -31,17 +30,17 @@ const predmap::Pipeline& demoPipeline() {
     auto p = std::make_unique<predmap::Pipeline>(config);
     p->setGlobalMap(
         std::make_shared<predmap::GlobalMap>(predmap::GlobalMap::load(kDemo + "global_map.bt")));
-    std::ifstream poses(kDemo + "poses.txt");
-    double t, x, y, z, qx, qy, qz, qw;
-    for (int f = 0; f <= 10 && poses >> t >> x >> y >> z >> qx >> qy >> qz >> qw; ++f) {
-      Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
-      pose.translation() = Eigen::Vector3f(x, y, z);
-      pose.linear() = Eigen::Quaternionf(qw, qx, qy, qz).normalized().toRotationMatrix();
+    // The camera's pose is each file's VIEWPOINT (predmap_sim writes it there and in
+    // poses.txt); the frames are 15 fps apart.
+    for (int f = 0; f <= 10; ++f) {
       char name[32];
       std::snprintf(name, sizeof name, "cloud_%04d.pcd", f);
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       predmap::loadPcd(kDemo + name, *cloud);
-      p->update<pcl::PointXYZ>(cloud, pose, t);
+      Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+      pose.translation() = cloud->sensor_origin_.head<3>();
+      pose.linear() = cloud->sensor_orientation_.toRotationMatrix();
+      p->update<pcl::PointXYZ>(cloud, pose, f / 15.0);
     }
     return p;
   }();
@@ -49,10 +48,7 @@ const predmap::Pipeline& demoPipeline() {
 }
 
 void countUnknown(benchmark::State& state, const predmap::HeightGrid& g) {
-  std::size_t unknown = 0;
-  const float* h = g.data().data();
-  for (std::size_t i = 0; i < g.size(); ++i) unknown += !(h[i] == h[i]);
-  state.counters["unknown_share"] = static_cast<double>(unknown) / g.size();
+  state.counters["unknown_share"] = 1.0 - static_cast<double>(g.countKnown()) / g.size();
 }
 
 void BM_MedianFilterDemo(benchmark::State& state) {

@@ -111,7 +111,8 @@ std::vector<std::vector<Outline>> readOutlines(const fs::path& file) {
 
 // Whether an outline covers any part (more than a touching edge) of the square cell of
 // centre q and half side h: a circle by its distance to the square, a convex polygon by
-// separating axes (the square's two and the polygon's edge normals).
+// separating axes (the square's two and the normals of the polygon's edges; a repeated
+// vertex's empty edge has none).
 bool covers(const Outline& o, const Eigen::Vector2f& q, float h) {
   if (o.circle.z() >= 0.f) {
     const Eigen::Vector2f d = (o.circle.head<2>() - q).cwiseAbs() - Eigen::Vector2f(h, h);
@@ -129,7 +130,7 @@ bool covers(const Outline& o, const Eigen::Vector2f& q, float h) {
   if (separated(Eigen::Vector2f::UnitX()) || separated(Eigen::Vector2f::UnitY())) return false;
   for (std::size_t k = 0; k < o.polygon.size(); ++k) {
     const Eigen::Vector2f e = o.polygon[(k + 1) % o.polygon.size()] - o.polygon[k];
-    if (separated(Eigen::Vector2f(-e.y(), e.x()))) return false;
+    if (e.squaredNorm() > 0.f && separated(Eigen::Vector2f(-e.y(), e.x()))) return false;
   }
   return true;
 }
