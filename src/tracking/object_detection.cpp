@@ -47,6 +47,27 @@ void reserveFor(std::vector<T>& v, std::size_t n) {
 
 }  // namespace
 
+// Kept out of line: inlined into detect's loop, its accumulators were spilled to the stack,
+// and each cell's update then waited for the previous one's store.
+[[gnu::noinline]] ObjectDetection::GroupSums ObjectDetection::sumGroup(const Candidate* cand,
+                                                                       const std::uint32_t* first,
+                                                                       const std::uint32_t* last,
+                                                                       const float* h) {
+  GroupSums s;
+  double h_odd = 0.0;  // two chains of additions, each waiting only for its own
+  for (const std::uint32_t* it = first; it != last; ++it) {
+    const Candidate& c = cand[*it];
+    s.r += c.r, s.c += c.c;
+    s.top_above = std::max(s.top_above, c.above);
+    if ((it - first) & 1)
+      h_odd += h[c.cell];
+    else
+      s.h += h[c.cell];
+  }
+  s.h += h_odd;
+  return s;
+}
+
 void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
                              std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin) {
   // objects keeps its elements' storage from call to call (no allocation per cycle).
@@ -77,24 +98,21 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     const std::size_t count = static_cast<std::size_t>(last - first);
     const float area = count * cell_area;
     if (count == 0 || area < params_.min_area || area > params_.max_area) continue;
-    // One pass over the group's cells: sums, bounds, height above the support, and the
-    // cells themselves (made relative to the centroid's cell afterwards).
-    scratch_.clear();
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    float top_above = -INFINITY;
-    Index lo(g.rows(), g.cols()), hi(-1, -1);
-    for (const std::uint32_t* it = first; it != last; ++it) {
-      const Candidate& cand = cand_[*it];
-      const int r = static_cast<int>(cand.r), c = static_cast<int>(cand.c);
-      const Position p = g.cellCentre(Index(r, c));
-      const float h = grid.data().data()[cand.cell];
-      sum += Eigen::Vector3d(p.x(), p.y(), h);
-      lo = lo.min(Index(r, c)), hi = hi.max(Index(r, c));
-      top_above = std::max(top_above, cand.above);
-      scratch_.push_back({r, c, h});
-    }
+    // One pass over the group's cells for the sums (rows and columns in integers) and the
+    // height above the support; a second one writes the cells relative to the centroid's
+    // cell and finds the bounds.
+    const float* h = grid.data().data();
+    const GroupSums sums = sumGroup(cand_.data(), first, last, h);
+    const std::uint64_t sum_r = sums.r, sum_c = sums.c;
+    const double sum_h = sums.h;
+    const float top_above = sums.top_above;
     if (top_above < params_.min_rise) continue;
-    const Eigen::Vector3f centroid = (sum / static_cast<double>(count)).cast<float>();
+    const double inv = 1.0 / static_cast<double>(count);
+    const double res = g.resolution();
+    const Eigen::Vector3f centroid(
+        static_cast<float>(g.origin().x() + (static_cast<double>(sum_c) * inv + 0.5) * res),
+        static_cast<float>(g.origin().y() + (static_cast<double>(sum_r) * inv + 0.5) * res),
+        static_cast<float>(sum_h * inv));
     if (sensor_origin && top_above < params_.range_rise * (centroid - *sensor_origin).squaredNorm())
       continue;  // within the depth noise at its range
     if (found == objects.size()) objects.emplace_back();
@@ -102,56 +120,94 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     o.stamp = stamp;
     o.segments.clear();
     reserveFor(o.segments, 8);
+    std::uint32_t last_id = kNone;
     for (const std::uint32_t* it = first; it != last; ++it) {
       const std::uint32_t id = cand_[*it].segment;
-      if ((o.segments.empty() || o.segments.back() != id) &&
-          std::find(o.segments.begin(), o.segments.end(), id) == o.segments.end())
+      if (id != last_id && std::find(o.segments.begin(), o.segments.end(), id) == o.segments.end())
         o.segments.push_back(id);
+      last_id = id;
     }
     std::sort(o.segments.begin(), o.segments.end());
     o.area = area;
     o.centroid = centroid;
     o.height = top_above;
-    o.min = g.cellCentre(lo);
-    o.max = g.cellCentre(hi);
-    Index ci;
-    if (!g.index(o.centroid.head<2>(), ci)) ci = (lo + hi) / 2;
+    // The centroid's cell, floor(mean + 1/2) in integers: inside the grid by construction.
+    const auto roundedMean = [count](std::uint64_t sum) {
+      return static_cast<int>((2 * sum + count) / (2 * count));
+    };
+    const Index ci(roundedMean(sum_r), roundedMean(sum_c));
     o.cell = ci;
-    if (o.cells.capacity() < scratch_.size()) o.cells.reserve(scratch_.size() * 3 / 2);  // headroom
-    o.cells.assign(scratch_.begin(), scratch_.end());
-    for (Object::Cell& cell : o.cells) cell.dr -= ci.row, cell.dc -= ci.col;
+    if (o.cells.capacity() < count) o.cells.reserve(count * 3 / 2);  // headroom
+    o.cells.resize(count);
+    Object::Cell* out = o.cells.data();
+    int lo_r = 0, lo_c = 0, hi_r = 0, hi_c = 0;  // relative to ci
+    for (const std::uint32_t* it = first; it != last; ++it, ++out) {
+      const Candidate& cand = cand_[*it];
+      const int dr = static_cast<int>(cand.r) - ci.row, dc = static_cast<int>(cand.c) - ci.col;
+      *out = {dr, dc, h[cand.cell]};
+      lo_r = std::min(lo_r, dr), lo_c = std::min(lo_c, dc);
+      hi_r = std::max(hi_r, dr), hi_c = std::max(hi_c, dc);
+    }
+    o.min = g.cellCentre(Index(ci.row + lo_r, ci.col + lo_c));
+    o.max = g.cellCentre(Index(ci.row + hi_r, ci.col + hi_c));
     describeTop(g, params_.flat_top_tolerance, o);
   }
   objects.resize(found);
 }
+
+namespace {
+// The highest of the cells' heights, in four running maxima (each cell's comparison would
+// otherwise wait for the previous one's; a maximum is exact in any order).
+float highestCell(const std::vector<Object::Cell>& cells) {
+  float m[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+  const std::size_t n = cells.size();
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (std::size_t j = 0; j < 4; ++j) m[j] = std::max(m[j], cells[i + j].h);
+  for (; i < n; ++i) m[0] = std::max(m[0], cells[i].h);
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+}
+}  // namespace
 
 void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
   if (o.cells.empty()) return;
   // The top's height: about the k-th highest cell (k = 5% of the cells), not the highest,
   // so that a spike of a few noisy cells cannot move the top elsewhere. Found in two
   // passes with a histogram of 1 cm bins below the highest cell, on the stack (nothing is
-  // allocated, no sort); cells more than kBins cm below share the last bin.
+  // allocated, no sort); cells more than kBins cm below share the last bin. The counts are
+  // kept over runs of one bin in a register (a flat top puts most cells in one bin, and an
+  // increment per cell of the same counter waits for the previous one).
   constexpr int kBins = 64;
   constexpr float kBin = 0.01f;
-  float highest = -INFINITY;
-  for (const Object::Cell& cell : o.cells) highest = std::max(highest, cell.h);
+  const float highest = highestCell(o.cells);
   std::array<std::uint32_t, kBins> count{};
-  for (const Object::Cell& cell : o.cells)
-    ++count[static_cast<std::size_t>(std::min<float>(kBins - 1, (highest - cell.h) / kBin))];
+  std::size_t run_bin = 0;
+  std::uint32_t run = 0;
+  for (const Object::Cell& cell : o.cells) {
+    const auto bin =
+        static_cast<std::size_t>(std::min<float>(kBins - 1, (highest - cell.h) / kBin));
+    if (bin != run_bin) count[run_bin] += run, run_bin = bin, run = 0;
+    ++run;
+  }
+  count[run_bin] += run;
   const std::size_t k = std::max<std::size_t>(1, o.cells.size() / 20);
   std::size_t above = 0;
   int bin = 0;
   while (bin < kBins - 1 && (above += count[static_cast<std::size_t>(bin)]) < k) ++bin;
   const float top = highest - bin * kBin;
-  std::size_t at_top = 0;
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  for (const Object::Cell& cell : o.cells)
-    if (cell.h >= top - tolerance) {
-      ++at_top;
-      sum += grid.cellCentre(Index(o.cell.row + cell.dr, o.cell.col + cell.dc)).cast<double>();
-    }
+  // The top's centre from integer sums of the cells' offsets (exact for any count).
+  std::int64_t at_top = 0, sum_dr = 0, sum_dc = 0;
+  for (const Object::Cell& cell : o.cells) {
+    const bool in = cell.h >= top - tolerance;
+    at_top += in, sum_dr += in ? cell.dr : 0, sum_dc += in ? cell.dc : 0;
+  }
   o.top_share = static_cast<float>(at_top) / static_cast<float>(o.cells.size());
-  o.top_centre = (sum / static_cast<double>(at_top)).cast<float>();
+  const double inv = 1.0 / static_cast<double>(at_top), res = grid.resolution();
+  o.top_centre =
+      Position(static_cast<float>(grid.origin().x() +
+                                  (o.cell.col + static_cast<double>(sum_dc) * inv + 0.5) * res),
+               static_cast<float>(grid.origin().y() +
+                                  (o.cell.row + static_cast<double>(sum_dr) * inv + 0.5) * res));
 }
 
 bool ObjectDetection::isFloorPiece(const Segment& s, const Segment* support,
@@ -174,6 +230,7 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
   };
   const std::size_t n = seg.segments.size() + 1;
   for (auto* v : {&seg_parent_, &group_cells_, &principal_}) reserveFor(*v, n);
+  for (auto* v : {&group_low_, &group_high_}) reserveFor(*v, n);
   seg_parent_.resize(n);
   group_cells_.assign(n, 0u);
   // Candidacy is decided once per segment; afterwards seg_parent_[id] != kNone says it.
@@ -223,6 +280,7 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
     reserveFor(*v, count + 1);
   reserveFor(cand_, count);
   reserveFor(part_top_, count);
+  reserveFor(part_low_, count);
   reserveFor(stepped_, count);
   reserveFor(steps_, 2 * count);  // each raised cell looks at two neighbours
   reserveFor(by_height_, count);
@@ -230,11 +288,22 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   cand_.resize(count);
   parent_.resize(count);
   std::uint32_t k = 0;
+  // Each segment group's range of raised heights: splitAtSaddles has work only where one
+  // spans valley_depth.
+  group_low_.assign(seg_parent_.size(), INFINITY);
+  group_high_.assign(seg_parent_.size(), -INFINITY);
   for (const Segment& s : seg.segments) {
     if (!kept(s)) continue;
+    // The row follows the cells (row-major within a segment): a division only when it changes.
+    std::uint32_t r = 0, row_start = 0;
+    float low = INFINITY, high = -INFINITY;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it, ++k) {
-      const std::uint32_t i = *it, r = i / cols, c = i - r * cols;
+      const std::uint32_t i = *it;
+      if (i - row_start >= cols) r = i / cols, row_start = r * cols;  // (wraps if i < row_start)
+      const std::uint32_t c = i - row_start;
       const float above = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
+      low = std::min(low, above >= connect ? above : INFINITY);
+      high = std::max(high, above);
       slot_[i] = k;
       Candidate& cand = cand_[k];
       cand.cell = i;
@@ -246,7 +315,13 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
       cand.planar = s.cls == CellClass::Planar;
       parent_[k] = cand.raised ? k : kNone;  // low cells are placed later
     }
+    const std::uint32_t root = findRoot(seg_parent_, s.id);
+    group_low_[root] = std::min(group_low_[root], low);
+    group_high_[root] = std::max(group_high_[root], high);
   }
+  may_split_ = false;
+  for (std::size_t id = 0; id < group_low_.size(); ++id)
+    may_split_ = may_split_ || group_high_[id] - group_low_[id] >= params_.valley_depth;
 }
 
 void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationResult& seg,
@@ -261,13 +336,15 @@ void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationR
   for (std::uint32_t k = 0; k < count; ++k) {
     const Candidate& ck = cand_[k];
     if (!ck.raised) continue;
-    for (const std::uint32_t i :
-         {ck.c + 1 < cols ? ck.cell + 1 : kNone, ck.c > 0 ? ck.cell - 1 : kNone,
-          ck.r + 1 < rows ? ck.cell + cols : kNone, ck.r > 0 ? ck.cell - cols : kNone})
-      if (i != kNone && l[i] == support && slot_[i] == kNone) {
-        slot_[i] = count + static_cast<std::uint32_t>(ring_.size());
-        ring_.push_back({i, ck.segment});
-      }
+    const auto take = [&](std::uint32_t i, std::uint32_t r, std::uint32_t c) {
+      if (l[i] != support || slot_[i] != kNone) return;
+      slot_[i] = count + static_cast<std::uint32_t>(ring_.size());
+      ring_.push_back({i, r, c, ck.segment});
+    };
+    if (ck.c + 1 < cols) take(ck.cell + 1, ck.r, ck.c + 1);
+    if (ck.c > 0) take(ck.cell - 1, ck.r, ck.c - 1);
+    if (ck.r + 1 < rows) take(ck.cell + cols, ck.r + 1, ck.c);
+    if (ck.r > 0) take(ck.cell - cols, ck.r - 1, ck.c);
   }
   if (ring_.empty()) return;
   const std::size_t total = count + ring_.size();
@@ -276,6 +353,7 @@ void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationR
     reserveFor(*v, total + 1);
   reserveFor(cand_, total);
   reserveFor(part_top_, total);
+  reserveFor(part_low_, total);
   reserveFor(stepped_, total);
   reserveFor(steps_, 2 * total);
   reserveFor(by_height_, total);
@@ -285,12 +363,13 @@ void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationR
   const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
               y0 = g.origin().y() + 0.5f * res;
   for (std::size_t n = 0; n < ring_.size(); ++n) {
-    const std::uint32_t i = ring_[n].first, r = i / cols, c = i - r * cols;
+    const RingCell& ring = ring_[n];
+    const std::uint32_t i = ring.cell, r = ring.r, c = ring.c;
     Candidate& cand = cand_[count + n];
     cand.cell = i;
     cand.r = r;
     cand.c = c;
-    cand.segment = ring_[n].second;  // the raised neighbour's: the support is no candidate
+    cand.segment = ring.segment;  // the raised neighbour's: the support is no candidate
     cand.above = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
     cand.raised = false;
     cand.planar = true;
@@ -317,31 +396,52 @@ void ObjectDetection::mergeFringeParts() {
 
 void ObjectDetection::groupCells() {
   // A counting sort by root, groups in the order of their first listed cell (sorting the
-  // cells cost more than the rest of the detection). No allocation once warm.
+  // cells cost more than the rest of the detection). No allocation once warm. Counts and
+  // slots are kept in registers over runs of one group (a part's cells mostly come in a
+  // row): a read-modify-write per cell of the same counter waits for the previous one.
   const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
   group_of_.assign(n, kNone);
-  cand_group_.clear();
+  cand_group_.resize(n);
   group_begin_.clear();  // first the counts, then the starts
+  std::uint32_t run_group = kNone, run_cells = 0;
+  const auto flushCount = [&] {
+    if (run_group != kNone) group_begin_[run_group] += run_cells;
+  };
   for (std::uint32_t k = 0; k < n; ++k) {
     if (parent_[k] == kNone) {
-      cand_group_.push_back(kNone);
+      cand_group_[k] = kNone;
       continue;
     }
     const std::uint32_t root = parent_[parent_[k]];  // a fringe part's root points at its principal
-    if (group_of_[root] == kNone) {
-      group_of_[root] = static_cast<std::uint32_t>(group_begin_.size());
+    std::uint32_t& group = group_of_[root];
+    if (group == kNone) {
+      group = static_cast<std::uint32_t>(group_begin_.size());
       group_begin_.push_back(0u);
     }
-    ++group_begin_[group_of_[root]];
-    cand_group_.push_back(group_of_[root]);
+    if (group != run_group) {
+      flushCount();
+      run_group = group, run_cells = 0;
+    }
+    ++run_cells;
+    cand_group_[k] = group;
   }
+  flushCount();
   std::uint32_t total = 0;
   for (std::uint32_t& c : group_begin_) total += std::exchange(c, total);
   group_begin_.push_back(total);
   order_.resize(total);
   fill_.assign(group_begin_.begin(), group_begin_.end() - 1);
-  for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_group_[k] != kNone) order_[fill_[cand_group_[k]]++] = k;
+  run_group = kNone;
+  std::uint32_t next = 0;  // the run's next slot in order_
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t group = cand_group_[k];
+    if (group == kNone) continue;
+    if (group != run_group) {
+      if (run_group != kNone) fill_[run_group] = next;
+      run_group = group, next = fill_[group];
+    }
+    order_[next++] = k;
+  }
   for (const Candidate& c : cand_) slot_[c.cell] = kNone;  // the grid-sized table is clean again
 }
 

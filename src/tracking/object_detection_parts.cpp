@@ -16,19 +16,41 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
                       rows = static_cast<std::uint32_t>(g.rows());
   const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
-  // Only a part whose top rises valley_depth above the lowest raised cell can hold two
-  // peaks with a saddle between them: its cells are joined again, from the highest down.
+  // Only a part whose top rises valley_depth above its own lowest raised cell can hold two
+  // peaks with a saddle between them (the saddle is one of its cells, a peak at most its
+  // top): those parts' cells are joined again, from the highest down. A flat top skips it.
   // (parent_[k] is k's root here: connectRaisedCells flattened the trees.)
-  const float tall = params_.valley_depth + 0.5f * params_.min_rise;
-  float top = 0.f;
-  for (std::uint32_t k = 0; k < n; ++k) {  // one pass gives each part its top: roots come first
+  if (!may_split_) return;  // no segment group spans valley_depth, so no part does
+  part_low_.resize(n);
+  // Summed over runs of one root in registers (a read-modify-write per cell of the same
+  // root's entry waits for the previous one); a root comes before its cells.
+  std::uint32_t run = kNone;
+  float run_top = 0.f, run_low = 0.f;
+  const auto flush = [&] {
+    if (run == kNone) return;
+    part_top_[run] = std::max(part_top_[run], run_top);
+    part_low_[run] = std::min(part_low_[run], run_low);
+  };
+  for (std::uint32_t k = 0; k < n; ++k) {
     const Candidate& ck = cand_[k];
     if (!ck.raised) continue;
-    float& t = part_top_[parent_[k]];
-    t = parent_[k] == k ? ck.above : std::max(t, ck.above);
-    top = std::max(top, ck.above);
+    const std::uint32_t root = parent_[k];
+    if (root == k) part_top_[k] = part_low_[k] = ck.above;
+    if (root != run) {
+      flush();
+      run = root, run_top = run_low = ck.above;
+    }
+    run_top = std::max(run_top, ck.above);
+    run_low = std::min(run_low, ck.above);
   }
-  if (top < tall) return;
+  flush();
+  const auto tall = [&](std::uint32_t root) {
+    return part_top_[root] - part_low_[root] >= params_.valley_depth;
+  };
+  float top = -INFINITY;
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (cand_[k].raised && parent_[k] == k && tall(k)) top = std::max(top, part_top_[k]);
+  if (top == -INFINITY) return;
   // A counting sort of the tall parts' cells on 1 cm bins, highest first (cells over 5 m
   // share the top bin: a grid handed in directly may hold any finite height).
   constexpr float kBin = 0.01f, kCap = 5.f;
@@ -40,7 +62,7 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
   bin_start_.assign(bins + 1, 0u);
   by_height_.clear();
   for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_[k].raised && part_top_[parent_[k]] >= tall) {
+    if (cand_[k].raised && tall(parent_[k])) {
       ++bin_start_[binOf(cand_[k].above) + 1];
       by_height_.push_back(k);
     }

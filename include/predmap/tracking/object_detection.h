@@ -5,6 +5,7 @@
 
 #include <predmap/segmentation/segment.h>
 
+#include <cmath>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -136,6 +137,11 @@ private:
                       const Eigen::Vector3f& base);
   /// Unions touching raised cells; gives each low cell to the nearest raised group.
   void connectRaisedCells(const GridGeometry& g);
+  struct GroupSums {
+    std::uint64_t r = 0, c = 0;  // of the cells' rows and columns
+    double h = 0.0;              // of their heights
+    float top_above = -INFINITY;
+  };
   /// Gives the parts lower than split_height to their segment group's largest part.
   void mergeFringeParts();
   /// Sorts the placed candidates into groups (order_, group_begin_).
@@ -161,21 +167,28 @@ private:
     return lo.above < params_.split_height && !lo.planar &&
            hi.above - lo.above > params_.step_height;
   }
+  static GroupSums sumGroup(const Candidate* cand, const std::uint32_t* first,
+                            const std::uint32_t* last, const float* h);
   std::vector<Candidate> cand_;            // per k
   std::vector<std::uint32_t> parent_;      // per k: union-find over candidates (kNone: unplaced)
   std::vector<std::uint32_t> queue_;       // breadth-first search
   std::vector<std::uint32_t> part_cells_;  // per part root: cells
   std::vector<float> part_top_;            // per part root: highest above the support
+  std::vector<float> part_low_;            // per part root: lowest raised, in splitAtSaddles
   std::vector<std::uint32_t> principal_;   // per segment group root: its largest part
   std::vector<std::uint32_t> group_of_, cand_group_,
       fill_;  // per root: group; per k: group; per group: next slot
   std::vector<std::uint32_t> order_, group_begin_;  // candidates (k) by group; group starts
-  std::vector<Object::Cell> scratch_;               // a group's cells, in absolute (row, col)
   std::vector<std::pair<std::uint32_t, std::uint32_t>> steps_;  // raised neighbours kept apart
   std::vector<std::uint8_t> stepped_;                 // per part root: on the low side of a step
   float cell_area_ = 0.f;                             // of this frame's grid, m^2
   std::vector<std::uint32_t> bin_start_, by_height_;  // splitAtSaddles' counting sort
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> ring_;  // addSupportRing: cell, segment
+  struct RingCell {
+    std::uint32_t cell, r, c, segment;  // the support's cell; its raised neighbour's segment
+  };
+  std::vector<RingCell> ring_;                 // addSupportRing
+  std::vector<float> group_low_, group_high_;  // per segment group root: raised heights' range
+  bool may_split_ = false;  // some group's range spans valley_depth (markCandidates)
   /// Joins the cells of the parts tall enough for a saddle again, from the highest down,
   /// keeping apart two peaks that each rise valley_depth above where they meet.
   void splitAtSaddles(const GridGeometry& g);
