@@ -347,6 +347,86 @@ void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_inde
   finishSegment(grid, shrunk, true, out);
 }
 
+void PlanarSegmentation::levelSeedlessTops(const HeightGrid& grid, SegmentationResult& out,
+                                           std::size_t first) {
+  // A small post's top under noise may hold no seed at all (its 3x3 normals, each window
+  // near the rim, scatter by 30-60 degrees), so step 7 grows it with its stray rim cells
+  // into one non-planar segment. Judged by heights instead: its cells within plateau_step
+  // of its median height, if they are most of it, fit a plane within max_deviation, stand
+  // level, rise as a plateau over their surroundings and do not bulge like a ball's cap,
+  // are a planar segment; the rest stays non-planar.
+  if (params_.min_plateau_cells == 0) return;
+  const GridGeometry& g = grid.geometry();
+  const int cols = g.cols();
+  const float* h = grid.data().data();
+  std::uint32_t* label = out.labels.data().data();
+  const std::size_t grown = out.segments.size();
+  const auto min_cells = static_cast<std::uint32_t>(params_.min_plateau_cells);
+  const auto max_cells = 4u * static_cast<std::uint32_t>(params_.min_planar_cells);
+  for (std::size_t k = first; k < grown; ++k) {
+    const Segment& s = out.segments[k];
+    const std::uint32_t n = s.cell_count;
+    if (n < min_cells || n > max_cells) continue;
+    std::uint32_t* cells = out.cells.data() + s.first_cell;
+    heights_.resize(n);
+    for (std::uint32_t j = 0; j < n; ++j) heights_[j] = h[cells[j]];
+    std::nth_element(heights_.begin(), heights_.begin() + n / 2, heights_.end());
+    const float lowest = heights_[n / 2] - params_.plateau_step;
+    std::uint32_t* const rest =
+        std::partition(cells, cells + n, [&](std::uint32_t i) { return h[i] >= lowest; });
+    const auto top = static_cast<std::uint32_t>(rest - cells);
+    if (top < min_cells || 4 * top < 3 * n) continue;  // (the order of a segment's cells is free)
+    const auto rest_id = static_cast<std::uint32_t>(out.segments.size() + 1);
+    for (const std::uint32_t* c = rest; c != cells + n; ++c) label[*c] = rest_id;
+    Segment level = s;
+    level.cell_count = top;
+    const Moments saved = moments_[s.id - 1];
+    packCells(cells, top, cols);
+    PlaneSums sums;
+    sums.accumulate(rc_.data(), cells, h, top, g.resolution());
+    moments_[s.id - 1] = sums;
+    applyFit(g, level);
+    if (!(level.deviation <= params_.max_deviation) || !(level.plane[2] >= cos_plateau_tilt_) ||
+        bulges(g, level, h) || !isRaisedPlateau(grid, level, out, true)) {
+      for (const std::uint32_t* c = rest; c != cells + n; ++c) label[*c] = s.id;
+      moments_[s.id - 1] = saved;
+      continue;
+    }
+    level.cls = CellClass::Planar;
+    Segment remainder;
+    remainder.id = rest_id;
+    remainder.first_cell = s.first_cell + top;
+    remainder.cell_count = n - top;
+    out.segments[k] = level;
+    if (remainder.cell_count == 0) continue;
+    packCells(out.cells.data() + remainder.first_cell, remainder.cell_count, cols);
+    finishSegment(grid, remainder, false, out);
+    out.segments.push_back(remainder);
+  }
+}
+
+bool PlanarSegmentation::bulges(const GridGeometry& g, const Segment& s, const float* h) const {
+  // The cells' distances to the segment's plane against their squared distance q from its
+  // centre (rc_ holds its packed cells): a ball's cap falls away from its middle, d < 0;
+  // a flat top's rim, rounded by the median, by well under plateau_step.
+  const std::uint32_t n = s.cell_count;
+  double mr = 0.0, mc = 0.0;
+  for (std::uint32_t k = 0; k < n; ++k) mr += rowOf(rc_[k]), mc += colOf(rc_[k]);
+  mr /= n, mc /= n;
+  const Eigen::Vector3f z = detail::planeOverCells(g, s.plane);
+  double sq = 0.0, sqq = 0.0, se = 0.0, seq = 0.0, qmax = 0.0;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const int r = rowOf(rc_[k]), c = colOf(rc_[k]);
+    const double q = (r - mr) * (r - mr) + (c - mc) * (c - mc);
+    const double e = h[static_cast<std::size_t>(r) * g.cols() + c] - (z[0] + z[1] * r + z[2] * c);
+    sq += q, sqq += q * q, se += e, seq += e * q, qmax = std::max(qmax, q);
+  }
+  const double var = sqq - sq * sq / n;
+  if (!(var > 0.0)) return false;
+  const double d = (seq - se * sq / n) / var;  // metres per cell squared
+  return -d * qmax > params_.plateau_step;
+}
+
 void PlanarSegmentation::packCells(const std::uint32_t* cells, std::uint32_t count, int cols) {
   for (std::uint32_t k = 0; k < count; ++k) rc_[k] = (cells[k] / cols) << 16 | (cells[k] % cols);
 }
@@ -487,8 +567,10 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   mergeCoplanarRegions(grid, out);
   splitRaisedPlateaus(grid, out);
   absorbOnPlaneCells(grid, out);
+  const std::size_t first_non_planar = out.segments.size();
   for (std::size_t i = 0; i < g.size(); ++i)
     if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
+  levelSeedlessTops(grid, out, first_non_planar);
   out.cells.resize(cursor_);  // shrinks only: the storage stays for the next call
   // The class layer in one sequential pass, from each cell's segment.
   class_of_.resize(out.segments.size() + 1);

@@ -109,8 +109,14 @@ void PlanarSegmentation::mergeCoplanarRegions(const HeightGrid& grid, Segmentati
     if (!fitPlane(both, abc, union_dev) || !(union_dev <= params_.max_deviation)) continue;
     // A step where they touch: a plane tilted between two flat regions a step apart lies
     // within a quarter of the step of both, so the union's fit alone cannot tell.
+    // Two regions each too small to be planar (a small top that noise split in two) have
+    // no other way to become planar, and a small region's deviation is itself uncertain:
+    // they join within step 6's tolerance for cells on a plane when that is the wider.
+    const bool both_small = ma.n < params_.min_planar_cells && mb.n < params_.min_planar_cells;
+    const double ratio = both_small ? std::max(params_.coplanar_ratio, params_.on_plane_ratio)
+                                    : params_.coplanar_ratio;
     const double tolerance =
-        std::max<double>(params_.coplanar_floor, params_.coplanar_ratio * std::max(dev_a, dev_b));
+        std::max<double>(params_.coplanar_floor, ratio * std::max(dev_a, dev_b));
     if (!(std::abs(t.step / t.count) <= tolerance)) continue;
     if (!(rmsDistance(ma, abc) <= tolerance && rmsDistance(mb, abc) <= tolerance)) continue;
     const bool a_larger = ma.n >= mb.n;

@@ -243,6 +243,102 @@ TEST(PlanarSegmentation, RegionsAStepApartStayApart) {
   }
 }
 
+// A small top that noise split into two regions, each under min_planar_cells (random scene
+// 3340 at 2 cm: a post's top grew into 47 cells and a 13-cell remnant 1.3 cm off their
+// plane, twice the larger deviation). Hand-made: a 7 x 8 top 10 cm above the floor, its
+// halves' normals 30 degrees apart (and the floor's 30 degrees from both), a checkerboard of
+// +-4 mm on the heights and a 1 cm step between the halves (2.5 deviations): small, they
+// join within on_plane_ratio deviations and are one planar top; large enough to be planar
+// on their own (min_planar_cells 20), the step keeps them apart (coplanar_ratio 2).
+TEST(PlanarSegmentation, TwoSmallPartsOfATopJoinWithinTheOnPlaneTolerance) {
+  const GridGeometry geom(Position(0.f, 0.f), 0.02f, 30, 30);
+  NormalGrid n(geom);
+  n.ny.data().setZero();
+  n.nx.data().setConstant(-0.5f);  // the floor
+  n.nz.data().setConstant(std::sqrt(0.75f));
+  HeightGrid g(geom, 0.f);
+  for (int r = 10; r <= 16; ++r)
+    for (int c = 10; c <= 17; ++c) {
+      const bool right = c >= 14;
+      n.nx(r, c) = right ? 0.5f : 0.f;
+      n.nz(r, c) = right ? std::sqrt(0.75f) : 1.f;
+      g(r, c) = 0.1f + (right ? 0.01f : 0.f) + ((r + c) % 2 ? 0.004f : -0.004f);
+    }
+  SegmentationResult r;
+  PlanarSegmentation().segment(g, n, r);
+  EXPECT_EQ(r.labels(13, 11), r.labels(13, 16));
+  EXPECT_EQ(r.classes(13, 11), CellClass::Planar);
+  EXPECT_NE(r.labels(13, 11), r.labels(2, 2));
+  PlanarSegmentation::Parameters large;
+  large.min_planar_cells = 20;
+  PlanarSegmentation(large).segment(g, n, r);
+  EXPECT_NE(r.labels(13, 11), r.labels(13, 16));
+  EXPECT_EQ(r.classes(13, 11), CellClass::Planar);
+  EXPECT_EQ(r.classes(13, 16), CellClass::Planar);
+  std::string why;
+  EXPECT_TRUE(
+      predmap_eval::NoiseRobustness(sim::randomScenario(3340), {}).robust(0.02f, 3340, &why))
+      << why;
+}
+
+// A small post's top with no seed at all (random scene 7156 at 2 cm: a 17 cm post whose
+// 3x3 normals scatter by 30-60 degrees): step 7 grows it with a stray rim cell into one
+// non-planar segment. Hand-made: normals tilted 35 degrees in a checkerboard (70 degrees
+// between neighbours: no seed), an 8 x 8 top 10 cm high with +-3 mm on its heights and one
+// rim cell at 4 cm: the top becomes one planar segment, the rim cell stays out of it. A
+// cap that bulges 6 cm (a ball's, deviation 1.7 cm) on the same normals stays non-planar.
+TEST(PlanarSegmentation, ASeedlessFlatTopIsPlanarAndABallsCapIsNot) {
+  const GridGeometry geom(Position(0.f, 0.f), 0.02f, 30, 30);
+  const auto scattered = [&](NormalGrid& n, int r, int c) {
+    n.nx(r, c) = (r + c) % 2 ? 0.5736f : -0.5736f;  // sin 35 degrees
+    n.nz(r, c) = 0.8192f;
+  };
+  NormalGrid n(geom);
+  n.nx.data().setZero();
+  n.ny.data().setZero();
+  n.nz.data().setOnes();
+  HeightGrid g(geom, 0.f);
+  for (int r = 10; r <= 17; ++r)
+    for (int c = 10; c <= 17; ++c) {
+      scattered(n, r, c);
+      g(r, c) = 0.1f + ((r * 3 + c) % 2 ? 0.003f : -0.003f);
+    }
+  scattered(n, 9, 13);
+  g(9, 13) = 0.04f;
+  SegmentationResult r;
+  PlanarSegmentation().segment(g, n, r);
+  ASSERT_NE(r.labels(13, 13), 0u);
+  EXPECT_EQ(r.classes(13, 13), CellClass::Planar);
+  EXPECT_EQ(r.segments[r.labels(13, 13) - 1].cell_count, 64u);
+  EXPECT_NE(r.labels(9, 13), r.labels(13, 13));
+  EXPECT_EQ(r.classes(9, 13), CellClass::NonPlanar);
+  PlanarSegmentation::Parameters off;
+  off.min_plateau_cells = 0;
+  PlanarSegmentation(off).segment(g, n, r);
+  EXPECT_EQ(r.classes(13, 13), CellClass::NonPlanar);
+
+  HeightGrid cap(geom, 0.f);
+  NormalGrid m(geom);
+  m.nx.data().setZero();
+  m.ny.data().setZero();
+  m.nz.data().setOnes();
+  for (int r0 = 9; r0 <= 19; ++r0)
+    for (int c = 9; c <= 19; ++c) {
+      const float q = static_cast<float>((r0 - 14) * (r0 - 14) + (c - 14) * (c - 14));
+      if (q > 25.f) continue;
+      scattered(m, r0, c);
+      cap(r0, c) = 0.1f + 0.06f * (1.f - q / 25.f);
+    }
+  PlanarSegmentation().segment(cap, m, r);
+  ASSERT_NE(r.labels(14, 14), 0u);
+  EXPECT_EQ(r.classes(14, 14), CellClass::NonPlanar);
+  EXPECT_LE(r.segments[r.labels(14, 14) - 1].deviation, 0.02f);  // the fit alone would pass
+  std::string why;
+  EXPECT_TRUE(
+      predmap_eval::NoiseRobustness(sim::randomScenario(7156), {}).robust(0.02f, 7156, &why))
+      << why;
+}
+
 // The floor grows into a low step's rim where noise leaves the rim's normals near the
 // floor's (random scenes 795, 6035 and 6185 at 2 cm: boxes 6-7 cm tall). Hand-made normals:
 // the floor vertical, the rim cells (rows 10-14 of column 30) 10 degrees off it, the step's

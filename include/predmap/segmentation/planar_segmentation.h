@@ -35,7 +35,9 @@ namespace predmap {
 ///    and the RMS distance of each one's cells to their union's plane are at most
 ///    coplanar_ratio times the larger of their deviations (at least coplanar_floor), and
 ///    the union's deviation stays within max_deviation: a step or a crease of more than
-///    about twice the noise keeps them apart.
+///    about twice the noise keeps them apart. Two regions each under min_planar_cells (a
+///    small top split by noise, which has no other way to be planar, and whose deviations
+///    are themselves uncertain) join within on_plane_ratio times it, step 6's tolerance.
 /// 5. A low step's top that joined a large planar segment (the 3x3 normals of a 5 cm step
 ///    on a 2 cm grid tilt both of its sides alike, so noise can bridge the edge) is split
 ///    off: the segment's cells more than plateau_step / 2 above its plane, connected, with
@@ -53,6 +55,14 @@ namespace predmap {
 ///    rim that the floor grew into (its normals, smoothed over 3x3, bridged the edge) goes
 ///    to the step's top.
 /// 7. All remaining known cells are grown into non-planar segments by 4-connectivity.
+/// 8. A small top that held no seed (a post's top under noise: its 3x3 normals, each window
+///    near the rim, scatter by 30-60 degrees) is judged by its heights: in a non-planar
+///    segment of min_plateau_cells to 4 min_planar_cells cells, the cells within
+///    plateau_step of its median height, if they are at least 3/4 of it, become a planar
+///    segment when they fit a plane within max_deviation, stand within plateau_max_tilt
+///    of level, rise as a raised plateau (step 3) and do not bulge: a ball's cap, whose
+///    distances to its plane fall by more than plateau_step from its middle to its rim
+///    (fitted against the squared distance from its centre), stays non-planar.
 /// There is no cap on the number of segments.
 class PlanarSegmentation {
 public:
@@ -167,6 +177,8 @@ private:
   bool isRaisedPlateau(const HeightGrid& grid, const Segment& s, const SegmentationResult& out,
                        bool unknown_falls) const;
   void splitRaisedPlateaus(const HeightGrid& grid, SegmentationResult& out);
+  void levelSeedlessTops(const HeightGrid& grid, SegmentationResult& out, std::size_t first);
+  bool bulges(const GridGeometry& g, const Segment& s, const float* h) const;
   /// plane: the host's height over cell (r, c) is plane[0] + plane[1] r + plane[2] c.
   void splitHost(const HeightGrid& grid, std::size_t host_index, const Eigen::Vector3f& plane,
                  SegmentationResult& out);
@@ -182,6 +194,7 @@ private:
   std::vector<CellClass> class_of_;  // class per segment id, for the class layer
   std::vector<std::uint32_t> rc_;    // packed (row << 16 | col) of the current segment's cells
   std::vector<std::uint32_t> raised_, parts_;  // splitRaisedPlateaus' candidates and components
+  std::vector<float> heights_;                 // levelSeedlessTops: a segment's heights
   std::vector<std::uint32_t> relaxed_seeds_;   // cells that pass the grow_angle seed test only
   std::size_t cursor_ = 0;                     // cells taken so far in this call
   std::vector<Moments> moments_;               // per segment (id - 1), from finishSegment
