@@ -41,6 +41,7 @@ predmap_layer(core
   tracking/motion_predictor.cpp
   tracking/object_detection.cpp
   tracking/object_detection_parts.cpp
+  tracking/object_top.cpp
   tracking/object_splitting.cpp
   tracking/object_tracker.cpp
   prediction/edge_distance.cpp

@@ -4,7 +4,6 @@
 #include <predmap/tracking/object_detection.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <utility>
 
@@ -68,6 +67,31 @@ void reserveFor(std::vector<T>& v, std::size_t n) {
   return s;
 }
 
+void ObjectDetection::writeCells(const GridGeometry& g, const std::uint32_t* first,
+                                 const std::uint32_t* last, const float* h, const GroupSums& sums,
+                                 Object& o) const {
+  // The centroid's cell, floor(mean + 1/2) in integers: inside the grid by construction.
+  const auto count = static_cast<std::uint64_t>(last - first);
+  const auto roundedMean = [count](std::uint64_t sum) {
+    return static_cast<int>((2 * sum + count) / (2 * count));
+  };
+  const Index ci(roundedMean(sums.r), roundedMean(sums.c));
+  o.cell = ci;
+  if (o.cells.capacity() < count) o.cells.reserve(count * 3 / 2);  // headroom
+  o.cells.resize(count);
+  Object::Cell* out = o.cells.data();
+  int lo_r = 0, lo_c = 0, hi_r = 0, hi_c = 0;  // relative to ci
+  for (const std::uint32_t* it = first; it != last; ++it, ++out) {
+    const Candidate& cand = cand_[*it];
+    const int dr = static_cast<int>(cand.r) - ci.row, dc = static_cast<int>(cand.c) - ci.col;
+    *out = {dr, dc, h[cand.cell]};
+    lo_r = std::min(lo_r, dr), lo_c = std::min(lo_c, dc);
+    hi_r = std::max(hi_r, dr), hi_c = std::max(hi_c, dc);
+  }
+  o.min = g.cellCentre(Index(ci.row + lo_r, ci.col + lo_c));
+  o.max = g.cellCentre(Index(ci.row + hi_r, ci.col + hi_c));
+}
+
 void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
                              std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin) {
   // objects keeps its elements' storage from call to call (no allocation per cycle).
@@ -103,16 +127,14 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     // cell and finds the bounds.
     const float* h = grid.data().data();
     const GroupSums sums = sumGroup(cand_.data(), first, last, h);
-    const std::uint64_t sum_r = sums.r, sum_c = sums.c;
-    const double sum_h = sums.h;
     const float top_above = sums.top_above;
     if (top_above < params_.min_rise) continue;
     const double inv = 1.0 / static_cast<double>(count);
     const double res = g.resolution();
     const Eigen::Vector3f centroid(
-        static_cast<float>(g.origin().x() + (static_cast<double>(sum_c) * inv + 0.5) * res),
-        static_cast<float>(g.origin().y() + (static_cast<double>(sum_r) * inv + 0.5) * res),
-        static_cast<float>(sum_h * inv));
+        static_cast<float>(g.origin().x() + (static_cast<double>(sums.c) * inv + 0.5) * res),
+        static_cast<float>(g.origin().y() + (static_cast<double>(sums.r) * inv + 0.5) * res),
+        static_cast<float>(sums.h * inv));
     if (sensor_origin && top_above < params_.range_rise * (centroid - *sensor_origin).squaredNorm())
       continue;  // within the depth noise at its range
     if (found == objects.size()) objects.emplace_back();
@@ -131,83 +153,10 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     o.area = area;
     o.centroid = centroid;
     o.height = top_above;
-    // The centroid's cell, floor(mean + 1/2) in integers: inside the grid by construction.
-    const auto roundedMean = [count](std::uint64_t sum) {
-      return static_cast<int>((2 * sum + count) / (2 * count));
-    };
-    const Index ci(roundedMean(sum_r), roundedMean(sum_c));
-    o.cell = ci;
-    if (o.cells.capacity() < count) o.cells.reserve(count * 3 / 2);  // headroom
-    o.cells.resize(count);
-    Object::Cell* out = o.cells.data();
-    int lo_r = 0, lo_c = 0, hi_r = 0, hi_c = 0;  // relative to ci
-    for (const std::uint32_t* it = first; it != last; ++it, ++out) {
-      const Candidate& cand = cand_[*it];
-      const int dr = static_cast<int>(cand.r) - ci.row, dc = static_cast<int>(cand.c) - ci.col;
-      *out = {dr, dc, h[cand.cell]};
-      lo_r = std::min(lo_r, dr), lo_c = std::min(lo_c, dc);
-      hi_r = std::max(hi_r, dr), hi_c = std::max(hi_c, dc);
-    }
-    o.min = g.cellCentre(Index(ci.row + lo_r, ci.col + lo_c));
-    o.max = g.cellCentre(Index(ci.row + hi_r, ci.col + hi_c));
+    writeCells(g, first, last, h, sums, o);
     describeTop(g, params_.flat_top_tolerance, o);
   }
   objects.resize(found);
-}
-
-namespace {
-// The highest of the cells' heights, in four running maxima (each cell's comparison would
-// otherwise wait for the previous one's; a maximum is exact in any order).
-float highestCell(const std::vector<Object::Cell>& cells) {
-  float m[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
-  const std::size_t n = cells.size();
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4)
-    for (std::size_t j = 0; j < 4; ++j) m[j] = std::max(m[j], cells[i + j].h);
-  for (; i < n; ++i) m[0] = std::max(m[0], cells[i].h);
-  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
-}
-}  // namespace
-
-void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
-  if (o.cells.empty()) return;
-  // The top's height: about the k-th highest cell (k = 5% of the cells), not the highest,
-  // so that a spike of a few noisy cells cannot move the top elsewhere. Found in two
-  // passes with a histogram of 1 cm bins below the highest cell, on the stack (nothing is
-  // allocated, no sort); cells more than kBins cm below share the last bin. The counts are
-  // kept over runs of one bin in a register (a flat top puts most cells in one bin, and an
-  // increment per cell of the same counter waits for the previous one).
-  constexpr int kBins = 64;
-  constexpr float kBin = 0.01f;
-  const float highest = highestCell(o.cells);
-  std::array<std::uint32_t, kBins> count{};
-  std::size_t run_bin = 0;
-  std::uint32_t run = 0;
-  for (const Object::Cell& cell : o.cells) {
-    const auto bin =
-        static_cast<std::size_t>(std::min<float>(kBins - 1, (highest - cell.h) / kBin));
-    if (bin != run_bin) count[run_bin] += run, run_bin = bin, run = 0;
-    ++run;
-  }
-  count[run_bin] += run;
-  const std::size_t k = std::max<std::size_t>(1, o.cells.size() / 20);
-  std::size_t above = 0;
-  int bin = 0;
-  while (bin < kBins - 1 && (above += count[static_cast<std::size_t>(bin)]) < k) ++bin;
-  const float top = highest - bin * kBin;
-  // The top's centre from integer sums of the cells' offsets (exact for any count).
-  std::int64_t at_top = 0, sum_dr = 0, sum_dc = 0;
-  for (const Object::Cell& cell : o.cells) {
-    const bool in = cell.h >= top - tolerance;
-    at_top += in, sum_dr += in ? cell.dr : 0, sum_dc += in ? cell.dc : 0;
-  }
-  o.top_share = static_cast<float>(at_top) / static_cast<float>(o.cells.size());
-  const double inv = 1.0 / static_cast<double>(at_top), res = grid.resolution();
-  o.top_centre =
-      Position(static_cast<float>(grid.origin().x() +
-                                  (o.cell.col + static_cast<double>(sum_dc) * inv + 0.5) * res),
-               static_cast<float>(grid.origin().y() +
-                                  (o.cell.row + static_cast<double>(sum_dr) * inv + 0.5) * res));
 }
 
 bool ObjectDetection::isFloorPiece(const Segment& s, const Segment* support,

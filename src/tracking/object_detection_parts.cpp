@@ -12,15 +12,9 @@ namespace predmap {
 
 using detail::findRoot;
 
-void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
-                      rows = static_cast<std::uint32_t>(g.rows());
+float ObjectDetection::tallPartsTop() {
   const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
-  // Only a part whose top rises valley_depth above its own lowest raised cell can hold two
-  // peaks with a saddle between them (the saddle is one of its cells, a peak at most its
-  // top): those parts' cells are joined again, from the highest down. A flat top skips it.
-  // (parent_[k] is k's root here: connectRaisedCells flattened the trees.)
-  if (!may_split_) return;  // no segment group spans valley_depth, so no part does
+  if (!may_split_) return -INFINITY;  // no segment group spans valley_depth, so no part does
   part_low_.resize(n);
   // Summed over runs of one root in registers (a read-modify-write per cell of the same
   // root's entry waits for the previous one); a root comes before its cells.
@@ -44,12 +38,21 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
     run_low = std::min(run_low, ck.above);
   }
   flush();
-  const auto tall = [&](std::uint32_t root) {
-    return part_top_[root] - part_low_[root] >= params_.valley_depth;
-  };
   float top = -INFINITY;
   for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_[k].raised && parent_[k] == k && tall(k)) top = std::max(top, part_top_[k]);
+    if (cand_[k].raised && parent_[k] == k && isTallPart(k)) top = std::max(top, part_top_[k]);
+  return top;
+}
+
+void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
+                      rows = static_cast<std::uint32_t>(g.rows());
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
+  // Only a part whose top rises valley_depth above its own lowest raised cell can hold two
+  // peaks with a saddle between them (the saddle is one of its cells, a peak at most its
+  // top): those parts' cells are joined again, from the highest down. A flat top skips it.
+  // (parent_[k] is k's root here: connectRaisedCells flattened the trees.)
+  const float top = tallPartsTop();
   if (top == -INFINITY) return;
   // A counting sort of the tall parts' cells on 1 cm bins, highest first (cells over 5 m
   // share the top bin: a grid handed in directly may hold any finite height).
@@ -62,7 +65,7 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
   bin_start_.assign(bins + 1, 0u);
   by_height_.clear();
   for (std::uint32_t k = 0; k < n; ++k)
-    if (cand_[k].raised && tall(parent_[k])) {
+    if (cand_[k].raised && isTallPart(parent_[k])) {
       ++bin_start_[binOf(cand_[k].above) + 1];
       by_height_.push_back(k);
     }

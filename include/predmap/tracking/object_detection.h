@@ -167,6 +167,9 @@ private:
     return lo.above < params_.split_height && !lo.planar &&
            hi.above - lo.above > params_.step_height;
   }
+  /// The group's cells into o.cells, relative to the centroid's cell (o.cell); o's bounds.
+  void writeCells(const GridGeometry& g, const std::uint32_t* first, const std::uint32_t* last,
+                  const float* h, const GroupSums& sums, Object& o) const;
   static GroupSums sumGroup(const Candidate* cand, const std::uint32_t* first,
                             const std::uint32_t* last, const float* h);
   std::vector<Candidate> cand_;            // per k
@@ -192,6 +195,12 @@ private:
   /// Joins the cells of the parts tall enough for a saddle again, from the highest down,
   /// keeping apart two peaks that each rise valley_depth above where they meet.
   void splitAtSaddles(const GridGeometry& g);
+  /// The highest top of the parts tall enough for a saddle (-inf if none); their ranges in
+  /// part_top_ and part_low_.
+  float tallPartsTop();
+  bool isTallPart(std::uint32_t root) const {
+    return part_top_[root] - part_low_[root] >= params_.valley_depth;
+  }
 };
 
 }  // namespace predmap
