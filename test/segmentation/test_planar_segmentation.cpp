@@ -31,6 +31,23 @@ HeightGrid topView(const sim::Scene& s, const GridGeometry& g) {
   return sim::renderTopView(s, g).heights;
 }
 
+// Normals pointing straight up everywhere (tests then tilt the cells they need).
+NormalGrid levelNormals(const GridGeometry& g) {
+  NormalGrid n(g);
+  n.nx.data().setZero();
+  n.ny.data().setZero();
+  n.nz.data().setOnes();
+  return n;
+}
+
+// Random scene `seed`'s map `seed` at 2 cm through the noise protocol (issue 16 item 5).
+::testing::AssertionResult robustRandomMapAt2cm(std::uint32_t seed) {
+  std::string why;
+  if (predmap_eval::NoiseRobustness(sim::randomScenario(seed), {}).robust(0.02f, seed, &why))
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "map " << seed << ": " << why;
+}
+
 TEST(PlanarSegmentation, FlatFloorIsOnePlanarSegmentBorderIncluded) {
   const HeightGrid g(kGeom, 0.25f);
   const SegmentationResult r = segmentGrid(g);
@@ -221,10 +238,7 @@ TEST(PlanarSegmentation, ATopThatGrewInTwoPartsIsOneSegment) {
 // them both within max_deviation.
 TEST(PlanarSegmentation, RegionsAStepApartStayApart) {
   const GridGeometry geom(Position(0.f, 0.f), 0.02f, 40, 40);
-  NormalGrid n(geom);
-  n.nx.data().setZero();
-  n.ny.data().setZero();
-  n.nz.data().setOnes();
+  NormalGrid n = levelNormals(geom);
   n.nx.data().rightCols(20).setConstant(0.5f);
   n.nz.data().rightCols(20).setConstant(std::sqrt(0.75f));
   PlanarSegmentation::Parameters off;
@@ -275,10 +289,7 @@ TEST(PlanarSegmentation, TwoSmallPartsOfATopJoinWithinTheOnPlaneTolerance) {
   EXPECT_NE(r.labels(13, 11), r.labels(13, 16));
   EXPECT_EQ(r.classes(13, 11), CellClass::Planar);
   EXPECT_EQ(r.classes(13, 16), CellClass::Planar);
-  std::string why;
-  EXPECT_TRUE(
-      predmap_eval::NoiseRobustness(sim::randomScenario(3340), {}).robust(0.02f, 3340, &why))
-      << why;
+  EXPECT_TRUE(robustRandomMapAt2cm(3340u));
 }
 
 // A small post's top with no seed at all (random scene 7156 at 2 cm: a 17 cm post whose
@@ -293,10 +304,7 @@ TEST(PlanarSegmentation, ASeedlessFlatTopIsPlanarAndABallsCapIsNot) {
     n.nx(r, c) = (r + c) % 2 ? 0.5736f : -0.5736f;  // sin 35 degrees
     n.nz(r, c) = 0.8192f;
   };
-  NormalGrid n(geom);
-  n.nx.data().setZero();
-  n.ny.data().setZero();
-  n.nz.data().setOnes();
+  NormalGrid n = levelNormals(geom);
   HeightGrid g(geom, 0.f);
   for (int r = 10; r <= 17; ++r)
     for (int c = 10; c <= 17; ++c) {
@@ -318,10 +326,7 @@ TEST(PlanarSegmentation, ASeedlessFlatTopIsPlanarAndABallsCapIsNot) {
   EXPECT_EQ(r.classes(13, 13), CellClass::NonPlanar);
 
   HeightGrid cap(geom, 0.f);
-  NormalGrid m(geom);
-  m.nx.data().setZero();
-  m.ny.data().setZero();
-  m.nz.data().setOnes();
+  NormalGrid m = levelNormals(geom);
   for (int r0 = 9; r0 <= 19; ++r0)
     for (int c = 9; c <= 19; ++c) {
       const float q = static_cast<float>((r0 - 14) * (r0 - 14) + (c - 14) * (c - 14));
@@ -333,10 +338,7 @@ TEST(PlanarSegmentation, ASeedlessFlatTopIsPlanarAndABallsCapIsNot) {
   ASSERT_NE(r.labels(14, 14), 0u);
   EXPECT_EQ(r.classes(14, 14), CellClass::NonPlanar);
   EXPECT_LE(r.segments[r.labels(14, 14) - 1].deviation, 0.02f);  // the fit alone would pass
-  std::string why;
-  EXPECT_TRUE(
-      predmap_eval::NoiseRobustness(sim::randomScenario(7156), {}).robust(0.02f, 7156, &why))
-      << why;
+  EXPECT_TRUE(robustRandomMapAt2cm(7156u));
 }
 
 // The floor grows into a low step's rim where noise leaves the rim's normals near the
@@ -345,10 +347,7 @@ TEST(PlanarSegmentation, ASeedlessFlatTopIsPlanarAndABallsCapIsNot) {
 // top 30 degrees the other way, so that the rim grows with the floor but not with the top.
 TEST(PlanarSegmentation, AStepsRimThatTheFloorGrewIntoGoesToTheStep) {
   const GridGeometry geom(Position(0.f, 0.f), 0.02f, 40, 40);
-  NormalGrid n(geom);
-  n.nx.data().setZero();
-  n.ny.data().setZero();
-  n.nz.data().setOnes();
+  NormalGrid n = levelNormals(geom);
   const float rim = 10.f * static_cast<float>(M_PI) / 180.f,
               top = -30.f * static_cast<float>(M_PI) / 180.f;
   n.nx.data().rightCols(10).setConstant(std::sin(top));

@@ -137,11 +137,6 @@ private:
                       const Eigen::Vector3f& base);
   /// Unions touching raised cells; gives each low cell to the nearest raised group.
   void connectRaisedCells(const GridGeometry& g);
-  struct GroupSums {
-    std::uint64_t r = 0, c = 0;  // of the cells' rows and columns
-    double h = 0.0;              // of their heights
-    float top_above = -INFINITY;
-  };
   /// Gives the parts lower than split_height to their segment group's largest part.
   void mergeFringeParts();
   /// Sorts the placed candidates into groups (order_, group_begin_).
@@ -167,6 +162,12 @@ private:
     return lo.above < params_.split_height && !lo.planar &&
            hi.above - lo.above > params_.step_height;
   }
+  /// A group of candidates' sums, in one pass (sumGroup).
+  struct GroupSums {
+    std::uint64_t r = 0, c = 0;  // of the cells' rows and columns
+    double h = 0.0;              // of their heights
+    float top_above = -INFINITY;
+  };
   /// The group's cells into o.cells, relative to the centroid's cell (o.cell); o's bounds.
   void writeCells(const GridGeometry& g, const std::uint32_t* first, const std::uint32_t* last,
                   const float* h, const GroupSums& sums, Object& o) const;
