@@ -201,30 +201,56 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
 }
 
 void Pipeline::flagViewEdge() {
-  for (Object& o : objects_) o.at_view_edge = false;
+  for (Object& o : objects_) {
+    o.at_view_edge = false;
+    o.far_reach = Object::nanReach();
+    o.view_moved = false;
+  }
   if (edge_cells_.empty() || objects_.empty()) return;
   const GridGeometry& g = grid_;
   if (edge_mask_.geometry() != g) edge_mask_.reset(g, 0);  // all clear between frames
-  for (const std::uint32_t e : edge_cells_) edge_mask_.data().data()[e] = 1;
+  for (std::size_t k = 0; k < edge_cells_.size(); ++k)
+    edge_mask_.data().data()[edge_cells_[k]] |= edge_borders_[k];
+  for (Object& o : objects_) describeCut(o);
+  for (const std::uint32_t e : edge_cells_) edge_mask_.data().data()[e] = 0;
+}
+
+void Pipeline::describeCut(Object& o) const {
   // An object is cut when an edge cell is one of its cells or next to one: the border
   // pixels that hit it may fall in a neighbour of its cells (a cell's height is its
-  // highest point's).
+  // highest point's). The cut points out of the view through the borders that cut it (a
+  // border's band of pixels may cover much of a far object's top, seen at a grazing angle).
+  const GridGeometry& g = grid_;
   const int rows = g.rows(), cols = g.cols();
-  for (Object& o : objects_)
-    for (const Object::Cell& c : o.cells) {
-      const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
-      bool edge = false;
-      for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1) && !edge; ++rr) {
-        const std::uint8_t* m = edge_mask_.row(rr);
-        for (int cc = std::max(0, col - 1); cc <= std::min(cols - 1, col + 1); ++cc)
-          edge = edge || m[cc] != 0;
-      }
-      if (edge) {
-        o.at_view_edge = true;
-        break;
-      }
+  const auto borders = [&](int r, int col) {
+    std::uint8_t bits = 0;
+    for (int rr = std::max(0, r - 1); rr <= std::min(rows - 1, r + 1); ++rr) {
+      const std::uint8_t* m = edge_mask_.row(rr);
+      for (int cc = std::max(0, col - 1); cc <= std::min(cols - 1, col + 1); ++cc) bits |= m[cc];
     }
-  for (const std::uint32_t e : edge_cells_) edge_mask_.data().data()[e] = 0;
+    return bits;
+  };
+  std::uint8_t cut = 0;
+  for (const Object::Cell& c : o.cells) cut |= borders(o.cell.row + c.dr, o.cell.col + c.dc);
+  if (cut == 0) return;
+  o.at_view_edge = true;
+  Eigen::Vector2f out = Eigen::Vector2f::Zero();
+  for (int b = 0; b < 4; ++b)
+    if (cut & (1u << b)) out += border_out_[b];
+  o.view_moved = view_moved_;
+  if (out.norm() < 0.5f) return;  // cut on opposite sides: no one direction
+  const Eigen::Vector2f away = -out.normalized();
+  constexpr float kCos40 = 0.76604444f;
+  const Position base = g.cellCentre(o.cell);
+  const float res = g.resolution();
+  for (int k = 0; k < Object::kReachDirections; ++k) {
+    const Eigen::Vector2f d = Object::reachDirection(k);
+    if (d.dot(away) < kCos40) continue;
+    float reach = -INFINITY;
+    for (const Object::Cell& c : o.cells)
+      reach = std::max(reach, d.x() * static_cast<float>(c.dc) + d.y() * static_cast<float>(c.dr));
+    o.far_reach[static_cast<std::size_t>(k)] = d.dot(base) + reach * res;
+  }
 }
 
 bool Pipeline::confirmedStatic(const Track& track) const {
@@ -275,6 +301,7 @@ void Pipeline::reset() {
   grid_offset_ = Index::Zero();
   cloud_frames_ = 0;
   has_last_pose_ = false;
+  has_view_pose_ = view_moved_ = false;
   last_stamp_ = -std::numeric_limits<double>::infinity();
   std::lock_guard<std::mutex> lock(latest_mutex_);
   latest_.reset();

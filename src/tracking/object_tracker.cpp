@@ -51,6 +51,7 @@ void ObjectTracker::setParameters(const Parameters& p) {
                          "must be finite and > 0");
   params_ = p;
   whole_.reserve(historyCapacity());  // allocated once: fitSamples copies into it
+  view_.reserve(historyCapacity());
 }
 
 void ObjectTracker::moveGrid(const Index& by) {
@@ -179,7 +180,87 @@ void ObjectTracker::appendSample(TrackHistory& h, const TrackSample& sample) con
   h.erase(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(old));
 }
 
-const TrackHistory& ObjectTracker::fitSamples(const TrackHistory& h) {
+static_assert(std::tuple_size<decltype(TrackSample::far_reach)>::value ==
+                  static_cast<std::size_t>(Object::kReachDirections),
+              "a sample keeps each of an object's far reaches");
+
+std::size_t ObjectTracker::viewExplains(const TrackHistory& h, std::size_t a, std::size_t b) const {
+  constexpr std::size_t kNo = std::numeric_limits<std::size_t>::max();
+  const MotionPredictor::Parameters& mp = predictor_.getParameters();
+  std::size_t first = b;  // the run's samples within the predictor's window
+  while (first > a && h[b].stamp - h[first - 1].stamp <= mp.window + 1e-9) --first;
+  // A short run is left as it is: its centroid has not drifted far, and over a short span
+  // the reaches' noise hides a slow motion (0.3 s: a box cut while a head turns at 75
+  // degrees a second is dynamic within half a second).
+  if (h[b].stamp - h[first].stamp < 0.3 * mp.window) return kNo;
+  // What may change over a span: as much as the static test lets a track move (static_distance
+  // either side of its mean over the window), and one static_distance more for the cells'
+  // noise (a reach is a cell centre's).
+  const auto allowed = [&](double span) {
+    return static_cast<float>(mp.static_distance * (2.0 * std::min(1.0, span / mp.window) + 1.0));
+  };
+  // Each direction is judged over the samples it faces away from the cut in (a turning
+  // head turns the cut, and with it the directions).
+  constexpr int kDirections = Object::kReachDirections;
+  std::array<int, 64> judged{};  // per sample of the window: the judged directions it is in
+  if (b + 1 - first > judged.size()) first = b + 1 - judged.size();  // (a window at 64 fps)
+  for (int d = 0; d < kDirections; ++d) {
+    float lo = INFINITY, hi = -INFINITY;
+    double t0 = INFINITY, t1 = -INFINITY;
+    int samples = 0;
+    for (std::size_t k = first; k <= b; ++k) {
+      const float reach = h[k].far_reach[static_cast<std::size_t>(d)];
+      if (std::isnan(reach)) continue;
+      lo = std::min(lo, reach), hi = std::max(hi, reach);
+      t0 = std::min(t0, h[k].stamp), t1 = std::max(t1, h[k].stamp);
+      ++samples;
+    }
+    if (samples < 2) continue;
+    if (hi - lo > allowed(t1 - t0)) return kNo;
+    for (std::size_t k = first; k <= b; ++k)
+      judged[k - first] += !std::isnan(h[k].far_reach[static_cast<std::size_t>(d)]);
+  }
+  // Every sample in two judged directions at least, so that a motion along the border shows
+  // in one of them (at sin 22.5-40 degrees of its speed: the view itself moves the centroid
+  // along a turning border too, so the centroid cannot tell).
+  // And the view moved in most of them: a still camera's border reveals nothing, and the
+  // reaches would only hide a slow motion.
+  std::size_t moved = 0;
+  for (std::size_t k = first; k <= b; ++k) {
+    if (judged[k - first] < 2) return kNo;
+    moved += h[k].view_moved;
+  }
+  return 2 * moved >= b + 1 - first ? first : kNo;
+}
+
+bool ObjectTracker::placeViewMotion(const TrackHistory& h) {
+  bool any = false;
+  for (std::size_t a = 0; a < h.size();) {
+    if (!h[a].partial) {
+      ++a;
+      continue;
+    }
+    std::size_t b = a;  // [a, b]: a run of partial samples, whole ones (if any) around it
+    while (b + 1 < h.size() && h[b + 1].partial) ++b;
+    const std::size_t first = viewExplains(h, a, b);
+    if (first <= b) {
+      if (!any) view_.assign(h.begin(), h.end());
+      any = true;
+      // It stood still over [first, b]: where the whole sample after the run saw it (one
+      // that came into view), else where the run saw it last. (Not at a whole sample
+      // before it: the object may have moved on a little, within the test's noise, since.)
+      const Eigen::Vector2f at = b + 1 < h.size() ? h[b + 1].position : h[b].position;
+      for (std::size_t k = first; k <= b; ++k) view_[k].position = at;
+    }
+    a = b + 1;
+  }
+  return any;
+}
+
+const TrackHistory& ObjectTracker::fitSamples(const TrackHistory& history,
+                                              const TrackHistory*& refit) {
+  const TrackHistory& h = placeViewMotion(history) ? view_ : history;
+  refit = &h;
   // The partly seen samples before the latest whole one go (an object that came into view);
   // those after it stay (one leaving the view: its model must follow the detections that
   // association compares it with, or the track is lost at the border).
@@ -246,14 +327,15 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     t.last = objects[i];
     t.unseen = 0;
     classify(t, objects[i]);
-    appendSample(t.history, {stamp, points_[i], objects[i].at_view_edge});
-    const TrackHistory& samples = fitSamples(t.history);
+    appendSample(t.history, {stamp, points_[i], objects[i].at_view_edge, objects[i].far_reach,
+                             objects[i].view_moved});
+    const TrackHistory* refit = nullptr;
+    const TrackHistory& samples = fitSamples(t.history, refit);
     predictor_.fit(samples, t.model, t.motion_class);
     // The whole samples may correct a moving track's motion, but never stop it: a few of
     // them at the end of a slide look static while the partly seen ones before moved (and a
     // static track's cells go into the global map).
-    if (&samples != &t.history && !t.model.dynamic())
-      predictor_.fit(t.history, t.model, t.motion_class);
+    if (&samples != refit && !t.model.dynamic()) predictor_.fit(*refit, t.model, t.motion_class);
     t.model.view_sigma = params_.view_bias_scale * t.view_bias;
     object_track_[i] = j;
   }

@@ -4,15 +4,19 @@
 // PREDMAP_EVAL_VERBOSE=1 prints every miss, false positive and switch to stderr;
 // PREDMAP_EVAL_MAPS=1 with it draws each false positive's cells against the truth.
 // Usage: predmap_eval_tracking [--seconds S] [--fps F] [--drop P] [--random N] [--noise SIGMA]
-//        [--first-seed N] [--presets LIST] [--camera-only] [--min-mota M] [--max-switches K]
+//        [--first-seed N] [--presets LIST] [--camera-only] [--survey] [--min-mota M]
+//        [--max-switches K]
 // Scenarios: the presets (comma-separated, default crossing,fig5,gap,oncoming; 'none') and
 // N random scenes from seed N0 (--first-seed, default 1; N default 4), S seconds
 // each (default 4) at F fps (default 30), each frame after the first lost with
 // probability P (default 0, from a fixed seed). The camera path renders 640 x 480 clouds
 // with depth noise SIGMA z^2 (default 0.002) and runs the Pipeline from them with its
 // online global map. Scoring: tracking_score.h ("still moving": the frames in which an
-// object that never moves is found with a dynamic track). The bars (--min-mota, --max-switches)
-// apply to the camera path's totals and make it a test: exit 1 when missed.
+// object that never moves is found with a dynamic track). --survey: each scenario's survey
+// instead (sim::surveyScene, surveyPoseAt: its static objects, seen by its camera circling
+// the grid once over the S seconds, as a robot turning its head), where every dynamic track
+// is a false one. The bars (--min-mota, --max-switches) apply to the camera path's totals
+// and make it a test: exit 1 when missed.
 #include <predmap/common/error.h>
 
 #include <algorithm>
@@ -36,7 +40,7 @@ struct Options {
   double seconds = 4.0, fps = 30.0, drop = 0.0, min_mota = -1.0;
   int random = 4, first_seed = 1, max_switches = -1;
   float noise = 0.002f;
-  bool camera_only = false;
+  bool camera_only = false, survey = false;
   std::vector<std::string> presets = {"crossing", "fig5", "gap", "oncoming"};
 };
 
@@ -72,6 +76,8 @@ Options parse(int argc, char** argv) {
       o.max_switches = static_cast<int>(number(argc, argv, i, 0, 1e9));
     else if (a == "--camera-only")
       o.camera_only = true;
+    else if (a == "--survey")
+      o.survey = true;
     else if (a == "--presets") {
       if (i + 1 >= argc) throw Error("--presets needs a comma-separated list (or 'none')");
       o.presets.clear();
@@ -88,8 +94,11 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
+TrackingScore run(const sim::Scenario& scenario, InputPath path, const Options& o) {
+  sim::Scenario sc = scenario;
+  if (o.survey) sc.scene = sim::surveyScene(scenario);
   predmap_eval::ScenarioRun run(sc, path, o.noise);
+  const int frames = static_cast<int>(o.seconds * o.fps);
   const bool verbose = std::getenv("PREDMAP_EVAL_VERBOSE") != nullptr;
   predmap_eval::TrackingScorer scorer(20, verbose);
   std::vector<char> still;
@@ -98,8 +107,9 @@ TrackingScore run(const sim::Scenario& sc, InputPath path, const Options& o) {
   scorer.setStill(still);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int k = 0; k <= static_cast<int>(o.seconds * o.fps); ++k) {
+  for (int k = 0; k <= frames; ++k) {
     if (k > 0 && u(rng) < o.drop) continue;
+    if (o.survey) run.setCameraPose(sim::surveyPoseAt(scenario, k / (frames + 1.0)));
     if (verbose)
       std::fprintf(stderr, "%s %s t = %.3f\n", sc.name.c_str(), predmap_eval::pathName(path),
                    k / o.fps);
@@ -136,8 +146,9 @@ int main(int argc, char** argv) {
     if (o.camera_only) paths = {InputPath::Camera};
     const int np = static_cast<int>(paths.size());
     std::printf(
-        "%.1f s per scenario at %.1f fps, %.0f%% of frames dropped; camera noise %.4f z^2\n",
-        o.seconds, o.fps, 100 * o.drop, o.noise);
+        "%.1f s per scenario at %.1f fps, %.0f%% of frames dropped; camera noise %.4f z^2%s\n",
+        o.seconds, o.fps, 100 * o.drop, o.noise,
+        o.survey ? "; surveys: the static objects, the camera circling the grid once" : "");
     std::printf("| scenario |");
     for (InputPath p : paths) {
       const char* n = predmap_eval::pathName(p);

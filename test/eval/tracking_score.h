@@ -87,7 +87,9 @@ public:
         ++score_.still;
         if ((*moving)[best]) {
           ++score_.still_moving;
-          if (verbose_) std::fprintf(stderr, "  still object %zu moving (track %d)\n", i, id);
+          if (verbose_)
+            std::fprintf(stderr, "  still object %zu moving (track %d, %zu cells%s)\n", i, id,
+                         objects[best].cells.size(), objects[best].at_view_edge ? ", cut" : "");
         }
       }
       auto it = last_id_.find(label);

@@ -125,6 +125,37 @@ TEST(Pipeline, ObjectsCutByTheImageBorderAreFlaggedAndLeftOutOfTheFit) {
   EXPECT_THROW(Pipeline p(bad), Error);
 }
 
+// A head turning past standing boxes (the bundled survey: the camera circles the grid once
+// in 72 frames at 15 fps, 75 degrees a second): a box cut by the border has a centroid that
+// moves with the border as more of it comes into view (12 cm over 2 s for fig5's far box),
+// but its far faces stand still, so no track is dynamic. Before the far-reach test the far
+// box was dynamic in 21 of the 72 frames.
+TEST(Pipeline, ATurningHeadDoesNotMoveStandingBoxes) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  const sim::Scene still = sim::surveyScene(sc);
+  sim::DepthCamera camera(sim::CameraIntrinsics::qvga());
+  Pipeline pipeline(configFor(sc));
+  int cut_frames = 0, dynamic_frames = 0;
+  for (int f = 0; f < 72; ++f) {
+    sim::DepthNoise noise;  // the survey's: predmap_sim --qvga --noise 0.002 --quantize 0.001
+    noise.sigma_quadratic = 0.002f;
+    noise.quantization = 0.001f;
+    noise.seed = 7919u + static_cast<std::uint32_t>(f);
+    camera.setNoise(noise);
+    auto cloud = std::make_shared<Cloud>();
+    const Eigen::Isometry3f pose = sim::surveyPoseAt(sc, f / 72.0);
+    camera.render(still, pose, *cloud);
+    pipeline.update<pcl::PointXYZ>(cloud, pose, f / 15.0);
+    cut_frames += std::any_of(pipeline.objects().begin(), pipeline.objects().end(),
+                              [](const Object& o) { return o.at_view_edge; });
+    dynamic_frames +=
+        std::any_of(pipeline.tracker().tracks().begin(), pipeline.tracker().tracks().end(),
+                    [](const Track& t) { return t.model.dynamic(); });
+  }
+  EXPECT_GE(cut_frames, 30) << "the border cuts a box for a good part of the turn";
+  EXPECT_EQ(dynamic_frames, 0);
+}
+
 TEST(Pipeline, OtherPointTypesGoThroughTheSamePath) {
   const sim::Scenario sc = sim::fig5Scenario();
   const Cloud::ConstPtr xyz = render(sc, 0.0);

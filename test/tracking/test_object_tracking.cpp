@@ -541,6 +541,68 @@ TEST(ObjectTracker, PartlySeenSamplesLeaveTheFitOnceTheObjectIsSeenWhole) {
   EXPECT_THROW(ObjectTracker bad(p), Error);
 }
 
+// A head turning past a standing box: while the border cuts it, its centroid moves with the
+// border (here 8 cm a second toward the cut, +x), but its far faces, those facing away from
+// the cut (Object::far_reach, directions within 40 degrees of -x), stand still. Such
+// partial samples are placed where the box stands, so the track stays static, also once the
+// box is seen whole. A box whose far faces move, away from the cut or along the border, is
+// moving; so is a drifting centroid under a camera that stands still.
+TEST(ObjectTracker, PartlySeenSamplesWhoseFarFacesStandStillAreStatic) {
+  // Directions 7, 8 and 9 of 16 (157.5, 180 and 202.5 degrees) face away from a cut at +x.
+  const auto partial = [](const Eigen::Vector2f& centre, const Eigen::Vector2f& drift) {
+    Object o;
+    o.height = 0.2f;
+    o.at_view_edge = true;
+    o.view_moved = true;  // the head turns
+    o.centroid = Eigen::Vector3f(centre.x() + drift.x(), centre.y() + drift.y(), 0.1f);
+    for (int k : {7, 8, 9}) {
+      const float a = 2.f * static_cast<float>(M_PI) * k / Object::kReachDirections;
+      const Eigen::Vector2f d(std::cos(a), std::sin(a));
+      o.far_reach[static_cast<std::size_t>(k)] = d.dot(centre) + 0.15f;  // a 0.3 m box's faces
+    }
+    return o;
+  };
+  const Eigen::Vector2f at(2.f, 0.5f);
+  ObjectTracker standing;
+  for (int f = 0; f < 45; ++f) {  // 1.5 s seen in part, then 0.5 s whole
+    const double t = f / 30.0;
+    // The centroid lags the centre by 12 cm at first and catches up while the view opens.
+    const Eigen::Vector2f drift(f < 30 ? 0.08f * static_cast<float>(t) - 0.12f : 0.f, 0.f);
+    Object o = partial(at, drift);
+    if (f >= 30) o.at_view_edge = false, o.far_reach = Object::nanReach();
+    standing.update({o}, t);
+    ASSERT_EQ(standing.tracks().size(), 1u);
+    EXPECT_FALSE(standing.tracks()[0].model.dynamic()) << "frame " << f;
+  }
+  EXPECT_LT((standing.tracks()[0].model.predict(3.0) - at).norm(), 0.01f);
+  // Without far reaches, or with a camera that stands still (whose border reveals nothing),
+  // the same drift reads as motion.
+  for (const bool reaches : {false, true}) {
+    ObjectTracker blind;
+    bool moved = false;
+    for (int f = 0; f < 30; ++f) {
+      Object o = partial(at, Eigen::Vector2f(0.08f * static_cast<float>(f) / 30.f, 0.f));
+      if (!reaches) o.far_reach = Object::nanReach();
+      o.view_moved = !reaches;
+      blind.update({o}, f / 30.0);
+      moved = moved || blind.tracks()[0].model.dynamic();
+    }
+    EXPECT_TRUE(moved) << (reaches ? "a still camera" : "no far reaches");
+  }
+  // Moving at 0.15 m/s away from the cut, or at 0.3 m/s along the border (which the far
+  // faces show at sin 22.5 degrees of it): dynamic within the second.
+  for (const Eigen::Vector2f& v : {Eigen::Vector2f(-0.15f, 0.f), Eigen::Vector2f(0.f, 0.3f)}) {
+    ObjectTracker moving;
+    for (int f = 0; f < 30; ++f) {
+      const Eigen::Vector2f centre = at + v * static_cast<float>(f / 30.0);
+      moving.update({partial(centre, Eigen::Vector2f::Zero())}, f / 30.0);
+    }
+    EXPECT_TRUE(moving.tracks().at(0).model.dynamic()) << v.transpose();
+    EXPECT_NEAR(moving.tracks()[0].model.velocity(29 / 30.0).dot(v.normalized()), v.norm(), 0.03f)
+        << v.transpose();
+  }
+}
+
 // The tracked point: a flat top seen well is followed by its centre (the head camera sees a
 // box's top whole, while the centroid of its seen cells leans toward the camera); a dome,
 // a top of a few grazing cells, or an object made by hand by its centroid.

@@ -116,8 +116,10 @@ private:
   /// organized cloud's image border fall in, into edge_cells_ (none for other clouds).
   template <typename PointT>
   void collectViewEdge(const pcl::PointCloud<PointT>& cloud, const Eigen::Isometry3f& pose);
-  /// Sets each object's at_view_edge: a cell of it is at or next to an edge cell.
+  /// Sets each object's at_view_edge (a cell of it is at or next to an edge cell) and its cut.
   void flagViewEdge();
+  /// Sets o's at_view_edge, far_reach and view_moved from edge_mask_ (see Object).
+  void describeCut(Object& o) const;
   /// Static, and tracked for config.mapping.confirm_static seconds (or a full history).
   bool confirmedStatic(const Track& track) const;
   /// Integrates measured_ without the cells of objects not confirmed static.
@@ -144,8 +146,15 @@ private:
   HeightGrid measured_;   // the median-filtered heights before any filling, for mapping
   MaskGrid exclude_;      // cells left out of mapping (moving objects and their margin)
   MaskGrid filled_;
-  std::vector<std::uint32_t> edge_cells_;  // collectViewEdge's cells, this frame
-  MaskGrid edge_mask_;                     // the edge cells, set only within flagViewEdge
+  std::vector<std::uint32_t> edge_cells_;   // collectViewEdge's cells, this frame
+  std::vector<std::uint8_t> edge_borders_;  // per edge cell: the bit of the border it is near
+  enum Border { kTop, kBottom, kLeft, kRight };
+  Eigen::Vector2f border_out_[4];  // per border: out of the view on the floor, this frame
+  // The camera moved since the last cloud (5 mm or a quarter of a degree: Object::view_moved).
+  static constexpr float kViewMoveDistance = 0.005f, kViewMoveAngle = 0.25f * 3.14159265f / 180.f;
+  bool view_moved_ = false, has_view_pose_ = false;
+  Eigen::Isometry3f view_pose_ = Eigen::Isometry3f::Identity();
+  MaskGrid edge_mask_;  // the edge cells' border bits, set only within flagViewEdge
   NormalGrid n_;
   SegmentationResult seg_;
   std::vector<Object> objects_;

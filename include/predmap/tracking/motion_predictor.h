@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -18,6 +19,12 @@ struct TrackSample {
   Eigen::Vector2f position = Eigen::Vector2f::Zero();
   /// The detection was cut by the image border (Object::at_view_edge): a biased position.
   bool partial = false;
+  /// A partial detection's far reach and whether the view moved (Object::far_reach,
+  /// view_moved; NaN, false when unknown): the tracker places partial samples whose far
+  /// faces stand still while the view moves where the object stands.
+  std::array<float, 16> far_reach{NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN,  // Object's 16
+                                  NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+  bool view_moved = false;
 };
 using TrackHistory = std::vector<TrackSample>;
 

@@ -5,6 +5,7 @@
 
 #include <predmap/segmentation/segment.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <utility>
@@ -47,6 +48,26 @@ struct Object {
   /// part of it is out of view, so its centroid and top centre are not where its centre is,
   /// and they move as more or less of it comes into view.
   bool at_view_edge = false;
+  /// Directions on the floor for far_reach: d_k = (cos, sin)(2 pi k / kReachDirections).
+  static constexpr int kReachDirections = 16;
+  static Eigen::Vector2f reachDirection(int k) {
+    const float angle = 2.f * static_cast<float>(M_PI) * static_cast<float>(k) / kReachDirections;
+    return Eigen::Vector2f(std::cos(angle), std::sin(angle));
+  }
+  /// How far it reaches along each d_k, map frame: the largest d_k . p over its cell centres
+  /// p. Set with at_view_edge, and only for the directions within 40 degrees of straight
+  /// away from the borders that cut it (NaN for the rest, and for an object not cut): those
+  /// are the reaches of faces the border does not come near, which change only when the
+  /// object moves, while its centroid also moves as the view reveals or hides more of it.
+  std::array<float, kReachDirections> far_reach = nanReach();
+  /// Cut, and the camera moved since the last frame (set by the Pipeline): only a moving
+  /// border reveals or hides part of a standing object (a still one's centroid stays put).
+  bool view_moved = false;
+  static std::array<float, kReachDirections> nanReach() {
+    std::array<float, kReachDirections> r;
+    r.fill(NAN);
+    return r;
+  }
 };
 
 /// Sets o.top_share and o.top_centre from o.cells (relative to o.cell on grid): its top is

@@ -81,6 +81,10 @@ public:
     /// must follow the detections that association compares it with. A fit to the whole
     /// samples that is not moving gives way to the fit to all of them: a few whole samples
     /// at the end of a slide look static while the partly seen ones before them moved.
+    /// Partly seen samples whose far faces (Object::far_reach) stood still for 0.3 s
+    /// or more while a moving border cut more or less of the object are placed where it
+    /// stands, at once, before and after whole ones: a turning head reveals a standing box,
+    /// and its centroid moves with the border.
     int whole_samples = 5;
     int keep_unseen_frames = 5;  ///< frames a track survives without a detection
     /// With more object-track pairs than this, candidate pairs are gated with a FLANN k-d
@@ -126,9 +130,21 @@ private:
   void classify(Track& t, const Object& o) const;
   /// Appends a sample to a track's history and thins out its older part.
   void appendSample(TrackHistory& h, const TrackSample& sample) const;
-  /// The samples a track's motion is fitted to: its history, or (in whole_) without the
-  /// partial samples before its latest whole one once it has whole_samples whole samples.
-  const TrackHistory& fitSamples(const TrackHistory& h);
+  /// The samples a track's motion is fitted to: its history with the partial samples that
+  /// the view explains placed where the object stood (placeViewMotion), and (in whole_)
+  /// without the partial samples before its latest whole one once it has whole_samples whole
+  /// samples. refit: the samples before that last step (a fit to them may keep a moving
+  /// track moving).
+  const TrackHistory& fitSamples(const TrackHistory& h, const TrackHistory*& refit);
+  /// Where the run of partial samples [a, b] starts to show an object standing still while
+  /// the border cut more or less of it (a head turning past a box): the first sample of the
+  /// run's last window (at least 0.3 of a window long) over which its far reaches stayed
+  /// within the static test's reach (see the implementation); SIZE_MAX if they did not.
+  std::size_t viewExplains(const TrackHistory& h, std::size_t a, std::size_t b) const;
+  /// Fills view_ with h, the partial samples that the view explains placed where the
+  /// object stood (at the whole sample after the run, else at the run's latest);
+  /// false (view_ untouched) when none is explained.
+  bool placeViewMotion(const TrackHistory& h);
   std::size_t historyCapacity() const;
 
   Parameters params_;
@@ -147,6 +163,7 @@ private:
   std::vector<int> new_index_;   // track index after removing ended tracks
   std::vector<int> row_to_col_;  // the frame's association: track index per object, or -1
   TrackHistory whole_;           // a track's whole samples, when its partial ones are left out
+  TrackHistory view_;            // a track's samples, its explained partial runs placed
   int next_id_ = 1;
   double last_stamp_ = -std::numeric_limits<double>::infinity();
 };

@@ -59,29 +59,52 @@ template <typename PointT>
 void Pipeline::collectViewEdge(const pcl::PointCloud<PointT>& cloud,
                                const Eigen::Isometry3f& pose) {
   edge_cells_.clear();
+  edge_borders_.clear();
+  // Whether the border swept over the scene since the last cloud: only then can it reveal
+  // or hide part of a standing object.
+  if (has_view_pose_) {
+    const Eigen::Isometry3f delta = view_pose_.inverse() * pose;
+    view_moved_ = delta.translation().norm() >= kViewMoveDistance ||
+                  Eigen::AngleAxisf(delta.linear()).angle() >= kViewMoveAngle;
+  }
+  view_pose_ = pose;
+  has_view_pose_ = true;
   const int m = config_.view_edge_pixels;
   if (!cloud.isOrganized() || m <= 0) return;
   const int w = static_cast<int>(cloud.width), h = static_cast<int>(cloud.height);
   // A cloud whose width x height is not its size has no image to find a border in.
   if (static_cast<std::size_t>(w) * static_cast<std::size_t>(h) != cloud.size()) return;
-  const auto mark = [&](int u, int v) {
+  // Out of each border on the floor: the camera's axis toward it (x right, y down in the
+  // image), flattened; zero where that axis stands upright.
+  const auto flat = [](const Eigen::Vector3f& a) -> Eigen::Vector2f {
+    const Eigen::Vector2f f = a.head<2>();
+    return f.norm() > 1e-3f ? Eigen::Vector2f(f.normalized()) : Eigen::Vector2f::Zero();
+  };
+  const Eigen::Vector3f x_cam = pose.linear().col(0), y_cam = pose.linear().col(1);
+  border_out_[kTop] = flat(-y_cam);
+  border_out_[kBottom] = flat(y_cam);
+  border_out_[kLeft] = flat(-x_cam);
+  border_out_[kRight] = flat(x_cam);
+  const auto mark = [&](int u, int v, int border) {
     const PointT& p = cloud(u, v);
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return;
     const Eigen::Vector3f q = pose * p.getVector3fMap();
     Index i;
     if (q.z() >= config_.height_band_min && q.z() <= config_.height_band_max &&
-        grid_.index(q.head<2>(), i))
+        grid_.index(q.head<2>(), i)) {
       edge_cells_.push_back(static_cast<std::uint32_t>(grid_.offset(i)));
+      edge_borders_.push_back(static_cast<std::uint8_t>(1u << border));
+    }
   };
   for (int v = 0; v < std::min(m, h); ++v)  // the top and bottom rows: all of them
-    for (int u = 0; u < w; ++u) mark(u, v), mark(u, h - 1 - v);
+    for (int u = 0; u < w; ++u) mark(u, v, kTop), mark(u, h - 1 - v, kBottom);
   // The side columns every few rows: each pixel there is a cache miss of its own (0.1 ms a
   // VGA frame for all of them), and an object the side cuts spans many rows (a 0.12 m ball
   // at 4.5 m: 14 VGA rows).
   const int step = std::max(1, h / 120);
   for (int v = m; v < h - m; v += step) {
-    for (int u = 0; u < std::min(m, w); ++u) mark(u, v);
-    for (int u = std::max(m, w - m); u < w; ++u) mark(u, v);
+    for (int u = 0; u < std::min(m, w); ++u) mark(u, v, kLeft);
+    for (int u = std::max(m, w - m); u < w; ++u) mark(u, v, kRight);
   }
 }
 
