@@ -49,6 +49,7 @@ void reserveFor(std::vector<T>& v, std::size_t n) {
 // Kept out of line: inlined into detect's loop, its accumulators were spilled to the stack,
 // and each cell's update then waited for the previous one's store.
 [[gnu::noinline]] ObjectDetection::GroupSums ObjectDetection::sumGroup(const Candidate* cand,
+                                                                       const float* above,
                                                                        const std::uint32_t* first,
                                                                        const std::uint32_t* last,
                                                                        const float* h) {
@@ -57,7 +58,7 @@ void reserveFor(std::vector<T>& v, std::size_t n) {
   for (const std::uint32_t* it = first; it != last; ++it) {
     const Candidate& c = cand[*it];
     s.r += c.r, s.c += c.c;
-    s.top_above = std::max(s.top_above, c.above);
+    s.top_above = std::max(s.top_above, above[*it]);
     if ((it - first) & 1)
       h_odd += h[c.cell];
     else
@@ -109,8 +110,8 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   cell_area_ = g.resolution() * g.resolution();
   mergeTouchingSegments(seg, support, base);
   markCandidates(grid, seg, base);
-  if (support) addSupportRing(grid, seg, support->id, base);
-  connectRaisedCells(g);
+  linkRaisedCells(grid, seg, support ? support->id : 0u, base);
+  connectRaisedCells();
   mergeFringeParts();
   groupCells();
 
@@ -126,7 +127,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     // height above the support; a second one writes the cells relative to the centroid's
     // cell and finds the bounds.
     const float* h = grid.data().data();
-    const GroupSums sums = sumGroup(cand_.data(), first, last, h);
+    const GroupSums sums = sumGroup(cand_.data(), above_.data(), first, last, h);
     const float top_above = sums.top_above;
     if (top_above < params_.min_rise) continue;
     const double inv = 1.0 / static_cast<double>(count);
@@ -190,13 +191,18 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
   const std::uint32_t* l = seg.labels.data().data();
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
                       rows = static_cast<std::uint32_t>(g.rows());
+  const auto join = [&](std::uint32_t a, std::uint32_t b) {
+    if (b != a && isCandidate(b)) seg_parent_[findRoot(seg_parent_, a)] = findRoot(seg_parent_, b);
+  };
   for (const Segment& s : seg.segments) {
     if (!isCandidate(s.id)) continue;
+    // The row follows the cells (row-major within a segment): a division only when it changes.
+    std::uint32_t r = 0, row_start = 0;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
-      const std::uint32_t i = *it, c = i % cols, r = i / cols;
-      for (const std::uint32_t b : {c + 1 < cols ? l[i + 1] : 0u, r + 1 < rows ? l[i + cols] : 0u})
-        if (b != s.id && isCandidate(b))
-          seg_parent_[findRoot(seg_parent_, s.id)] = findRoot(seg_parent_, b);
+      const std::uint32_t i = *it;
+      if (i - row_start >= cols) r = i / cols, row_start = r * cols;  // (wraps if i < row_start)
+      if (i - row_start + 1 < cols) join(s.id, l[i + 1]);
+      if (r + 1 < rows) join(s.id, l[i + cols]);
     }
   }
   for (const Segment& s : seg.segments)
@@ -207,7 +213,7 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
 void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
                                      const Eigen::Vector3f& base) {
   const GridGeometry& g = grid.geometry();
-  if (slot_.size() != g.size()) slot_.assign(g.size(), kNone);
+  prepareSlots(g);
   const float connect = 0.5f * params_.min_rise;
   const float cell_area = g.resolution() * g.resolution();
   const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
@@ -224,10 +230,11 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   for (const Segment& s : seg.segments) count += kept(s) ? s.cell_count : 0;
   // Sized first and written field by field: push_back of a braced Candidate built it on
   // the stack in pieces and read it back whole, a store-forwarding stall per cell.
-  for (auto* v :
-       {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
+  for (auto* v : {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_,
+                  &fill_, &roots_})
     reserveFor(*v, count + 1);
   reserveFor(cand_, count);
+  reserveFor(above_, count);
   reserveFor(part_top_, count);
   reserveFor(part_low_, count);
   reserveFor(stepped_, count);
@@ -235,34 +242,51 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   reserveFor(by_height_, count);
   reserveFor(bin_start_, 512);  // 1 cm bins: up to 5 m above the support
   cand_.resize(count);
+  above_.resize(count);
   parent_.resize(count);
   std::uint32_t k = 0;
   // Each segment group's range of raised heights: splitAtSaddles has work only where one
   // spans valley_depth.
   group_low_.assign(seg_parent_.size(), INFINITY);
   group_high_.assign(seg_parent_.size(), -INFINITY);
+  // Locals, not members: the stores below might alias a member, which would then be read
+  // again for every cell.
+  const float bx = base.x(), by = base.y(), bz = base.z();
+  const std::uint32_t pcols = slot_cols_;
+  std::uint32_t* slot = slot_.data();
+  Candidate* cand = cand_.data();
+  float* above_k = above_.data();
+  std::uint32_t* parent = parent_.data();
   for (const Segment& s : seg.segments) {
     if (!kept(s)) continue;
     // The row follows the cells (row-major within a segment): a division only when it changes.
     std::uint32_t r = 0, row_start = 0;
+    float row_term = by * (y0 + r * res);
     float low = INFINITY, high = -INFINITY;
+    const bool planar = s.cls == CellClass::Planar;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it, ++k) {
       const std::uint32_t i = *it;
-      if (i - row_start >= cols) r = i / cols, row_start = r * cols;  // (wraps if i < row_start)
+      if (i - row_start >= cols) {  // (wraps if i < row_start)
+        r = i / cols, row_start = r * cols;
+        row_term = by * (y0 + r * res);
+      }
       const std::uint32_t c = i - row_start;
-      const float above = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
-      low = std::min(low, above >= connect ? above : INFINITY);
+      const float above = h[i] - (bx * (x0 + c * res) + row_term + bz);
+      const bool raised = above >= connect;
+      low = std::min(low, raised ? above : INFINITY);
       high = std::max(high, above);
-      slot_[i] = k;
-      Candidate& cand = cand_[k];
-      cand.cell = i;
-      cand.r = r;
-      cand.c = c;
-      cand.segment = s.id;
-      cand.above = above;
-      cand.raised = above >= connect;
-      cand.planar = s.cls == CellClass::Planar;
-      parent_[k] = cand.raised ? k : kNone;  // low cells are placed later
+      const std::uint32_t p = (r + 1) * pcols + c + 1;
+      slot[p] = raised ? k | kRaised : k;
+      Candidate& ck = cand[k];
+      ck.cell = i;
+      ck.p = p;
+      ck.r = r;
+      ck.c = c;
+      ck.segment = s.id;
+      ck.raised = raised;
+      ck.planar = planar;
+      above_k[k] = above;
+      parent[k] = raised ? k : kNone;  // low cells are placed later
     }
     const std::uint32_t root = findRoot(seg_parent_, s.id);
     group_low_[root] = std::min(group_low_[root], low);
@@ -273,27 +297,65 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
     may_split_ = may_split_ || group_high_[id] - group_low_[id] >= params_.valley_depth;
 }
 
-void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationResult& seg,
-                                     std::uint32_t support, const Eigen::Vector3f& base) {
+void ObjectDetection::prepareSlots(const GridGeometry& g) {
+  const auto rows = static_cast<std::uint32_t>(g.rows()) + 2,
+             cols = static_cast<std::uint32_t>(g.cols()) + 2;
+  if (rows == slot_rows_ && cols == slot_cols_) return;
+  if (static_cast<std::uint64_t>(rows) * cols >= kBorder)
+    throw Error("ObjectDetection::detect: the grid has too many cells for a candidate index");
+  slot_.assign(static_cast<std::size_t>(rows) * cols, kEmpty);
+  for (std::uint32_t c = 0; c < cols; ++c) slot_[c] = slot_[(rows - 1) * cols + c] = kBorder;
+  for (std::uint32_t r = 0; r < rows; ++r) slot_[r * cols] = slot_[r * cols + cols - 1] = kBorder;
+  slot_rows_ = rows, slot_cols_ = cols;
+}
+
+void ObjectDetection::linkRaisedCells(const HeightGrid& grid, const SegmentationResult& seg,
+                                      std::uint32_t support, const Eigen::Vector3f& base) {
   const GridGeometry& g = grid.geometry();
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
-                      rows = static_cast<std::uint32_t>(g.rows());
+  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()), pcols = slot_cols_;
   const std::uint32_t* l = seg.labels.data().data();
   const auto count = static_cast<std::uint32_t>(cand_.size());
   ring_.clear();
   reserveFor(ring_, 4 * static_cast<std::size_t>(count));  // each cell has 4 neighbours
+  queue_.clear();
+  // Raised cells connect to raised 4-neighbours (looking right and down from each finds
+  // every pair). A root is the smallest index of its tree (the later root goes under the
+  // earlier), so every parent precedes its child and one pass in index order flattens the
+  // trees (connectRaisedCells).
   for (std::uint32_t k = 0; k < count; ++k) {
     const Candidate& ck = cand_[k];
     if (!ck.raised) continue;
-    const auto take = [&](std::uint32_t i, std::uint32_t r, std::uint32_t c) {
-      if (l[i] != support || slot_[i] != kNone) return;
-      slot_[i] = count + static_cast<std::uint32_t>(ring_.size());
-      ring_.push_back({i, r, c, ck.segment});
+    std::uint32_t a = findRoot(parent_, k);
+    const auto join = [&](std::uint32_t s) {
+      if (!(s & kRaised)) return;
+      const std::uint32_t j = s & ~kRaised;
+      if (isStep(k, j)) {
+        steps_.push_back({k, j});
+        return;
+      }
+      const std::uint32_t b = findRoot(parent_, j);
+      if (a < b)
+        parent_[b] = a;
+      else if (b < a)
+        parent_[a] = b, a = b;
     };
-    if (ck.c + 1 < cols) take(ck.cell + 1, ck.r, ck.c + 1);
-    if (ck.c > 0) take(ck.cell - 1, ck.r, ck.c - 1);
-    if (ck.r + 1 < rows) take(ck.cell + cols, ck.r + 1, ck.c);
-    if (ck.r > 0) take(ck.cell - cols, ck.r - 1, ck.c);
+    join(slot_[ck.p + 1]);
+    join(slot_[ck.p + pcols]);
+    // The support's cells beside it join the ring; beside a low cell it seeds the search.
+    bool beside_low = false;
+    const auto look = [&](std::uint32_t p, std::uint32_t i, std::uint32_t r, std::uint32_t c) {
+      std::uint32_t& s = slot_[p];
+      if (s == kEmpty && support != 0 && l[i] == support) {
+        s = count + static_cast<std::uint32_t>(ring_.size());
+        ring_.push_back({i, p, r, c, ck.segment});
+      }
+      beside_low = beside_low || s < kBorder;
+    };
+    look(ck.p + 1, ck.cell + 1, ck.r, ck.c + 1);
+    look(ck.p - 1, ck.cell - 1, ck.r, ck.c - 1);
+    look(ck.p + pcols, ck.cell + cols, ck.r + 1, ck.c);
+    look(ck.p - pcols, ck.cell - cols, ck.r - 1, ck.c);
+    if (beside_low) queue_.push_back(k);
   }
   if (ring_.empty()) return;
   const std::size_t total = count + ring_.size();
@@ -301,12 +363,14 @@ void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationR
        {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
     reserveFor(*v, total + 1);
   reserveFor(cand_, total);
+  reserveFor(above_, total);
   reserveFor(part_top_, total);
   reserveFor(part_low_, total);
   reserveFor(stepped_, total);
   reserveFor(steps_, 2 * total);
   reserveFor(by_height_, total);
   cand_.resize(total);
+  above_.resize(total);
   parent_.resize(total, kNone);  // low cells, placed by connectRaisedCells
   const float* h = grid.data().data();
   const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
@@ -316,27 +380,26 @@ void ObjectDetection::addSupportRing(const HeightGrid& grid, const SegmentationR
     const std::uint32_t i = ring.cell, r = ring.r, c = ring.c;
     Candidate& cand = cand_[count + n];
     cand.cell = i;
+    cand.p = ring.p;
     cand.r = r;
     cand.c = c;
     cand.segment = ring.segment;  // the raised neighbour's: the support is no candidate
-    cand.above = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
+    above_[count + n] = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
     cand.raised = false;
     cand.planar = true;
   }
 }
 
 void ObjectDetection::mergeFringeParts() {
-  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
   // The largest part of each group of touching segments.
   principal_.assign(seg_parent_.size(), kNone);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    if (parent_[k] != k) continue;  // roots only
+  for (const std::uint32_t k : roots_) {
     std::uint32_t& best = principal_[findRoot(seg_parent_, cand_[k].segment)];
     if (best == kNone || part_cells_[k] > part_cells_[best]) best = k;
   }
   const float min_cells = params_.min_area / cell_area_;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    if (parent_[k] != k || part_top_[k] >= params_.split_height) continue;
+  for (const std::uint32_t k : roots_) {
+    if (part_top_[k] >= params_.split_height) continue;
     if (stepped_[k] && part_cells_[k] >= min_cells) continue;  // an object beside a step
     const std::uint32_t best = principal_[findRoot(seg_parent_, cand_[k].segment)];
     if (best != k) parent_[k] = best;
@@ -391,7 +454,7 @@ void ObjectDetection::groupCells() {
     }
     order_[next++] = k;
   }
-  for (const Candidate& c : cand_) slot_[c.cell] = kNone;  // the grid-sized table is clean again
+  for (const Candidate& c : cand_) slot_[c.p] = kEmpty;  // the grid-sized table is clean again
 }
 
 }  // namespace predmap

@@ -1,6 +1,6 @@
-// ObjectDetection's raised cells into parts: connected raised cells (union-find over
-// 4-neighbours, steps kept apart), parts split at saddles between two peaks, and the low
-// cells given to the nearest part by a breadth-first search.
+// ObjectDetection's raised cells into parts, once linkRaisedCells has joined touching raised
+// cells (union-find over 4-neighbours, steps kept apart): parts split at saddles between two
+// peaks, and the low cells given to the nearest part by a breadth-first search.
 #include "union_find.h"
 
 #include <predmap/tracking/object_detection.h>
@@ -29,13 +29,14 @@ float ObjectDetection::tallPartsTop() {
     const Candidate& ck = cand_[k];
     if (!ck.raised) continue;
     const std::uint32_t root = parent_[k];
-    if (root == k) part_top_[k] = part_low_[k] = ck.above;
+    const float above = above_[k];
+    if (root == k) part_top_[k] = part_low_[k] = above;
     if (root != run) {
       flush();
-      run = root, run_top = run_low = ck.above;
+      run = root, run_top = run_low = above;
     }
-    run_top = std::max(run_top, ck.above);
-    run_low = std::min(run_low, ck.above);
+    run_top = std::max(run_top, above);
+    run_low = std::min(run_low, above);
   }
   flush();
   float top = -INFINITY;
@@ -44,10 +45,8 @@ float ObjectDetection::tallPartsTop() {
   return top;
 }
 
-void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
-                      rows = static_cast<std::uint32_t>(g.rows());
-  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
+void ObjectDetection::splitAtSaddles() {
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size()), pcols = slot_cols_;
   // Only a part whose top rises valley_depth above its own lowest raised cell can hold two
   // peaks with a saddle between them (the saddle is one of its cells, a peak at most its
   // top): those parts' cells are joined again, from the highest down. A flat top skips it.
@@ -66,12 +65,12 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
   by_height_.clear();
   for (std::uint32_t k = 0; k < n; ++k)
     if (cand_[k].raised && isTallPart(parent_[k])) {
-      ++bin_start_[binOf(cand_[k].above) + 1];
+      ++bin_start_[binOf(above_[k]) + 1];
       by_height_.push_back(k);
     }
   for (std::uint32_t b = 0; b < bins; ++b) bin_start_[b + 1] += bin_start_[b];
   order_.resize(by_height_.size());
-  for (const std::uint32_t k : by_height_) order_[bin_start_[binOf(cand_[k].above)]++] = k;
+  for (const std::uint32_t k : by_height_) order_[bin_start_[binOf(above_[k])]++] = k;
   for (const std::uint32_t k : by_height_) parent_[k] = kNone;
   // Each cell joins the part of a placed neighbour; two parts that meet at it join unless
   // both peaks rise valley_depth above it and both cover min_area (two people side by
@@ -82,11 +81,11 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
     std::uint32_t a = kNone;  // k's part, once it joined one
     parent_[k] = k;
     part_cells_[k] = 1;
-    for (const std::uint32_t j :
-         {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
-          ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
-          ck.r > 0 ? slot_[ck.cell - cols] : kNone}) {
-      if (j == kNone || !cand_[j].raised || parent_[j] == kNone || isStep(ck, cand_[j])) continue;
+    for (const std::uint32_t s :
+         {slot_[ck.p + 1], slot_[ck.p - 1], slot_[ck.p + pcols], slot_[ck.p - pcols]}) {
+      if (!(s & kRaised)) continue;
+      const std::uint32_t j = s & ~kRaised;
+      if (parent_[j] == kNone || isStep(k, j)) continue;
       const std::uint32_t b = findRoot(parent_, j);
       if (b == a) continue;
       if (a == kNone) {  // k joins its first placed neighbour's part
@@ -95,10 +94,10 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
         a = b;
         continue;
       }
-      if (std::min(cand_[a].above, cand_[b].above) - ck.above >= params_.valley_depth &&
+      if (std::min(above_[a], above_[b]) - above_[k] >= params_.valley_depth &&
           part_cells_[a] >= min_cells && part_cells_[b] >= min_cells)
         continue;  // a saddle: k stays with a
-      const std::uint32_t hi = cand_[a].above >= cand_[b].above ? a : b, lo = hi == a ? b : a;
+      const std::uint32_t hi = above_[a] >= above_[b] ? a : b, lo = hi == a ? b : a;
       parent_[lo] = hi;
       part_cells_[hi] += part_cells_[lo];
       a = hi;
@@ -107,50 +106,24 @@ void ObjectDetection::splitAtSaddles(const GridGeometry& g) {
   for (const std::uint32_t k : order_) parent_[k] = findRoot(parent_, k);
 }
 
-void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()),
-                      rows = static_cast<std::uint32_t>(g.rows());
-  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
-  // Raised cells connect to raised 4-neighbours (looking right and down from each finds
-  // every pair). A root is the smallest index of its tree (the later root goes under the
-  // earlier), so every parent precedes its child and one pass in index order flattens the
-  // trees; after it, parent_[k] is k's root for every placed cell.
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const Candidate& ck = cand_[k];
-    if (!ck.raised) continue;
-    std::uint32_t a = findRoot(parent_, k);
-    for (const std::uint32_t j : {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone,
-                                  ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone}) {
-      if (j == kNone || !cand_[j].raised) continue;
-      if (isStep(ck, cand_[j])) {
-        steps_.push_back({k, j});
-        continue;
-      }
-      const std::uint32_t b = findRoot(parent_, j);
-      if (a < b)
-        parent_[b] = a;
-      else if (b < a)
-        parent_[a] = b, a = b;
-    }
-  }
+void ObjectDetection::connectRaisedCells() {
+  const std::uint32_t n = static_cast<std::uint32_t>(cand_.size()), pcols = slot_cols_;
+  // linkRaisedCells joined the raised cells with every parent before its child: one pass in
+  // index order flattens the trees; after it, parent_[k] is k's root for every placed cell.
   for (std::uint32_t k = 0; k < n; ++k)
     if (cand_[k].raised) parent_[k] = parent_[parent_[k]];
   part_cells_.resize(n);
   part_top_.resize(n);
-  if (params_.valley_depth > 0.f) splitAtSaddles(g);
-  queue_.clear();
+  if (params_.valley_depth > 0.f) splitAtSaddles();
   stepped_.assign(n, 0);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    if (!cand_[k].raised) continue;
-    if (parent_[k] == k) part_cells_[k] = 0, part_top_[k] = -INFINITY;
-    queue_.push_back(k);
-  }
-  // Low cells (a rim on the floor, the floor between two close objects) go to the object
-  // nearest through low cells: a breadth-first search from every raised cell at once, so a
-  // band of low cells between two objects is cut down its middle and never joins them.
-  // Each placed cell passes once, which counts the parts' cells and heights on the way
-  // (summed over runs of one root in registers: a read-modify-write per cell of the same
-  // counter waits for the previous one).
+  roots_.clear();
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (cand_[k].raised && parent_[k] == k) {
+      part_cells_[k] = 0, part_top_[k] = -INFINITY;
+      roots_.push_back(k);
+    }
+  // The parts' cells and heights, summed over runs of one root in registers (a
+  // read-modify-write per cell of the same counter waits for the previous one).
   std::uint32_t run_root = kNone, run_cells = 0;
   float run_top = -INFINITY;
   auto flush = [&] {
@@ -158,22 +131,31 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
     part_cells_[run_root] += run_cells;
     part_top_[run_root] = std::max(part_top_[run_root], run_top);
   };
-  for (std::size_t head = 0; head < queue_.size(); ++head) {
-    const std::uint32_t k = queue_[head], root = parent_[k];
-    const Candidate& ck = cand_[k];
+  const auto count = [&](std::uint32_t k) {
+    const std::uint32_t root = parent_[k];
     if (root != run_root) {
       flush();
       run_root = root, run_cells = 0, run_top = -INFINITY;
     }
     ++run_cells;
-    run_top = std::max(run_top, ck.above);
-    for (const std::uint32_t j :
-         {ck.c + 1 < cols ? slot_[ck.cell + 1] : kNone, ck.c > 0 ? slot_[ck.cell - 1] : kNone,
-          ck.r + 1 < rows ? slot_[ck.cell + cols] : kNone,
-          ck.r > 0 ? slot_[ck.cell - cols] : kNone})
-      if (j != kNone && parent_[j] == kNone) {  // only low cells are still unplaced
-        parent_[j] = root;
-        queue_.push_back(j);
+    run_top = std::max(run_top, above_[k]);
+  };
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (cand_[k].raised) count(k);
+  // Low cells (a rim on the floor, the floor between two close objects) go to the object
+  // nearest through low cells: a breadth-first search from every raised cell at once, so a
+  // band of low cells between two objects is cut down its middle and never joins them. Only
+  // the raised cells beside a low one can place one, so only they seed it (queue_, in
+  // index order, as linkRaisedCells found them).
+  for (std::size_t head = 0; head < queue_.size(); ++head) {
+    const std::uint32_t k = queue_[head], root = parent_[k];
+    const Candidate& ck = cand_[k];
+    if (!ck.raised) count(k);
+    for (const std::uint32_t s :
+         {slot_[ck.p + 1], slot_[ck.p - 1], slot_[ck.p + pcols], slot_[ck.p - pcols]})
+      if (s < kBorder && parent_[s] == kNone) {  // a low cell not yet placed
+        parent_[s] = root;
+        queue_.push_back(s);
       }
   }
   flush();
@@ -181,7 +163,7 @@ void ObjectDetection::connectRaisedCells(const GridGeometry& g) {
   for (const auto& [a, b] : steps_) {
     const std::uint32_t ra = parent_[a], rb = parent_[b];
     if (ra == rb) continue;
-    stepped_[cand_[a].above < cand_[b].above ? ra : rb] = 1;
+    stepped_[above_[a] < above_[b] ? ra : rb] = 1;
   }
   steps_.clear();
 }

@@ -139,6 +139,10 @@ public:
 
 private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
+  // slot_'s values: a candidate's index k, with kRaised set for a raised cell; kEmpty for a
+  // grid cell that is no candidate, kBorder for the frame of padding around the grid (so
+  // that a neighbour's lookup needs no bounds check). Both are above any index k.
+  static constexpr std::uint32_t kRaised = 0x80000000u, kEmpty = 0x7fffffffu, kBorder = 0x7ffffffeu;
   /// Whether s is a piece of the floor: planar, tilted less than 10 degrees from the
   /// support and with its centroid within min_rise of it (a depth camera's far floor
   /// breaks into strips tilted a few degrees, which would join whatever they touch).
@@ -150,38 +154,45 @@ private:
   /// Lists the cells of the groups within max_area and marks the raised ones.
   void markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
                       const Eigen::Vector3f& base);
-  /// The support's cells beside a raised cell become low candidates of that cell's segment:
-  /// the floor beside an object, which the segmentation gives the floor (its height is the
-  /// floor's; PlanarSegmentation::Parameters::support_takes_edges), is where the object
-  /// rises from it, so its extent does not depend on which of those cells the floor took.
-  void addSupportRing(const HeightGrid& grid, const SegmentationResult& seg, std::uint32_t support,
-                      const Eigen::Vector3f& base);
-  /// Unions touching raised cells; gives each low cell to the nearest raised group.
-  void connectRaisedCells(const GridGeometry& g);
+  /// One pass over the raised cells and their 4-neighbours: unions touching raised cells
+  /// (steps kept apart); the support's cells beside a raised cell become low candidates of
+  /// that cell's segment (the floor beside an object, which the segmentation gives the floor
+  /// (its height is the floor's; PlanarSegmentation::Parameters::support_takes_edges), is
+  /// where the object rises from it, so its extent does not depend on which of those cells
+  /// the floor took); and the raised cells beside a low one are queued (queue_) to seed the
+  /// search that gives the low cells to parts. support: the support's id, or 0 for none.
+  void linkRaisedCells(const HeightGrid& grid, const SegmentationResult& seg, std::uint32_t support,
+                       const Eigen::Vector3f& base);
+  /// Splits parts at saddles; gives each low cell to the nearest raised part.
+  void connectRaisedCells();
   /// Gives the parts lower than split_height to their segment group's largest part.
   void mergeFringeParts();
   /// Sorts the placed candidates into groups (order_, group_begin_).
   void groupCells();
 
   Parameters params_;
-  // Reused from frame to frame (no allocation once warm). slot_: per grid cell, its index
-  // among the candidates or kNone (reset after each frame, so nothing is cleared per frame);
-  // everything else is per candidate (k), small enough to stay in cache.
+  // Reused from frame to frame (no allocation once warm). slot_: per cell of the grid padded
+  // by one cell on each side (slot_cols_ = cols + 2), the cell's candidate or kEmpty (reset
+  // after each frame, so nothing is cleared per frame) or kBorder; everything else is per
+  // candidate (k), small enough to stay in cache.
   std::vector<std::uint32_t> slot_;
+  std::uint32_t slot_rows_ = 0, slot_cols_ = 0;
+  /// Sizes slot_ for g (all kEmpty inside a kBorder frame) unless it already is.
+  void prepareSlots(const GridGeometry& g);
   std::vector<std::uint32_t> seg_parent_,
       group_cells_;  // union-find over segment ids; cells per root
   struct Candidate {
-    std::uint32_t cell, r, c, segment;  // offset, row, column, segment id
-    float above;                        // height above the support
-    bool raised;                        // above >= min_rise / 2
-    bool planar;                        // its segment is planar
+    std::uint32_t cell, p, r, c, segment;  // offset, padded offset (slot_), row, column, segment id
+    bool raised;                           // above_ >= min_rise / 2
+    bool planar;                           // its segment is planar
   };
   /// Whether raised neighbours a and b are kept apart (Parameters::step_height).
-  bool isStep(const Candidate& a, const Candidate& b) const {
-    const Candidate& lo = a.above < b.above ? a : b;
-    const Candidate& hi = a.above < b.above ? b : a;
-    return lo.above < params_.split_height && !lo.planar &&
-           hi.above - lo.above > params_.step_height;
+  bool isStep(std::uint32_t a, std::uint32_t b) const {
+    // The difference first: almost always within step_height, a branch that predicts well
+    // (which of two neighbours is lower is a coin toss on a noisy top).
+    if (!(std::abs(above_[a] - above_[b]) > params_.step_height)) return false;
+    const std::uint32_t lo = above_[a] < above_[b] ? a : b;
+    return above_[lo] < params_.split_height && !cand_[lo].planar;
   }
   /// A group of candidates' sums, in one pass (sumGroup).
   struct GroupSums {
@@ -192,12 +203,14 @@ private:
   /// The group's cells into o.cells, relative to the centroid's cell (o.cell); o's bounds.
   void writeCells(const GridGeometry& g, const std::uint32_t* first, const std::uint32_t* last,
                   const float* h, const GroupSums& sums, Object& o) const;
-  static GroupSums sumGroup(const Candidate* cand, const std::uint32_t* first,
+  static GroupSums sumGroup(const Candidate* cand, const float* above, const std::uint32_t* first,
                             const std::uint32_t* last, const float* h);
   std::vector<Candidate> cand_;            // per k
+  std::vector<float> above_;               // per k: height above the support (apart: read most)
   std::vector<std::uint32_t> parent_;      // per k: union-find over candidates (kNone: unplaced)
   std::vector<std::uint32_t> queue_;       // breadth-first search
   std::vector<std::uint32_t> part_cells_;  // per part root: cells
+  std::vector<std::uint32_t> roots_;       // the parts' roots, in index order
   std::vector<float> part_top_;            // per part root: highest above the support
   std::vector<float> part_low_;            // per part root: lowest raised, in splitAtSaddles
   std::vector<std::uint32_t> principal_;   // per segment group root: its largest part
@@ -209,14 +222,14 @@ private:
   float cell_area_ = 0.f;                             // of this frame's grid, m^2
   std::vector<std::uint32_t> bin_start_, by_height_;  // splitAtSaddles' counting sort
   struct RingCell {
-    std::uint32_t cell, r, c, segment;  // the support's cell; its raised neighbour's segment
+    std::uint32_t cell, p, r, c, segment;  // the support's cell; its raised neighbour's segment
   };
   std::vector<RingCell> ring_;                 // addSupportRing
   std::vector<float> group_low_, group_high_;  // per segment group root: raised heights' range
   bool may_split_ = false;  // some group's range spans valley_depth (markCandidates)
   /// Joins the cells of the parts tall enough for a saddle again, from the highest down,
   /// keeping apart two peaks that each rise valley_depth above where they meet.
-  void splitAtSaddles(const GridGeometry& g);
+  void splitAtSaddles();
   /// The highest top of the parts tall enough for a saddle (-inf if none); their ranges in
   /// part_top_ and part_low_.
   float tallPartsTop();
