@@ -43,6 +43,7 @@ add_executable(predmap_tests
   pipeline/test_moving_grid.cpp
   planning/test_footstep_planner.cpp
   planning/test_replanning_planner.cpp
+  eval/test_tracking_score.cpp
 )
 target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(predmap_tests PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

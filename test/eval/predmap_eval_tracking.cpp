@@ -12,11 +12,12 @@
 // probability P (default 0, from a fixed seed). The camera path renders 640 x 480 clouds
 // with depth noise SIGMA z^2 (default 0.002) and runs the Pipeline from them with its
 // online global map. Scoring: tracking_score.h ("still moving": the frames in which an
-// object that never moves is found with a dynamic track). --survey: each scenario's survey
-// instead (sim::surveyScene, surveyPoseAt: its static objects, seen by its camera circling
-// the grid once over the S seconds, as a robot turning its head), where every dynamic track
-// is a false one. The bars (--min-mota, --max-switches) apply to the camera path's totals
-// and make it a test: exit 1 when missed.
+// object that never moves is found with a dynamic track; "unseen": detections on an object
+// out of sight, which the map remembers, neither hits nor false positives). --survey: each
+// scenario's survey instead (sim::surveyScene, surveyPoseAt: its static objects, seen by its camera
+// circling the grid once over the S seconds, as a robot turning its head), where every dynamic
+// track is a false one. The bars (--min-mota, --max-switches) apply to the camera path's totals and
+// make it a test: exit 1 when missed.
 #include <predmap/common/error.h>
 
 #include <algorithm>
@@ -123,8 +124,9 @@ TrackingScore run(const sim::Scenario& scenario, InputPath path, const Options& 
 void printRow(const std::string& name, const TrackingScore* s, int paths) {
   std::printf("| %s |", name.c_str());
   for (int p = 0; p < paths; ++p)
-    std::printf(" %d | %d | %d | %d | %.3f | %d / %d |", s[p].gt, s[p].misses, s[p].false_positives,
-                s[p].switches, s[p].mota(), s[p].still_moving, s[p].still);
+    std::printf(" %d | %d | %d | %d | %.3f | %d / %d | %d |", s[p].gt, s[p].misses,
+                s[p].false_positives, s[p].switches, s[p].mota(), s[p].still_moving, s[p].still,
+                s[p].unseen);
   std::printf("\n");
 }
 
@@ -152,10 +154,11 @@ int main(int argc, char** argv) {
     std::printf("| scenario |");
     for (InputPath p : paths) {
       const char* n = predmap_eval::pathName(p);
-      std::printf(" %s: objects | misses | false pos. | switches | MOTA | still moving |", n);
+      std::printf(" %s: objects | misses | false pos. | switches | MOTA | still moving | unseen |",
+                  n);
     }
     std::printf("\n|---|");
-    for (int p = 0; p < np; ++p) std::printf("---|---|---|---|---|---|");
+    for (int p = 0; p < np; ++p) std::printf("---|---|---|---|---|---|---|");
     std::printf("\n");
     TrackingScore total[2];
     for (const sim::Scenario& sc : scenes) {

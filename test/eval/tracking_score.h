@@ -9,6 +9,12 @@
 // Matching by cells rather than by centroid distance keeps the score fair on the camera
 // path, where an object entering the image or half hidden behind another is detected
 // from its visible part only, with its centroid far from the true one.
+//
+// A detection on an object that is not visible this frame (out of view, or hidden) comes
+// from the map's memory (the online global map keeps the static scene): it is no false
+// positive, since the object is there, nor a hit, since nothing was seen; it is counted
+// apart (unseen), as MOT benchmarks ignore detections matched to ground truth they do not
+// score.
 #include <predmap/grid/grid_layer.h>
 #include <predmap/tracking/object_detection.h>
 #include <predmap/tracking/object_tracker.h>
@@ -25,12 +31,14 @@ namespace predmap_eval {
 
 struct TrackingScore {
   int gt = 0, misses = 0, false_positives = 0, switches = 0;
+  int unseen = 0;  ///< detections on an object not visible this frame (from the map's memory)
   /// Found objects that never move (TrackingScorer::setStill), and those of them whose track
   /// was moving (a dynamic motion model: its prediction sweeps the map), counted per frame.
   int still = 0, still_moving = 0;
   double mota() const { return gt ? 1.0 - double(misses + false_positives + switches) / gt : 1.0; }
   TrackingScore& operator+=(const TrackingScore& o) {
     gt += o.gt, misses += o.misses, false_positives += o.false_positives, switches += o.switches;
+    unseen += o.unseen;
     still += o.still, still_moving += o.still_moving;
     return *this;
   }
@@ -66,8 +74,10 @@ public:
     std::vector<std::pair<int, int>> best_vote(objects.size());
     for (std::size_t k = 0; k < objects.size(); ++k)
       owner[k] = majorityLabel(truth, objects[k], best_vote[k]);
+    std::vector<char> scored(visible_cells.size() + 1, 0);  // per label: a ground-truth object
     for (std::size_t i = 0; i < visible_cells.size(); ++i) {
       if (visible_cells[i] < min_cells_) continue;
+      scored[i + 1] = 1;
       const int label = static_cast<int>(i) + 1;
       ++score_.gt;
       int best = -1;
@@ -83,15 +93,7 @@ public:
       }
       owner[best] = -1;  // used: a second detection of the same object is a false positive
       const int id = ids[best];
-      if (moving && i < still_.size() && still_[i]) {
-        ++score_.still;
-        if ((*moving)[best]) {
-          ++score_.still_moving;
-          if (verbose_)
-            std::fprintf(stderr, "  still object %zu moving (track %d, %zu cells%s)\n", i, id,
-                         objects[best].cells.size(), objects[best].at_view_edge ? ", cut" : "");
-        }
-      }
+      countStill(i, objects[best], id, moving && (*moving)[best], moving != nullptr, "");
       auto it = last_id_.find(label);
       if (it != last_id_.end() && it->second != id) {
         ++score_.switches;
@@ -103,6 +105,12 @@ public:
     }
     for (std::size_t k = 0; k < objects.size(); ++k) {
       if (owner[k] == -1) continue;
+      if (owner[k] > 0 && static_cast<std::size_t>(owner[k]) < scored.size() && !scored[owner[k]]) {
+        ++score_.unseen;  // on an object out of sight: the map remembers it
+        const std::size_t i = static_cast<std::size_t>(owner[k]) - 1;
+        countStill(i, objects[k], ids[k], moving && (*moving)[k], moving != nullptr, ", unseen");
+        continue;
+      }
       ++score_.false_positives;
       if (verbose_)
         std::fprintf(stderr,
@@ -119,6 +127,19 @@ public:
   const TrackingScore& score() const { return score_; }
 
 private:
+  // A found object i that never moves, and whether its track moves (known: whether moving
+  // was given at all).
+  void countStill(std::size_t i, const predmap::Object& o, int id, bool track_moves, bool known,
+                  const char* note) {
+    if (!known || i >= still_.size() || !still_[i]) return;
+    ++score_.still;
+    if (!track_moves) return;
+    ++score_.still_moving;
+    if (verbose_)
+      std::fprintf(stderr, "  still object %zu moving (track %d, %zu cells%s%s)\n", i, id,
+                   o.cells.size(), o.at_view_edge ? ", cut" : "", note);
+  }
+
   // The object label that holds more than half of the detection's cells (a cell counts
   // for a label when the label is at the cell or a 4-neighbour); 0 when none does. best:
   // the label with the most votes and its votes (0, 0 when no cell is on an object).
