@@ -48,7 +48,7 @@ Eigen::Isometry3f framePose(const Options& o, std::size_t i,
 }
 
 void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
-                const predmap::PredictionMapSet& set, bool save_maps) {
+                const predmap::PredictionMapSet& set, const Options& o) {
   using predmap_apps::writeAtomically;
   fs::create_directories(dir);
   const auto file = [&](const char* name) { return (dir / name).string(); };
@@ -59,7 +59,9 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
   predmap::writeFrameJson(json, p.segmentation(), p.objects(), p.tracker(), set);
   predmap_apps::writeTextAtomically(file("segments.json"), json.str());
   const auto png = [&](const char* name, const predmap::RgbImage& image) {
-    writeAtomically(file(name), [&](const std::string& tmp) { predmap::savePng(tmp, image); });
+    writeAtomically(file(name), [&](const std::string& tmp) {
+      predmap::savePng(tmp, o.image_scale > 1 ? predmap::upscaled(image, o.image_scale) : image);
+    });
   };
   png("height.png", predmap::renderHeights(p.heights()));
   png("classes.png", predmap::renderClasses(p.segmentation().classes));
@@ -70,7 +72,8 @@ void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
   for (const int t : p.tracker().objectTracks())
     ids.push_back(t >= 0 ? p.tracker().tracks()[static_cast<std::size_t>(t)].id : 0);
   png("objects.png", predmap::renderObjects(p.segmentation().classes, p.objects(), ids));
-  if (save_maps) writeAtomically(file("maps.bin"), [&](const std::string& tmp) { set.save(tmp); });
+  if (o.save_maps)
+    writeAtomically(file("maps.bin"), [&](const std::string& tmp) { set.save(tmp); });
 }
 
 void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
@@ -184,7 +187,7 @@ int run(const Options& o) {
       }
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04zu", i);
-      writeFrame(fs::path(o.out) / name, pipeline, *set, o.save_maps);
+      writeFrame(fs::path(o.out) / name, pipeline, *set, o);
       summary.addFrame(i, o.files[i], stamp, pipeline, *set);
       std::cerr << progress << "t = " << stamp << " s, " << pipeline.heights().countKnown()
                 << " known cells, " << pipeline.segmentation().segments.size() << " segments, "

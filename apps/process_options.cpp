@@ -5,6 +5,7 @@
 #include "pipeline_options.h"
 
 #include <predmap/common/error.h>
+#include <predmap/io/grid_png.h>
 #include <predmap/pipeline/pipeline.h>
 
 #include <algorithm>
@@ -45,6 +46,8 @@ void printProcessHelp(const char* argv0) {
       "Output:\n"
       "  --save-maps            also write each frame's prediction maps, frame_NNNN/maps.bin\n"
       "                         (PredictionMapSet::save; predmap_plan --maps plans on them)\n"
+      "  --image-scale K        draw each cell of the PNGs as K x K pixels (1-16, default 1:\n"
+      "                         a pixel per cell)\n"
       "  -h, --help             this text\n\n"
       "Writes per frame DIR/frame_NNNN/:\n"
       "  grid.pcd         organized PointXYZL: x, y the cell centre, z the height (NaN\n"
@@ -56,6 +59,7 @@ void printProcessHelp(const char* argv0) {
       "  classes.png      planar green, non-planar red, unknown black\n"
       "  edges.png        the classes darkened towards segment edges (inflation radius)\n"
       "  predictions.png  predicted footprints over the horizon: red now to blue at the end\n"
+      "  objects.png      each detected object in its track's colour over the dimmed classes\n"
       "  maps.bin         with --save-maps: the prediction maps (docs/usage.md, \"Saved maps\")\n"
       "and DIR/summary.json: \"complete\", every frame's stage times (ms), the skipped frames\n"
       "with the reason, and \"error\" if the run failed. Every file is written under a\n"
@@ -149,6 +153,8 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
       o.stop_on_bad_frame = true;
     } else if (a == "--save-maps") {
       o.save_maps = true;
+    } else if (a == "--image-scale") {
+      o.image_scale = static_cast<int>(args.integer(a, 1, predmap::kMaxImageScale));
     } else if (!a.empty() && a[0] == '-') {
       throw predmap::Error("unknown option '" + a.substr(0, 40) + "'; see --help");
     } else if (input.empty()) {

@@ -23,6 +23,7 @@ struct Options {
   bool has_pose = false, level = false;
   bool stop_on_bad_frame = false;  // else a bad frame is skipped and counted
   bool save_maps = false;          // --save-maps: frame_NNNN/maps.bin
+  int image_scale = 1;             // --image-scale: pixels per cell along each side
   Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
   std::vector<StampedPose> poses;  // from --poses, one per file
   double fps = 30.0;

@@ -51,6 +51,33 @@ RgbImage renderHeights(const HeightGrid& grid, float min_z, float max_z) {
   return img;
 }
 
+RgbImage upscaled(const RgbImage& image, int factor) {
+  if (factor < 1 || factor > kMaxImageScale)
+    throw Error("upscaled: factor " + std::to_string(factor) + " is not in [1, " +
+                std::to_string(kMaxImageScale) + "]");
+  if (image.width < 0 || image.height < 0 ||
+      image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * image.height)
+    throw Error("upscaled: the image is " + std::to_string(image.width) + " x " +
+                std::to_string(image.height) + " with " + std::to_string(image.rgb.size()) +
+                " bytes (need 3 per pixel)");
+  RgbImage out;
+  out.width = image.width * factor;
+  out.height = image.height * factor;
+  out.rgb.resize(3 * static_cast<std::size_t>(out.width) * out.height);
+  const std::size_t in_row = 3 * static_cast<std::size_t>(image.width),
+                    out_row = 3 * static_cast<std::size_t>(out.width);
+  for (int r = 0; r < image.height; ++r) {
+    std::uint8_t* first = out.rgb.data() + static_cast<std::size_t>(r) * factor * out_row;
+    const std::uint8_t* in = image.rgb.data() + static_cast<std::size_t>(r) * in_row;
+    for (int c = 0; c < image.width; ++c)
+      for (int k = 0; k < factor; ++k)
+        std::copy(in + 3 * c, in + 3 * c + 3,
+                  first + 3 * (static_cast<std::size_t>(c) * factor + k));
+    for (int k = 1; k < factor; ++k) std::copy(first, first + out_row, first + k * out_row);
+  }
+  return out;
+}
+
 void savePng(const std::string& path, const RgbImage& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgb.size() != 3 * static_cast<std::size_t>(image.width) * image.height)

@@ -31,6 +31,10 @@ for f in grid.pcd segments.json height.png classes.png edges.png predictions.png
   check '[ -s "$work/out/frame_0000/$f" ] && [ -s "$work/out/frame_0001/$f" ]' "$f per frame"
 done
 check '[ -s "$work/out/summary.json" ]' "summary.json written"
+# --image-scale: a 200 x 200 cell grid drawn 3 x 3 pixels a cell (the PNG's IHDR width).
+png_width() { od -An -tu1 -j16 -N4 "$1" | awk '{print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4}'; }
+expect_exit 0 "predmap_process --image-scale 3" "$process" "$work/seq" --poses "$work/seq/poses.txt" --out "$work/big" --image-scale 3
+check '[ "$(png_width "$work/out/frame_0000/classes.png")" = 200 ] && [ "$(png_width "$work/big/frame_0000/classes.png")" = 600 ] && [ "$(png_width "$work/big/frame_0001/predictions.png")" = 600 ]' "--image-scale 3 draws 600 x 600 images"
 # A recording named as PCL's OpenNI grabber names its frames: the stamps come from the names.
 mkdir -p "$work/grabber"
 cp "$work/seq/cloud_0000.pcd" "$work/grabber/frame_20121214T235959.900000.pcd"

@@ -112,7 +112,8 @@ one_line 2 "viewer window mode without a display" "DISPLAY" env -u DISPLAY "$vie
 
 # ---- options: malformed, out of range, unknown ----
 p_opts=("--resolution 1e-7" "--resolution 1e-30" "--fps 1e-30" "--fps nan" "--fps inf" "--fps 1e400" "--fps 5x"
-        "--rows 1.5" "--rows 1e20" "--maps -1" "--inflation 1e9" "--min-planar-cells abc" "--bogus")
+        "--rows 1.5" "--rows 1e20" "--maps -1" "--inflation 1e9" "--min-planar-cells abc" "--bogus"
+        "--image-scale 0" "--image-scale 17" "--image-scale 2.5")
 for opt in "${p_opts[@]}"; do
   # shellcheck disable=SC2086
   one_line 2 "predmap_process $opt" "${opt%% *}" "$process" "$pcd" $opt --out "$work/x"

@@ -65,3 +65,31 @@ TEST(GridPng, AnImageOfTheWrongSizeIsAnError) {
   img.rgb.clear();
   EXPECT_THROW(savePng(path, img), Error);
 }
+
+TEST(GridPng, UpscalingDrawsEachPixelAsABlock) {
+  HeightGrid g(GridGeometry(Position(0, 0), 0.1f, 2, 3));
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) g(r, c) = 0.1f * (r * 3 + c);
+  g(1, 0) = NAN;
+  const RgbImage img = renderHeights(g);
+  const RgbImage big = upscaled(img, 4);
+  ASSERT_EQ(big.width, 12);
+  ASSERT_EQ(big.height, 8);
+  ASSERT_EQ(big.rgb.size(), 3u * 12 * 8);
+  for (int y = 0; y < big.height; ++y)
+    for (int x = 0; x < big.width; ++x)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(big.rgb[3 * (y * 12 + x) + k], img.rgb[3 * ((y / 4) * 3 + x / 4) + k])
+            << "pixel (" << x << ", " << y << ")";
+  EXPECT_EQ(upscaled(img, 1).rgb, img.rgb);
+}
+
+TEST(GridPng, AnUpscalingFactorOutOfRangeOrABadImageIsAnError) {
+  const RgbImage img = renderHeights(HeightGrid(GridGeometry(Position(0, 0), 0.1f, 2, 2), 0.f));
+  EXPECT_THROW(upscaled(img, 0), Error);
+  EXPECT_THROW(upscaled(img, kMaxImageScale + 1), Error);
+  EXPECT_THROW(upscaled(img, -3), Error);
+  RgbImage bad = img;
+  bad.rgb.pop_back();
+  EXPECT_THROW(upscaled(bad, 2), Error);
+}

@@ -21,6 +21,12 @@ struct RgbImage {
 /// If min_z >= max_z, the range of the known heights is used.
 RgbImage renderHeights(const HeightGrid& grid, float min_z = 0.f, float max_z = 0.f);
 
+/// The image with each pixel drawn as a factor x factor block (nearest neighbour): a grid's
+/// images have a pixel per cell, 200 x 200 for the default grid, small on a screen. Throws
+/// predmap::Error for a factor outside [1, kMaxImageScale] or a malformed image.
+constexpr int kMaxImageScale = 16;
+RgbImage upscaled(const RgbImage& image, int factor);
+
 /// Writes an image as PNG. Throws predmap::Error when the file cannot be written.
 void savePng(const std::string& path, const RgbImage& image);
 
