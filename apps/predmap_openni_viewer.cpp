@@ -11,6 +11,7 @@
 #include "viewer_options.h"
 
 #include <predmap/common/error.h>
+#include <predmap/io/grid_png.h>
 #include <predmap/io/map_images.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/io/plan_image.h>
@@ -62,6 +63,7 @@ void printHelp(const char* argv0) {
       "  --headless           no window: a status line per frame, PNGs every --png-every\n"
       "  --out DIR            where --headless writes PNGs (default viewer_out)\n"
       "  --png-every N        frames between PNGs (default 10)\n"
+      "  --image-scale K      draw each cell of the PNGs as K x K pixels (1-16, default 1)\n"
       "  --screenshot FILE    (window mode) save a screenshot after the first frames and exit\n"
       "                       (window mode needs a display: DISPLAY set, or xvfb-run)\n"
       "  --frames N           stop after N processed frames\n"
@@ -233,15 +235,18 @@ void drawPlan(pcl::visualization::PCLVisualizer& viewer, const PlanResult& r,
 void writePngs(const Options& o, const predmap::PredictionMapSet& set, long frame,
                const PlanResult* plan) {
   fs::create_directories(o.out);
+  const auto png = [&](const char* name, const predmap::RgbImage& image) {
+    predmap::savePng((fs::path(o.out) / name).string(),
+                     o.image_scale > 1 ? predmap::upscaled(image, o.image_scale) : image);
+  };
   char name[64];
   std::snprintf(name, sizeof name, "predictions_%04ld.png", frame);
-  predmap::savePng((fs::path(o.out) / name).string(), predmap::renderPredictions(set));
+  png(name, predmap::renderPredictions(set));
   std::snprintf(name, sizeof name, "classes_%04ld.png", frame);
-  predmap::savePng((fs::path(o.out) / name).string(), predmap::renderClasses(set.baseClasses()));
+  png(name, predmap::renderClasses(set.baseClasses()));
   if (!plan || !plan->set) return;
   std::snprintf(name, sizeof name, "plan_%04ld.png", plan->frame);
-  predmap::savePng((fs::path(o.out) / name).string(),
-                   predmap::renderPlan(*plan->set, plan->plan, o.planning.params.robot));
+  png(name, predmap::renderPlan(*plan->set, plan->plan, o.planning.params.robot));
 }
 
 std::string planLine(const PlanResult& r) {

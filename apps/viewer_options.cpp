@@ -2,6 +2,8 @@
 
 #include "cli.h"
 
+#include <predmap/io/grid_png.h>
+
 namespace predmap_apps {
 
 ViewerOptions parseViewerOptions(int argc, char** argv) {
@@ -32,6 +34,8 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
       o.out = args.value(a);
     else if (a == "--png-every")
       o.png_every = static_cast<int>(args.integer(a, 1, 1000000));
+    else if (a == "--image-scale")
+      o.image_scale = static_cast<int>(args.integer(a, 1, predmap::kMaxImageScale));
     else if (a == "--screenshot")
       o.screenshot = args.value(a);
     else if (a == "--frames")

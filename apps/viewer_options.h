@@ -24,6 +24,7 @@ struct ViewerOptions {
   bool stop_on_bad_frame = false;
   float height = 1.65f, pitch_deg = 45.f, roll_deg = 0.f;
   int png_every = 10;
+  int image_scale = 1;  // --image-scale: pixels per cell along each side of the PNGs
   long max_frames = 0;
   double timeout = 0.0;
   MappingOptions mapping;

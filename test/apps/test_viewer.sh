@@ -30,7 +30,9 @@ check 'grep -q "none.bt" "$work/out.txt"' "the error names the file"
 
 # Planning in the viewer: a plan per cycle (on the planner's thread, from the robot's feet
 # taken as given), a line each, plan PNGs; the last frame's plan at the end.
-run 0 "headless replay with a goal" "$viewer" --replay "$pcd" --rate 15 --headless --goal 3.0 0 0 --png-every 5 --out "$work/plan"
+run 0 "headless replay with a goal" "$viewer" --replay "$pcd" --rate 15 --headless --goal 3.0 0 0 --png-every 5 --image-scale 2 --out "$work/plan"
+png_width() { od -An -tu1 -j16 -N4 "$1" | awk '{print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4}'; }
+check '[ "$(png_width "$(ls "$work/plan"/predictions_*.png | head -1)")" = 400 ] && [ "$(png_width "$(ls "$work/plan"/plan_*.png | head -1)")" = 400 ]' "--image-scale 2 draws 400 x 400 PNGs"
 check 'grep -Eq "^plan for frame [0-9]+: found, [0-9]+ footsteps, cost [0-9.]+, [0-9]+ expansions, [0-9.]+ ms" "$work/out.txt"' "a plan line per planned cycle"
 check '[ "$(grep -c "^plan for frame" "$work/out.txt")" -ge 3 ]' "plans follow the cycles ($(grep -c "^plan for frame" "$work/out.txt") plans)"
 n=$(sed -n 's/^done: \([0-9]*\) frames processed.*/\1/p' "$work/out.txt")
