@@ -110,7 +110,8 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   cell_area_ = g.resolution() * g.resolution();
   mergeTouchingSegments(seg, support, base);
   markCandidates(grid, seg, base);
-  linkRaisedCells(grid, seg, support ? support->id : 0u, base);
+  linkRaisedCells(seg, support ? support->id : 0u);
+  addRingCandidates(grid, base);
   connectRaisedCells();
   mergeFringeParts();
   groupCells();
@@ -210,6 +211,19 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
       group_cells_[findRoot(seg_parent_, s.id)] += static_cast<std::uint32_t>(s.cell_count);
 }
 
+void ObjectDetection::reserveCandidates(std::size_t n) {
+  for (auto* v : {&parent_, &queue_, &part_cells_, &roots_, &group_of_, &cand_group_, &order_,
+                  &group_begin_, &fill_})
+    reserveFor(*v, n + 1);
+  reserveFor(cand_, n);
+  reserveFor(above_, n);
+  reserveFor(part_top_, n);
+  reserveFor(part_low_, n);
+  reserveFor(stepped_, n);
+  reserveFor(steps_, 2 * n);  // each raised cell looks at two neighbours
+  reserveFor(by_height_, n);
+}
+
 void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
                                      const Eigen::Vector3f& base) {
   const GridGeometry& g = grid.geometry();
@@ -230,17 +244,9 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   for (const Segment& s : seg.segments) count += kept(s) ? s.cell_count : 0;
   // Sized first and written field by field: push_back of a braced Candidate built it on
   // the stack in pieces and read it back whole, a store-forwarding stall per cell.
-  for (auto* v : {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_,
-                  &fill_, &roots_})
-    reserveFor(*v, count + 1);
-  reserveFor(cand_, count);
-  reserveFor(above_, count);
-  reserveFor(part_top_, count);
-  reserveFor(part_low_, count);
-  reserveFor(stepped_, count);
-  reserveFor(steps_, 2 * count);  // each raised cell looks at two neighbours
-  reserveFor(by_height_, count);
-  reserveFor(bin_start_, 512);  // 1 cm bins: up to 5 m above the support
+  reserveCandidates(count);
+  reserveFor(bin_start_, 512);                             // 1 cm bins: up to 5 m above the support
+  reserveFor(ring_, 4 * static_cast<std::size_t>(count));  // each cell has 4 neighbours
   cand_.resize(count);
   above_.resize(count);
   parent_.resize(count);
@@ -309,66 +315,12 @@ void ObjectDetection::prepareSlots(const GridGeometry& g) {
   slot_rows_ = rows, slot_cols_ = cols;
 }
 
-void ObjectDetection::linkRaisedCells(const HeightGrid& grid, const SegmentationResult& seg,
-                                      std::uint32_t support, const Eigen::Vector3f& base) {
+void ObjectDetection::addRingCandidates(const HeightGrid& grid, const Eigen::Vector3f& base) {
   const GridGeometry& g = grid.geometry();
-  const std::uint32_t cols = static_cast<std::uint32_t>(g.cols()), pcols = slot_cols_;
-  const std::uint32_t* l = seg.labels.data().data();
   const auto count = static_cast<std::uint32_t>(cand_.size());
-  ring_.clear();
-  reserveFor(ring_, 4 * static_cast<std::size_t>(count));  // each cell has 4 neighbours
-  queue_.clear();
-  // Raised cells connect to raised 4-neighbours (looking right and down from each finds
-  // every pair). A root is the smallest index of its tree (the later root goes under the
-  // earlier), so every parent precedes its child and one pass in index order flattens the
-  // trees (connectRaisedCells).
-  for (std::uint32_t k = 0; k < count; ++k) {
-    const Candidate& ck = cand_[k];
-    if (!ck.raised) continue;
-    std::uint32_t a = findRoot(parent_, k);
-    const auto join = [&](std::uint32_t s) {
-      if (!(s & kRaised)) return;
-      const std::uint32_t j = s & ~kRaised;
-      if (isStep(k, j)) {
-        steps_.push_back({k, j});
-        return;
-      }
-      const std::uint32_t b = findRoot(parent_, j);
-      if (a < b)
-        parent_[b] = a;
-      else if (b < a)
-        parent_[a] = b, a = b;
-    };
-    join(slot_[ck.p + 1]);
-    join(slot_[ck.p + pcols]);
-    // The support's cells beside it join the ring; beside a low cell it seeds the search.
-    bool beside_low = false;
-    const auto look = [&](std::uint32_t p, std::uint32_t i, std::uint32_t r, std::uint32_t c) {
-      std::uint32_t& s = slot_[p];
-      if (s == kEmpty && support != 0 && l[i] == support) {
-        s = count + static_cast<std::uint32_t>(ring_.size());
-        ring_.push_back({i, p, r, c, ck.segment});
-      }
-      beside_low = beside_low || s < kBorder;
-    };
-    look(ck.p + 1, ck.cell + 1, ck.r, ck.c + 1);
-    look(ck.p - 1, ck.cell - 1, ck.r, ck.c - 1);
-    look(ck.p + pcols, ck.cell + cols, ck.r + 1, ck.c);
-    look(ck.p - pcols, ck.cell - cols, ck.r - 1, ck.c);
-    if (beside_low) queue_.push_back(k);
-  }
   if (ring_.empty()) return;
   const std::size_t total = count + ring_.size();
-  for (auto* v :
-       {&parent_, &queue_, &part_cells_, &group_of_, &cand_group_, &order_, &group_begin_, &fill_})
-    reserveFor(*v, total + 1);
-  reserveFor(cand_, total);
-  reserveFor(above_, total);
-  reserveFor(part_top_, total);
-  reserveFor(part_low_, total);
-  reserveFor(stepped_, total);
-  reserveFor(steps_, 2 * total);
-  reserveFor(by_height_, total);
+  reserveCandidates(total);
   cand_.resize(total);
   above_.resize(total);
   parent_.resize(total, kNone);  // low cells, placed by connectRaisedCells
@@ -387,22 +339,6 @@ void ObjectDetection::linkRaisedCells(const HeightGrid& grid, const Segmentation
     above_[count + n] = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
     cand.raised = false;
     cand.planar = true;
-  }
-}
-
-void ObjectDetection::mergeFringeParts() {
-  // The largest part of each group of touching segments.
-  principal_.assign(seg_parent_.size(), kNone);
-  for (const std::uint32_t k : roots_) {
-    std::uint32_t& best = principal_[findRoot(seg_parent_, cand_[k].segment)];
-    if (best == kNone || part_cells_[k] > part_cells_[best]) best = k;
-  }
-  const float min_cells = params_.min_area / cell_area_;
-  for (const std::uint32_t k : roots_) {
-    if (part_top_[k] >= params_.split_height) continue;
-    if (stepped_[k] && part_cells_[k] >= min_cells) continue;  // an object beside a step
-    const std::uint32_t best = principal_[findRoot(seg_parent_, cand_[k].segment)];
-    if (best != k) parent_[k] = best;
   }
 }
 

@@ -1,6 +1,7 @@
-// ObjectDetection's raised cells into parts, once linkRaisedCells has joined touching raised
-// cells (union-find over 4-neighbours, steps kept apart): parts split at saddles between two
-// peaks, and the low cells given to the nearest part by a breadth-first search.
+// ObjectDetection's raised cells into parts: touching raised cells joined (union-find over
+// 4-neighbours, steps kept apart), parts split at saddles between two peaks, the low cells
+// given to the nearest part by a breadth-first search, and low fringe parts given to their
+// group's largest part.
 #include "union_find.h"
 
 #include <predmap/tracking/object_detection.h>
@@ -11,6 +12,54 @@
 namespace predmap {
 
 using detail::findRoot;
+
+void ObjectDetection::linkRaisedCells(const SegmentationResult& seg, std::uint32_t support) {
+  const std::uint32_t cols = static_cast<std::uint32_t>(seg.labels.geometry().cols()),
+                      pcols = slot_cols_;
+  const std::uint32_t* l = seg.labels.data().data();
+  const auto count = static_cast<std::uint32_t>(cand_.size());
+  ring_.clear();  // reserved by markCandidates
+  queue_.clear();
+  // Raised cells connect to raised 4-neighbours (looking right and down from each finds
+  // every pair). A root is the smallest index of its tree (the later root goes under the
+  // earlier), so every parent precedes its child and one pass in index order flattens the
+  // trees (connectRaisedCells).
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const Candidate& ck = cand_[k];
+    if (!ck.raised) continue;
+    std::uint32_t a = findRoot(parent_, k);
+    const auto join = [&](std::uint32_t s) {
+      if (!(s & kRaised)) return;
+      const std::uint32_t j = s & ~kRaised;
+      if (isStep(k, j)) {
+        steps_.push_back({k, j});
+        return;
+      }
+      const std::uint32_t b = findRoot(parent_, j);
+      if (a < b)
+        parent_[b] = a;
+      else if (b < a)
+        parent_[a] = b, a = b;
+    };
+    join(slot_[ck.p + 1]);
+    join(slot_[ck.p + pcols]);
+    // The support's cells beside it join the ring; beside a low cell it seeds the search.
+    bool beside_low = false;
+    const auto look = [&](std::uint32_t p, std::uint32_t i, std::uint32_t r, std::uint32_t c) {
+      std::uint32_t& s = slot_[p];
+      if (s == kEmpty && support != 0 && l[i] == support) {
+        s = count + static_cast<std::uint32_t>(ring_.size());
+        ring_.push_back({i, p, r, c, ck.segment});
+      }
+      beside_low = beside_low || s < kBorder;
+    };
+    look(ck.p + 1, ck.cell + 1, ck.r, ck.c + 1);
+    look(ck.p - 1, ck.cell - 1, ck.r, ck.c - 1);
+    look(ck.p + pcols, ck.cell + cols, ck.r + 1, ck.c);
+    look(ck.p - pcols, ck.cell - cols, ck.r - 1, ck.c);
+    if (beside_low) queue_.push_back(k);
+  }
+}
 
 float ObjectDetection::tallPartsTop() {
   const std::uint32_t n = static_cast<std::uint32_t>(cand_.size());
@@ -166,6 +215,22 @@ void ObjectDetection::connectRaisedCells() {
     stepped_[above_[a] < above_[b] ? ra : rb] = 1;
   }
   steps_.clear();
+}
+
+void ObjectDetection::mergeFringeParts() {
+  // The largest part of each group of touching segments.
+  principal_.assign(seg_parent_.size(), kNone);
+  for (const std::uint32_t k : roots_) {
+    std::uint32_t& best = principal_[findRoot(seg_parent_, cand_[k].segment)];
+    if (best == kNone || part_cells_[k] > part_cells_[best]) best = k;
+  }
+  const float min_cells = params_.min_area / cell_area_;
+  for (const std::uint32_t k : roots_) {
+    if (part_top_[k] >= params_.split_height) continue;
+    if (stepped_[k] && part_cells_[k] >= min_cells) continue;  // an object beside a step
+    const std::uint32_t best = principal_[findRoot(seg_parent_, cand_[k].segment)];
+    if (best != k) parent_[k] = best;
+  }
 }
 
 }  // namespace predmap

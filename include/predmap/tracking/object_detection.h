@@ -151,6 +151,8 @@ private:
   /// max_area) and counts each group's cells.
   void mergeTouchingSegments(const SegmentationResult& seg, const Segment* support,
                              const Eigen::Vector3f& base);
+  /// Grows the per-candidate buffers for n candidates (with headroom: none once warm).
+  void reserveCandidates(std::size_t n);
   /// Lists the cells of the groups within max_area and marks the raised ones.
   void markCandidates(const HeightGrid& grid, const SegmentationResult& seg,
                       const Eigen::Vector3f& base);
@@ -161,8 +163,9 @@ private:
   /// where the object rises from it, so its extent does not depend on which of those cells
   /// the floor took); and the raised cells beside a low one are queued (queue_) to seed the
   /// search that gives the low cells to parts. support: the support's id, or 0 for none.
-  void linkRaisedCells(const HeightGrid& grid, const SegmentationResult& seg, std::uint32_t support,
-                       const Eigen::Vector3f& base);
+  void linkRaisedCells(const SegmentationResult& seg, std::uint32_t support);
+  /// The ring's cells (ring_) as low candidates, after the others.
+  void addRingCandidates(const HeightGrid& grid, const Eigen::Vector3f& base);
   /// Splits parts at saddles; gives each low cell to the nearest raised part.
   void connectRaisedCells();
   /// Gives the parts lower than split_height to their segment group's largest part.
@@ -224,7 +227,7 @@ private:
   struct RingCell {
     std::uint32_t cell, p, r, c, segment;  // the support's cell; its raised neighbour's segment
   };
-  std::vector<RingCell> ring_;                 // addSupportRing
+  std::vector<RingCell> ring_;                 // linkRaisedCells
   std::vector<float> group_low_, group_high_;  // per segment group root: raised heights' range
   bool may_split_ = false;  // some group's range spans valley_depth (markCandidates)
   /// Joins the cells of the parts tall enough for a saddle again, from the highest down,
