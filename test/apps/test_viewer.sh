@@ -20,7 +20,8 @@ run() {  # CODE DESCRIPTION COMMAND...: the exit status must be CODE (within 120
 }
 
 run 0 "headless replay of the bundled sequence" "$viewer" --replay "$pcd" --rate 15 --headless --out "$work/fig5" --save-global-map "$work/fig5.bt"
-check 'grep -q "^frame 1: .*fps, cycle .* ms, dropped [0-9]*, [0-9]* moving objects" "$work/out.txt"' "status line per frame"
+# (Any frame's line: under load, as with the sanitizers and ctest -j2, frame 1 may be dropped.)
+check 'grep -Eq "^frame [0-9]+: .*fps, cycle .* ms, dropped [0-9]*, [0-9]* moving objects" "$work/out.txt"' "status line per frame"
 check 'grep -q "^done: 18 frames processed" "$work/out.txt" || grep -Eq "^done: [0-9]+ frames processed, [1-9][0-9]* dropped" "$work/out.txt"' "every frame processed or counted as dropped"
 check 'ls "$work/fig5"/predictions_*.png >/dev/null 2>&1 && ls "$work/fig5"/classes_*.png >/dev/null 2>&1' "PNGs written periodically"
 check 'grep -Eq "^frame [0-9]+: .* [1-9][0-9]* moving objects" "$work/out.txt"' "the moving objects are tracked"
