@@ -35,12 +35,19 @@ TEST(GridPng, WritesAPngFileOrNamesThePath) {
   EXPECT_THROW(savePng("/nonexistent_dir/a.png", renderHeights(g)), Error);
 }
 
+namespace {
+// The heights of a rows x cols grid rising cell by cell (row-major), one cell unknown.
+RgbImage rampImage(int rows, int cols, const Index& unknown) {
+  HeightGrid g(GridGeometry(Position(0, 0), 0.1f, rows, cols));
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) g(r, c) = 0.1f * (r * cols + c);
+  g(unknown.row, unknown.col) = NAN;
+  return renderHeights(g);
+}
+}  // namespace
+
 TEST(GridPng, PixelsReadBackExactly) {
-  HeightGrid g(GridGeometry(Position(0, 0), 0.1f, 3, 5));
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 5; ++c) g(r, c) = 0.1f * (r * 5 + c);
-  g(1, 1) = NAN;
-  const RgbImage img = renderHeights(g);
+  const RgbImage img = rampImage(3, 5, Index(1, 1));
   const auto path = std::filesystem::temp_directory_path() / "predmap_test_readback.png";
   savePng(path.string(), img);
   png_image png{};
@@ -67,11 +74,7 @@ TEST(GridPng, AnImageOfTheWrongSizeIsAnError) {
 }
 
 TEST(GridPng, UpscalingDrawsEachPixelAsABlock) {
-  HeightGrid g(GridGeometry(Position(0, 0), 0.1f, 2, 3));
-  for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 3; ++c) g(r, c) = 0.1f * (r * 3 + c);
-  g(1, 0) = NAN;
-  const RgbImage img = renderHeights(g);
+  const RgbImage img = rampImage(2, 3, Index(1, 0));
   const RgbImage big = upscaled(img, 4);
   ASSERT_EQ(big.width, 12);
   ASSERT_EQ(big.height, 8);
