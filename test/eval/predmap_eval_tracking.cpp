@@ -14,10 +14,10 @@
 // online global map. Scoring: tracking_score.h ("still moving": the frames in which an
 // object that never moves is found with a dynamic track; "unseen": detections on an object
 // out of sight, which the map remembers, neither hits nor false positives). --survey: each
-// scenario's survey instead (sim::surveyScene, surveyPoseAt: its static objects, seen by its camera
-// circling the grid once over the S seconds, as a robot turning its head), where every dynamic
-// track is a false one. The bars (--min-mota, --max-switches) apply to the camera path's totals and
-// make it a test: exit 1 when missed.
+// scenario's survey instead (sim::surveyScene, surveyPoseAt: its static objects, seen by its
+// camera circling the grid once over the S seconds, as a robot turning its head), where every
+// dynamic track is a false one. The bars (--min-mota, --max-switches) apply to the camera
+// path's totals and make it a test: exit 1 when missed.
 #include <predmap/common/error.h>
 
 #include <algorithm>
