@@ -20,6 +20,9 @@ enum CellFlag : std::uint8_t {
   kGrowDown = 8,    // ... of the next row's
   kSeedRight = 16,  // normal within seed_angle of the next column's
   kSeedDown = 32,   // ... of the next row's
+  // Eligible, with a normal, and so are its four neighbours, each across a growable edge:
+  // region growing takes every unlabelled neighbour of such a cell without looking further.
+  kInterior = 64,
 };
 
 // The least-squares plane z = abc[0] x + abc[1] y + abc[2] of m (grid-origin frame) and
@@ -49,6 +52,20 @@ inline double rmsDistance(const M& m, const Eigen::Vector3d& abc) {
   return std::sqrt(std::max(0.0, ss) / m.n) / std::sqrt(1.0 + a * a + b * b);
 }
 
+/// The integer moments of cells packed row << 16 | col, and their bounds (which the call
+/// widens). Exact in any order.
+struct CellSums {
+  std::uint64_t c = 0, r = 0, cc = 0, rr = 0, rc = 0;
+  std::uint32_t min_r = 0xffffu, max_r = 0, min_c = 0xffffu, max_c = 0;
+};
+void sumCells(const std::uint32_t* rc, std::uint32_t count, CellSums& s);
+/// The height moments of those cells: out = {sum z, sum c z, sum r z, sum z^2}, z = h[cell[k]].
+void sumHeights(const std::uint32_t* rc, const std::uint32_t* cell, const float* h,
+                std::uint32_t count, double out[4]);
+
+/// How many of a row's n cells are known (finite height) and unlabelled.
+int unlabelledInRow(const float* h, const std::uint32_t* label, int n);
+
 /// A plane n.p + d = 0 as a height over cell (r, c) of g: z[0] + z[1] r + z[2] c.
 inline Eigen::Vector3f planeOverCells(const GridGeometry& g, const Eigen::Vector4f& pl) {
   const float res = g.resolution();
@@ -67,22 +84,18 @@ struct PlanarSegmentation::PlaneSums : Moments {
   /// Accumulates cells (packed row << 16 | col) with heights z[k], for cell size res.
   void accumulate(const std::uint32_t* rc, const std::uint32_t* cell, const float* h,
                   std::uint32_t count, double res) {
-    std::int64_t sc = 0, sr = 0, scc = 0, srr = 0, src = 0;
-    // Two sets of height accumulators break the floating-point dependency chains.
-    double sz[2] = {0, 0}, scz[2] = {0, 0}, srz[2] = {0, 0}, szz[2] = {0, 0};
-    for (std::uint32_t k = 0; k < count; ++k) {
-      const std::uint32_t ur = (rc[k] >> 16) & 0x7fffu, uc = rc[k] & 0xffffu;
-      min_r = std::min(min_r, ur), max_r = std::max(max_r, ur);
-      min_c = std::min(min_c, uc), max_c = std::max(max_c, uc);
-      const std::int64_t r = ur, c = uc;
-      const double hz = h[cell[k]];
-      sc += c, sr += r, scc += c * c, srr += r * r, src += r * c;
-      const int a = k & 1;
-      sz[a] += hz, scz[a] += c * hz, srz[a] += r * hz, szz[a] += hz * hz;
-    }
+    detail::CellSums cs;
+    cs.min_r = min_r, cs.max_r = max_r, cs.min_c = min_c, cs.max_c = max_c;
+    detail::sumCells(rc, count, cs);
+    min_r = cs.min_r, max_r = cs.max_r, min_c = cs.min_c, max_c = cs.max_c;
+    double hs[4];
+    detail::sumHeights(rc, cell, h, count, hs);
+    const auto sc = static_cast<std::int64_t>(cs.c), sr = static_cast<std::int64_t>(cs.r),
+               scc = static_cast<std::int64_t>(cs.cc), srr = static_cast<std::int64_t>(cs.rr),
+               src = static_cast<std::int64_t>(cs.rc);
+    const double Sz = hs[0], Scz = hs[1], Srz = hs[2];
     // Cell centres: x = (c + 0.5) res, y = (r + 0.5) res.
     n = count;
-    const double Sz = sz[0] + sz[1], Scz = scz[0] + scz[1], Srz = srz[0] + srz[1];
     x = res * (sc + 0.5 * n);
     y = res * (sr + 0.5 * n);
     z = Sz;
@@ -91,7 +104,7 @@ struct PlanarSegmentation::PlaneSums : Moments {
     xy = res * res * (src + 0.5 * sr + 0.5 * sc + 0.25 * n);
     xz = res * (Scz + 0.5 * Sz);
     yz = res * (Srz + 0.5 * Sz);
-    zz = szz[0] + szz[1];
+    zz = hs[3];
   }
 };
 

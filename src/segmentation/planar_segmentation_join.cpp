@@ -42,14 +42,6 @@ void forEachTouchingPair(const std::uint32_t* label, int rows, int cols, Pair&& 
       for (int c = 0; c < cols; ++c) both(row + c, row + c + cols);
   }
 }
-
-// How many of a row's cells are known and unlabelled.
-PREDMAP_SIMD_CLONES
-int unlabelledInRow(const float* __restrict h, const std::uint32_t* __restrict label, int n) {
-  int count = 0;
-  for (int c = 0; c < n; ++c) count += (label[c] == 0) & (h[c] - h[c] == 0.f);
-  return count;
-}
 }  // namespace
 
 void PlanarSegmentation::collectTouching(const HeightGrid& grid, const SegmentationResult& out) {
@@ -270,7 +262,7 @@ void PlanarSegmentation::absorbOnPlaneCells(const HeightGrid& grid, Segmentation
   queue_.clear();
   for (int r = 0; r < rows; ++r) {
     const std::size_t row = static_cast<std::size_t>(r) * cols;
-    if (unlabelledInRow(h + row, label + row, cols) == 0) continue;
+    if (detail::unlabelledInRow(h + row, label + row, cols) == 0) continue;
     for (int c = 0; c < cols; ++c)
       if (label[row + c] == 0 && h[row + c] - h[row + c] == 0.f)
         queue_.push_back(static_cast<std::uint32_t>(row + c));

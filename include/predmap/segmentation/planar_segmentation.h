@@ -191,8 +191,9 @@ private:
         cos_step_parallel_ = 0.f;
   std::vector<std::uint8_t> flags_;  // per-cell tests, see computeFlags
   std::vector<float> nan_row_;
-  std::vector<CellClass> class_of_;  // class per segment id, for the class layer
-  std::vector<std::uint32_t> rc_;    // packed (row << 16 | col) of the current segment's cells
+  std::vector<std::uint8_t> interior_row_;  // one row's kInterior bits, before they are set
+  std::vector<CellClass> class_of_;         // class per segment id, for the class layer
+  std::vector<std::uint32_t> rc_;  // packed (row << 16 | col) of the current segment's cells
   std::vector<std::uint32_t> raised_, parts_;  // splitRaisedPlateaus' candidates and components
   std::vector<float> heights_;                 // levelSeedlessTops: a segment's heights
   std::vector<std::uint32_t> relaxed_seeds_;   // cells that pass the grow_angle seed test only
