@@ -5,6 +5,19 @@
 
 #include <pcl/impl/instantiate.hpp>
 
+#include <limits>
+
+namespace predmap::detail {
+// A plain loop over the cells, which vectorizes (Eigen's select with a comparison did not:
+// a branch per cell, 0.03 ms of the 0.36 on a 200 x 200 grid).
+PREDMAP_SIMD_CLONES
+void unknownWhereEmpty(float* __restrict cells, std::size_t n) {
+  constexpr float kEmpty = -std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < n; ++i)
+    cells[i] = cells[i] == kEmpty ? HeightGrid::kUnknown : cells[i];
+}
+}  // namespace predmap::detail
+
 #ifndef PCL_NO_PRECOMPILE
 PCL_INSTANTIATE(HeightGridProjection, PCL_XYZ_POINT_TYPES)
 #endif

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 namespace predmap {
 
@@ -77,12 +78,60 @@ void GridNormals::compute(const HeightGrid& grid, NormalGrid& normals) const {
   if (min_known_ < 9) fillPartialWindows(grid, normals);
 }
 
-// Least squares of z = a x + b y + h over the known cells of the window (x, y in cells):
-// the normal equations' 3x3 system, solved by Cramer's rule; the normal is (-a, -b, c)
-// with the slopes per metre. The known cells must span both axes (a non-zero determinant).
+namespace {
+// The least-squares plane z = a x + b y + h over the known cells of a 3x3 window (x, y in
+// cells, z relative to the known centre) is linear in the z: a = sum wa[k] z[k] and
+// b = sum wb[k] z[k] over the eight neighbours k, with weights that depend only on which
+// of them are known. So they are solved once per mask (the normal equations' 3x3 system by
+// Cramer's rule), not once per cell.
+struct PartialFit {
+  int known = 0;          // cells known, the centre included
+  bool solvable = false;  // the known cells span both axes (a non-zero determinant)
+  double wa[8] = {}, wb[8] = {};
+};
+constexpr int kDr[8] = {-1, -1, -1, 0, 0, 1, 1, 1};  // neighbour k's offset
+constexpr int kDc[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
+
+PartialFit solveMask(unsigned mask) {
+  PartialFit f;
+  double n = 1, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;  // the centre: n only
+  for (int k = 0; k < 8; ++k)
+    if (mask >> k & 1u)
+      n += 1, sx += kDc[k], sy += kDr[k], sxx += kDc[k] * kDc[k], syy += kDr[k] * kDr[k],
+          sxy += kDc[k] * kDr[k];
+  f.known = static_cast<int>(n);
+  // | sxx sxy sx | |a|   |sxz|
+  // | sxy syy sy | |b| = |syz|
+  // | sx  sy  n  | |h|   |sz |
+  const double det =
+      sxx * (syy * n - sy * sy) - sxy * (sxy * n - sy * sx) + sx * (sxy * sy - syy * sx);
+  f.solvable = std::abs(det) > 1e-6;  // else all known cells on one line
+  if (!f.solvable) return f;
+  for (int k = 0; k < 8; ++k) {
+    if (!(mask >> k & 1u)) continue;
+    const double dc = kDc[k], dr = kDr[k];  // cell k's share of sxz, syz and sz
+    f.wa[k] = (dc * (syy * n - sy * sy) - sxy * (dr * n - sy) + sx * (dr * sy - syy)) / det;
+    f.wb[k] = (sxx * (dr * n - sy) - dc * (sxy * n - sy * sx) + sx * (sxy - dr * sx)) / det;
+  }
+  return f;
+}
+
+const PartialFit* partialFits() {
+  static const std::vector<PartialFit> fits = [] {
+    std::vector<PartialFit> t(256);
+    for (unsigned m = 0; m < 256; ++m) t[m] = solveMask(m);
+    return t;
+  }();
+  return fits.data();
+}
+}  // namespace
+
+// Cells whose window holds an unknown cell: the plane through the known ones (see
+// PartialFit); the normal is (-a, -b, 1) with the slopes per metre, normalized.
 void GridNormals::fillPartialWindows(const HeightGrid& grid, NormalGrid& normals) const {
   const int rows = grid.rows(), cols = grid.cols();
   const float inv_res = 1.f / grid.geometry().resolution();
+  const PartialFit* fits = partialFits();
   // Only rows next to an unknown cell can have a partial window: skip the rest (a fully
   // known grid costs one vectorized scan).
   const auto row_has_nan = [&](int r) { return rowHasNaN(grid.row(r), cols); };
@@ -94,34 +143,27 @@ void GridNormals::fillPartialWindows(const HeightGrid& grid, NormalGrid& normals
     cur = next;
     if (!partial) continue;
     const float* md = grid.row(r);
+    const float* up = grid.row(r - 1);  // kDr -1
+    const float* dn = grid.row(r + 1);
     float* nx = normals.nx.row(r);
     float* ny = normals.ny.row(r);
     float* nz = normals.nz.row(r);
     for (int c = 1; c < cols - 1; ++c) {
       if (!std::isnan(nz[c]) || std::isnan(md[c])) continue;
-      double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sz = 0, sxz = 0, syz = 0;
-      for (int dr = -1; dr <= 1; ++dr) {
-        const float* row = grid.row(r + dr);
-        for (int dc = -1; dc <= 1; ++dc) {
-          const double z = row[c + dc] - md[c];  // relative to the centre: better conditioned
-          if (std::isnan(z)) continue;
-          n += 1, sx += dc, sy += dr, sxx += dc * dc, syy += dr * dr, sxy += dc * dr;
-          sz += z, sxz += dc * z, syz += dr * z;
-        }
+      const float v[8] = {up[c - 1], up[c],     up[c + 1], md[c - 1],
+                          md[c + 1], dn[c - 1], dn[c],     dn[c + 1]};
+      unsigned mask = 0;
+      double z[8];
+      for (int k = 0; k < 8; ++k) {
+        const float d = v[k] - md[c];  // relative to the centre: better conditioned
+        const bool known = !std::isnan(d);
+        mask |= static_cast<unsigned>(known) << k;
+        z[k] = known ? d : 0.0;
       }
-      if (n < min_known_) continue;
-      // | sxx sxy sx | |a|   |sxz|
-      // | sxy syy sy | |b| = |syz|
-      // | sx  sy  n  | |h|   |sz |
-      const double det =
-          sxx * (syy * n - sy * sy) - sxy * (sxy * n - sy * sx) + sx * (sxy * sy - syy * sx);
-      if (!(std::abs(det) > 1e-6)) continue;  // all known cells on one line
-      const double a =
-          (sxz * (syy * n - sy * sy) - sxy * (syz * n - sy * sz) + sx * (syz * sy - syy * sz)) /
-          det;
-      const double b =
-          (sxx * (syz * n - sz * sy) - sxz * (sxy * n - sy * sx) + sx * (sxy * sz - syz * sx)) /
-          det;
+      const PartialFit& f = fits[mask];
+      if (f.known < min_known_ || !f.solvable) continue;
+      double a = 0, b = 0;
+      for (int k = 0; k < 8; ++k) a += f.wa[k] * z[k], b += f.wb[k] * z[k];
       const float gx = static_cast<float>(a) * inv_res, gy = static_cast<float>(b) * inv_res;
       const float inv = 1.f / std::sqrt(gx * gx + gy * gy + 1.f);
       nx[c] = -gx * inv;

@@ -68,6 +68,9 @@ inline void scatterMax(float* cells, const int* cell, const float* height, int n
   for (int j = 4 * q; j < n; ++j)
     if (cell[j] >= 0) cells[cell[j]] = std::max(cells[cell[j]], height[j]);
 }
+/// Turns the cells still at -inf (no point fell in them) into HeightGrid::kUnknown
+/// (height_grid_projection.cpp: one vectorized pass, not a template).
+void unknownWhereEmpty(float* cells, std::size_t n);
 }  // namespace detail
 
 template <typename PointT>
@@ -145,8 +148,7 @@ void HeightGridProjection<PointT>::filter(HeightGrid& grid) {
       projectIndexed(grid.data().data(), p);
     deinitCompute();
   }
-  grid.data() = (grid.data() == -std::numeric_limits<float>::infinity())
-                    .select(HeightGrid::kUnknown, grid.data());
+  detail::unknownWhereEmpty(grid.data().data(), grid.size());
 }
 
 template <typename PointT>
