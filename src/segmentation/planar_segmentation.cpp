@@ -17,6 +17,7 @@ using detail::kGrowDown;
 using detail::kGrowRight;
 using detail::kHasNormal;
 using detail::kInterior;
+using detail::kRaisedCandidate;
 using detail::kSeedDown;
 using detail::kSeedRight;
 
@@ -356,8 +357,10 @@ void PlanarSegmentation::splitRaisedPlateaus(const HeightGrid& grid, Segmentatio
         if (label[row + c] == host.id && h[row + c] - (zrow + zc * c) > above)
           raised_.push_back(static_cast<std::uint32_t>(row + c));
     }
-    if (raised_.size() >= static_cast<std::size_t>(params_.min_plateau_cells))
-      splitHost(grid, k, plane, out);
+    if (raised_.size() < static_cast<std::size_t>(params_.min_plateau_cells)) continue;
+    for (const std::uint32_t i : raised_) flags_[i] |= kRaisedCandidate;
+    splitHost(grid, k, plane, out);
+    for (const std::uint32_t i : raised_) flags_[i] &= static_cast<std::uint8_t>(~kRaisedCandidate);
   }
 }
 
@@ -368,9 +371,10 @@ void PlanarSegmentation::splitHost(const HeightGrid& grid, std::size_t host_inde
   const float* h = grid.data().data();
   std::uint32_t* label = out.labels.data().data();
   const std::uint32_t host_id = out.segments[host_index].id;
-  // raised_ is sorted and holds exactly the candidate cells: membership by binary search.
+  // raised_ holds exactly the candidate cells, marked kRaisedCandidate in flags_.
+  const std::uint8_t* f = flags_.data();
   const auto raised = [&](std::uint32_t i) {
-    return label[i] == host_id && std::binary_search(raised_.begin(), raised_.end(), i);
+    return label[i] == host_id && (f[i] & kRaisedCandidate) != 0;
   };
   const std::size_t first_new = out.segments.size();
   parts_.clear();  // the accepted components' cells, segment after segment

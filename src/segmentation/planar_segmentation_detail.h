@@ -23,6 +23,8 @@ enum CellFlag : std::uint8_t {
   // Eligible, with a normal, and so are its four neighbours, each across a growable edge:
   // region growing takes every unlabelled neighbour of such a cell without looking further.
   kInterior = 64,
+  // A raised cell of the host that splitHost is splitting (set and cleared around it).
+  kRaisedCandidate = 128,
 };
 
 // The least-squares plane z = abc[0] x + abc[1] y + abc[2] of m (grid-origin frame) and
