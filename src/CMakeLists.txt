@@ -37,6 +37,7 @@ predmap_layer(core
   segmentation/grid_normals.cpp
   segmentation/planar_segmentation.cpp
   segmentation/planar_segmentation_join.cpp
+  segmentation/planar_segmentation_rows.cpp
   tracking/assignment.cpp
   tracking/motion_predictor.cpp
   tracking/object_detection.cpp

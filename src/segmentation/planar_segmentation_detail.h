@@ -54,6 +54,20 @@ inline double rmsDistance(const M& m, const Eigen::Vector3d& abc) {
   return std::sqrt(std::max(0.0, ss) / m.n) / std::sqrt(1.0 + a * a + b * b);
 }
 
+// Row kernels (planar_segmentation_rows.cpp).
+/// The per-cell flags of one row (h, nx, ny, nz) against the next row's normals (dx, dy, dz).
+void rowFlags(const float* h, const float* nx, const float* ny, const float* nz, const float* dx,
+              const float* dy, const float* dz, std::uint8_t* f, int cols, float cos_slope,
+              float cos_grow, float cos_seed);
+/// Sets the kInterior bits of row f from it and the rows up and down (bits: a scratch row).
+void interiorRow(const std::uint8_t* up, std::uint8_t* f, const std::uint8_t* down,
+                 std::uint8_t* bits, int cols);
+/// How many of a row's n cells are unlabelled and eligible (the only ones that can seed).
+int eligibleUnlabelledInRow(const std::uint8_t* f, const std::uint32_t* label, int n);
+/// How many of a row's n cells labelled id lie more than above over z + dz c.
+int raisedInRow(const float* h, const std::uint32_t* label, std::uint32_t id, float z, float dz,
+                float above, int n);
+
 /// The integer moments of cells packed row << 16 | col, and their bounds (which the call
 /// widens). Exact in any order.
 struct CellSums {
