@@ -509,6 +509,43 @@ void PlanarSegmentation::growNonPlanar(const HeightGrid& grid, int seed, Segment
   out.segments.push_back(seg);
 }
 
+void PlanarSegmentation::growFromSeeds(const HeightGrid& grid, SegmentationResult& out) {
+  const GridGeometry& g = grid.geometry();
+  const std::uint32_t* label = out.labels.data().data();
+  for (int r = 0; r < g.rows(); ++r) {
+    // Most rows hold no unlabelled eligible cell once the floor has grown: a vectorized
+    // count first. Labels are only ever set here, so a row found empty stays empty.
+    const std::size_t row = static_cast<std::size_t>(r) * g.cols();
+    if (detail::eligibleUnlabelledInRow(flags_.data() + row, label + row, g.cols()) == 0) continue;
+    for (int c = 0; c < g.cols(); ++c) {
+      const std::size_t i = row + c;
+      if (label[i] != 0) continue;
+      if (isSeed(g.rows(), g.cols(), r, c, false))
+        growPlanar(grid, static_cast<int>(i), out);
+      else if (isSeed(g.rows(), g.cols(), r, c, true))
+        relaxed_seeds_.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  // Then seeds only as strict as growing (grow_angle), where no region has grown: a small
+  // object's top under noise may hold no strict seed at all. What is left by then is tops,
+  // rims and edges; what grows from them must still pass the deviation and size or
+  // plateau tests.
+  for (const std::uint32_t i : relaxed_seeds_)
+    if (label[i] == 0) growPlanar(grid, static_cast<int>(i), out);
+}
+
+void PlanarSegmentation::growNonPlanarRest(const HeightGrid& grid, SegmentationResult& out) {
+  const GridGeometry& g = grid.geometry();
+  const float* h = grid.data().data();
+  const std::uint32_t* label = out.labels.data().data();
+  for (int r = 0; r < g.rows(); ++r) {
+    const std::size_t row = static_cast<std::size_t>(r) * g.cols();
+    if (detail::unlabelledInRow(h + row, label + row, g.cols()) == 0) continue;
+    for (std::size_t i = row; i < row + g.cols(); ++i)
+      if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
+  }
+}
+
 void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& normals,
                                  SegmentationResult& out) {
   const GridGeometry& g = grid.geometry();
@@ -534,44 +571,19 @@ void PlanarSegmentation::segment(const HeightGrid& grid, const NormalGrid& norma
   relaxed_seeds_.clear();
   // Infinite heights are not measurements: treat them as unknown, like NaN.
   computeFlags(grid, normals);
-  const float* h = grid.data().data();
-  const std::uint32_t* label = out.labels.data().data();
-  for (int r = 0; r < g.rows(); ++r) {
-    // Most rows hold no unlabelled eligible cell once the floor has grown: a vectorized
-    // count first. Labels are only ever set here, so a row found empty stays empty.
-    const std::size_t row = static_cast<std::size_t>(r) * g.cols();
-    if (detail::eligibleUnlabelledInRow(flags_.data() + row, label + row, g.cols()) == 0) continue;
-    for (int c = 0; c < g.cols(); ++c) {
-      const std::size_t i = row + c;
-      if (label[i] != 0) continue;
-      if (isSeed(g.rows(), g.cols(), r, c, false))
-        growPlanar(grid, static_cast<int>(i), out);
-      else if (isSeed(g.rows(), g.cols(), r, c, true))
-        relaxed_seeds_.push_back(static_cast<std::uint32_t>(i));
-    }
-  }
-  // Then seeds only as strict as growing (grow_angle), where no region has grown: a small
-  // object's top under noise may hold no strict seed at all. What is left by then is tops,
-  // rims and edges; what grows from them must still pass the deviation and size or
-  // plateau tests.
-  for (const std::uint32_t i : relaxed_seeds_)
-    if (label[i] == 0) growPlanar(grid, static_cast<int>(i), out);
+  growFromSeeds(grid, out);
   mergeCoplanarRegions(grid, out);
   splitRaisedPlateaus(grid, out);
   absorbOnPlaneCells(grid, out);
   const std::size_t first_non_planar = out.segments.size();
-  for (int r = 0; r < g.rows(); ++r) {
-    const std::size_t row = static_cast<std::size_t>(r) * g.cols();
-    if (detail::unlabelledInRow(h + row, label + row, g.cols()) == 0) continue;
-    for (std::size_t i = row; i < row + g.cols(); ++i)
-      if (label[i] == 0 && std::isfinite(h[i])) growNonPlanar(grid, static_cast<int>(i), out);
-  }
+  growNonPlanarRest(grid, out);
   levelSeedlessTops(grid, out, first_non_planar);
   out.cells.resize(cursor_);  // shrinks only: the storage stays for the next call
   // The class layer in one sequential pass, from each cell's segment.
   class_of_.resize(out.segments.size() + 1);
   class_of_[0] = CellClass::Unknown;
   for (const Segment& s : out.segments) class_of_[s.id] = s.cls;
+  const std::uint32_t* label = out.labels.data().data();
   CellClass* cls = out.classes.data().data();
   for (std::size_t i = 0; i < g.size(); ++i) cls[i] = class_of_[label[i]];
 }

@@ -167,6 +167,10 @@ private:
   void removeMovedSums(const HeightGrid& grid, SegmentationResult& out);
   void growPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
   void growNonPlanar(const HeightGrid& grid, int seed, SegmentationResult& out);
+  /// Steps 1-2: planar regions from the strict seeds in raster order, then the relaxed ones.
+  void growFromSeeds(const HeightGrid& grid, SegmentationResult& out);
+  /// Step 7: the known cells still unlabelled, as non-planar regions.
+  void growNonPlanarRest(const HeightGrid& grid, SegmentationResult& out);
   /// Sums s's cells (packed in rc_), then applyFit and classify.
   void finishSegment(const HeightGrid& grid, Segment& s, bool planar, SegmentationResult& out);
   /// s's area, centroid, bounds, plane and deviation from its sums (moments_).
