@@ -12,7 +12,8 @@ namespace predmap {
 namespace detail {
 
 // The per-cell tests of region growing, for one row, precomputed branch-free so the
-// breadth-first search only reads flags. nx1.. are the next row (or nullptr for the last).
+// breadth-first search only reads flags. dx, dy, dz: the next row's normals (a NaN row for
+// the last).
 PREDMAP_SIMD_CLONES
 void rowFlags(const float* __restrict h, const float* __restrict nx, const float* __restrict ny,
               const float* __restrict nz, const float* __restrict dx, const float* __restrict dy,
