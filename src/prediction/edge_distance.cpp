@@ -10,9 +10,13 @@ namespace predmap {
 
 namespace {
 
+// The kernels here stop at AVX2 (PREDMAP_SIMD_CLONES_AVX2): with AVX-512 clones the
+// prediction stage measured 20% slower on fig5 (0.105 -> 0.130 ms, AMD Zen 5), where the
+// other stages' kernels gained.
+
 // One row of the edge mask: a cell is an edge if its left, right, lower or upper neighbour
 // (inside the grid) has another label. Separate inputs and output, so that it vectorizes.
-PREDMAP_SIMD_CLONES
+PREDMAP_SIMD_CLONES_AVX2
 void edgeRow(const std::uint32_t* __restrict l, const std::uint32_t* __restrict down,
              const std::uint32_t* __restrict up, int cols, std::uint8_t* __restrict e) {
   e[0] = cols > 1 && l[0] != l[1];
@@ -38,7 +42,7 @@ namespace {
 
 // The horizontal pass over one row: out[c] = min over |o| <= cap of o^2 + v[c + o], with v
 // padded by cap values of +inf (well, (cap + 1)^2) on both sides.
-PREDMAP_SIMD_CLONES
+PREDMAP_SIMD_CLONES_AVX2
 void rowPass(const float* padded, int cols, int cap, float* out) {
   for (int c = 0; c < cols; ++c) out[c] = padded[c + cap];
   for (int o = 1; o <= cap; ++o) {
@@ -53,7 +57,7 @@ void rowPass(const float* padded, int cols, int cap, float* out) {
 
 // The same in 16-bit integers (twice the lanes), for caps up to kMaxIntegerCap, where
 // o^2 + v^2 stays below 65536.
-PREDMAP_SIMD_CLONES
+PREDMAP_SIMD_CLONES_AVX2
 void rowPass16(const std::uint16_t* __restrict padded, int cols, int cap, float scale, float limit,
                float* __restrict out, std::uint16_t* __restrict best) {
   for (int c = 0; c < cols; ++c) best[c] = padded[c + cap];
@@ -77,7 +81,7 @@ namespace {
 
 // Vertical distance (in cells, capped at far) to the nearest seed in the column: a
 // top-down and a bottom-up sweep, each streaming whole rows of 8-bit values.
-PREDMAP_SIMD_CLONES
+PREDMAP_SIMD_CLONES_AVX2
 void verticalPass8(const std::uint8_t* seeds, int rows, int cols, std::uint8_t far,
                    std::uint8_t* v) {
   // Branch-free (a seed masks the value to 0), so that GCC vectorizes the byte loops.
@@ -101,7 +105,7 @@ void verticalPass8(const std::uint8_t* seeds, int rows, int cols, std::uint8_t f
 }
 
 // The smallest value of a row (a vectorizable reduction, unlike std::min_element).
-PREDMAP_SIMD_CLONES
+PREDMAP_SIMD_CLONES_AVX2
 std::uint8_t rowMin(const std::uint8_t* v, int cols) {
   std::uint8_t m = 255;
   for (int c = 0; c < cols; ++c) m = std::min(m, v[c]);

@@ -1,6 +1,6 @@
 // PlanarSegmentation's row kernels (declared in planar_segmentation_detail.h): the
 // branch-free passes over a row or a segment's cells that the compilers vectorize, each
-// compiled for the baseline and x86-64-v3 (PREDMAP_SIMD_CLONES).
+// compiled for the baseline, x86-64-v3 and x86-64-v4 (PREDMAP_SIMD_CLONES).
 #include <predmap/common/simd.h>
 
 #include "planar_segmentation_detail.h"
@@ -90,8 +90,9 @@ void sumCells(const std::uint32_t* __restrict rc, std::uint32_t count, CellSums&
 }
 
 // Four lanes of height sums (cells k = j mod 4 in lane j), added at the end: four
-// independent chains, in GCC's and Clang's vector types (AVX in the x86-64-v3 clone, SSE2
-// pairs in the other), which the compilers did not find on their own for the conversions.
+// independent chains, in GCC's and Clang's vector types (AVX in the x86-64-v3 and -v4
+// clones, SSE2 pairs in the baseline), which the compilers did not find on their own for the
+// conversions.
 PREDMAP_SIMD_CLONES
 void sumHeights(const std::uint32_t* __restrict rc, const std::uint32_t* __restrict cell,
                 const float* __restrict h, std::uint32_t count, double out[4]) {

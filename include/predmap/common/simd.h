@@ -1,13 +1,20 @@
 #pragma once
 /// \file simd.h
-/// \brief PREDMAP_SIMD_CLONES: compiles a hot grid kernel twice, for the x86-64 baseline
-/// (SSE2) and for x86-64-v3 (AVX2 + FMA), and picks one at load time from the CPU. The
-/// library stays portable (no -march flag) and still uses the wide vectors where they are.
-/// Define PREDMAP_NO_SIMD_CLONES to compile the baseline only.
+/// \brief PREDMAP_SIMD_CLONES: compiles a hot grid kernel three times, for the x86-64
+/// baseline (SSE2), for x86-64-v3 (AVX2 + FMA) and for x86-64-v4 (AVX-512), and picks one at
+/// load time from the CPU. The library stays portable (no -march flag) and still uses the
+/// wide vectors where they are. PREDMAP_SIMD_CLONES_AVX2 stops at x86-64-v3, for kernels whose
+/// AVX-512 version measured slower (the edge distance's). Every clone computes the same
+/// values: the kernels are element-wise or integer (no floating-point reduction is
+/// reordered), and the tests and benchmarks compare them. Define PREDMAP_NO_SIMD_CLONES to
+/// compile the baseline only.
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(PREDMAP_NO_SIMD_CLONES)
-#define PREDMAP_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define PREDMAP_SIMD_CLONES \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#define PREDMAP_SIMD_CLONES_AVX2 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define PREDMAP_SIMD_CLONES
+#define PREDMAP_SIMD_CLONES_AVX2
 #endif
