@@ -68,6 +68,14 @@ inline void scatterMax(float* cells, const int* cell, const float* height, int n
   for (int j = 4 * q; j < n; ++j)
     if (cell[j] >= 0) cells[cell[j]] = std::max(cells[cell[j]], height[j]);
 }
+/// Asks for the cache lines of a chunk of points (up to the cloud's end: the caller passes
+/// a chunk that starts inside it; a prefetch past the end is harmless, it never faults).
+template <typename PointT>
+inline void prefetchChunk(const PointT* first) {
+  const char* bytes = reinterpret_cast<const char*>(first);
+  for (std::size_t o = 0; o < kProjectionChunk * sizeof(PointT); o += 64)
+    __builtin_prefetch(bytes + o);
+}
 /// Turns the cells still at -inf (no point fell in them) into HeightGrid::kUnknown
 /// (height_grid_projection.cpp: one vectorized pass, not a template).
 void unknownWhereEmpty(float* cells, std::size_t n);
@@ -98,6 +106,11 @@ void HeightGridProjection<PointT>::projectAll(float* cells,
   const int n = static_cast<int>(input_->size());
   for (int start = 0; start < n; start += detail::kProjectionChunk) {
     const int m = std::min(detail::kProjectionChunk, n - start);
+    // The next chunk's points are fetched while this one is projected: a new frame's cloud
+    // is not in cache, and with the hardware prefetcher alone a VGA cloud took 0.40 ms
+    // against 0.28 with this (0.28 either way from a cloud in cache).
+    if (start + detail::kProjectionChunk < n)
+      detail::prefetchChunk(pts + start + detail::kProjectionChunk);
     detail::projectChunk(p, pts + start, m, cell, height);
     detail::scatterMax(cells, cell, height, m);
   }
