@@ -5,9 +5,9 @@
 /// load time from the CPU. The library stays portable (no -march flag) and still uses the
 /// wide vectors where they are. PREDMAP_SIMD_CLONES_AVX2 stops at x86-64-v3, for kernels whose
 /// AVX-512 version measured slower (the edge distance's). Every clone computes the same
-/// values: the kernels are element-wise or integer (no floating-point reduction is
-/// reordered), and the tests and benchmarks compare them. Define PREDMAP_NO_SIMD_CLONES to
-/// compile the baseline only.
+/// values: the kernels are element-wise or integer, and no floating-point reduction is
+/// reordered (a build with and one without the x86-64-v4 clones gave the same outputs,
+/// docs/results.md, session 26). Define PREDMAP_NO_SIMD_CLONES to compile the baseline only.
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !defined(PREDMAP_NO_SIMD_CLONES)
