@@ -11,7 +11,7 @@ namespace predmap {
 namespace {
 
 // The kernels here stop at AVX2 (PREDMAP_SIMD_CLONES_AVX2): with AVX-512 clones the
-// prediction stage measured 20% slower on fig5 (0.105 -> 0.130 ms, AMD Zen 5), where the
+// prediction stage measured 24% slower on fig5 (0.105 -> 0.130 ms, AMD Zen 5), where the
 // other stages' kernels gained.
 
 // One row of the edge mask: a cell is an edge if its left, right, lower or upper neighbour
