@@ -64,11 +64,15 @@ target_link_libraries(predmap_layer_core PUBLIC Eigen3::Eigen PRIVATE lz4)
 # insertCloud<PointT> needs pcl::PointCloud.
 predmap_layer(mapping
   mapping/global_map.cpp
+  mapping/global_map_columns.cpp
   mapping/global_map_integration.cpp
   mapping/global_map_raster.cpp
 )
 target_link_libraries(predmap_layer_mapping PUBLIC predmap_layer_core pcl_common
                                             PRIVATE octomap octomath)
+# Its SIMD clones must compute the same floats as the baseline: no FMA contraction there.
+set_source_files_properties(mapping/global_map_columns.cpp PROPERTIES COMPILE_OPTIONS
+                                                                      -ffp-contract=off)
 
 # pcl: what takes or gives PCL clouds: projection, grid <-> cloud, PCD io, levelling, the
 # segmentation's PCL forms, and the pipeline's cloud entry.

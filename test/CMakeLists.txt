@@ -30,6 +30,7 @@ add_executable(predmap_tests
   io/test_map_images.cpp
   io/test_frame_json.cpp
   mapping/test_global_map.cpp
+  mapping/test_global_map_columns.cpp
   mapping/test_global_map_online.cpp
   mapping/test_level_pose.cpp
   io/test_pcd_file.cpp

@@ -48,6 +48,11 @@ struct GlobalMap::Impl {
   std::vector<octomap::OcTreeKey> misses;  // the voxels seen through, each once
   std::vector<std::uint8_t> support;       // per cell, the known cells of its 3x3 window
   std::vector<std::uint8_t> across;        // per cell, the known cells of its row's three
+  // measureColumns' scratch: per cell column (row_*, run_cells: run_width rows of nx) and
+  // per voxel column of one voxel row (acc_*, row_gathered).
+  std::vector<float> row_x2, row_top, row_value, row_gathered, acc_max, acc_sum;
+  std::vector<int> acc_count, run_cells, cell_column;
+  int run_width = 1;
   // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
   // back, computed once per window so that every path (full raster, integration, column
   // updates) agrees on cells whose centres lie on a voxel border.
@@ -102,6 +107,31 @@ struct GlobalMap::Impl {
   /// a voxel column.
   void writeColumn(octomap::key_type kx, octomap::key_type ky, int top,
                    float height = HeightGrid::kUnknown);
+  /// Step 1 of integrateHeights (global_map_columns.cpp): per voxel column of the window
+  /// (columns, sized for it), the highest used cell within max_range (max), and the sum and
+  /// count of the used cells within 2 clear_margin below it. Used: in [min_z, max_z], not
+  /// excluded, and with min_support known cells in its 3x3 window.
+  void measureColumns(const HeightGrid& heights, const MaskGrid* exclude,
+                      const Eigen::Vector3f& sensor_origin, float min_z, float max_z,
+                      const Integration& params);
+  /// What measureColumns takes a cell for.
+  struct MeasureBand {
+    Eigen::Vector3f origin = Eigen::Vector3f::Zero();  // the sensor's
+    float min_z = 0.f, max_z = 0.f, near_top = 0.f;
+    double max_range2 = 0.0;
+    std::uint8_t min_support = 0;
+  };
+  /// Per x key of the window, the j-th cell column of its run (run_cells[j * nx + x]; the
+  /// pad cell cols past its run's end, run_width the longest run); per cell column its x
+  /// key relative to the window's (cell_column).
+  void prepareColumnRuns(int cols);
+  /// Grid row r's cells for a pass of measureColumns (0: the highest; 1: near the
+  /// highest, row_top): their heights where used, else -inf (pass 0) or NaN (pass 1), and
+  /// the pad cell value[cols] the same.
+  void judgeRow(const HeightGrid& heights, const MaskGrid* exclude, int r, int pass,
+                const MeasureBand& band, float* value) const;
+  /// Adds a judged row to the voxel row's columns (acc_*), each column its cells in order.
+  void reduceRow(int pass, const float* value);
   /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
   int windowTop(int kx, int ky) const;
   /// Whether the ray from the sensor o through the voxel centre p ends on a surface that

@@ -19,33 +19,6 @@ namespace {
 
 constexpr int kKeyOffset = 32768;  // OcTree's tree_max_val for 16 levels
 
-// Per cell, how many cells of its 3x3 window (itself included, none beyond the border) are
-// known: each row's known flags (padded by a zero either side) summed across in threes,
-// then three rows of those sums added; plain loops over contiguous bytes, which vectorize.
-void countSupport(const HeightGrid& heights, std::vector<std::uint8_t>& support,
-                  std::vector<std::uint8_t>& across) {
-  const int rows = heights.rows(), cols = heights.cols();
-  const std::size_t n = static_cast<std::size_t>(rows) * cols;
-  support.assign(n, 0);
-  across.resize(n + cols + 2);          // each row's sums, then one row's padded flags
-  std::uint8_t* k = across.data() + n;  // k[c + 1]: whether column c is known
-  k[0] = k[cols + 1] = 0;
-  for (int r = 0; r < rows; ++r) {
-    const float* h = heights.row(r);
-    for (int c = 0; c < cols; ++c) k[c + 1] = h[c] == h[c];
-    std::uint8_t* a = across.data() + static_cast<std::size_t>(r) * cols;
-    for (int c = 0; c < cols; ++c) a[c] = static_cast<std::uint8_t>(k[c] + k[c + 1] + k[c + 2]);
-  }
-  for (int r = 0; r < rows; ++r) {
-    std::uint8_t* s = support.data() + static_cast<std::size_t>(r) * cols;
-    for (int dr = -1; dr <= 1; ++dr) {
-      if (r + dr < 0 || r + dr >= rows) continue;
-      const std::uint8_t* a = across.data() + static_cast<std::size_t>(r + dr) * cols;
-      for (int c = 0; c < cols; ++c) s[c] = static_cast<std::uint8_t>(s[c] + a[c]);
-    }
-  }
-}
-
 }  // namespace
 
 GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& heights,
@@ -92,39 +65,7 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
   k0[0] = static_cast<octomap::key_type>(w.key_x0);
   k0[1] = static_cast<octomap::key_type>(w.key_y0);
   m.columns.assign(static_cast<std::size_t>(nx) * ny, Impl::Column());
-  const double max_range2 = params.max_range > 0 ? params.max_range * params.max_range
-                                                 : std::numeric_limits<double>::infinity();
-  // Two passes: the column's highest cell, then the mean of the cells near it. On a flat
-  // surface that is every cell of the column (the mean of the cells in the highest voxel
-  // alone would lean up wherever noise straddles a voxel border); at a step, the top side.
-  const float near_top = 2.f * params.clear_margin;
-  const bool check_support = params.min_support > 1;
-  if (check_support) countSupport(heights, m.support, m.across);
-  const auto min_support = static_cast<std::uint8_t>(params.min_support);
-  for (int pass = 0; pass < 2; ++pass)
-    for (int r = 0; r < g.rows(); ++r) {
-      const float* h = heights.row(r);
-      const std::uint8_t* ex = exclude ? exclude->row(r) : nullptr;
-      const std::uint8_t* sup =
-          check_support ? m.support.data() + static_cast<std::size_t>(r) * g.cols() : nullptr;
-      const float y = g.cellCentre(Index(r, 0)).y() - sensor_origin.y();
-      Impl::Column* row_columns =
-          m.columns.data() + static_cast<std::size_t>(w.row_key[r] - w.key_y0) * nx;
-      for (int c = 0; c < g.cols(); ++c) {
-        if (!(h[c] >= min_z && h[c] <= max_z) || (ex && ex[c]) || (sup && sup[c] < min_support))
-          continue;  // also NaN
-        Impl::Column& col = row_columns[w.col_key[c] - w.key_x0];
-        if (pass == 0) {
-          const float x = g.cellCentre(Index(r, c)).x() - sensor_origin.x(),
-                      z = h[c] - sensor_origin.z();
-          if (static_cast<double>(x * x + y * y + z * z) <= max_range2)
-            col.max = std::max(col.max, h[c]);
-        } else if (h[c] >= col.max - near_top && h[c] <= col.max) {
-          col.sum += h[c];
-          ++col.n;
-        }
-      }
-    }
+  m.measureColumns(heights, exclude, sensor_origin, min_z, max_z, params);
   for (Impl::Column& col : m.columns)
     if (col.n > 0) col.top = tree.coordToKey(static_cast<double>(col.sum / col.n));
 
