@@ -31,6 +31,7 @@ add_executable(predmap_tests
   io/test_frame_json.cpp
   mapping/test_global_map.cpp
   mapping/test_global_map_columns.cpp
+  mapping/test_voxel_table.cpp
   mapping/test_global_map_online.cpp
   mapping/test_level_pose.cpp
   io/test_pcd_file.cpp
@@ -46,7 +47,9 @@ add_executable(predmap_tests
   planning/test_replanning_planner.cpp
   eval/test_tracking_score.cpp
 )
-target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# (and the library's sources, for the unit tests of internal helpers: mapping/voxel_table.h)
+target_include_directories(predmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                 ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(predmap_tests PRIVATE PREDMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # PCL's own filters, features and search are the references some tests compare with.
 target_link_libraries(predmap_tests PRIVATE predmap pcl_io pcl_filters pcl_features pcl_search

@@ -110,7 +110,8 @@ void GlobalMap::setOccupancy(const Occupancy& o) {
     detail::throwInvalid("GlobalMap::setOccupancy", "clamp_min", o.clamp_min,
                          "must be below clamp_max");
   applyOccupancy(impl_->tree, o);
-  for (auto& entry : impl_->surface) entry.second.hits = 0;  // saturation depends on the model
+  // Saturation depends on the model.
+  impl_->surface.forEach([](const octomap::OcTreeKey&, Impl::Surface& s) { s.hits = 0; });
 }
 
 GlobalMap::Occupancy GlobalMap::occupancy() const {
@@ -143,8 +144,8 @@ void GlobalMap::insertPoints(const std::vector<Eigen::Vector3f>& points,
     if (impl_->tree.coordToKeyChecked(w.x(), w.y(), w.z(), key))
       impl_->addSurfaceSample(key, w.z());
   }
-  for (auto& entry : impl_->surface)
-    entry.second.hits = 0;  // OctoMap's rays may have missed any of them
+  // OctoMap's rays may have missed any of them.
+  impl_->surface.forEach([](const octomap::OcTreeKey&, Impl::Surface& s) { s.hits = 0; });
   ++impl_->revision;
   impl_->raster_valid = false;
 }
@@ -181,7 +182,10 @@ constexpr std::size_t kSurfaceRecord = 3 * sizeof(std::uint16_t) + sizeof(float)
 void GlobalMap::Impl::writeSurfaces(std::ostream& out) const {
   out << kSurfaceTag << " 1 " << surface.size() << "\n";
   // In key order, so that the same map always gives the same bytes.
-  std::vector<std::pair<octomap::OcTreeKey, Surface>> sorted(surface.begin(), surface.end());
+  std::vector<std::pair<octomap::OcTreeKey, Surface>> sorted;
+  sorted.reserve(surface.size());
+  surface.forEach(
+      [&](const octomap::OcTreeKey& key, const Surface& s) { sorted.emplace_back(key, s); });
   std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
     return std::lexicographical_compare(&a.first.k[0], &a.first.k[0] + 3, &b.first.k[0],
                                         &b.first.k[0] + 3);
@@ -246,8 +250,8 @@ int GlobalMap::Impl::saturatingHits() const {
 }
 
 float GlobalMap::Impl::surfaceHeight(const octomap::OcTreeKey& key) const {
-  const auto it = surface.find(key);
-  return it != surface.end() ? it->second.z : static_cast<float>(tree.keyToCoord(key[2]));
+  const Surface* s = surface.find(key);
+  return s ? s->z : static_cast<float>(tree.keyToCoord(key[2]));
 }
 
 }  // namespace predmap

@@ -1,6 +1,8 @@
 #pragma once
 // GlobalMap's private state, shared by global_map.cpp (files, offline insertion, the raster)
 // and global_map_integration.cpp (online integration of height grids).
+#include "voxel_table.h"
+
 #include <predmap/mapping/global_map.h>
 
 #include <octomap/OcTree.h>
@@ -8,7 +10,6 @@
 #include <iosfwd>
 #include <limits>
 #include <string>
-#include <unordered_map>
 
 namespace predmap {
 
@@ -27,7 +28,7 @@ struct GlobalMap::Impl {
   static constexpr int kMaxSurfaceSamples = 8;
 
   octomap::OcTree tree;
-  std::unordered_map<octomap::OcTreeKey, Surface, octomap::OcTreeKey::KeyHash> surface;
+  detail::VoxelTable<Surface> surface;
   std::uint64_t revision = 0;
 
   // The raster cache: heights, and per cell the z key of its column's top voxel (-1: none).

@@ -103,21 +103,31 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
     const octomap::OcTreeNode* node = tree.updateNode(key, false, true);
     ++stats.cleared;
     col.missed = true;
-    const auto s = m.surface.find(key);
     if (node && !tree.isNodeOccupied(node)) {
       ++stats.freed;
-      if (s != m.surface.end()) m.surface.erase(s);
-    } else if (s != m.surface.end()) {
-      s->second.hits = 0;
+      m.surface.erase(key);
+    } else if (Impl::Surface* s = m.surface.find(key)) {
+      s->hits = 0;
     }
   }
 
   // 4. Hits, and the raster over these columns only: a column that took a miss is searched
   // again; otherwise its top can only rise to the hit or keep its voxel with a new mean.
   const int saturating = m.saturatingHits();
+  constexpr int kAhead = 8;  // columns: the table's lookups are cache misses, asked for early
+  const int count = nx * ny;
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
-      const Impl::Column& col = m.columns[static_cast<std::size_t>(y) * nx + x];
+      const int i = y * nx + x;
+      if (i + kAhead < count) {
+        const Impl::Column& next = m.columns[static_cast<std::size_t>(i + kAhead)];
+        if (next.n > 0)
+          m.surface.prefetch(
+              octomap::OcTreeKey(static_cast<octomap::key_type>(k0[0] + (i + kAhead) % nx),
+                                 static_cast<octomap::key_type>(k0[1] + (i + kAhead) / nx),
+                                 static_cast<octomap::key_type>(next.top)));
+      }
+      const Impl::Column& col = m.columns[static_cast<std::size_t>(i)];
       if (col.n == 0) continue;
       const auto kx = static_cast<octomap::key_type>(k0[0] + x),
                  ky = static_cast<octomap::key_type>(k0[1] + y);
