@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace predmap;
 
@@ -43,4 +44,18 @@ TEST(GridLayer, ResetChangesGeometryAndFills) {
   NormalGrid n(g2);
   EXPECT_EQ(n.geometry(), g2);
   EXPECT_TRUE(n.nz.data().isNaN().all());
+}
+
+TEST(GridLayer, AnyKnownFindsOneFiniteCellAnywhereAndNoInfinity) {
+  EXPECT_FALSE(HeightGrid().anyKnown());               // no cells
+  const GridGeometry g(Position(0, 0), 0.1f, 13, 11);  // 143 cells: two blocks and a part
+  for (int i = 0; i < 143; ++i) {
+    HeightGrid h(g);
+    EXPECT_FALSE(h.anyKnown());
+    h.data().data()[i] = std::numeric_limits<float>::infinity();
+    EXPECT_FALSE(h.anyKnown()) << "an infinite height is not known (cell " << i << ")";
+    h.data().data()[i] = -0.5f;
+    EXPECT_TRUE(h.anyKnown()) << "cell " << i;
+    EXPECT_EQ(h.anyKnown(), h.countKnown() > 0);
+  }
 }

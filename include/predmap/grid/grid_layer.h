@@ -6,6 +6,8 @@
 #include <predmap/grid/grid_geometry.h>
 #include <predmap/grid/types.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <utility>
 
@@ -72,6 +74,20 @@ public:
   HeightGrid(const GridGeometry& geometry, float fill) : GridLayer<float>(geometry, fill) {}
   /// Number of cells with a finite height.
   std::size_t countKnown() const { return static_cast<std::size_t>(data().isFinite().count()); }
+  /// Whether any cell has a finite height: blocks of 64 cells in a loop that vectorizes,
+  /// up to the first block with one (a camera frame's grid has one early).
+  bool anyKnown() const {
+    const float* h = data().data();
+    const std::size_t n = size();
+    constexpr std::size_t kBlock = 64;
+    for (std::size_t i = 0; i < n; i += kBlock) {
+      bool any = false;
+      for (std::size_t j = i; j < std::min(n, i + kBlock); ++j)
+        any |= std::abs(h[j]) <= std::numeric_limits<float>::max();  // false for NaN and inf
+      if (any) return true;
+    }
+    return false;
+  }
 };
 
 /// Segment id per cell (0 = no segment).

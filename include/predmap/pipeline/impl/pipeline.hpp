@@ -37,7 +37,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
   p->projection.setInputCloud(cloud);
   // Into a scratch grid: a rejected cloud must leave the pipeline's state (raw_) unchanged.
   p->projection.filter(projected_);
-  if (projected_.countKnown() == 0) {
+  if (!projected_.anyKnown()) {
     bool any_finite = false;
     for (const PointT& q : *cloud)
       if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) {
