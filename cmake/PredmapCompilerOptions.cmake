@@ -5,6 +5,10 @@ function(predmap_target_options target)
   # No code of ours reads errno after a math call; without this, std::sqrt keeps the grid
   # kernels (normals) from vectorizing.
   target_compile_options(${target} PRIVATE -fno-math-errno)
+  # Every function starts on a cache line: a kernel's loops then sit the same way in every
+  # build. Without it, unrelated changes elsewhere moved the segmentation's loops and its
+  # benchmarks by 12% from one build to the next (BM_Segmentation/200 0.198 or 0.222 ms).
+  target_compile_options(${target} PRIVATE -falign-functions=64)
   if(PREDMAP_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                              -fno-sanitize-recover=undefined)
