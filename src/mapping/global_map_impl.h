@@ -1,6 +1,7 @@
 #pragma once
-// GlobalMap's private state, shared by global_map.cpp (files, offline insertion, the raster)
-// and global_map_integration.cpp (online integration of height grids).
+// GlobalMap's private state, shared by global_map.cpp (files, offline insertion),
+// global_map_raster.cpp (the raster), global_map_integration.cpp (online integration of
+// height grids) and global_map_columns.cpp (the integration's per-column hits).
 #include "voxel_table.h"
 
 #include <predmap/mapping/global_map.h>
