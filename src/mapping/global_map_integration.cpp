@@ -118,14 +118,13 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
   const int count = nx * ny;
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x) {
-      const int i = y * nx + x;
-      if (i + kAhead < count) {
-        const Impl::Column& next = m.columns[static_cast<std::size_t>(i + kAhead)];
+      const int i = y * nx + x, ahead = i + kAhead;
+      if (ahead < count) {
+        const Impl::Column& next = m.columns[static_cast<std::size_t>(ahead)];
         if (next.n > 0)
-          m.surface.prefetch(
-              octomap::OcTreeKey(static_cast<octomap::key_type>(k0[0] + (i + kAhead) % nx),
-                                 static_cast<octomap::key_type>(k0[1] + (i + kAhead) / nx),
-                                 static_cast<octomap::key_type>(next.top)));
+          m.surface.prefetch(octomap::OcTreeKey(static_cast<octomap::key_type>(k0[0] + ahead % nx),
+                                                static_cast<octomap::key_type>(k0[1] + ahead / nx),
+                                                static_cast<octomap::key_type>(next.top)));
       }
       const Impl::Column& col = m.columns[static_cast<std::size_t>(i)];
       if (col.n == 0) continue;
