@@ -6,7 +6,7 @@
 // cell's update waiting for the previous one's store to the same column, a branch per cell. Here
 // each grid row is judged in plain loops without branches, gathered into one array per position
 // within a voxel column's run of cells (a column's cells in one row are consecutive:
-// first_col..last_col of its x key), and those arrays are reduced into all of a voxel row's columns
+// WindowKeys::run_cells), and those arrays are reduced into all of a voxel row's columns
 // at once, one SIMD lane per column. Every column still adds its cells in row-major order, the
 // order of the cell-by-cell loop, so its float sum is the same to the bit (the padding adds +0: the
 // sum is never -0).
@@ -74,12 +74,14 @@ void judgeNear(const float* h, const float* top, float min_z, float max_z, float
 }
 
 PREDMAP_SIMD_CLONES
-void clearWhere(const std::uint8_t* flag, std::uint8_t below, float none, int cols, float* value) {
-  // below == 0: where the flag is set; else where it is under below.
-  if (below == 0)
-    for (int c = 0; c < cols; ++c) value[c] = flag[c] ? none : value[c];
-  else
-    for (int c = 0; c < cols; ++c) value[c] = flag[c] < below ? none : value[c];
+void clearExcluded(const std::uint8_t* exclude, float none, int cols, float* value) {
+  for (int c = 0; c < cols; ++c) value[c] = exclude[c] ? none : value[c];
+}
+
+PREDMAP_SIMD_CLONES
+void clearUnsupported(const std::uint8_t* support, std::uint8_t min_support, float none, int cols,
+                      float* value) {
+  for (int c = 0; c < cols; ++c) value[c] = support[c] < min_support ? none : value[c];
 }
 
 PREDMAP_SIMD_CLONES
@@ -98,23 +100,6 @@ void sumInto(const float* v, std::size_t n, float* sum, int* count) {
 
 }  // namespace
 
-void GlobalMap::Impl::prepareColumnRuns(int cols) {
-  const WindowKeys& w = keys;
-  const auto nx = static_cast<std::size_t>(w.keysX());
-  int width = 1;
-  for (std::size_t x = 0; x < nx; ++x) width = std::max(width, w.last_col[x] - w.first_col[x] + 1);
-  run_width = width;
-  run_cells.resize(nx * width);
-  for (std::size_t x = 0; x < nx; ++x)
-    for (int j = 0; j < width; ++j) {
-      const int c = w.first_col[x] + j;
-      run_cells[static_cast<std::size_t>(j) * nx + x] = c <= w.last_col[x] ? c : cols;
-    }
-  cell_column.resize(static_cast<std::size_t>(cols));
-  for (int c = 0; c < cols; ++c)
-    cell_column[static_cast<std::size_t>(c)] = w.col_key[static_cast<std::size_t>(c)] - w.key_x0;
-}
-
 void GlobalMap::Impl::judgeRow(const HeightGrid& heights, const MaskGrid* exclude, int r, int pass,
                                const MeasureBand& band, float* value) const {
   const GridGeometry& g = heights.geometry();
@@ -128,18 +113,18 @@ void GlobalMap::Impl::judgeRow(const HeightGrid& heights, const MaskGrid* exclud
   } else {
     judgeNear(h, row_top.data(), band.min_z, band.max_z, band.near_top, cols, value);
   }
-  if (exclude) clearWhere(exclude->row(r), 0, none, cols, value);
+  if (exclude) clearExcluded(exclude->row(r), none, cols, value);
   if (band.min_support > 1)
-    clearWhere(support.data() + static_cast<std::size_t>(r) * cols, band.min_support, none, cols,
-               value);
+    clearUnsupported(support.data() + static_cast<std::size_t>(r) * cols, band.min_support, none,
+                     cols, value);
   value[cols] = none;  // the pad cell
 }
 
 void GlobalMap::Impl::reduceRow(int pass, const float* value) {
   const auto nx = static_cast<std::size_t>(keys.keysX());
-  for (int j = 0; j < run_width; ++j) {
+  for (int j = 0; j < keys.run_width; ++j) {
     // The j-th cell of every column's run, then one lane per column.
-    const int* run = run_cells.data() + static_cast<std::size_t>(j) * nx;
+    const int* run = keys.run_cells.data() + static_cast<std::size_t>(j) * nx;
     float* gathered = row_gathered.data();
     for (std::size_t x = 0; x < nx; ++x) gathered[x] = value[run[x]];
     if (pass == 0)
@@ -156,7 +141,6 @@ void GlobalMap::Impl::measureColumns(const HeightGrid& heights, const MaskGrid* 
   const WindowKeys& w = keys;
   const auto nx = static_cast<std::size_t>(w.keysX()), ny = static_cast<std::size_t>(w.keysY());
   const int cols = g.cols();
-  prepareColumnRuns(cols);
   MeasureBand band;
   band.origin = sensor_origin;
   band.min_z = min_z, band.max_z = max_z;
@@ -190,7 +174,7 @@ void GlobalMap::Impl::measureColumns(const HeightGrid& heights, const MaskGrid* 
         acc_count[x] = row_columns[x].n;
       }
       if (pass == 1)  // each cell's column maximum, from pass 0
-        for (std::size_t c = 0; c < n; ++c) row_top[c] = acc_max[cell_column[c]];
+        for (std::size_t c = 0; c < n; ++c) row_top[c] = acc_max[w.cell_column[c]];
       for (int r = w.first_row[y]; r <= w.last_row[y]; ++r) {
         judgeRow(heights, exclude, r, pass, band, row_value.data());
         reduceRow(pass, row_value.data());

@@ -50,11 +50,10 @@ struct GlobalMap::Impl {
   std::vector<octomap::OcTreeKey> misses;  // the voxels seen through, each once
   std::vector<std::uint8_t> support;       // per cell, the known cells of its 3x3 window
   std::vector<std::uint8_t> across;        // per cell, the known cells of its row's three
-  // measureColumns' scratch: per cell column (row_*, run_cells: run_width rows of nx) and
-  // per voxel column of one voxel row (acc_*, row_gathered).
+  // measureColumns' scratch: per cell column (row_*) and per voxel column of one voxel row
+  // (acc_*, row_gathered).
   std::vector<float> row_x2, row_top, row_value, row_gathered, acc_max, acc_sum;
-  std::vector<int> acc_count, run_cells, cell_column;
-  int run_width = 1;
+  std::vector<int> acc_count;
   // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
   // back, computed once per window so that every path (full raster, integration, column
   // updates) agrees on cells whose centres lie on a voxel border.
@@ -69,6 +68,11 @@ struct GlobalMap::Impl {
     std::vector<int> first_col,
         last_col;  // per x key - key_x0: its cell columns (first > last: none)
     std::vector<int> first_row, last_row;
+    // For measureColumns: run_cells[j * keysX() + x] is the j-th cell column of x key
+    // x's run, or the pad cell (the grid's column count) past the run's end; run_width is
+    // the longest run; cell_column[c] is cell column c's x key - key_x0.
+    std::vector<int> run_cells, cell_column;
+    int run_width = 1;
     void build(const GridGeometry& g, const octomap::OcTree& tree);
     int keysX() const { return static_cast<int>(first_col.size()); }
     int keysY() const { return static_cast<int>(first_row.size()); }
@@ -123,10 +127,6 @@ struct GlobalMap::Impl {
     double max_range2 = 0.0;
     std::uint8_t min_support = 0;
   };
-  /// Per x key of the window, the j-th cell column of its run (run_cells[j * nx + x]; the
-  /// pad cell cols past its run's end, run_width the longest run); per cell column its x
-  /// key relative to the window's (cell_column).
-  void prepareColumnRuns(int cols);
   /// Grid row r's cells for a pass of measureColumns (0: the highest; 1: near the
   /// highest, row_top): their heights where used, else -inf (pass 0) or NaN (pass 1), and
   /// the pad cell value[cols] the same.

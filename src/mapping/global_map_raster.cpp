@@ -168,6 +168,20 @@ void GlobalMap::Impl::WindowKeys::build(const GridGeometry& g, const octomap::Oc
   };
   invert(col_key, key_x0, first_col, last_col);
   invert(row_key, key_y0, first_row, last_row);
+  // Each voxel column's cells in a grid row, padded to the longest run with the pad cell
+  // cols, so that measureColumns reduces every column over the same number of cells.
+  const auto nx = first_col.size();
+  run_width = 1;
+  for (std::size_t x = 0; x < nx; ++x)
+    run_width = std::max(run_width, last_col[x] - first_col[x] + 1);
+  run_cells.resize(nx * static_cast<std::size_t>(run_width));
+  for (int j = 0; j < run_width; ++j)
+    for (std::size_t x = 0; x < nx; ++x) {
+      const int c = first_col[x] + j;
+      run_cells[static_cast<std::size_t>(j) * nx + x] = c <= last_col[x] ? c : g.cols();
+    }
+  cell_column.resize(col_key.size());
+  for (std::size_t c = 0; c < col_key.size(); ++c) cell_column[c] = col_key[c] - key_x0;
 }
 
 GlobalMap::Impl::CellRange GlobalMap::Impl::WindowKeys::cells(int kx0, int kx1, int ky0,
