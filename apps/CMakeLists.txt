@@ -1,7 +1,7 @@
 # The programs' shared command-line code (cli.h: one strict argument reader and the main()
 # wrapper) and each program's option parser, in one library so that the fuzzers
 # (test/fuzz) reach exactly the code the programs run.
-add_library(predmap_app_options STATIC cli.cpp input_files.cpp output_files.cpp mapping_options.cpp pipeline_options.cpp
+add_library(predmap_app_options STATIC cli.cpp frame_checks.cpp input_files.cpp output_files.cpp mapping_options.cpp pipeline_options.cpp
                                        process_options.cpp
                                        sim_options.cpp
                                        plan_options.cpp planner_options.cpp plan_worker.cpp

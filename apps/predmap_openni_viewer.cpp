@@ -277,8 +277,10 @@ bool show(const Options& o, pcl::visualization::PCLVisualizer* viewer,
   char status[200];
   std::snprintf(
       status, sizeof status,
-      "frame %ld: %.1f fps, cycle %.2f ms, latency %.1f ms, dropped %ld, %zu moving objects",
-      processed, fps, cycle, latency, dropped, set.predictedTracks());
+      "frame %ld: %.1f fps, cycle %.2f ms, latency %.1f ms, dropped %ld, %zu known cells, %zu "
+      "moving objects",
+      processed, fps, cycle, latency, dropped, set.baseHeights().countKnown(),
+      set.predictedTracks());
   if (!viewer) {
     std::printf("%s\n", status);
     std::fflush(stdout);

@@ -2,6 +2,7 @@
 // of a PCD sequence, prints it, and writes a JSON of the footsteps and a PNG of the plan
 // over the predicted footprints (like the paper's Figs. 11 and 12).
 #include "cli.h"
+#include "frame_checks.h"
 #include "input_files.h"
 #include "output_files.h"
 #include "plan_options.h"
@@ -25,6 +26,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -106,15 +108,25 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
   const bool stop_on_bad_frame = o.stop_on_bad_frame;
   PredictionMapSet::ConstPtr set;
   std::size_t skipped = 0;
+  bool warned_pose = false, warned_missed = false;  // each warning once per run
   for (std::size_t i = 0; i < files.size(); ++i) {
     try {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
-      if (poses.empty())
-        set = pipeline.update<pcl::PointXYZ>(cloud, viewpointPose(*cloud),
-                                             named.empty() ? i / fps : named[i]);
-      else
+      if (poses.empty()) {
+        const std::string no_pose = predmap_apps::missingPoseReason(*cloud);
+        if (!no_pose.empty() && !std::exchange(warned_pose, true))
+          std::cerr << "predmap_plan: warning: " << files[i].string() << " has " << no_pose
+                    << ": heights are in the sensor frame; pass --poses\n";
+        const Eigen::Isometry3f pose =
+            no_pose.empty() ? viewpointPose(*cloud) : Eigen::Isometry3f::Identity();
+        set = pipeline.update<pcl::PointXYZ>(cloud, pose, named.empty() ? i / fps : named[i]);
+      } else {
         set = pipeline.update<pcl::PointXYZ>(cloud, poses[i].pose, poses[i].stamp);
+      }
+      const std::string missed = predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud);
+      if (!missed.empty() && !std::exchange(warned_missed, true))
+        std::cerr << "predmap_plan: warning: " << files[i].string() << ": " << missed << "\n";
     } catch (const Error& e) {
       if (stop_on_bad_frame) throw;
       std::cerr << "predmap_plan: frame skipped: " << e.what() << "\n";

@@ -3,6 +3,7 @@
 // taken as a sequence, and writes per frame the labelled grid, a JSON description and
 // images like the paper's Figs. 4 and 5. PCL tools style: help, load, compute, save.
 #include "cli.h"
+#include "frame_checks.h"
 #include "output_files.h"
 #include "process_options.h"
 
@@ -18,34 +19,50 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 namespace fs = std::filesystem;
 using predmap_apps::Options;
 
 namespace {
 
-// The sensor pose of frame i by the option that chose it. --level levels every frame on
-// its floor but holds one pose while the camera stands still on it (level).
-Eigen::Isometry3f framePose(const Options& o, std::size_t i,
-                            const pcl::PointCloud<pcl::PointXYZ>& cloud, const fs::path& file,
-                            predmap::LevelPoseSmoother& level) {
-  if (!o.poses.empty()) return o.poses[i].pose;
-  if (o.has_pose) return o.pose;
-  if (o.level) {
-    const bool held = level.heldFrames() > 0;
-    Eigen::Isometry3f pose = level.update(predmap::estimateLevelPose(cloud));
-    if (level.restarted() && held)
+// Where each frame's sensor pose comes from: the option that chose it, else the PCD's
+// VIEWPOINT. --level levels every frame on its floor but holds one pose while the camera
+// stands still on it (level_). A cloud with the OpenNI grabber's display VIEWPOINT is in the
+// camera's optical frame, so it is levelled too (a height map seen from the camera's side
+// would be of no use); one with an identity VIEWPOINT may be in a map frame already, so it is
+// taken as it is. Either is said once per run.
+class FramePoses {
+public:
+  explicit FramePoses(const Options& o) : o_(o) {}
+
+  Eigen::Isometry3f pose(std::size_t i, const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                         const fs::path& file) {
+    if (!o_.poses.empty()) return o_.poses[i].pose;
+    if (o_.has_pose) return o_.pose;
+    if (o_.level) return levelled(cloud, file);
+    const bool display = predmap::hasDisplayViewpoint(cloud);
+    if (!predmap::hasViewpoint(cloud) && !std::exchange(warned_, true))
+      std::cerr << "warning: " << file.string() << " has " << predmap_apps::missingPoseReason(cloud)
+                << (display ? ": every such frame is levelled on its floor, as with --level\n"
+                            : ": heights are in the sensor frame; pass --pose or --level\n");
+    return display ? levelled(cloud, file) : predmap::viewpointPose(cloud);
+  }
+
+private:
+  Eigen::Isometry3f levelled(const pcl::PointCloud<pcl::PointXYZ>& cloud, const fs::path& file) {
+    const bool held = level_.heldFrames() > 0;
+    Eigen::Isometry3f pose = level_.update(predmap::estimateLevelPose(cloud));
+    if (level_.restarted() && held)
       std::cerr << file.filename().string()
                 << ": the camera moved against the floor: levelled anew on this frame\n";
     return pose;
   }
-  Eigen::Isometry3f pose = predmap::viewpointPose(cloud);
-  if (!predmap::hasViewpoint(cloud))
-    std::cerr
-        << "warning: " << file.string()
-        << " has an identity VIEWPOINT: heights are in the sensor frame; pass --pose or --level\n";
-  return pose;
-}
+
+  const Options& o_;
+  predmap::LevelPoseSmoother level_;
+  bool warned_ = false;
+};
 
 void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
                 const predmap::PredictionMapSet& set, const Options& o) {
@@ -100,6 +117,7 @@ public:
     std::ostringstream s;
     s << "    {\"frame\": " << i << ", \"file\": " << predmap::jsonString(file.filename().string())
       << ", \"stamp\": " << predmap::JsonNumber{stamp}
+      << ", \"known_cells\": " << p.heights().countKnown()
       << ", \"segments\": " << p.segmentation().segments.size()
       << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.predictedTracks()
       << ", \"ms\": {";
@@ -144,16 +162,18 @@ private:
 
 // Loads frame i and runs one cycle; false (with the reason) for a frame that is bad input:
 // an unreadable PCD, a cloud without finite points, a floor that cannot be found.
-bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline,
-                  predmap::LevelPoseSmoother& level, double& stamp,
-                  predmap::PredictionMapSet::ConstPtr& set, std::string& why) {
+// missed: gridMissedWarning's warning for a frame that left the grid almost empty.
+bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, FramePoses& poses,
+                  double& stamp, predmap::PredictionMapSet::ConstPtr& set, std::string& why,
+                  std::string& missed) {
   try {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     predmap::loadPcd(o.files[i].string(), *cloud);
     stamp = !o.poses.empty()    ? o.poses[i].stamp
             : !o.stamps.empty() ? o.stamps[i]
                                 : static_cast<double>(i) / o.fps;
-    set = pipeline.update<pcl::PointXYZ>(cloud, framePose(o, i, *cloud, o.files[i], level), stamp);
+    set = pipeline.update<pcl::PointXYZ>(cloud, poses.pose(i, *cloud, o.files[i]), stamp);
+    missed = predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud);
     return true;
   } catch (const predmap::Error& e) {
     why = e.what();
@@ -163,28 +183,31 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline,
 
 int run(const Options& o) {
   predmap::Pipeline pipeline(o.config);
-  predmap::LevelPoseSmoother level;
+  FramePoses poses(o);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   fs::create_directories(o.out);
   Summary summary(fs::path(o.out) / "summary.json");
   if (o.files.size() > 1 && !o.stamps.empty())
     std::cerr << "time stamps from the file names: " << o.files.size() << " frames over "
               << o.stamps.back() << " s\n";
+  std::size_t missed_frames = 0;  // frames that left the grid almost empty
   try {
     for (std::size_t i = 0; i < o.files.size(); ++i) {
       double stamp = 0.0;
       predmap::PredictionMapSet::ConstPtr set;
-      std::string why;
+      std::string why, missed;
       const std::string progress = "[" + std::to_string(i + 1) + "/" +
                                    std::to_string(o.files.size()) + "] " +
                                    o.files[i].filename().string() + ": ";
-      if (!processFrame(o, i, pipeline, level, stamp, set, why)) {
+      if (!processFrame(o, i, pipeline, poses, stamp, set, why, missed)) {
         // A single input file that is bad is the run's error, in one line.
         if (o.stop_on_bad_frame || o.files.size() == 1) throw predmap::Error(why);
         std::cerr << progress << "skipped: " << why << "\n";
         summary.addSkipped(i, o.files[i], why);
         continue;
       }
+      if (!missed.empty() && missed_frames++ == 0)  // said once; counted at the end
+        std::cerr << "warning: " << o.files[i].string() << ": " << missed << "\n";
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04zu", i);
       writeFrame(fs::path(o.out) / name, pipeline, *set, o);
@@ -204,6 +227,9 @@ int run(const Options& o) {
     throw;
   }
   summary.write("");
+  if (missed_frames > 1)
+    std::cerr << "predmap_process: " << missed_frames << " of " << summary.processed()
+              << " frames left the grid almost empty (see the first warning)\n";
   if (summary.skipped() > 0)
     std::cerr << "predmap_process: " << summary.skipped() << " of " << o.files.size()
               << " frames skipped\n";

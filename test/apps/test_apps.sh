@@ -60,6 +60,30 @@ fi
 expect_exit 0 "predmap_process with --pose and --fps" "$process" "$work/seq" --pose 0 0 1.65 -2.356194 0 -1.570796 --fps 15 --out "$work/out2"
 expect_exit 0 "predmap_process with --level" "$process" "$work/seq/cloud_0000.pcd" --level --out "$work/out3"
 check '[ -s "$work/out3/frame_0000/segments.json" ]' "a single file with --level"
+# PCL's OpenNI grabber writes no pose but a display VIEWPOINT (origin 0, a half turn about
+# x): such a cloud is in the camera's optical frame and is levelled on its floor.
+mkdir -p "$work/display"
+src="$work/seq/cloud_0000.pcd"
+data_line=$(grep -abm1 '^DATA ' "$src")  # BYTE_OFFSET:DATA ..., the header's last line
+data_text=${data_line#*:}
+header_bytes=$(( ${data_line%%:*} + ${#data_text} + 1 ))  # through its newline
+{ head -c "$header_bytes" "$src" | sed 's/^VIEWPOINT .*/VIEWPOINT 0 0 0 0 1 0 0/'
+  tail -c +$((header_bytes + 1)) "$src"; } >"$work/display/cloud.pcd"
+expect_exit 0 "predmap_process on a cloud with the grabber's display VIEWPOINT" "$process" "$work/display/cloud.pcd" --out "$work/dout"
+check 'grep -q "display VIEWPOINT of PCL.s OpenNI grabber.*levelled on its floor" "$work/out.txt" && ! grep -q "cells known from" "$work/out.txt"' "the display VIEWPOINT is said and levelled: the grid is not empty"
+check 'grep -q "\"known_cells\": [0-9]\{5,\}," "$work/dout/summary.json"' "summary.json: at least 10 000 known cells"
+# A pose that puts every point below the height band: the nearly empty grid is explained.
+expect_exit 0 "predmap_process with a pose under the floor" "$process" "$work/seq" --pose 0 0 -5 -2.356194 0 -1.570796 --out "$work/low"
+check 'grep -q "of the grid.s 40000 cells known from [0-9]* finite points: the sensor pose puts the cloud outside" "$work/out.txt" && grep -q "2 of 2 frames left the grid almost empty" "$work/out.txt"' "a grid left almost empty is warned about once, with the count"
+
+# The real recording of PCL's OpenNI grabber, as a user runs it first: no pose option.
+if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/pcl_grabber_sequence" ]; then
+  expect_exit 0 "predmap_process on the real grabber sequence, no pose option" "$process" "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --out "$work/real"
+  check '[ "$(grep -c "\"known_cells\": [0-9]\{4,\}," "$work/real/summary.json")" = 3 ]' "levelled: thousands of known cells in each of its 3 frames"
+  check 'grep -q "\[3/3\].* [1-9][0-9]* objects (0 dynamic)" "$work/out.txt"' "the still scene's objects found, none dynamic"
+else
+  echo "skip: PREDMAP_REAL_DATA/pcl_grabber_sequence absent"
+fi
 
 # A survey of the static scene builds a global map (as pcd/fig5/global_map.bt was made).
 expect_exit 0 "predmap_sim --survey" "$sim" --scenario fig5 --frames 24 --qvga --survey --out "$work/survey"

@@ -21,7 +21,7 @@ run() {  # CODE DESCRIPTION COMMAND...: the exit status must be CODE (within 120
 
 run 0 "headless replay of the bundled sequence" "$viewer" --replay "$pcd" --rate 15 --headless --out "$work/fig5" --save-global-map "$work/fig5.bt"
 # (Any frame's line: under load, as with the sanitizers and ctest -j2, frame 1 may be dropped.)
-check 'grep -Eq "^frame [0-9]+: .*fps, cycle .* ms, dropped [0-9]*, [0-9]* moving objects" "$work/out.txt"' "status line per frame"
+check 'grep -Eq "^frame [0-9]+: .*fps, cycle .* ms, dropped [0-9]*, [0-9]* known cells, [0-9]* moving objects" "$work/out.txt"' "status line per frame"
 check 'grep -q "^done: 18 frames processed" "$work/out.txt" || grep -Eq "^done: [0-9]+ frames processed, [1-9][0-9]* dropped" "$work/out.txt"' "every frame processed or counted as dropped"
 check 'ls "$work/fig5"/predictions_*.png >/dev/null 2>&1 && ls "$work/fig5"/classes_*.png >/dev/null 2>&1' "PNGs written periodically"
 check 'grep -Eq "^frame [0-9]+: .* [1-9][0-9]* moving objects" "$work/out.txt"' "the moving objects are tracked"
@@ -48,6 +48,9 @@ check 'grep -q -- "--goal (9, 0) lies outside the grid" "$work/out.txt"' "the er
 if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/pcl_grabber_sequence" ]; then
   run 0 "headless replay of the real grabber sequence (levelled)" "$viewer" --replay "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --rate 4 --headless --out "$work/real"
   check 'grep -q "^done: 3 frames processed" "$work/out.txt"' "its 3 frames processed"
+  # Its VIEWPOINT is the OpenNI grabber's display orientation, no pose: levelled, the
+  # floor in front of the camera fills the grid's near part (taken as a pose, 7-26 cells).
+  check 'grep "^frame 3:" "$work/out.txt" | grep -Eq " [0-9]{4,} known cells"' "levelled: thousands of known cells"
 else
   echo "skip: PREDMAP_REAL_DATA/pcl_grabber_sequence absent"
 fi

@@ -46,6 +46,29 @@ TEST(PcdFile, RoundTripKeepsPointsAndViewpoint) {
   EXPECT_TRUE(back.sensor_orientation_.isApprox(cloud.sensor_orientation_));
 }
 
+// PCL's default VIEWPOINT and the OpenNI grabber's display orientation (origin 0, a half
+// turn about x, either sign of the quaternion) are no pose; a pose that only turns, or the
+// half turn away from the origin, is one.
+TEST(PcdFile, IdentityAndOpenniDisplayViewpointsAreNoPose) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  EXPECT_FALSE(hasViewpoint(cloud));
+  EXPECT_FALSE(hasDisplayViewpoint(cloud));
+  for (const float x : {1.f, -1.f}) {
+    cloud.sensor_orientation_ = Eigen::Quaternionf(0.f, x, 0.f, 0.f);  // w, x, y, z
+    EXPECT_TRUE(hasDisplayViewpoint(cloud));
+    EXPECT_FALSE(hasViewpoint(cloud));
+  }
+  cloud.sensor_origin_ = Eigen::Vector4f(0.f, 0.f, 1.2f, 0.f);
+  EXPECT_FALSE(hasDisplayViewpoint(cloud));
+  EXPECT_TRUE(hasViewpoint(cloud));
+  cloud.sensor_origin_.setZero();
+  cloud.sensor_orientation_ = Eigen::Quaternionf(Eigen::AngleAxisf(3.f, Eigen::Vector3f::UnitX()));
+  EXPECT_FALSE(hasDisplayViewpoint(cloud));
+  EXPECT_TRUE(hasViewpoint(cloud));
+  cloud.sensor_orientation_ = Eigen::Quaternionf(0.f, 0.f, 1.f, 0.f);  // a half turn about y
+  EXPECT_TRUE(hasViewpoint(cloud));
+}
+
 TEST(PcdFile, BadFilesAreErrorsNotCrashes) {
   expectErrorNamingPath(tempPath("missing.pcd"));
   const std::string text = tempPath("text.pcd");

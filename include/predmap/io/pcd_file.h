@@ -53,10 +53,25 @@ Eigen::Isometry3f viewpointPose(const pcl::PointCloud<PointT>& cloud) {
   return T;
 }
 
-/// Whether the VIEWPOINT holds a pose at all (PCL's default is the identity).
+/// Whether the VIEWPOINT is the display orientation that PCL's OpenNI grabber (and the
+/// recorders built on it) gives every cloud: origin 0 and a half turn about x (quaternion
+/// w 0, x 1, y 0, z 0), so that PCLVisualizer shows the optical frame's cloud upright. It is
+/// no pose: such a cloud is in the camera's optical frame (z forward, y down). Taken as one,
+/// it would put the camera on the map's floor looking straight down at a floor 1-4 m below
+/// it, out of any height band.
+template <typename PointT>
+bool hasDisplayViewpoint(const pcl::PointCloud<PointT>& cloud) {
+  Eigen::Isometry3f half_turn = Eigen::Isometry3f::Identity();
+  half_turn.linear() = Eigen::Vector3f(1.f, -1.f, -1.f).asDiagonal();
+  return viewpointPose(cloud).isApprox(half_turn, 1e-4f);
+}
+
+/// Whether the VIEWPOINT holds a pose at all: neither PCL's default (the identity) nor the
+/// OpenNI grabber's display orientation (hasDisplayViewpoint).
 template <typename PointT>
 bool hasViewpoint(const pcl::PointCloud<PointT>& cloud) {
-  return !viewpointPose(cloud).isApprox(Eigen::Isometry3f::Identity());
+  return !viewpointPose(cloud).isApprox(Eigen::Isometry3f::Identity()) &&
+         !hasDisplayViewpoint(cloud);
 }
 
 }  // namespace predmap
