@@ -3,6 +3,8 @@
 #include <predmap/io/pcd_file.h>
 
 #include <cmath>
+#include <iostream>
+#include <utility>
 
 namespace predmap_apps {
 
@@ -12,6 +14,27 @@ std::string missingPoseReason(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
     return "the display VIEWPOINT of PCL's OpenNI grabber (origin 0, a half turn about x), "
            "which is no pose";
   return "an identity VIEWPOINT";
+}
+
+Eigen::Isometry3f ViewpointPoses::pose(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                       const std::filesystem::path& file) {
+  if (predmap::hasViewpoint(cloud)) return predmap::viewpointPose(cloud);
+  const bool display = predmap::hasDisplayViewpoint(cloud);
+  if (!std::exchange(warned_, true))
+    std::cerr << prefix_ << "warning: " << file.string() << " has " << missingPoseReason(cloud)
+              << (display ? ": every such frame is levelled on its floor (its dominant plane)\n"
+                          : ": heights are in the sensor frame; pass " + identity_hint_ + "\n");
+  return display ? levelled(cloud, file) : predmap::viewpointPose(cloud);
+}
+
+Eigen::Isometry3f ViewpointPoses::levelled(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                           const std::filesystem::path& file) {
+  const bool held = level_.heldFrames() > 0;
+  const Eigen::Isometry3f pose = level_.update(predmap::estimateLevelPose(cloud));
+  if (level_.restarted() && held)
+    std::cerr << prefix_ << file.filename().string()
+              << ": the camera moved against the floor: levelled anew on this frame\n";
+  return pose;
 }
 
 namespace {
@@ -24,7 +47,8 @@ std::size_t finitePoints(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
 }  // namespace
 
 std::string gridMissedWarning(const predmap::HeightGrid& raw,
-                              const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+                              const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                              const std::string& pose_options) {
   constexpr std::size_t kRealFrame = 1000;  // fewer finite points: a sparse or test cloud
   const std::size_t known = raw.countKnown();
   if (known * 100 >= raw.size()) return "";
@@ -33,7 +57,8 @@ std::string gridMissedWarning(const predmap::HeightGrid& raw,
   return std::to_string(known) + " of the grid's " + std::to_string(raw.size()) +
          " cells known from " + std::to_string(finite) +
          " finite points: the sensor pose puts the cloud outside the grid (--origin, --rows, "
-         "--cols) or its height band (--band); check the pose (--poses, --pose, --level)";
+         "--cols) or its height band (--band); check the pose (" +
+         pose_options + ")";
 }
 
 }  // namespace predmap_apps

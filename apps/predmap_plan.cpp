@@ -46,7 +46,9 @@ void printHelp(const char* argv0) {
       "                     reported\n"
       "  --seed S           the random scenario's seed (default 1)\n"
       "  --observe T        seconds of observation before planning (default 1)\n"
-      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT), at --fps (default:\n"
+      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT; PCL's OpenNI grabber's\n"
+      "                     display VIEWPOINT, no pose, levelled on the floor), at --fps "
+      "(default:\n"
       "                     the stamps in the file names, as PCL's grabber writes them, else 30);\n"
       "  --poses FILE       with --pcd: stamps and poses, 'stamp x y z qx qy qz qw' per file (as\n"
       "                     predmap_sim writes poses.txt); overrides --fps and the VIEWPOINTs\n"
@@ -108,23 +110,19 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
   const bool stop_on_bad_frame = o.stop_on_bad_frame;
   PredictionMapSet::ConstPtr set;
   std::size_t skipped = 0;
-  bool warned_pose = false, warned_missed = false;  // each warning once per run
+  predmap_apps::ViewpointPoses viewpoints("predmap_plan: ", "--poses");
+  bool warned_missed = false;  // once per run
   for (std::size_t i = 0; i < files.size(); ++i) {
     try {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
-      if (poses.empty()) {
-        const std::string no_pose = predmap_apps::missingPoseReason(*cloud);
-        if (!no_pose.empty() && !std::exchange(warned_pose, true))
-          std::cerr << "predmap_plan: warning: " << files[i].string() << " has " << no_pose
-                    << ": heights are in the sensor frame; pass --poses\n";
-        const Eigen::Isometry3f pose =
-            no_pose.empty() ? viewpointPose(*cloud) : Eigen::Isometry3f::Identity();
-        set = pipeline.update<pcl::PointXYZ>(cloud, pose, named.empty() ? i / fps : named[i]);
-      } else {
+      if (poses.empty())
+        set = pipeline.update<pcl::PointXYZ>(cloud, viewpoints.pose(*cloud, files[i]),
+                                             named.empty() ? i / fps : named[i]);
+      else
         set = pipeline.update<pcl::PointXYZ>(cloud, poses[i].pose, poses[i].stamp);
-      }
-      const std::string missed = predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud);
+      const std::string missed =
+          predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud, "--poses");
       if (!missed.empty() && !std::exchange(warned_missed, true))
         std::cerr << "predmap_plan: warning: " << files[i].string() << ": " << missed << "\n";
     } catch (const Error& e) {

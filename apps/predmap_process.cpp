@@ -13,7 +13,6 @@
 #include <predmap/io/json.h>
 #include <predmap/io/map_images.h>
 #include <predmap/io/pcd_file.h>
-#include <predmap/mapping/level_pose.h>
 #include <predmap/pipeline/pipeline.h>
 
 #include <cstdio>
@@ -26,42 +25,23 @@ using predmap_apps::Options;
 
 namespace {
 
-// Where each frame's sensor pose comes from: the option that chose it, else the PCD's
-// VIEWPOINT. --level levels every frame on its floor but holds one pose while the camera
-// stands still on it (level_). A cloud with the OpenNI grabber's display VIEWPOINT is in the
-// camera's optical frame, so it is levelled too (a height map seen from the camera's side
-// would be of no use); one with an identity VIEWPOINT may be in a map frame already, so it is
-// taken as it is. Either is said once per run.
+// The sensor pose of frame i by the option that chose it, else by its VIEWPOINT
+// (ViewpointPoses). --level levels every frame on its floor but holds one pose while the
+// camera stands still on it.
 class FramePoses {
 public:
-  explicit FramePoses(const Options& o) : o_(o) {}
+  explicit FramePoses(const Options& o) : o_(o), viewpoints_("", "--pose or --level") {}
 
   Eigen::Isometry3f pose(std::size_t i, const pcl::PointCloud<pcl::PointXYZ>& cloud,
                          const fs::path& file) {
     if (!o_.poses.empty()) return o_.poses[i].pose;
     if (o_.has_pose) return o_.pose;
-    if (o_.level) return levelled(cloud, file);
-    const bool display = predmap::hasDisplayViewpoint(cloud);
-    if (!predmap::hasViewpoint(cloud) && !std::exchange(warned_, true))
-      std::cerr << "warning: " << file.string() << " has " << predmap_apps::missingPoseReason(cloud)
-                << (display ? ": every such frame is levelled on its floor, as with --level\n"
-                            : ": heights are in the sensor frame; pass --pose or --level\n");
-    return display ? levelled(cloud, file) : predmap::viewpointPose(cloud);
+    return o_.level ? viewpoints_.levelled(cloud, file) : viewpoints_.pose(cloud, file);
   }
 
 private:
-  Eigen::Isometry3f levelled(const pcl::PointCloud<pcl::PointXYZ>& cloud, const fs::path& file) {
-    const bool held = level_.heldFrames() > 0;
-    Eigen::Isometry3f pose = level_.update(predmap::estimateLevelPose(cloud));
-    if (level_.restarted() && held)
-      std::cerr << file.filename().string()
-                << ": the camera moved against the floor: levelled anew on this frame\n";
-    return pose;
-  }
-
   const Options& o_;
-  predmap::LevelPoseSmoother level_;
-  bool warned_ = false;
+  predmap_apps::ViewpointPoses viewpoints_;
 };
 
 void writeFrame(const fs::path& dir, const predmap::Pipeline& p,
@@ -173,7 +153,8 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
             : !o.stamps.empty() ? o.stamps[i]
                                 : static_cast<double>(i) / o.fps;
     set = pipeline.update<pcl::PointXYZ>(cloud, poses.pose(i, *cloud, o.files[i]), stamp);
-    missed = predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud);
+    missed =
+        predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud, "--poses, --pose, --level");
     return true;
   } catch (const predmap::Error& e) {
     why = e.what();
