@@ -197,12 +197,11 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
   };
   for (const Segment& s : seg.segments) {
     if (!isCandidate(s.id)) continue;
-    // The row follows the cells (row-major within a segment): a division only when it changes.
-    std::uint32_t r = 0, row_start = 0;
+    // A segment's cells come in the order its region grew: the row changes from one cell to
+    // the next, so each is divided (a multiplication by the inverse measured no faster).
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
-      const std::uint32_t i = *it;
-      if (i - row_start >= cols) r = i / cols, row_start = r * cols;  // (wraps if i < row_start)
-      if (i - row_start + 1 < cols) join(s.id, l[i + 1]);
+      const std::uint32_t i = *it, r = i / cols;
+      if (i - r * cols + 1 < cols) join(s.id, l[i + 1]);
       if (r + 1 < rows) join(s.id, l[i + cols]);
     }
   }
@@ -265,19 +264,11 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   std::uint32_t* parent = parent_.data();
   for (const Segment& s : seg.segments) {
     if (!kept(s)) continue;
-    // The row follows the cells (row-major within a segment): a division only when it changes.
-    std::uint32_t r = 0, row_start = 0;
-    float row_term = by * (y0 + r * res);
     float low = INFINITY, high = -INFINITY;
     const bool planar = s.cls == CellClass::Planar;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it, ++k) {
-      const std::uint32_t i = *it;
-      if (i - row_start >= cols) {  // (wraps if i < row_start)
-        r = i / cols, row_start = r * cols;
-        row_term = by * (y0 + r * res);
-      }
-      const std::uint32_t c = i - row_start;
-      const float above = h[i] - (bx * (x0 + c * res) + row_term + bz);
+      const std::uint32_t i = *it, r = i / cols, c = i - r * cols;  // cells in growth order
+      const float above = h[i] - (bx * (x0 + c * res) + by * (y0 + r * res) + bz);
       const bool raised = above >= connect;
       low = std::min(low, raised ? above : INFINITY);
       high = std::max(high, above);

@@ -36,7 +36,9 @@ struct SegmentationResult {
   LabelGrid labels;                  ///< segment id per cell, 0 = none (unknown cell)
   ClassGrid classes;                 ///< Unknown / Planar / NonPlanar per cell
   std::vector<Segment> segments;     ///< segments[k].id == k + 1
-  std::vector<std::uint32_t> cells;  ///< row-major cell offsets, grouped by segment
+  /// Cell offsets (row * cols + col), grouped by segment; within a segment in no order to
+  /// rely on (mostly the order its region grew, so the row changes from cell to cell).
+  std::vector<std::uint32_t> cells;
 
   const std::uint32_t* cellsBegin(const Segment& s) const { return cells.data() + s.first_cell; }
   const std::uint32_t* cellsEnd(const Segment& s) const {
