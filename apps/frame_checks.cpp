@@ -23,7 +23,10 @@ Eigen::Isometry3f ViewpointPoses::pose(const pcl::PointCloud<pcl::PointXYZ>& clo
   if (!std::exchange(warned_, true))
     std::cerr << prefix_ << "warning: " << file.string() << " has " << missingPoseReason(cloud)
               << (display ? ": every such frame is levelled on its floor (its dominant plane)\n"
-                          : ": heights are in the sensor frame; pass " + identity_hint_ + "\n");
+                          : ": the cloud is taken as in the map frame already (z up); for one "
+                            "in the camera's frame (as a camera's organized cloud usually is), "
+                            "pass " +
+                                identity_hint_ + "\n");
   return display ? levelled(cloud, file) : predmap::viewpointPose(cloud);
 }
 
