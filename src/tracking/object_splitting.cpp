@@ -92,6 +92,12 @@ void ObjectSplitting::findClaims(const Object& o, const std::vector<Track>& trac
     if (covered >= params_.min_cover * tr.last.cells.size()) claims_[kept++] = claim;
   }
   claims_.resize(kept);
+  // Pieces of one object cut by the image border are tracks never seen whole: a split needs
+  // a claim by a track seen whole, whose footprint is a whole object of its own.
+  const bool any_whole = std::any_of(claims_.begin(), claims_.end(), [&](const Claim& c) {
+    return tracks[static_cast<std::size_t>(c.track)].whole_detections >= params_.min_frames;
+  });
+  if (!any_whole) claims_.clear();
 }
 
 bool ObjectSplitting::assignCells(const std::vector<Track>& tracks) {

@@ -145,6 +145,7 @@ void ObjectTracker::classify(Track& t, const Object& o) const {
   t.max_height = std::max(t.max_height, o.height);
   ++t.detections;
   t.flat_detections += o.top_share >= params_.flat_top_share;
+  t.whole_detections += !o.at_view_edge;
   if (t.max_height > params_.passive_max_height)
     t.motion_class = MotionClass::Free;
   else

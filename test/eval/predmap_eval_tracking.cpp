@@ -4,8 +4,8 @@
 // PREDMAP_EVAL_VERBOSE=1 prints every miss, false positive and switch to stderr;
 // PREDMAP_EVAL_MAPS=1 with it draws each false positive's cells against the truth.
 // Usage: predmap_eval_tracking [--seconds S] [--fps F] [--drop P] [--random N] [--noise SIGMA]
-//        [--first-seed N] [--presets LIST] [--camera-only] [--survey] [--min-mota M]
-//        [--max-switches K]
+//        [--first-seed N] [--presets LIST] [--camera-only] [--survey] [--walking]
+//        [--min-mota M] [--max-switches K]
 // Scenarios: the presets (comma-separated, default crossing,fig5,gap,oncoming; 'none') and
 // N random scenes from seed N0 (--first-seed, default 1; N default 4), S seconds
 // each (default 4) at F fps (default 30), each frame after the first lost with
@@ -16,8 +16,11 @@
 // out of sight, which the map remembers, neither hits nor false positives). --survey: each
 // scenario's survey instead (sim::surveyScene, surveyPoseAt: its static objects, seen by its
 // camera circling the grid once over the S seconds, as a robot turning its head), where every
-// dynamic track is a false one. The bars (--min-mota, --max-switches) apply to the camera
-// path's totals and make it a test: exit 1 when missed.
+// dynamic track is a false one. --walking: the camera moves as the scenario's head camera
+// does (Scenario::cameraPoseAt: the walk preset's robot walks its 6 m hall; the others'
+// cameras stand) and the grid follows it (PipelineConfig::follow), as `predmap_process
+// --follow` runs a walking robot's recording. The bars (--min-mota, --max-switches) apply to the
+// camera path's totals and make it a test: exit 1 when missed.
 #include <predmap/common/error.h>
 
 #include <algorithm>
@@ -41,7 +44,7 @@ struct Options {
   double seconds = 4.0, fps = 30.0, drop = 0.0, min_mota = -1.0;
   int random = 4, first_seed = 1, max_switches = -1;
   float noise = 0.002f;
-  bool camera_only = false, survey = false;
+  bool camera_only = false, survey = false, walking = false;
   std::vector<std::string> presets = {"crossing", "fig5", "gap", "oncoming"};
 };
 
@@ -79,6 +82,8 @@ Options parse(int argc, char** argv) {
       o.camera_only = true;
     else if (a == "--survey")
       o.survey = true;
+    else if (a == "--walking")
+      o.walking = true;
     else if (a == "--presets") {
       if (i + 1 >= argc) throw Error("--presets needs a comma-separated list (or 'none')");
       o.presets.clear();
@@ -92,13 +97,16 @@ Options parse(int argc, char** argv) {
     } else
       throw Error("unknown option '" + a + "'");
   }
+  if (o.survey && o.walking) throw Error("choose --survey or --walking, not both");
   return o;
 }
 
 TrackingScore run(const sim::Scenario& scenario, InputPath path, const Options& o) {
   sim::Scenario sc = scenario;
   if (o.survey) sc.scene = sim::surveyScene(scenario);
-  predmap_eval::ScenarioRun run(sc, path, o.noise);
+  predmap::PipelineConfig config;
+  config.follow.enabled = o.walking;
+  predmap_eval::ScenarioRun run(sc, path, o.noise, config);
   const int frames = static_cast<int>(o.seconds * o.fps);
   const bool verbose = std::getenv("PREDMAP_EVAL_VERBOSE") != nullptr;
   predmap_eval::TrackingScorer scorer(20, verbose);
@@ -111,6 +119,7 @@ TrackingScore run(const sim::Scenario& scenario, InputPath path, const Options& 
   for (int k = 0; k <= frames; ++k) {
     if (k > 0 && u(rng) < o.drop) continue;
     if (o.survey) run.setCameraPose(sim::surveyPoseAt(scenario, k / (frames + 1.0)));
+    if (o.walking) run.setCameraPose(sc.cameraPoseAt(k / o.fps));
     if (verbose)
       std::fprintf(stderr, "%s %s t = %.3f\n", sc.name.c_str(), predmap_eval::pathName(path),
                    k / o.fps);
@@ -150,7 +159,9 @@ int main(int argc, char** argv) {
     std::printf(
         "%.1f s per scenario at %.1f fps, %.0f%% of frames dropped; camera noise %.4f z^2%s\n",
         o.seconds, o.fps, 100 * o.drop, o.noise,
-        o.survey ? "; surveys: the static objects, the camera circling the grid once" : "");
+        o.survey    ? "; surveys: the static objects, the camera circling the grid once"
+        : o.walking ? "; the camera walking, the grid following it"
+                    : "");
     std::printf("| scenario |");
     for (InputPath p : paths) {
       const char* n = predmap_eval::pathName(p);

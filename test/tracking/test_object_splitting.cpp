@@ -51,12 +51,17 @@ Object merged(const std::vector<Object>& parts) {
   return o;
 }
 
-Track track(int id, const Object& last, int frames, int unseen = 0) {
+// A track detected in `frames` frames, the last `whole` of them not cut by the image border
+// (all of them by default).
+Track track(int id, const Object& last, int frames, int unseen = 0, int whole = -1) {
   Track t;
   t.id = id;
   t.last = last;
   t.unseen = unseen;
   for (int k = 0; k < frames; ++k) t.history.push_back({k / 30.0, last.centroid.head<2>()});
+  t.detections = frames;
+  t.whole_detections = whole < 0 ? frames : whole;
+  for (int k = 0; k < frames - t.whole_detections; ++k) t.history[k].partial = true;
   return t;
 }
 
@@ -113,6 +118,29 @@ TEST(ObjectSplitting, OnlyEstablishedTracksClaimAShare) {
   EXPECT_THROW(ObjectSplitting().split(kGrid, {}, 0.5, NAN, none), Error);
 }
 
+// Two pieces of one box entering the image across its border (its near face and its side)
+// are two detections and so two tracks for as long as it is cut; once in view whole it is
+// one detection. Tracks never seen whole (min_frames times) do not split it: one of them
+// takes it, the other ends, instead of one box kept as two objects for good. A track seen
+// whole is an object of its own, and the rest of the detection another's: split.
+TEST(ObjectSplitting, TracksOfPiecesCutByTheImageBorderDoNotSplitTheWholeObject) {
+  const Object face = block(100, 60, 20, 6, 0.2f), side = block(100, 66, 6, 14, 0.2f);
+  const Object whole = block(100, 60, 20, 20, 0.2f);
+  const auto splits = [&](int face_whole, int side_whole) {
+    const std::vector<Track> tracks = {track(1, face, 20, 0, face_whole),
+                                       track(2, side, 20, 0, side_whole)};
+    std::vector<Object> objects = {whole};
+    const std::size_t n = ObjectSplitting().split(kGrid, tracks, 0.5, kTopTolerance, objects);
+    EXPECT_EQ(objects.size(), n + 1);
+    return n;
+  };
+  EXPECT_EQ(splits(0, 0), 0u);
+  EXPECT_EQ(splits(9, 9), 0u);
+  EXPECT_EQ(splits(10, 0), 1u);
+  EXPECT_EQ(splits(0, 10), 1u);
+  EXPECT_EQ(splits(10, 10), 1u);
+}
+
 namespace {
 
 // A box slides past a static box along its side, 1 cm apart, and goes on: the two touch in
@@ -164,4 +192,28 @@ TEST(ObjectSplitting, TouchingObjectsKeepTheirIdsOnBothPaths) {
       score(sim::oncomingScenario(), predmap_eval::InputPath::Camera, 4.0, true);
   EXPECT_EQ(oncoming.switches, 0);
   EXPECT_GE(oncoming.mota(), 0.99);
+}
+
+// The walk preset through its head camera, the robot walking and the grid following it (as
+// `predmap_process --follow` runs predmap_sim's walk): the box that slides in from the right
+// enters the image across its far border and is seen in two pieces (its near face and its
+// side) for 20 frames. Once it is seen whole, the two pieces' tracks do not split it (before:
+// 133 false positives, the box kept as two objects for good; now 28).
+TEST(ObjectSplitting, ABoxEnteringTheWalkingCamerasViewInPiecesIsOneObject) {
+  const sim::Scenario sc = sim::walkScenario();
+  PipelineConfig c;
+  c.follow.enabled = true;
+  predmap_eval::ScenarioRun run(sc, predmap_eval::InputPath::Camera, 0.f, c);
+  predmap_eval::TrackingScorer scorer;
+  for (int k = 0; k <= 12 * 15; ++k) {
+    run.setCameraPose(sc.cameraPoseAt(k / 15.0));
+    run.step(k / 15.0, static_cast<std::uint32_t>(k + 1));
+    scorer.frame(run.truth().labels, run.visibleCells(), run.pipeline().objects(),
+                 run.pipeline().tracker());
+  }
+  const predmap_eval::TrackingScore s = scorer.score();
+  std::cout << "walking camera: MOTA " << s.mota() << " (" << s.misses << " misses, "
+            << s.false_positives << " false positives, " << s.switches << " switches)\n";
+  EXPECT_LE(s.false_positives, 60);
+  EXPECT_GE(s.mota(), 0.9);
 }

@@ -20,10 +20,17 @@ namespace predmap {
 /// the new stamp) the detection covers by at least min_cover claim it together: every cell
 /// goes to the footprint it lies in, and the cells in none or in several to the nearest
 /// claimed cell through the detection (a breadth-first search from all footprints at
-/// once). Each track's share becomes a detection of its own.
+/// once). Each track's share becomes a detection of its own, if at least one of the claiming
+/// tracks was seen whole (not cut by the image border, Track::whole_detections; on top views
+/// every detection) in min_frames frames.
 ///
-/// A track must be established because a fragment of one object (split off by noise for a
-/// frame or two) would otherwise keep its share of the object alive forever.
+/// A track must be established because a fragment of one object would otherwise keep its
+/// share of the object alive forever: a piece split off by noise for a frame or two. And one
+/// claim must come from a track seen whole because an object that enters the camera's image
+/// across its border can be seen in pieces for as long as it is cut (a box sliding in at the
+/// far edge of a walking robot's view: its near face and its side, 20 frames): two tracks,
+/// neither of a whole object. A track seen whole is an object of its own, so the rest of the
+/// detection is another's.
 class ObjectSplitting {
 public:
   using Ptr = std::shared_ptr<ObjectSplitting>;
@@ -53,7 +60,8 @@ private:
     int track;    // index in tracks
     Index shift;  // cells from the last detection to the prediction
   };
-  /// The tracks whose predicted footprint the object covers.
+  /// The tracks whose predicted footprint the object covers (none unless one of them was seen
+  /// whole in min_frames frames).
   void findClaims(const Object& o, const std::vector<Track>& tracks, double stamp,
                   float resolution);
   /// Assigns each cell of o to a claim (owner_ over o's bounding box); false if fewer than
