@@ -180,6 +180,9 @@ if [ -n "$plan" ]; then
   expect_exit 0 "predmap_plan --pcd from the default start, whose feet the camera does not see" "$plan" --pcd "$pcd" --poses "$pcd/poses.txt" --out "$work/plan8"
   expect_exit 2 "predmap_plan --poses with the wrong count" "$plan" --pcd "$pcd" --poses "$work/seq/poses.txt" --out "$work/plan9"
   check 'grep -q "has 2 poses for 18 PCD files" "$work/out.txt"' "the error names both counts"
+  # With --pcd the start is checked against the last frame's grid (with --follow known only then).
+  expect_exit 2 "predmap_plan --pcd from a start outside the grid" "$plan" --pcd "$pcd" --poses "$pcd/poses.txt" --start 9 0 0 --out "$work/plan9b"
+  check 'grep -q -- "--start (9, 0) lies outside the maps. grid (x 0.5..4.5, y -2..2)" "$work/out.txt"' "the error names --start and the grid"
   check '[ -s "$work/plan6.bt" ]' "predmap_plan saves the map it extended"
   # Saved prediction maps: the plan on them is the plan on the recording itself.
   expect_exit 0 "predmap_process --save-maps" "$process" "$pcd" --poses "$pcd/poses.txt" --out "$work/saved" --save-maps
