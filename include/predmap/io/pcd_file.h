@@ -57,8 +57,8 @@ Eigen::Isometry3f viewpointPose(const pcl::PointCloud<PointT>& cloud) {
 /// recorders built on it) gives every cloud: origin 0 and a half turn about x (quaternion
 /// w 0, x 1, y 0, z 0), so that PCLVisualizer shows the optical frame's cloud upright. It is
 /// no pose: such a cloud is in the camera's optical frame (z forward, y down). Taken as one,
-/// it would put the camera on the map's floor looking straight down at a floor 1-4 m below
-/// it, out of any height band.
+/// it would put the camera at the map's origin looking straight down, and the cloud 1-4 m
+/// below it, out of the height band of a map whose floor is at z = 0.
 template <typename PointT>
 bool hasDisplayViewpoint(const pcl::PointCloud<PointT>& cloud) {
   Eigen::Isometry3f half_turn = Eigen::Isometry3f::Identity();
