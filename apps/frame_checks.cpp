@@ -33,7 +33,7 @@ Eigen::Isometry3f ViewpointPoses::pose(const pcl::PointCloud<pcl::PointXYZ>& clo
 Eigen::Isometry3f ViewpointPoses::levelled(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                            const std::filesystem::path& file) {
   const bool held = level_.heldFrames() > 0;
-  const Eigen::Isometry3f pose = level_.update(predmap::estimateLevelPose(cloud));
+  Eigen::Isometry3f pose = level_.update(predmap::estimateLevelPose(cloud));
   if (level_.restarted() && held)
     std::cerr << prefix_ << file.filename().string()
               << ": the camera moved against the floor: levelled anew on this frame\n";

@@ -33,9 +33,9 @@ struct Segment {
 
 /// Segmentation of one grid. The storage is reused from call to call.
 struct SegmentationResult {
-  LabelGrid labels;                  ///< segment id per cell, 0 = none (unknown cell)
-  ClassGrid classes;                 ///< Unknown / Planar / NonPlanar per cell
-  std::vector<Segment> segments;     ///< segments[k].id == k + 1
+  LabelGrid labels;               ///< segment id per cell, 0 = none (unknown cell)
+  ClassGrid classes;              ///< Unknown / Planar / NonPlanar per cell
+  std::vector<Segment> segments;  ///< segments[k].id == k + 1
   /// Cell offsets (row * cols + col), grouped by segment; within a segment in no order to
   /// rely on (mostly the order its region grew, so the row changes from cell to cell).
   std::vector<std::uint32_t> cells;
