@@ -40,19 +40,22 @@ bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o
   return true;
 }
 
-void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid,
-                         bool grid_moves) {
+void checkInGrid(const char* name, const predmap::RobotPose& p, const predmap::GridGeometry& grid,
+                 const char* grid_name, const char* note) {
   const predmap::Position& lo = grid.origin();
   const predmap::Position hi = lo + grid.length();
-  const auto inside = [&](const predmap::RobotPose& p) {
-    return p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y();
-  };
-  for (const auto& [name, p] : {std::pair{"--start", o.start}, std::pair{"--goal", o.goal}}) {
-    if (!o.goal_given || grid_moves || inside(p)) continue;
-    char text[200];
-    std::snprintf(text, sizeof text, "%s (%g, %g) lies outside the grid (x %g..%g, y %g..%g)", name,
-                  p.x, p.y, lo.x(), hi.x(), lo.y(), hi.y());
-    throw predmap::Error(text);
+  if (p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y()) return;
+  char text[300];
+  std::snprintf(text, sizeof text, "%s (%g, %g) lies outside %s (x %g..%g, y %g..%g)%s", name, p.x,
+                p.y, grid_name, lo.x(), hi.x(), lo.y(), hi.y(), note);
+  throw predmap::Error(text);
+}
+
+void checkPlannerOptions(const PlannerOptions& o, const predmap::GridGeometry& grid,
+                         bool grid_moves) {
+  if (o.goal_given && !grid_moves) {
+    checkInGrid("--start", o.start, grid);
+    checkInGrid("--goal", o.goal, grid);
   }
   predmap::FootstepPlanner check(o.params);  // validates the budget
 }

@@ -22,6 +22,11 @@ extern const char* const kPlannerHelp;
 /// Throws predmap::Error naming the option for a bad value.
 bool parsePlannerOption(const std::string& a, ArgReader& args, PlannerOptions& o);
 
+/// Throws predmap::Error "NAME (x, y) lies outside GRID_NAME (x ..., y ...)NOTE" unless pose
+/// p lies in the grid.
+void checkInGrid(const char* name, const predmap::RobotPose& p, const predmap::GridGeometry& grid,
+                 const char* grid_name = "the grid", const char* note = "");
+
 /// Throws predmap::Error naming what does not fit: with a --goal given, a start or goal
 /// outside the grid (not checked for a grid that moves with the camera, grid_moves: it may
 /// reach them later; the planner says so per plan meanwhile); a planner parameter out of range.

@@ -145,18 +145,11 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
 // the camera): outside it, the error says where the grid is.
 Plan planFromStartFeet(FootstepPlanner& planner, const PredictionMapSet::ConstPtr& set,
                        const Options& o) {
-  const GridGeometry& grid = set->baseHeights().geometry();
-  const Position lo = grid.origin(), hi = lo + grid.length();
-  const RobotPose& s = o.planning.start;
-  if (!(s.x >= lo.x() && s.x <= hi.x() && s.y >= lo.y() && s.y <= hi.y())) {
-    char text[300];
-    std::snprintf(text, sizeof text,
-                  "--start (%g, %g) lies outside the maps' grid (x %g..%g, y %g..%g)%s; give "
-                  "--start where the robot's feet are in it",
-                  s.x, s.y, lo.x(), hi.x(), lo.y(), hi.y(),
-                  o.config.follow.enabled ? ", which moved with the camera (--follow)" : "");
-    throw Error(text);
-  }
+  predmap_apps::checkInGrid(
+      "--start", o.planning.start, set->baseHeights().geometry(), "the maps' grid",
+      o.config.follow.enabled ? ", which moved with the camera (--follow); give --start where the "
+                                "robot's feet are in it"
+                              : "; give --start where the robot's feet are in it");
   const auto [left, right] =
       FootstepPlanner::feetAt(o.planning.start, o.planning.params.robot.stance_width, NAN);
   return planner.planFromFeet(set, left, right, o.planning.goal, set->stamp());

@@ -92,12 +92,11 @@ void writeTimes(std::ostream& o, const predmap::StageTimes& t) {
 class Summary {
 public:
   explicit Summary(fs::path path) : path_(std::move(path)) {}
-  void addFrame(std::size_t i, const fs::path& file, double stamp, const predmap::Pipeline& p,
-                const predmap::PredictionMapSet& set) {
+  void addFrame(std::size_t i, const fs::path& file, double stamp, std::size_t known_cells,
+                const predmap::Pipeline& p, const predmap::PredictionMapSet& set) {
     std::ostringstream s;
     s << "    {\"frame\": " << i << ", \"file\": " << predmap::jsonString(file.filename().string())
-      << ", \"stamp\": " << predmap::JsonNumber{stamp}
-      << ", \"known_cells\": " << p.heights().countKnown()
+      << ", \"stamp\": " << predmap::JsonNumber{stamp} << ", \"known_cells\": " << known_cells
       << ", \"segments\": " << p.segmentation().segments.size()
       << ", \"objects\": " << p.objects().size() << ", \"dynamic\": " << set.predictedTracks()
       << ", \"ms\": {";
@@ -192,9 +191,10 @@ int run(const Options& o) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04zu", i);
       writeFrame(fs::path(o.out) / name, pipeline, *set, o);
-      summary.addFrame(i, o.files[i], stamp, pipeline, *set);
-      std::cerr << progress << "t = " << stamp << " s, " << pipeline.heights().countKnown()
-                << " known cells, " << pipeline.segmentation().segments.size() << " segments, "
+      const std::size_t known = pipeline.heights().countKnown();
+      summary.addFrame(i, o.files[i], stamp, known, pipeline, *set);
+      std::cerr << progress << "t = " << stamp << " s, " << known << " known cells, "
+                << pipeline.segmentation().segments.size() << " segments, "
                 << pipeline.objects().size() << " objects (" << set->predictedTracks()
                 << " dynamic), cycle " << pipeline.timings().total << " ms -> "
                 << (fs::path(o.out) / name).string() << "\n";
