@@ -11,7 +11,9 @@ const char* const kPipelineHelp =
     "Grid:\n"
     "  --rows N --cols N      grid size in cells (default 200 x 200)\n"
     "  --resolution R         cell size, m (default 0.02)\n"
-    "  --origin x y           map position of the grid's minimum corner (default 0.5 -2)\n"
+    "  --origin x y           map position of the grid's minimum corner (default 0.5 -2;\n"
+    "                         predmap_process and predmap_plan bring x nearer where a\n"
+    "                         levelled first frame's points are nearer)\n"
     "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
     "  --no-median            skip the 3x3 median filter\n"
     "  --follow               move the grid with the camera (by whole cells, its centre kept\n"
@@ -86,6 +88,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
   } else if (a == "--origin") {
     const auto v = args.numbers(a, 2, -kFar, kFar);
     grid.origin = Eigen::Vector2f(static_cast<float>(v[0]), static_cast<float>(v[1]));
+    grid.origin_given = true;
   } else if (a == "--band") {
     const auto v = args.numbers(a, 2, -1000, 1000);
     c.height_band_min = static_cast<float>(v[0]), c.height_band_max = static_cast<float>(v[1]);

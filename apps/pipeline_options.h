@@ -16,6 +16,7 @@ struct GridOptions {
   int rows = 200, cols = 200;
   double resolution = 0.02;
   Eigen::Vector2f origin{0.5f, -2.f};
+  bool origin_given = false;  // --origin: else a levelled recording may bring it nearer
 };
 
 /// The options' lines for --help ("Grid:", "Segmentation:", "Objects and tracking:",

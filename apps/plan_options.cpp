@@ -48,6 +48,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
     throw predmap::Error(
         "the grid and threshold options need --pcd (a scenario has its own grid, saved maps "
         "are planned as they are)");
+  o.origin_given = grid.origin_given;
   if (!o.pcd.empty()) finishPipelineOptions(grid, o.config);
   predmap::FootstepPlanner check(o.planning.params);  // validates the budget
   return o;

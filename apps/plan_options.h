@@ -17,6 +17,7 @@ struct PlanOptions {
   double observe = 1.0, fps = 30.0;
   bool fps_given = false;          // --fps wins over the stamps in the PCD files' names
   bool stop_on_bad_frame = false;  // --pcd: else a bad file is skipped and counted
+  bool origin_given = false;       // --pcd --origin: else a levelled first frame places the grid
   PlannerOptions planning;         // start, goal, mode and budget
   MappingOptions mapping;          // --pcd: the global map's file options
   /// --pcd: the pipeline, from predmap_process's grid and threshold options (config.mapping

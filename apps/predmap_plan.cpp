@@ -46,8 +46,9 @@ void printHelp(const char* argv0) {
       "                     reported\n"
       "  --seed S           the random scenario's seed (default 1)\n"
       "  --observe T        seconds of observation before planning (default 1)\n"
-      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT; PCL's OpenNI\n"
-      "                     grabber's display VIEWPOINT, no pose, levelled on the floor), at\n"
+      "  --pcd DIR          a directory of PCDs (pose from each VIEWPOINT; a camera's own\n"
+      "                     cloud without one, as PCL's OpenNI grabber or pcl_io write it,\n"
+      "                     levelled on the floor), at\n"
       "                     --fps (default: the stamps in the file names, as PCL's grabber\n"
       "                     writes them, else 30);\n"
       "  --poses FILE       with --pcd: stamps and poses, 'stamp x y z qx qy qz qw' per file (as\n"
@@ -111,15 +112,17 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
   PredictionMapSet::ConstPtr set;
   std::size_t skipped = 0;
   predmap_apps::ViewpointPoses viewpoints("predmap_plan: ", "--poses");
+  predmap_apps::FirstFrameGrid first_grid("predmap_plan: ", o.origin_given);
   bool warned_missed = false;  // once per run
   for (std::size_t i = 0; i < files.size(); ++i) {
     try {
       auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
       loadPcd(files[i].string(), *cloud);
-      if (poses.empty())
-        set = pipeline.update<pcl::PointXYZ>(cloud, viewpoints.pose(*cloud, files[i]),
-                                             named.empty() ? i / fps : named[i]);
-      else
+      if (poses.empty()) {
+        const Eigen::Isometry3f pose = viewpoints.pose(*cloud, files[i]);
+        first_grid.place(pipeline, *cloud, pose, viewpoints.lastLevelled());
+        set = pipeline.update<pcl::PointXYZ>(cloud, pose, named.empty() ? i / fps : named[i]);
+      } else
         set = pipeline.update<pcl::PointXYZ>(cloud, poses[i].pose, poses[i].stamp);
       const std::string missed =
           predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud, "--poses");

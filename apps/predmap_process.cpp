@@ -38,6 +38,8 @@ public:
     if (o_.has_pose) return o_.pose;
     return o_.level ? viewpoints_.levelled(cloud, file) : viewpoints_.pose(cloud, file);
   }
+  /// Whether the last pose was levelled on the frame's floor.
+  bool levelled() const { return o_.poses.empty() && !o_.has_pose && viewpoints_.lastLevelled(); }
 
 private:
   const Options& o_;
@@ -143,15 +145,17 @@ private:
 // an unreadable PCD, a cloud without finite points, a floor that cannot be found.
 // missed: gridMissedWarning's warning for a frame that left the grid almost empty.
 bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, FramePoses& poses,
-                  double& stamp, predmap::PredictionMapSet::ConstPtr& set, std::string& why,
-                  std::string& missed) {
+                  predmap_apps::FirstFrameGrid& first_grid, double& stamp,
+                  predmap::PredictionMapSet::ConstPtr& set, std::string& why, std::string& missed) {
   try {
     auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
     predmap::loadPcd(o.files[i].string(), *cloud);
     stamp = !o.poses.empty()    ? o.poses[i].stamp
             : !o.stamps.empty() ? o.stamps[i]
                                 : static_cast<double>(i) / o.fps;
-    set = pipeline.update<pcl::PointXYZ>(cloud, poses.pose(i, *cloud, o.files[i]), stamp);
+    const Eigen::Isometry3f pose = poses.pose(i, *cloud, o.files[i]);
+    first_grid.place(pipeline, *cloud, pose, poses.levelled());
+    set = pipeline.update<pcl::PointXYZ>(cloud, pose, stamp);
     missed =
         predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud, "--poses, --pose, --level");
     return true;
@@ -164,6 +168,7 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
 int run(const Options& o) {
   predmap::Pipeline pipeline(o.config);
   FramePoses poses(o);
+  predmap_apps::FirstFrameGrid first_grid("", o.origin_given);
   predmap_apps::loadGlobalMap(o.mapping, pipeline);
   fs::create_directories(o.out);
   Summary summary(fs::path(o.out) / "summary.json");
@@ -179,7 +184,7 @@ int run(const Options& o) {
       const std::string progress = "[" + std::to_string(i + 1) + "/" +
                                    std::to_string(o.files.size()) + "] " +
                                    o.files[i].filename().string() + ": ";
-      if (!processFrame(o, i, pipeline, poses, stamp, set, why, missed)) {
+      if (!processFrame(o, i, pipeline, poses, first_grid, stamp, set, why, missed)) {
         // A single input file that is bad is the run's error, in one line.
         if (o.stop_on_bad_frame || o.files.size() == 1) throw predmap::Error(why);
         std::cerr << progress << "skipped: " << why << "\n";

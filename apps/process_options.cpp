@@ -32,8 +32,11 @@ void printProcessHelp(const char* argv0) {
       "x,y,z,r,p,y)\n"
       "  --level                level each frame on its dominant plane (the floor), one\n"
       "                         pose held while the camera stands still on it\n"
-      "  default                the PCD's VIEWPOINT; the display VIEWPOINT of PCL's OpenNI\n"
-      "                         grabber (no pose) is levelled as with --level\n"
+      "  default                the PCD's VIEWPOINT; one that holds no pose is levelled as\n"
+      "                         with --level where the cloud is a camera's own (the display\n"
+      "                         VIEWPOINT of PCL's OpenNI grabber, or an identity VIEWPOINT\n"
+      "                         on an organized cloud whose points lie on its pixels' rays),\n"
+      "                         else the cloud is taken as in the map frame\n"
       "Time stamps:\n"
       "  --fps F                frame i at i / F seconds (ignored with --poses); default: the\n"
       "                         stamps in the file names when every name has one, as PCL's\n"
@@ -168,6 +171,7 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
   if (o.out.empty()) throw predmap::Error("no --out DIR given");
   if (o.has_pose + o.level + !poses_file.empty() > 1)
     throw predmap::Error("choose one of --poses, --pose and --level");
+  o.origin_given = grid.origin_given;
   finishPipelineOptions(grid, c);  // validates every stage's parameters now, before any output
   o.files = inputFiles(input);
   if (!poses_file.empty()) {

@@ -21,6 +21,7 @@ struct Options {
   std::vector<std::filesystem::path> files;  // the input PCDs in name order
   std::string out;
   bool has_pose = false, level = false;
+  bool origin_given = false;       // --origin: else a levelled first frame places the grid
   bool stop_on_bad_frame = false;  // else a bad frame is skipped and counted
   bool save_maps = false;          // --save-maps: frame_NNNN/maps.bin
   int image_scale = 1;             // --image-scale: pixels per cell along each side

@@ -72,6 +72,14 @@ header_bytes=$(( ${data_line%%:*} + ${#data_text} + 1 ))  # through its newline
 expect_exit 0 "predmap_process on a cloud with the grabber's display VIEWPOINT" "$process" "$work/display/cloud.pcd" --out "$work/dout"
 check 'grep -q "display VIEWPOINT of PCL.s OpenNI grabber.*levelled on its floor" "$work/out.txt" && ! grep -q "cells known from" "$work/out.txt"' "the display VIEWPOINT is said and levelled: the grid is not empty"
 check 'grep -q "\"known_cells\": [0-9]\{5,\}," "$work/dout/summary.json"' "summary.json: at least 10 000 known cells"
+# PCL writes an identity VIEWPOINT for a cloud without a pose: an organized cloud whose
+# points lie on its pixels' rays is the camera's own, in its optical frame, and is levelled.
+mkdir -p "$work/identity"
+{ head -c "$header_bytes" "$src" | sed 's/^VIEWPOINT .*/VIEWPOINT 0 0 0 1 0 0 0/'
+  tail -c +$((header_bytes + 1)) "$src"; } >"$work/identity/cloud.pcd"
+expect_exit 0 "predmap_process on a camera's cloud with an identity VIEWPOINT" "$process" "$work/identity/cloud.pcd" --out "$work/iout"
+check 'grep -q "identity VIEWPOINT, and its points lie on the rays of a camera.s pixels (fx 525.0, fy 525.0, cx 319.5, cy 239.5): it is in the camera.s optical frame" "$work/out.txt" && ! grep -q "cells known from" "$work/out.txt"' "the camera's own cloud is said, with its intrinsics, and levelled"
+check 'grep -q "\"known_cells\": [0-9]\{5,\}," "$work/iout/summary.json" && ! grep -q "the grid starts at" "$work/out.txt"' "summary.json: at least 10 000 known cells; a head camera's grid stays at 0.5 m"
 # A pose that puts every point below the height band: the nearly empty grid is explained.
 expect_exit 0 "predmap_process with a pose under the floor" "$process" "$work/seq" --pose 0 0 -5 -2.356194 0 -1.570796 --out "$work/low"
 check 'grep -q "of the grid.s 40000 cells known from [0-9]* finite points: the sensor pose puts the cloud outside" "$work/out.txt" && grep -q "2 of 2 frames left the grid almost empty" "$work/out.txt"' "a grid left almost empty is warned about once, with the count"
@@ -81,8 +89,17 @@ if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/pcl_grabber_seque
   expect_exit 0 "predmap_process on the real grabber sequence, no pose option" "$process" "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --out "$work/real"
   check '[ "$(grep -c "\"known_cells\": [0-9]\{4,\}," "$work/real/summary.json")" = 3 ]' "levelled: thousands of known cells in each of its 3 frames"
   check 'grep -q "\[3/3\].* [1-9][0-9]* objects (0 dynamic)" "$work/out.txt"' "the still scene's objects found, none dynamic"
+  check 'grep -q "the grid starts at x = 0.2[0-9]* m, where the first levelled frame.s nearest points are" "$work/out.txt"' "the hand-held camera sees nearer than 0.5 m: the grid starts where its floor does"
+  expect_exit 0 "predmap_process on the real grabber sequence, --origin given" "$process" "$PREDMAP_REAL_DATA/pcl_grabber_sequence" --origin 0.5 -2 --out "$work/real2"
+  check '! grep -q "the grid starts at" "$work/out.txt"' "--origin keeps the grid where it says"
 else
   echo "skip: PREDMAP_REAL_DATA/pcl_grabber_sequence absent"
+fi
+if [ -n "${PREDMAP_REAL_DATA:-}" ] && [ -d "$PREDMAP_REAL_DATA/scenes" ]; then
+  expect_exit 0 "predmap_process on five_people.pcd (identity VIEWPOINT), no pose option" "$process" "$PREDMAP_REAL_DATA/scenes/five_people.pcd" --out "$work/people"
+  check 'grep -q "lie on the rays of a camera.s pixels" "$work/out.txt" && grep -q "\[1/1\].* [0-9]\{4,\} known cells.* \([5-9]\|[1-9][0-9]\) objects" "$work/out.txt"' "levelled on the corridor's floor: thousands of known cells, the five people among its objects"
+else
+  echo "skip: PREDMAP_REAL_DATA/scenes absent"
 fi
 
 # A survey of the static scene builds a global map (as pcd/fig5/global_map.bt was made).

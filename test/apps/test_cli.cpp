@@ -2,6 +2,7 @@
 // parse, trail junk, are not finite or are out of range, and unknown options are errors
 // that name the option.
 #include "cli.h"
+#include "frame_checks.h"
 #include "input_files.h"
 #include "output_files.h"
 #include "plan_options.h"
@@ -223,6 +224,56 @@ TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
   expectError(parseViewerOptions, {"--resolution", "0.001", "--inflation", "1"}, "cells");
   expectError(parsePlanOptions, {"--scenario", "gap", "--out", "o", "--rows", "100"}, "need --pcd");
   expectError(parsePlanOptions, {"--pcd", pcd, "--out", "o", "--rows", "0"}, "--rows");
+}
+
+// --origin is said, so that only a grid left at its default follows a levelled first frame.
+TEST(Cli, AGivenOriginIsKnown) {
+  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
+  std::vector<std::string> args = {"predmap_process", pcd, "--out", "o"};
+  const auto process = [&] {
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    Options o;
+    parseProcessOptions(static_cast<int>(args.size()), argv.data(), o);
+    return o.origin_given;
+  };
+  EXPECT_FALSE(process());
+  args.insert(args.end(), {"--origin", "0.5,-2"});
+  EXPECT_TRUE(process());
+  std::vector<std::string> plan = {"predmap_plan", "--pcd", pcd, "--out", "o"};
+  std::vector<char*> argv;
+  for (std::string& a : plan) argv.push_back(a.data());
+  EXPECT_FALSE(parsePlanOptions(static_cast<int>(plan.size()), argv.data()).origin_given);
+}
+
+// A levelled frame whose points come nearer than the default grid's near edge (0.5 m) moves
+// the grid toward the camera by whole cells to its nearest 1% of points; points outside
+// the grid's rows or the height band do not count.
+TEST(FrameChecks, ALevelledGridStartsAtItsNearestPoints) {
+  const predmap::GridGeometry grid(predmap::Position(0.5f, -2.f), 0.02f, 200, 200);
+  const Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  const auto add = [&](float x0, float x1, float y, float z, int n) {
+    for (int i = 0; i < n; ++i)
+      cloud.push_back(pcl::PointXYZ(x0 + (x1 - x0) * static_cast<float>(i) / n, y, z));
+  };
+  EXPECT_EQ(nearEdgeMove(cloud, pose, grid, -1.f, 2.5f), predmap::Index::Zero());  // empty
+  add(0.8f, 2.f, 0.f, 0.f, 1000);  // a floor from 0.8 m: the default edge stays
+  EXPECT_EQ(nearEdgeMove(cloud, pose, grid, -1.f, 2.5f), predmap::Index::Zero());
+  add(0.f, 0.3f, 3.f, 0.f, 500);  // beside the grid's rows
+  add(0.f, 0.3f, 0.f, 5.f, 500);  // above the band
+  add(0.f, 0.3f, NAN, 0.f, 500);  // not finite
+  EXPECT_EQ(nearEdgeMove(cloud, pose, grid, -1.f, 2.5f), predmap::Index::Zero());
+  add(0.3f, 0.8f, 0.5f, 0.f, 500);  // a table top from 0.3 m: 10 cells nearer
+  const predmap::Index move = nearEdgeMove(cloud, pose, grid, -1.f, 2.5f);
+  EXPECT_EQ(move.row, 0);
+  EXPECT_LE(move.col, -10);
+  EXPECT_GE(move.col, -11);  // the nearest 1%: 15 of 1500 points, within 1.5 cm of 0.3 m
+  // The same cloud seen from a camera 1 m further back.
+  Eigen::Isometry3f back = Eigen::Isometry3f::Identity();
+  back.translation().x() = -1.f;
+  EXPECT_LE(nearEdgeMove(cloud, back, grid, -1.f, 2.5f).col, -60);
 }
 
 TEST(OutputFiles, WrittenAtomicallyOrNotAtAll) {

@@ -1,6 +1,7 @@
 #include <predmap/common/error.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/mapping/level_pose.h>
+#include <predmap/sim/depth_camera.h>
 #include <predmap/sim/scenarios.h>
 
 #include "test_helpers.h"
@@ -8,6 +9,9 @@
 #include <pcl/point_types.h>
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
 
 using namespace predmap;
 
@@ -77,6 +81,82 @@ float angleBetween(const Eigen::Isometry3f& a, const Eigen::Isometry3f& b) {
 }
 
 }  // namespace
+
+// PCL writes the identity VIEWPOINT for any cloud without a pose: a camera's own organized
+// cloud is told from one in a map frame by its points lying on their pixels' rays.
+TEST(OpticalFrame, ACamerasOwnCloudGivesItsIntrinsics) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  for (const sim::CameraIntrinsics& k : {sim::CameraIntrinsics(), sim::CameraIntrinsics::qvga()}) {
+    // With a structured-light camera's noise, dropouts and millimetre depths: the noise is
+    // along each pixel's ray.
+    sim::DepthCamera camera(k);
+    sim::DepthNoise noise;
+    noise.sigma_const = 0.002f, noise.sigma_quadratic = 0.002f;
+    noise.dropout = 0.05f, noise.quantization = 0.001f;
+    camera.setNoise(noise);
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    camera.render(sc.scene, sc.camera_pose, cloud);
+    const auto got = opticalFrameIntrinsics(cloud);
+    ASSERT_TRUE(got) << k.width;
+    EXPECT_NEAR(got->fx, k.fx, 0.01f * k.fx);
+    EXPECT_NEAR(got->fy, k.fy, 0.01f * k.fy);
+    EXPECT_NEAR(got->cx, k.cx, 0.5f);
+    EXPECT_NEAR(got->cy, k.cy, 0.5f);
+  }
+}
+
+TEST(OpticalFrame, AnyOtherFrameOrShapeIsNone) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  sim::DepthCamera().render(sc.scene, sc.camera_pose, cloud);
+  const auto moved = [&](const Eigen::Isometry3f& t) {
+    pcl::PointCloud<pcl::PointXYZ> out = cloud;
+    for (auto& p : out)
+      if (std::isfinite(p.z)) p.getVector3fMap() = t * p.getVector3fMap();
+    return out;
+  };
+  // The same points in the map frame, turned by 3 degrees, moved by 10 cm.
+  EXPECT_FALSE(opticalFrameIntrinsics(moved(sc.camera_pose)));
+  Eigen::Isometry3f turn = Eigen::Isometry3f::Identity();
+  turn.rotate(Eigen::AngleAxisf(0.05f, Eigen::Vector3f::UnitY()));
+  EXPECT_FALSE(opticalFrameIntrinsics(moved(turn)));
+  Eigen::Isometry3f shift = Eigen::Isometry3f::Identity();
+  shift.translation() = Eigen::Vector3f(0.1f, 0.f, 0.f);
+  EXPECT_FALSE(opticalFrameIntrinsics(moved(shift)));
+  // Not organized; too few points; a point behind the camera.
+  pcl::PointCloud<pcl::PointXYZ> flat = cloud;
+  flat.width = static_cast<std::uint32_t>(flat.size()), flat.height = 1;
+  EXPECT_FALSE(opticalFrameIntrinsics(flat));
+  pcl::PointCloud<pcl::PointXYZ> sparse(640, 480, pcl::PointXYZ(NAN, NAN, NAN));
+  for (std::size_t i = 0; i < 50; ++i) sparse[i * 6000] = cloud[i * 6000];
+  EXPECT_FALSE(opticalFrameIntrinsics(sparse));
+  // The first column's points mirrored through the camera: on their rays' lines, but behind.
+  pcl::PointCloud<pcl::PointXYZ> behind = cloud;
+  for (std::uint32_t v = 0; v < behind.height; ++v) behind.at(0, v).getVector3fMap() *= -1.f;
+  EXPECT_TRUE(opticalFrameIntrinsics(cloud));
+  EXPECT_FALSE(opticalFrameIntrinsics(behind));
+  EXPECT_FALSE(opticalFrameIntrinsics(pcl::PointCloud<pcl::PointXYZ>()));
+  EXPECT_THROW(opticalFrameIntrinsics(cloud, 0.f), Error);
+  EXPECT_THROW(opticalFrameIntrinsics(cloud, NAN), Error);
+}
+
+TEST(RealRecordings, EveryCameraCloudIsInItsOpticalFrame) {
+  PREDMAP_REQUIRE_REAL_DATA(dir);
+  // Kinect / Xtion clouds (fx = 525) and the textured stereo rig's (fx about 964).
+  for (const std::string f :
+       {"scenes/five_people.pcd", "scenes/milk_cartoon_all_small_clorox.pcd",
+        "scenes/region_growing_rgb_tutorial.pcd", "scenes/table_scene_mug_stereo_textured.pcd",
+        "mosd_learn/learn0.pcd", "mosd_learn/learn44.pcd",
+        "pcl_grabber_sequence/frame_20121214T142255.814212.pcd"}) {
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    loadPcd(dir + "/" + f, cloud);
+    const auto k = opticalFrameIntrinsics(cloud);
+    ASSERT_TRUE(k) << f;
+    EXPECT_NEAR(k->fx, k->fy, 0.5f) << f;
+    EXPECT_TRUE(std::abs(k->fx - 525.f) < 1.f || std::abs(k->fx - 964.4f) < 1.f) << f << k->fx;
+    EXPECT_NEAR(k->cx, 320.f, 1.f) << f;
+  }
+}
 
 // A still camera whose per-frame floor estimates jitter by +-0.3 degrees and +-3 mm: one
 // pose is held and converges to the mean; a tilt of 3 degrees or a 5 cm drop starts over.

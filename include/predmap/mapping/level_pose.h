@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <optional>
 
 namespace predmap {
 
@@ -37,6 +38,29 @@ LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance
 /// The levelling rotation and translation for a plane n.p + d = 0 in the sensor frame
 /// (n toward the sensor, d > 0), as described for LevelPose::pose.
 Eigen::Isometry3f levelPoseFromPlane(const Eigen::Vector4f& plane);
+
+/// A pinhole camera's intrinsics, pixels: pixel (u, v) (column, row) sees the ray
+/// ((u - cx) / fx, (v - cy) / fy, 1) of the camera's optical frame.
+struct PinholeIntrinsics {
+  float fx = 0.f, fy = 0.f, cx = 0.f, cy = 0.f;
+};
+
+/// The intrinsics of the camera in whose optical frame (z forward, x right, y down) an
+/// organized cloud lies, if it lies in one: on an even sample of about 4000 of its pixels,
+/// every finite point in front of the camera (z > 0) and at least 99% of them within
+/// max_error pixels of their pixel's ray (x / z and y / z straight lines in the column and
+/// the row, fitted by least squares), as a depth camera's driver writes its clouds (PCL's
+/// OpenNI grabber, a stereo rig's: within 0.02 pixels). None for an unorganized cloud, one
+/// with fewer than 100 finite points in the sample, or one in any other frame: a map frame,
+/// or a camera's cloud turned by 3 degrees or moved by 10 cm misses its rays by pixels.
+///
+/// Why: PCL writes the identity VIEWPOINT for a cloud without a pose, whatever frame its
+/// points are in; this tells a camera's own cloud, which must be levelled before it makes a
+/// height map, from one already in a map frame. Throws predmap::Error for a max_error that is
+/// not positive and finite.
+template <typename PointT>
+std::optional<PinholeIntrinsics> opticalFrameIntrinsics(const pcl::PointCloud<PointT>& cloud,
+                                                        float max_error = 0.5f);
 
 /// One level pose for the frames of a recording without poses: held while the camera stands
 /// still on its floor, started over when it tilts or changes height.

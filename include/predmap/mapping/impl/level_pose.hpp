@@ -1,6 +1,6 @@
 #pragma once
 /// \file level_pose.hpp
-/// \brief Template body of estimateLevelPose<PointT>.
+/// \brief Template bodies of estimateLevelPose<PointT> and opticalFrameIntrinsics<PointT>.
 #include <predmap/common/error.h>
 #include <predmap/mapping/level_pose.h>
 
@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,7 +64,67 @@ std::vector<PlaneCandidate> extractPlanes(typename pcl::PointCloud<PointT>::Ptr 
   return planes;
 }
 
+/// Least squares of a pixel coordinate's ray slope (x / z or y / z) on the coordinate.
+struct RayLine {
+  double n = 0, s = 0, ss = 0, t = 0, st = 0;  // count, sums of the coordinate, its square,
+                                               // the slope, their product
+  void add(double coord, double slope) {
+    n += 1, s += coord, ss += coord * coord, t += slope, st += coord * slope;
+  }
+  // slope = a coord + b; a = 1 / f, b = -c / f. False when the coordinates do not spread.
+  bool fit(double& a, double& b) const {
+    const double var = n * ss - s * s;
+    if (!(var > 0.0)) return false;
+    a = (n * st - s * t) / var;
+    b = (t - a * s) / n;
+    return a > 0.0 && std::isfinite(a) && std::isfinite(b);
+  }
+};
+
 }  // namespace detail
+
+template <typename PointT>
+std::optional<PinholeIntrinsics> opticalFrameIntrinsics(const pcl::PointCloud<PointT>& cloud,
+                                                        float max_error) {
+  if (!(max_error > 0.f) || !std::isfinite(max_error))
+    detail::throwInvalid("opticalFrameIntrinsics", "max_error", max_error,
+                         "must be positive and finite");
+  constexpr std::size_t kSamplePixels = 4000, kMinPoints = 100;
+  const std::size_t w = cloud.width, h = cloud.height;
+  if (h < 2 || w < 2 || w * h != cloud.size()) return std::nullopt;
+  const auto step = static_cast<std::size_t>(
+      std::max(1.0, std::floor(std::sqrt(static_cast<double>(w * h) / kSamplePixels))));
+  // Visits the sample's finite points; false as soon as one is behind the camera.
+  const auto forEachSample = [&](auto&& visit) {
+    for (std::size_t v = 0; v < h; v += step)
+      for (std::size_t u = 0; u < w; u += step) {
+        const PointT& p = cloud.points[v * w + u];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+        if (!(p.z > 0.f)) return false;
+        visit(static_cast<double>(u), static_cast<double>(v), static_cast<double>(p.x) / p.z,
+              static_cast<double>(p.y) / p.z);
+      }
+    return true;
+  };
+  detail::RayLine cols, rows;
+  if (!forEachSample([&](double u, double v, double tx, double ty) {
+        cols.add(u, tx);
+        rows.add(v, ty);
+      }))
+    return std::nullopt;
+  double ax = 0, bx = 0, ay = 0, by = 0;
+  if (cols.n < kMinPoints || !cols.fit(ax, bx) || !rows.fit(ay, by)) return std::nullopt;
+  std::size_t off = 0;  // points further than max_error pixels from their ray
+  forEachSample([&](double u, double v, double tx, double ty) {
+    off += std::abs(tx - (ax * u + bx)) > max_error * ax ||
+           std::abs(ty - (ay * v + by)) > max_error * ay;
+  });
+  if (off * 100 > static_cast<std::size_t>(cols.n)) return std::nullopt;
+  PinholeIntrinsics k;
+  k.fx = static_cast<float>(1.0 / ax), k.cx = static_cast<float>(-bx / ax);
+  k.fy = static_cast<float>(1.0 / ay), k.cy = static_cast<float>(-by / ay);
+  return k;
+}
 
 template <typename PointT>
 LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance_threshold,
@@ -111,4 +172,6 @@ LevelPose estimateLevelPose(const pcl::PointCloud<PointT>& cloud, float distance
 
 #define PCL_INSTANTIATE_EstimateLevelPose(T)                                                  \
   template predmap::LevelPose predmap::estimateLevelPose<T>(const pcl::PointCloud<T>&, float, \
-                                                            float);
+                                                            float);                           \
+  template std::optional<predmap::PinholeIntrinsics> predmap::opticalFrameIntrinsics<T>(      \
+      const pcl::PointCloud<T>&, float);
