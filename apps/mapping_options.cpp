@@ -14,8 +14,9 @@ const char* const kMappingHelp =
     "  --save-global-map FILE write the map at the end (.bt / .ot; OctoMap tools read it)\n"
     "  --no-online-map        do not integrate the frames (the map, if given, stays as it is)\n"
     "  --map-every N          integrate every N-th frame (default 2)\n"
-    "  --map-resolution R     voxel size of a map built here, m (default 0.05; a seeded map\n"
-    "                         keeps its own)\n";
+    "  --map-resolution R     voxel size of a map built here, m (default 0.05, or the\n"
+    "                         nearest the grid allows: a quarter of a cell to 10 cells;\n"
+    "                         a seeded map keeps its own)\n";
 
 namespace {
 bool hasMapExtension(const std::string& path) {
@@ -41,6 +42,7 @@ bool parseMappingOption(const std::string& a, ArgReader& args, MappingOptions& m
     config.every = static_cast<int>(args.integer(a, 1, 1000));
   } else if (a == "--map-resolution") {
     config.resolution = args.number(a, 0.005, 1.0);
+    m.resolution_given = true;
   } else {
     return false;
   }

@@ -10,8 +10,9 @@
 namespace predmap_apps {
 
 struct MappingOptions {
-  std::string load;  // --global-map FILE
-  std::string save;  // --save-global-map FILE
+  std::string load;               // --global-map FILE
+  std::string save;               // --save-global-map FILE
+  bool resolution_given = false;  // --map-resolution: else the default fitted to the grid
 };
 
 /// The options' lines for --help.

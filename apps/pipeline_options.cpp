@@ -2,8 +2,10 @@
 
 #include <predmap/pipeline/pipeline.h>
 
+#include <algorithm>
 #include <functional>
 #include <map>
+#include <sstream>
 
 namespace predmap_apps {
 
@@ -11,7 +13,8 @@ const char* const kPipelineHelp =
     "Grid:\n"
     "  --rows N --cols N      grid size in cells (default 200 x 200)\n"
     "  --resolution R         cell size, m (default 0.02)\n"
-    "  --origin x y           map position of the grid's minimum corner (default 0.5 -2;\n"
+    "  --origin x y           map position of the grid's minimum corner (default x 0.5,\n"
+    "                         y centring the grid on y = 0: -2 for 200 rows of 2 cm;\n"
     "                         predmap_process and predmap_plan bring x nearer where a\n"
     "                         levelled first frame's points are nearer)\n"
     "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
@@ -102,10 +105,27 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
   return true;
 }
 
-void finishPipelineOptions(const GridOptions& grid, predmap::PipelineConfig& config) {
-  config.grid = predmap::GridGeometry(grid.origin, static_cast<float>(grid.resolution), grid.rows,
+void finishPipelineOptions(const GridOptions& grid, const MappingOptions& mapping,
+                           predmap::PipelineConfig& config) {
+  // Without --origin the grid is centred across the camera's axis (map y = 0) whatever its
+  // size: a fixed y = -2 put a 1 m grid (--resolution 0.005) beside the view.
+  const Eigen::Vector2f origin =
+      grid.origin_given ? grid.origin
+                        : Eigen::Vector2f(grid.origin.x(),
+                                          static_cast<float>(-0.5 * grid.rows * grid.resolution));
+  config.grid = predmap::GridGeometry(origin, static_cast<float>(grid.resolution), grid.rows,
                                       grid.cols);  // validates
-  predmap::Pipeline check(config);                 // validates every stage's parameters
+  const double cell = config.grid.resolution(), lo = cell / 4, hi = 10 * cell;
+  double& voxel = config.mapping.resolution;
+  if (!mapping.resolution_given) {
+    voxel = std::clamp(voxel, lo, hi);  // a 5 mm grid maps at 5 cm, a 1 mm grid at 1 cm
+  } else if (config.mapping.enabled && !predmap::Pipeline::voxelsFitCells(voxel, cell)) {
+    std::ostringstream s;
+    s << "--map-resolution " << voxel << " does not fit the grid's " << cell
+      << " m cells (--resolution): it must be within [" << lo << ", " << hi << "] m";
+    throw predmap::Error(s.str());
+  }
+  predmap::Pipeline check(config);  // validates every stage's parameters
 }
 
 }  // namespace predmap_apps

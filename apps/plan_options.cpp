@@ -49,7 +49,7 @@ PlanOptions parsePlanOptions(int argc, char** argv) {
         "the grid and threshold options need --pcd (a scenario has its own grid, saved maps "
         "are planned as they are)");
   o.origin_given = grid.origin_given;
-  if (!o.pcd.empty()) finishPipelineOptions(grid, o.config);
+  if (!o.pcd.empty()) finishPipelineOptions(grid, o.mapping, o.config);
   predmap::FootstepPlanner check(o.planning.params);  // validates the budget
   return o;
 }

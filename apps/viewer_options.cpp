@@ -55,7 +55,7 @@ ViewerOptions parseViewerOptions(int argc, char** argv) {
     throw predmap::Error("choose --height/--pitch/--roll or --level, not both");
   if (o.stop_on_bad_frame && o.source != Source::Replay)
     throw predmap::Error("--stop-on-bad-frame applies to --replay only");
-  finishPipelineOptions(grid, o.config);
+  finishPipelineOptions(grid, o.mapping, o.config);
   checkPlannerOptions(o.planning, o.config.grid, o.config.follow.enabled);
   return o;
 }

@@ -31,8 +31,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config), grid_(config
   PredictionMapBuilder::checkGrid(config.prediction, config.grid);
   const GlobalMapping& m = config.mapping;
   if (m.enabled) {
-    if (!(m.resolution >= config.grid.resolution() / 4 &&
-          m.resolution <= 10 * config.grid.resolution()))
+    if (!voxelsFitCells(m.resolution, config.grid.resolution()))
       detail::throwInvalid("Pipeline", "config.mapping.resolution", m.resolution,
                            "must be within [a quarter of a cell, 10 cells]");
     if (m.every < 1 || m.every > 100000)
@@ -53,7 +52,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config), grid_(config
 void Pipeline::setGlobalMap(GlobalMap::Ptr map) {
   if (map) {
     const double cell = config_.grid.resolution();
-    if (!(map->resolution() >= cell / 4 && map->resolution() <= 10 * cell)) {
+    if (!voxelsFitCells(map->resolution(), cell)) {
       std::ostringstream s;
       s << "Pipeline::setGlobalMap: the map's voxels (" << map->resolution()
         << " m) do not fit the grid's " << cell << " m cells: they must be within [" << cell / 4

@@ -241,6 +241,54 @@ TEST(Cli, AGivenOriginIsKnown) {
   EXPECT_FALSE(process());
   args.insert(args.end(), {"--origin", "0.5,-2"});
   EXPECT_TRUE(process());
+  // Without --origin the grid is centred across the camera's axis, whatever its size.
+  const auto grid = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = {"predmap_process", pcd, "--out", "o"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    Options o;
+    parseProcessOptions(static_cast<int>(a.size()), argv.data(), o);
+    return o.config.grid;
+  };
+  EXPECT_EQ(grid({}), predmap::GridGeometry(predmap::Position(0.5f, -2.f), 0.02f, 200, 200));
+  EXPECT_EQ(grid({"--resolution", "0.005"}),
+            predmap::GridGeometry(predmap::Position(0.5f, -0.5f), 0.005f, 200, 200));
+  EXPECT_EQ(grid({"--rows", "100", "--cols", "300"}),
+            predmap::GridGeometry(predmap::Position(0.5f, -1.f), 0.02f, 100, 300));
+  EXPECT_EQ(grid({"--rows", "100", "--origin", "1,-3"}),
+            predmap::GridGeometry(predmap::Position(1.f, -3.f), 0.02f, 100, 200));
+}
+
+// The global map's default voxels (5 cm) are fitted to a fine grid's cells (at most 10 of
+// them); a --map-resolution that does not fit is an error naming it.
+TEST(Cli, TheMapsDefaultVoxelsFitAFineGrid) {
+  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
+  const auto voxel = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = {"predmap_process", pcd, "--out", "o"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    Options o;
+    parseProcessOptions(static_cast<int>(a.size()), argv.data(), o);
+    return o.config.mapping.resolution;
+  };
+  EXPECT_DOUBLE_EQ(voxel({}), 0.05);
+  EXPECT_NEAR(voxel({"--resolution", "0.005"}), 0.05, 1e-6);  // exactly 10 cells
+  EXPECT_NEAR(voxel({"--resolution", "0.001"}), 0.01, 1e-6);
+  EXPECT_NEAR(voxel({"--resolution", "0.5"}), 0.125, 1e-6);  // a quarter of a cell
+  EXPECT_NEAR(voxel({"--resolution", "0.001", "--map-resolution", "0.008"}), 0.008, 1e-9);
+  const auto parse = [](int argc, char** argv) {
+    Options o;
+    parseProcessOptions(argc, argv, o);
+  };
+  expectError(parse, {pcd, "--out", "o", "--resolution", "0.001", "--map-resolution", "0.05"},
+              "--map-resolution 0.05 does not fit the grid's 0.001 m cells");
+  EXPECT_EQ(errorOf(parse, {pcd, "--out", "o", "--resolution", "0.001", "--map-resolution", "0.05",
+                            "--no-online-map"}),
+            "");
   std::vector<std::string> plan = {"predmap_plan", "--pcd", pcd, "--out", "o"};
   std::vector<char*> argv;
   for (std::string& a : plan) argv.push_back(a.data());

@@ -42,6 +42,11 @@ public:
   /// for a map whose voxels do not fit the grid (smaller than a quarter of a cell or larger
   /// than 10 cells); the map is then not set.
   void setGlobalMap(GlobalMap::Ptr map);
+  /// Whether voxels of this size (m) fit cells of this size: within [a quarter of a cell,
+  /// 10 cells], with 0.01% of slack for a float cell size (10 x 0.005f is below 0.05).
+  static bool voxelsFitCells(double voxel, double cell) {
+    return voxel >= 0.9999 * cell / 4 && voxel <= 1.0001 * 10 * cell;
+  }
   const GlobalMap::Ptr& globalMap() const { return map_; }
   /// Cloud frames integrated into the global map, and those left out for a pose jump.
   std::size_t integratedFrames() const { return integrated_frames_; }
