@@ -90,6 +90,7 @@ void Pipeline::moveGrid(const Index& by) {
   grid_ = config_.grid.moved(grid_offset_);  // from the start: no drift over many moves
   tracker_.moveGrid(by);
   ++grid_moves_;
+  grid_moved_ = true;
 }
 
 Index Pipeline::moveToward(const Position& centre) const {
@@ -172,6 +173,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   detection_.detect(filtered_, seg_, stamp, objects_, sensor_pose ? &origin : nullptr);
   splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance, objects_);
   flagViewEdge();
+  grid_moved_ = false;
   times_.detection = lap();
   tracker_.update(objects_, stamp);
   last_stamp_ = stamp;
@@ -205,16 +207,17 @@ void Pipeline::flagViewEdge() {
     o.far_reach = Object::nanReach();
     o.view_moved = false;
   }
-  if (edge_cells_.empty() || objects_.empty()) return;
-  const GridGeometry& g = grid_;
-  if (edge_mask_.geometry() != g) edge_mask_.reset(g, 0);  // all clear between frames
-  for (std::size_t k = 0; k < edge_cells_.size(); ++k)
-    edge_mask_.data().data()[edge_cells_[k]] |= edge_borders_[k];
-  for (Object& o : objects_) describeCut(o);
+  const bool image = !edge_cells_.empty();
+  if (image) {
+    if (edge_mask_.geometry() != grid_) edge_mask_.reset(grid_, 0);  // all clear between frames
+    for (std::size_t k = 0; k < edge_cells_.size(); ++k)
+      edge_mask_.data().data()[edge_cells_[k]] |= edge_borders_[k];
+  }
+  for (Object& o : objects_) describeCut(o, image);
   for (const std::uint32_t e : edge_cells_) edge_mask_.data().data()[e] = 0;
 }
 
-void Pipeline::describeCut(Object& o) const {
+void Pipeline::describeCut(Object& o, bool image) const {
   // An object is cut when an edge cell is one of its cells or next to one: the border
   // pixels that hit it may fall in a neighbour of its cells (a cell's height is its
   // highest point's). The cut points out of the view through the borders that cut it (a
@@ -229,14 +232,28 @@ void Pipeline::describeCut(Object& o) const {
     }
     return bits;
   };
+  // The grid's border cuts an object with a cell on it.
+  const auto gridBorders = [&](int r, int col) {
+    return static_cast<std::uint8_t>((col == 0) << kGridMinX | (col == cols - 1) << kGridMaxX |
+                                     (r == 0) << kGridMinY | (r == rows - 1) << kGridMaxY);
+  };
+  // Its bounds (cell centres) tell whether any cell is on the grid's border.
+  Index lo, hi;
+  const bool on_grid_border = !g.index(o.min, lo) || !g.index(o.max, hi) || lo.row == 0 ||
+                              lo.col == 0 || hi.row == rows - 1 || hi.col == cols - 1;
+  if (!image && !on_grid_border) return;
   std::uint8_t cut = 0;
-  for (const Object::Cell& c : o.cells) cut |= borders(o.cell.row + c.dr, o.cell.col + c.dc);
+  for (const Object::Cell& c : o.cells) {
+    const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
+    if (on_grid_border) cut |= gridBorders(r, col);
+    if (image) cut |= borders(r, col);
+  }
   if (cut == 0) return;
   o.at_view_edge = true;
   Eigen::Vector2f out = Eigen::Vector2f::Zero();
-  for (int b = 0; b < 4; ++b)
+  for (int b = 0; b < 8; ++b)
     if (cut & (1u << b)) out += border_out_[b];
-  o.view_moved = view_moved_;
+  o.view_moved = view_moved_ || grid_moved_;
   if (out.norm() < 0.5f) return;  // cut on opposite sides: no one direction
   const Eigen::Vector2f away = -out.normalized();
   constexpr float kCos40 = 0.76604444f;
@@ -300,7 +317,7 @@ void Pipeline::reset() {
   grid_offset_ = Index::Zero();
   cloud_frames_ = 0;
   has_last_pose_ = false;
-  has_view_pose_ = view_moved_ = false;
+  has_view_pose_ = view_moved_ = grid_moved_ = false;
   last_stamp_ = -std::numeric_limits<double>::infinity();
   std::lock_guard<std::mutex> lock(latest_mutex_);
   latest_.reset();

@@ -5,6 +5,7 @@
 #include <predmap/common/error.h>
 #include <predmap/pipeline/pipeline.h>
 #include <predmap/sim/scenarios.h>
+#include <predmap/sim/simulation.h>
 #include <predmap/sim/top_view.h>
 
 #include <gtest/gtest.h>
@@ -157,6 +158,26 @@ TEST(MovingGrid, AMoveKeepsEveryTrackAtItsMapPosition) {
   p.reset();
   EXPECT_EQ(p.grid(), sc.grid);
   EXPECT_EQ(p.gridOffset(), Index::Zero());
+}
+
+// A grid that moves on cuts the standing objects it leaves behind: the part of a box still
+// in the grid shrinks and its centroid moves on with the grid's border, but its far face
+// stands still. Flagged as cut by the grid's border (Object::at_view_edge, with its far
+// reaches), the box stays static; before, it was dynamic at half the grid's speed.
+TEST(MovingGrid, AStandingBoxTheGridLeavesBehindStaysStatic) {
+  sim::Scenario sc = sim::fig5Scenario();
+  sc.scene.objects = {sim::Primitive::box({0.8f, 0.5f, 0.15f}, {0.3f, 0.3f, 0.3f})};
+  const sim::Simulation sim(sc.scene);
+  Pipeline p;
+  int cut = 0, dynamic = 0;
+  for (int f = 0; f < 30; ++f) {
+    if (f >= 3) p.moveGrid(Index(0, 1));  // 2 cm a frame at 15 fps: 0.3 m/s
+    p.update(sim::renderTopView(sim.sceneAt(f / 15.0), p.grid()).heights, f / 15.0);
+    for (const Object& o : p.objects()) cut += o.at_view_edge;
+    for (const Track& t : p.tracker().tracks()) dynamic += t.model.dynamic();
+  }
+  EXPECT_GE(cut, 10) << "the grid's border cuts the box for 15 frames";
+  EXPECT_EQ(dynamic, 0);
 }
 
 TEST(MovingGrid, FollowMovesByWholeCellsOnlyBeyondTheMargin) {

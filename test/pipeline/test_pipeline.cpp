@@ -111,7 +111,8 @@ TEST(Pipeline, ObjectsCutByTheImageBorderAreFlaggedAndLeftOutOfTheFit) {
   EXPECT_LT(error, blind_error);
   std::cout << "speed error " << error << " m/s (" << blind_error << " without the flag)\n";
 
-  // Unorganized, the same points flag nothing; nor does a top view.
+  // Unorganized, the same points flag nothing; nor does a top view (the ball is inside the
+  // grid: its border cuts nothing).
   Pipeline pipeline(configFor(sc));
   auto flat = std::make_shared<Cloud>(*render(sc, 0.5));
   flat->width = static_cast<std::uint32_t>(flat->size()), flat->height = 1;

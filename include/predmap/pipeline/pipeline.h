@@ -121,10 +121,12 @@ private:
   /// organized cloud's image border fall in, into edge_cells_ (none for other clouds).
   template <typename PointT>
   void collectViewEdge(const pcl::PointCloud<PointT>& cloud, const Eigen::Isometry3f& pose);
-  /// Sets each object's at_view_edge (a cell of it is at or next to an edge cell) and its cut.
+  /// Sets each object's at_view_edge (a cell of it is at or next to an edge cell, or on the
+  /// grid's outermost cells) and its cut.
   void flagViewEdge();
-  /// Sets o's at_view_edge, far_reach and view_moved from edge_mask_ (see Object).
-  void describeCut(Object& o) const;
+  /// Sets o's at_view_edge, far_reach and view_moved from edge_mask_ (image: the image's
+  /// borders too) and the grid's border (see Object).
+  void describeCut(Object& o, bool image) const;
   /// Static, and tracked for config.mapping.confirm_static seconds (or a full history).
   bool confirmedStatic(const Track& track) const;
   /// Integrates measured_ without the cells of objects not confirmed static.
@@ -153,8 +155,14 @@ private:
   MaskGrid filled_;
   std::vector<std::uint32_t> edge_cells_;   // collectViewEdge's cells, this frame
   std::vector<std::uint8_t> edge_borders_;  // per edge cell: the bit of the border it is near
-  enum Border { kTop, kBottom, kLeft, kRight };
-  Eigen::Vector2f border_out_[4];  // per border: out of the view on the floor, this frame
+  // The image's borders (edge_mask_'s bits), then the grid's: its first and last column
+  // (least and greatest x) and row (y). An object the grid's border cuts reaches beyond
+  // it: a grid that moves with a walking camera cuts the objects it leaves behind.
+  enum Border { kTop, kBottom, kLeft, kRight, kGridMinX, kGridMaxX, kGridMinY, kGridMaxY };
+  // Per border: out of the view on the floor (the image's: this frame's).
+  Eigen::Vector2f border_out_[8] = {{0.f, 0.f},  {0.f, 0.f}, {0.f, 0.f},  {0.f, 0.f},
+                                    {-1.f, 0.f}, {1.f, 0.f}, {0.f, -1.f}, {0.f, 1.f}};
+  bool grid_moved_ = false;  // since the last cycle (moveGrid): its border swept the scene
   // The camera moved since the last cloud (5 mm or a quarter of a degree: Object::view_moved).
   static constexpr float kViewMoveDistance = 0.005f, kViewMoveAngle = 0.25f * 3.14159265f / 180.f;
   bool view_moved_ = false, has_view_pose_ = false;

@@ -17,7 +17,8 @@ namespace predmap {
 struct TrackSample {
   double stamp = 0.0;
   Eigen::Vector2f position = Eigen::Vector2f::Zero();
-  /// The detection was cut by the image border (Object::at_view_edge): a biased position.
+  /// The detection was cut by the image's or the grid's border (Object::at_view_edge): a
+  /// biased position.
   bool partial = false;
   /// A partial detection's far reach and whether the view moved (Object::far_reach,
   /// view_moved; NaN, false when unknown): the tracker places partial samples whose far

@@ -44,9 +44,11 @@ struct Object {
   std::vector<Cell> cells;
   Index cell = Index::Zero();           ///< the cell that cells are relative to (the centroid's)
   std::vector<std::uint32_t> segments;  ///< ids of the segments it is made of
-  /// Cut by the border of the camera's image (set by the Pipeline from an organized cloud):
-  /// part of it is out of view, so its centroid and top centre are not where its centre is,
-  /// and they move as more or less of it comes into view.
+  /// Cut by the border of the camera's image (set by the Pipeline from an organized cloud)
+  /// or by the grid's (a cell of it on the grid's outermost cells: a grid that follows a
+  /// walking camera leaves the objects it passes behind): part of it is out of view, so its
+  /// centroid and top centre are not where its centre is, and they move as more or less of
+  /// it comes into view.
   bool at_view_edge = false;
   /// Directions on the floor for far_reach: d_k = (cos, sin)(2 pi k / kReachDirections).
   static constexpr int kReachDirections = 16;
@@ -60,8 +62,9 @@ struct Object {
   /// are the reaches of faces the border does not come near, which change only when the
   /// object moves, while its centroid also moves as the view reveals or hides more of it.
   std::array<float, kReachDirections> far_reach = nanReach();
-  /// Cut, and the camera moved since the last frame (set by the Pipeline): only a moving
-  /// border reveals or hides part of a standing object (a still one's centroid stays put).
+  /// Cut, and the camera or the grid moved since the last frame (set by the Pipeline): only
+  /// a moving border reveals or hides part of a standing object (a still one's centroid
+  /// stays put).
   bool view_moved = false;
   static std::array<float, kReachDirections> nanReach() {
     std::array<float, kReachDirections> r;

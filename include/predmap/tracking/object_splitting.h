@@ -21,8 +21,9 @@ namespace predmap {
 /// goes to the footprint it lies in, and the cells in none or in several to the nearest
 /// claimed cell through the detection (a breadth-first search from all footprints at
 /// once). Each track's share becomes a detection of its own, if at least one of the claiming
-/// tracks was seen whole (not cut by the image border, Track::whole_detections; on top views
-/// every detection) in min_frames frames.
+/// tracks was seen whole (not cut by the image's or the grid's border,
+/// Track::whole_detections; on top views every detection inside the grid) in min_frames
+/// frames.
 ///
 /// A track must be established because a fragment of one object would otherwise keep its
 /// share of the object alive forever: a piece split off by noise for a frame or two. And one

@@ -24,7 +24,7 @@ struct Track {
   float max_height = 0.f;    ///< the highest it has risen above its support, m
   int detections = 0;        ///< frames it was detected in
   int flat_detections = 0;   ///< ... with a flat top (Object::top_share >= flat_top_share)
-  int whole_detections = 0;  ///< ... not cut by the image border (!Object::at_view_edge)
+  int whole_detections = 0;  ///< ... not cut by a border (!Object::at_view_edge)
   /// How its motion is fitted: free if it ever rose above passive_max_height, else by
   /// the shape it showed in most detections (a flat top slides, a dome rolls).
   MotionClass motion_class = MotionClass::Free;
