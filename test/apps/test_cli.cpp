@@ -226,31 +226,32 @@ TEST(Cli, PipelineOptionsAreTheSameInEveryProgram) {
   expectError(parsePlanOptions, {"--pcd", pcd, "--out", "o", "--rows", "0"}, "--rows");
 }
 
+// predmap_process's options for the bundled sequence and an output directory, then extra.
+Options processOptions(const std::vector<std::string>& extra) {
+  std::vector<std::string> a = {"predmap_process", std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5",
+                                "--out", "o"};
+  a.insert(a.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (std::string& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  Options o;
+  parseProcessOptions(static_cast<int>(a.size()), argv.data(), o);
+  return o;
+}
+
 // --origin is said, so that only a grid left at its default follows a levelled first frame.
 TEST(Cli, AGivenOriginIsKnown) {
-  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
-  std::vector<std::string> args = {"predmap_process", pcd, "--out", "o"};
-  const auto process = [&] {
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    Options o;
-    parseProcessOptions(static_cast<int>(args.size()), argv.data(), o);
-    return o.origin_given;
-  };
-  EXPECT_FALSE(process());
-  args.insert(args.end(), {"--origin", "0.5,-2"});
-  EXPECT_TRUE(process());
+  EXPECT_FALSE(processOptions({}).origin_given);
+  EXPECT_TRUE(processOptions({"--origin", "0.5,-2"}).origin_given);
+  std::vector<std::string> plan = {"predmap_plan", "--pcd",
+                                   std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5", "--out", "o"};
+  std::vector<char*> argv;
+  for (std::string& a : plan) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  EXPECT_FALSE(parsePlanOptions(static_cast<int>(plan.size()), argv.data()).origin_given);
   // Without --origin the grid is centred across the camera's axis, whatever its size.
-  const auto grid = [&](std::vector<std::string> extra) {
-    std::vector<std::string> a = {"predmap_process", pcd, "--out", "o"};
-    a.insert(a.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (std::string& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    Options o;
-    parseProcessOptions(static_cast<int>(a.size()), argv.data(), o);
-    return o.config.grid;
+  const auto grid = [](const std::vector<std::string>& extra) {
+    return processOptions(extra).config.grid;
   };
   EXPECT_EQ(grid({}), predmap::GridGeometry(predmap::Position(0.5f, -2.f), 0.02f, 200, 200));
   EXPECT_EQ(grid({"--resolution", "0.005"}),
@@ -264,22 +265,15 @@ TEST(Cli, AGivenOriginIsKnown) {
 // The global map's default voxels (5 cm) are fitted to a fine grid's cells (at most 10 of
 // them); a --map-resolution that does not fit is an error naming it.
 TEST(Cli, TheMapsDefaultVoxelsFitAFineGrid) {
-  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
-  const auto voxel = [&](std::vector<std::string> extra) {
-    std::vector<std::string> a = {"predmap_process", pcd, "--out", "o"};
-    a.insert(a.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (std::string& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    Options o;
-    parseProcessOptions(static_cast<int>(a.size()), argv.data(), o);
-    return o.config.mapping.resolution;
+  const auto voxel = [](const std::vector<std::string>& extra) {
+    return processOptions(extra).config.mapping.resolution;
   };
   EXPECT_DOUBLE_EQ(voxel({}), 0.05);
   EXPECT_NEAR(voxel({"--resolution", "0.005"}), 0.05, 1e-6);  // exactly 10 cells
   EXPECT_NEAR(voxel({"--resolution", "0.001"}), 0.01, 1e-6);
   EXPECT_NEAR(voxel({"--resolution", "0.5"}), 0.125, 1e-6);  // a quarter of a cell
   EXPECT_NEAR(voxel({"--resolution", "0.001", "--map-resolution", "0.008"}), 0.008, 1e-9);
+  const std::string pcd = std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5";
   const auto parse = [](int argc, char** argv) {
     Options o;
     parseProcessOptions(argc, argv, o);
@@ -289,10 +283,6 @@ TEST(Cli, TheMapsDefaultVoxelsFitAFineGrid) {
   EXPECT_EQ(errorOf(parse, {pcd, "--out", "o", "--resolution", "0.001", "--map-resolution", "0.05",
                             "--no-online-map"}),
             "");
-  std::vector<std::string> plan = {"predmap_plan", "--pcd", pcd, "--out", "o"};
-  std::vector<char*> argv;
-  for (std::string& a : plan) argv.push_back(a.data());
-  EXPECT_FALSE(parsePlanOptions(static_cast<int>(plan.size()), argv.data()).origin_given);
 }
 
 // A levelled frame whose points come nearer than the default grid's near edge (0.5 m) moves
