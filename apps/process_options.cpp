@@ -172,8 +172,8 @@ bool parseProcessOptions(int argc, char** argv, Options& o) {
   if (o.has_pose + o.level + !poses_file.empty() > 1)
     throw predmap::Error("choose one of --poses, --pose and --level");
   o.origin_given = grid.origin_given;
-  finishPipelineOptions(grid, o.mapping,
-                        c);  // validates every stage's parameters now, before any output
+  // Validates every stage's parameters now, before any output.
+  finishPipelineOptions(grid, o.mapping, c);
   o.files = inputFiles(input);
   if (!poses_file.empty()) {
     o.poses = readPosesFile(poses_file);

@@ -6,6 +6,7 @@
 #include <pcl/impl/instantiate.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
 namespace predmap {
@@ -232,22 +233,18 @@ void Pipeline::describeCut(Object& o, bool image) const {
     }
     return bits;
   };
-  // The grid's border cuts an object with a cell on it.
-  const auto gridBorders = [&](int r, int col) {
-    return static_cast<std::uint8_t>((col == 0) << kGridMinX | (col == cols - 1) << kGridMaxX |
-                                     (r == 0) << kGridMinY | (r == rows - 1) << kGridMaxY);
+  // The grid's border cuts an object with a cell on it, on the sides its bounds (its cells'
+  // least and greatest centres) reach.
+  const float res = g.resolution();
+  const auto cellOf = [res](float at, float origin) {
+    return static_cast<int>(std::floor((at - origin) / res));
   };
-  // Its bounds (cell centres) tell whether any cell is on the grid's border.
-  Index lo, hi;
-  const bool on_grid_border = !g.index(o.min, lo) || !g.index(o.max, hi) || lo.row == 0 ||
-                              lo.col == 0 || hi.row == rows - 1 || hi.col == cols - 1;
-  if (!image && !on_grid_border) return;
-  std::uint8_t cut = 0;
-  for (const Object::Cell& c : o.cells) {
-    const int r = o.cell.row + c.dr, col = o.cell.col + c.dc;
-    if (on_grid_border) cut |= gridBorders(r, col);
-    if (image) cut |= borders(r, col);
-  }
+  const float x0 = g.origin().x(), y0 = g.origin().y();
+  std::uint8_t cut = static_cast<std::uint8_t>(
+      (cellOf(o.min.x(), x0) <= 0) << kGridMinX | (cellOf(o.max.x(), x0) >= cols - 1) << kGridMaxX |
+      (cellOf(o.min.y(), y0) <= 0) << kGridMinY | (cellOf(o.max.y(), y0) >= rows - 1) << kGridMaxY);
+  if (image)
+    for (const Object::Cell& c : o.cells) cut |= borders(o.cell.row + c.dr, o.cell.col + c.dc);
   if (cut == 0) return;
   o.at_view_edge = true;
   Eigen::Vector2f out = Eigen::Vector2f::Zero();
@@ -258,7 +255,6 @@ void Pipeline::describeCut(Object& o, bool image) const {
   const Eigen::Vector2f away = -out.normalized();
   constexpr float kCos40 = 0.76604444f;
   const Position base = g.cellCentre(o.cell);
-  const float res = g.resolution();
   for (int k = 0; k < Object::kReachDirections; ++k) {
     const Eigen::Vector2f d = Object::reachDirection(k);
     if (d.dot(away) < kCos40) continue;
