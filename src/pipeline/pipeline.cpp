@@ -171,7 +171,7 @@ PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_
   times_.segmentation = lap();
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
   if (sensor_pose) origin = sensor_pose->translation();
-  detection_.detect(filtered_, seg_, stamp, objects_, sensor_pose ? &origin : nullptr);
+  detection_.detect(filtered_, seg_, stamp, objects_, sensor_pose ? &origin : nullptr, &raw_);
   splitting_.split(grid_, tracker_.tracks(), stamp, config_.detection.flat_top_tolerance, objects_);
   flagViewEdge();
   grid_moved_ = false;

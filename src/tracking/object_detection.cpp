@@ -94,12 +94,17 @@ void ObjectDetection::writeCells(const GridGeometry& g, const std::uint32_t* fir
 }
 
 void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
-                             std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin) {
+                             std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin,
+                             const HeightGrid* raw) {
   // objects keeps its elements' storage from call to call (no allocation per cycle).
   const GridGeometry& g = grid.geometry();
   if (seg.labels.geometry() != g || seg.labels.size() != g.size()) {
     objects.clear();
     throw Error("ObjectDetection::detect: the segmentation's grid is not the height grid's");
+  }
+  if (raw && (raw->geometry() != g || raw->size() != g.size())) {
+    objects.clear();
+    throw Error("ObjectDetection::detect: the raw heights' grid is not the height grid's");
   }
   const Segment* support = seg.largestPlanar();
   // The support's height under a point: n.p + d = 0 solved for z.
@@ -108,6 +113,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
     base = Eigen::Vector3f(-support->plane[0], -support->plane[1], -support->plane[3]) /
            support->plane[2];
   cell_area_ = g.resolution() * g.resolution();
+  raw_ = (raw ? *raw : grid).data().data();
   mergeTouchingSegments(seg, support, base);
   markCandidates(grid, seg, base);
   linkRaisedCells(seg, support ? support->id : 0u);
@@ -115,6 +121,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   connectRaisedCells();
   mergeFringeParts();
   groupCells();
+  raw_ = nullptr;
 
   const float cell_area = cell_area_;
   std::size_t found = 0;  // objects[0, found) hold this frame's objects; the rest is reused storage

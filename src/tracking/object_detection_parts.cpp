@@ -41,8 +41,13 @@ void ObjectDetection::linkRaisedCells(const SegmentationResult& seg, std::uint32
       else if (b < a)
         parent_[a] = b, a = b;
     };
-    join(slot_[ck.p + 1]);
-    join(slot_[ck.p + pcols]);
+    const std::uint32_t right = slot_[ck.p + 1], down = slot_[ck.p + pcols];
+    join(right);
+    join(down);
+    // Diagonal neighbours below (each pair found once) join across an unseen corner; looked
+    // at only where the right or left neighbour and the one below are not raised.
+    if (!((right | down) & kRaised)) join(diagonalBridge(ck.p, ck.cell, pcols, 1u));
+    if (!((slot_[ck.p - 1] | down) & kRaised)) join(diagonalBridge(ck.p, ck.cell, pcols, ~0u));
     // The support's cells beside it join the ring; beside a low cell it seeds the search.
     bool beside_low = false;
     const auto look = [&](std::uint32_t p, std::uint32_t i, std::uint32_t r, std::uint32_t c) {
@@ -131,7 +136,10 @@ void ObjectDetection::splitAtSaddles() {
     parent_[k] = k;
     part_cells_[k] = 1;
     for (const std::uint32_t s :
-         {slot_[ck.p + 1], slot_[ck.p - 1], slot_[ck.p + pcols], slot_[ck.p - pcols]}) {
+         {slot_[ck.p + 1], slot_[ck.p - 1], slot_[ck.p + pcols], slot_[ck.p - pcols],
+          diagonalBridge(ck.p, ck.cell, pcols, 1u), diagonalBridge(ck.p, ck.cell, pcols, ~0u),
+          diagonalBridge(ck.p, ck.cell, 0u - pcols, 1u),
+          diagonalBridge(ck.p, ck.cell, 0u - pcols, ~0u)}) {
       if (!(s & kRaised)) continue;
       const std::uint32_t j = s & ~kRaised;
       if (parent_[j] == kNone || isStep(k, j)) continue;

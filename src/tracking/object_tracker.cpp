@@ -321,10 +321,12 @@ void ObjectTracker::update(const std::vector<Object>& objects, double stamp) {
     }
     Track& t = tracks_[j];
     seen[j] = 1;
-    // Headroom for the cells, so that an object whose outline grows by a few cells from
-    // frame to frame does not reallocate every time.
+    // Headroom for the cells and the segment ids, so that an object whose outline grows by
+    // a few cells, or that gains a segment, from frame to frame does not reallocate every time.
     if (t.last.cells.capacity() < objects[i].cells.size())
       t.last.cells.reserve(objects[i].cells.size() * 3 / 2);
+    if (t.last.segments.capacity() < objects[i].segments.size())
+      t.last.segments.reserve(objects[i].segments.size() + 8);
     t.last = objects[i];
     t.unseen = 0;
     classify(t, objects[i]);

@@ -197,8 +197,10 @@ TEST(ObjectSplitting, TouchingObjectsKeepTheirIdsOnBothPaths) {
 // The walk preset through its head camera, the robot walking and the grid following it (as
 // `predmap_process --follow` runs predmap_sim's walk): the box that slides in from the right
 // enters the image across its far border and is seen in two pieces (its near face and its
-// side) for 20 frames. Once it is seen whole, the two pieces' tracks do not split it (before:
-// 133 false positives, the box kept as two objects for good; now 28).
+// side, one cell wide) for 20 frames. Once it is seen whole, the two pieces' tracks do not
+// split it (before: 133 false positives, the box kept as two objects for good; then 28), and
+// the two faces, which the median leaves touching only at a corner beside the box's unseen
+// top, are one object (ObjectDetection::diagonalBridge; now 10, MOTA 0.943 -> 0.964).
 TEST(ObjectSplitting, ABoxEnteringTheWalkingCamerasViewInPiecesIsOneObject) {
   const sim::Scenario sc = sim::walkScenario();
   PipelineConfig c;
@@ -214,6 +216,6 @@ TEST(ObjectSplitting, ABoxEnteringTheWalkingCamerasViewInPiecesIsOneObject) {
   const predmap_eval::TrackingScore s = scorer.score();
   std::cout << "walking camera: MOTA " << s.mota() << " (" << s.misses << " misses, "
             << s.false_positives << " false positives, " << s.switches << " switches)\n";
-  EXPECT_LE(s.false_positives, 60);
-  EXPECT_GE(s.mota(), 0.9);
+  EXPECT_LE(s.false_positives, 20);
+  EXPECT_GE(s.mota(), 0.95);
 }

@@ -209,6 +209,50 @@ TEST(ObjectDetection, NothingOnAnEmptyFloorAndBadParameters) {
   EXPECT_THROW(ObjectDetection bad(p), Error);
 }
 
+// What a head camera sees of a box at the far border of its view: two faces edge on, one
+// cell wide (its near face, 16 cells, and its side, 14 cells falling away), that meet at its
+// corner, and its unseen top between them. The 3x3 median rounds the corner off (five of its
+// window's eight known cells are floor), so the faces touch only diagonally beside the unseen
+// top: one object. Faces a cell apart, or with floor on both sides of the corner (the top
+// filled with floor, and no raw heights to say it was unseen), are not joined.
+TEST(ObjectDetection, ThinFacesMeetingAtAnUnseenCornerAreOneObject) {
+  const GridGeometry g(Position(0.f, 0.f), 0.02f, 50, 50);
+  const auto camera = [&](int side_from) {
+    HeightGrid raw(g, 0.f);
+    for (int r = 10; r <= 25; ++r) raw(r, 20) = 0.13f;                             // near face
+    for (int c = side_from; c <= 34; ++c) raw(25, c) = 0.13f - 0.005f * (c - 21);  // its side
+    for (int r = 10; r < 25; ++r)
+      for (int c = 21; c <= 34; ++c) raw(r, c) = std::numeric_limits<float>::quiet_NaN();
+    return raw;
+  };
+  Frontend f;
+  const HeightGrid unseen = camera(21);
+  ASSERT_EQ(f.run(unseen, 0.0).size(), 1u);
+  EXPECT_EQ(f.filtered(25, 20), 0.f);  // the corner the median took
+  const Object& box = f.objects[0];    // both faces (and the floor cells beside them)
+  EXPECT_NEAR(box.height, 0.13f, 0.005f);
+  EXPECT_LE(box.min.x(), g.cellCentre(Index(25, 20)).x());
+  EXPECT_GE(box.max.x(), g.cellCentre(Index(25, 34)).x());
+  EXPECT_LE(box.min.y(), g.cellCentre(Index(11, 20)).y());
+  EXPECT_GE(box.max.y(), g.cellCentre(Index(25, 20)).y());
+  EXPECT_EQ(f.run(camera(23), 0.0).size(), 2u);  // faces that do not touch
+  // The top filled with floor after the median (as ShadowFilling does): the raw heights
+  // still say it was unseen.
+  HeightGrid filled = f.filtered;
+  f.median.filter(unseen, filled);
+  for (int r = 10; r < 25; ++r)
+    for (int c = 21; c <= 34; ++c) filled(r, c) = 0.f;
+  f.normals.compute(filled, f.n);
+  f.segmentation.segment(filled, f.n, f.seg);
+  f.detection.detect(filled, f.seg, 0.0, f.objects);
+  EXPECT_EQ(f.objects.size(), 2u);
+  f.detection.detect(filled, f.seg, 0.0, f.objects, nullptr, &unseen);
+  EXPECT_EQ(f.objects.size(), 1u);
+  const HeightGrid other(GridGeometry(Position(0.f, 0.f), 0.02f, 40, 50), 0.f);
+  EXPECT_THROW(f.detection.detect(filled, f.seg, 0.0, f.objects, nullptr, &other), Error);
+  EXPECT_TRUE(f.objects.empty());
+}
+
 // Tracks a scenario from its true height grids at 30 fps and scores it: per frame every
 // object with at least 20 cells in the grid is matched to the detection nearest its
 // visible centroid (within 0.1 m); MOTA = 1 - (misses + false positives + identity

@@ -135,10 +135,16 @@ public:
   const Parameters& getParameters() const { return params_; }
 
   /// Detects the objects of one frame; sensor_origin (map frame), if given, raises the rise
-  /// an object needs with its range (Parameters::range_rise). Throws predmap::Error if the
-  /// segmentation's grid differs from the height grid's.
+  /// an object needs with its range (Parameters::range_rise). raw, if given, is the grid's
+  /// heights as measured (before the median filter and any filling; unknown where nothing was
+  /// seen; Pipeline::rawHeights): raised cells that touch at a corner join when a cell beside
+  /// that corner is unseen (diagonalBridge), so that the thin faces a camera sees of a box at
+  /// the border of its view stay one object; without raw, the unknown cells of grid are the
+  /// unseen. Throws predmap::Error if the segmentation's or raw's grid differs from the
+  /// height grid's.
   void detect(const HeightGrid& grid, const SegmentationResult& seg, double stamp,
-              std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin = nullptr);
+              std::vector<Object>& objects, const Eigen::Vector3f* sensor_origin = nullptr,
+              const HeightGrid* raw = nullptr);
 
 private:
   static constexpr std::uint32_t kNone = 0xffffffffu;
@@ -192,6 +198,22 @@ private:
     bool raised;                           // above_ >= min_rise / 2
     bool planar;                           // its segment is planar
   };
+  /// The slot of the diagonal neighbour of the cell at padded offset p, grid offset cell
+  /// (row_step: +-slot_cols_, col_step: +-1, as unsigned offsets) when it is a raised cell
+  /// that touches it across an unseen corner: neither cell completing their 2 x 2 square is
+  /// raised and one of them was not measured (NaN in the raw heights); else kEmpty. A box at
+  /// the far border of a camera's view shows two faces edge on, one cell wide, which meet at
+  /// its corner, and a face seen at a slant is a staircase of cells that touch at corners;
+  /// beside them is the box's unseen top. Two objects seen apart have measured floor or low
+  /// cells on both sides of such a corner.
+  std::uint32_t diagonalBridge(std::uint32_t p, std::uint32_t cell, std::uint32_t row_step,
+                               std::uint32_t col_step) const {
+    const std::uint32_t s = slot_[p + row_step + col_step];
+    if (!(s & kRaised) || ((slot_[p + row_step] | slot_[p + col_step]) & kRaised)) return kEmpty;
+    // The completing cells' grid offsets (inside the grid: so is the raised diagonal).
+    const std::uint32_t grid_row_step = row_step == slot_cols_ ? slot_cols_ - 2 : 2 - slot_cols_;
+    return std::isnan(raw_[cell + col_step]) || std::isnan(raw_[cell + grid_row_step]) ? s : kEmpty;
+  }
   /// Whether raised neighbours a and b are kept apart (Parameters::step_height).
   bool isStep(std::uint32_t a, std::uint32_t b) const {
     // The difference first: almost always within step_height, a branch that predicts well
@@ -224,8 +246,9 @@ private:
       fill_;  // per root: group; per k: group; per group: next slot
   std::vector<std::uint32_t> order_, group_begin_;  // candidates (k) by group; group starts
   std::vector<std::pair<std::uint32_t, std::uint32_t>> steps_;  // raised neighbours kept apart
-  std::vector<std::uint8_t> stepped_;                 // per part root: on the low side of a step
-  float cell_area_ = 0.f;                             // of this frame's grid, m^2
+  std::vector<std::uint8_t> stepped_;  // per part root: on the low side of a step
+  float cell_area_ = 0.f;              // of this frame's grid, m^2
+  const float* raw_ = nullptr;         // the raw heights' cells during detect (diagonalBridge)
   std::vector<std::uint32_t> bin_start_, by_height_;  // splitAtSaddles' counting sort
   struct RingCell {
     std::uint32_t cell, p, r, c, segment;  // the support's cell; its raised neighbour's segment
