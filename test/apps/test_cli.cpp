@@ -22,12 +22,18 @@ using namespace predmap_apps;
 
 namespace {
 
+// args as a main's argv (null-terminated; the pointers are into args).
+std::vector<char*> argvOf(std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return argv;
+}
+
 // Runs parse on {"prog", args...}; returns the error message ("" if it parsed).
 std::string errorOf(const std::function<void(int, char**)>& parse, std::vector<std::string> args) {
   args.insert(args.begin(), "prog");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  std::vector<char*> argv = argvOf(args);
   try {
     parse(static_cast<int>(args.size()), argv.data());
   } catch (const predmap::Error& e) {
@@ -75,10 +81,7 @@ TEST(Cli, ProcessOptions) {
     Options o;
     std::vector<std::string> args = {"predmap_process", pcd,   "--out",          "o",
                                      "--step-height",   "0.3", "--valley-depth", "0"};
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    parseProcessOptions(static_cast<int>(args.size()), argv.data(), o);
+    parseProcessOptions(static_cast<int>(args.size()), argvOf(args).data(), o);
     EXPECT_FLOAT_EQ(o.config.detection.step_height, 0.3f);
     EXPECT_EQ(o.config.detection.valley_depth, 0.f);
   }
@@ -124,10 +127,8 @@ TEST(Cli, StampsFromGrabberFileNames) {
     std::ofstream(std::string("stamps_dir/") + n) << "not a cloud: only the names count here";
   const auto parsed = [](std::vector<std::string> args) {
     args.insert(args.begin(), "prog");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
     Options o;
-    parseProcessOptions(static_cast<int>(args.size()), argv.data(), o);
+    parseProcessOptions(static_cast<int>(args.size()), argvOf(args).data(), o);
     return o;
   };
   EXPECT_EQ(parsed({"stamps_dir", "--out", "o"}).stamps.size(), 2u);
@@ -231,11 +232,8 @@ Options processOptions(const std::vector<std::string>& extra) {
   std::vector<std::string> a = {"predmap_process", std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5",
                                 "--out", "o"};
   a.insert(a.end(), extra.begin(), extra.end());
-  std::vector<char*> argv;
-  for (std::string& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
   Options o;
-  parseProcessOptions(static_cast<int>(a.size()), argv.data(), o);
+  parseProcessOptions(static_cast<int>(a.size()), argvOf(a).data(), o);
   return o;
 }
 
@@ -245,10 +243,7 @@ TEST(Cli, AGivenOriginIsKnown) {
   EXPECT_TRUE(processOptions({"--origin", "0.5,-2"}).origin_given);
   std::vector<std::string> plan = {"predmap_plan", "--pcd",
                                    std::string(PREDMAP_SOURCE_DIR) + "/pcd/fig5", "--out", "o"};
-  std::vector<char*> argv;
-  for (std::string& a : plan) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  EXPECT_FALSE(parsePlanOptions(static_cast<int>(plan.size()), argv.data()).origin_given);
+  EXPECT_FALSE(parsePlanOptions(static_cast<int>(plan.size()), argvOf(plan).data()).origin_given);
   // Without --origin the grid is centred across the camera's axis, whatever its size.
   const auto grid = [](const std::vector<std::string>& extra) {
     return processOptions(extra).config.grid;

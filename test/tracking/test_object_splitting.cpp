@@ -200,7 +200,7 @@ TEST(ObjectSplitting, TouchingObjectsKeepTheirIdsOnBothPaths) {
 // side, one cell wide) for 20 frames. Once it is seen whole, the two pieces' tracks do not
 // split it (before: 133 false positives, the box kept as two objects for good; then 28), and
 // the two faces, which the median leaves touching only at a corner beside the box's unseen
-// top, are one object (ObjectDetection::diagonalBridge; now 10, MOTA 0.943 -> 0.964).
+// top, are one object (ObjectDetection::diagonalBridge; now 7, MOTA 0.943 -> 0.970).
 TEST(ObjectSplitting, ABoxEnteringTheWalkingCamerasViewInPiecesIsOneObject) {
   const sim::Scenario sc = sim::walkScenario();
   PipelineConfig c;

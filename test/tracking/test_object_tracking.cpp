@@ -238,7 +238,7 @@ TEST(ObjectDetection, ThinFacesMeetingAtAnUnseenCornerAreOneObject) {
   EXPECT_EQ(f.run(camera(23), 0.0).size(), 2u);  // faces that do not touch
   // The top filled with floor after the median (as ShadowFilling does): the raw heights
   // still say it was unseen.
-  HeightGrid filled = f.filtered;
+  HeightGrid filled;
   f.median.filter(unseen, filled);
   for (int r = 10; r < 25; ++r)
     for (int c = 21; c <= 34; ++c) filled(r, c) = 0.f;
