@@ -42,6 +42,8 @@ predmap_layer(core
   tracking/motion_predictor.cpp
   tracking/object_detection.cpp
   tracking/object_detection_parts.cpp
+  tracking/object_detection_isolated.cpp
+  tracking/object_detection_rows.cpp
   tracking/object_top.cpp
   tracking/object_splitting.cpp
   tracking/object_tracker.cpp
@@ -59,6 +61,11 @@ predmap_layer(core
 target_include_directories(predmap_layer_core PRIVATE ${PREDMAP_FLANN_INCLUDE_DIR})
 # By name, not path: the installed package then asks the linker for -llz4 wherever it is.
 target_link_libraries(predmap_layer_core PUBLIC Eigen3::Eigen PRIVATE lz4)
+# The detection's row kernels (SIMD clones) must compute the heights above the support that
+# its cell-level passes do, to the bit: no FMA contraction in either.
+set_source_files_properties(tracking/object_detection.cpp tracking/object_detection_isolated.cpp
+                            tracking/object_detection_rows.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # mapping: the OctoMap global map. OctoMap stays behind GlobalMap's pimpl; the header's
 # insertCloud<PointT> needs pcl::PointCloud.

@@ -21,6 +21,7 @@ add_executable(predmap_tests
   tracking/test_motion_predictor.cpp
   tracking/test_object_splitting.cpp
   tracking/test_object_tracking.cpp
+  tracking/test_object_detection_shortcut.cpp
   sim/test_depth_camera.cpp
   sim/test_scene.cpp
   sim/test_simulation.cpp

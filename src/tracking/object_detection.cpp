@@ -1,3 +1,4 @@
+#include "object_detection_detail.h"
 #include "union_find.h"
 
 #include <predmap/common/error.h>
@@ -10,6 +11,7 @@
 namespace predmap {
 
 using detail::findRoot;
+using detail::reserveFor;
 
 void ObjectDetection::setParameters(const Parameters& p) {
   if (!(p.min_area >= 0.f) || !std::isfinite(p.min_area))
@@ -35,16 +37,6 @@ void ObjectDetection::setParameters(const Parameters& p) {
                          "must be finite and >= 0");
   params_ = p;
 }
-
-namespace {
-// Grows a per-candidate buffer with headroom, so that a scene whose objects' cell count
-// wobbles from frame to frame stops allocating after the first frames.
-template <typename T>
-void reserveFor(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() < n) v.reserve(n * 3 / 2 + 64);
-}
-
-}  // namespace
 
 // Kept out of line: inlined into detect's loop, its accumulators were spilled to the stack,
 // and each cell's update then waited for the previous one's store.
@@ -115,6 +107,7 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   cell_area_ = g.resolution() * g.resolution();
   raw_ = (raw ? *raw : grid).data().data();
   mergeTouchingSegments(seg, support, base);
+  selectIsolatedGroups(grid, seg, base, support ? support->id : 0u);
   markCandidates(grid, seg, base);
   linkRaisedCells(seg, support ? support->id : 0u);
   addRingCandidates(grid, base);
@@ -123,49 +116,116 @@ void ObjectDetection::detect(const HeightGrid& grid, const SegmentationResult& s
   groupCells();
   raw_ = nullptr;
 
-  const float cell_area = cell_area_;
+  // The cell-level groups and the isolated ones, each list in the order of its groups' first
+  // cells' k (segment, place in it), merged: the objects come in that order, as if every
+  // group had taken the cell-level passes, each written in place (its storage stays in its
+  // slot from frame to frame).
+  const float* h = grid.data().data();
   std::size_t found = 0;  // objects[0, found) hold this frame's objects; the rest is reused storage
-  for (std::size_t k = 0; k + 1 < group_begin_.size(); ++k) {
-    const std::uint32_t* first = order_.data() + group_begin_[k];
-    const std::uint32_t* last = order_.data() + group_begin_[k + 1];
-    const std::size_t count = static_cast<std::size_t>(last - first);
-    const float area = count * cell_area;
-    if (count == 0 || area < params_.min_area || area > params_.max_area) continue;
-    // One pass over the group's cells for the sums (rows and columns in integers) and the
-    // height above the support; a second one writes the cells relative to the centroid's
-    // cell and finds the bounds.
-    const float* h = grid.data().data();
-    const GroupSums sums = sumGroup(cand_.data(), above_.data(), first, last, h);
-    const float top_above = sums.top_above;
-    if (top_above < params_.min_rise) continue;
-    const double inv = 1.0 / static_cast<double>(count);
-    const double res = g.resolution();
-    const Eigen::Vector3f centroid(
-        static_cast<float>(g.origin().x() + (static_cast<double>(sums.c) * inv + 0.5) * res),
-        static_cast<float>(g.origin().y() + (static_cast<double>(sums.r) * inv + 0.5) * res),
-        static_cast<float>(sums.h * inv));
-    if (sensor_origin && top_above < params_.range_rise * (centroid - *sensor_origin).squaredNorm())
-      continue;  // within the depth noise at its range
-    if (found == objects.size()) objects.emplace_back();
-    Object& o = objects[found++];
-    o.stamp = stamp;
-    o.segments.clear();
-    reserveFor(o.segments, 8);
-    std::uint32_t last_id = kNone;
-    for (const std::uint32_t* it = first; it != last; ++it) {
-      const std::uint32_t id = cand_[*it].segment;
-      if (id != last_id && std::find(o.segments.begin(), o.segments.end(), id) == o.segments.end())
-        o.segments.push_back(id);
-      last_id = id;
-    }
-    std::sort(o.segments.begin(), o.segments.end());
-    o.area = area;
-    o.centroid = centroid;
-    o.height = top_above;
-    writeCells(g, first, last, h, sums, o);
-    describeTop(g, params_.flat_top_tolerance, o);
+  const std::size_t groups = group_begin_.empty() ? 0 : group_begin_.size() - 1;
+  const auto groupKey = [&](std::size_t k) {
+    const std::uint32_t first = order_[group_begin_[k]], id = cand_[first].segment;
+    return static_cast<std::uint64_t>(id) << 32 | (first - seg_first_[id]);
+  };
+  const auto isolatedKey = [&](const Isolated& iso) {
+    return static_cast<std::uint64_t>(iso_segments_[iso.segments_begin]) << 32;
+  };
+  std::size_t k = 0, i = 0;
+  while (k < groups || i < isolated_.size()) {
+    if (i < isolated_.size() && (k == groups || isolatedKey(isolated_[i]) < groupKey(k)))
+      emitIsolated(g, h, isolated_[i++], stamp, sensor_origin, objects, found);
+    else
+      emitGroup(g, h, k++, stamp, sensor_origin, objects, found);
   }
   objects.resize(found);
+}
+
+namespace {
+// objects[found], for the next object (made if need be, its storage kept otherwise).
+Object& nextObject(std::vector<Object>& objects, std::size_t& found, double stamp) {
+  if (found == objects.size()) objects.emplace_back();
+  Object& o = objects[found++];
+  o.stamp = stamp;
+  o.segments.clear();
+  reserveFor(o.segments, 8);
+  return o;
+}
+}  // namespace
+
+void ObjectDetection::emitGroup(const GridGeometry& g, const float* h, std::size_t k, double stamp,
+                                const Eigen::Vector3f* sensor_origin, std::vector<Object>& objects,
+                                std::size_t& found) {
+  const std::uint32_t* first = order_.data() + group_begin_[k];
+  const std::uint32_t* last = order_.data() + group_begin_[k + 1];
+  const std::size_t count = static_cast<std::size_t>(last - first);
+  const float area = count * cell_area_;
+  if (count == 0 || area < params_.min_area || area > params_.max_area) return;
+  // One pass over the group's cells for the sums (rows and columns in integers) and the
+  // height above the support; a second one writes the cells relative to the centroid's
+  // cell and finds the bounds.
+  const GroupSums sums = sumGroup(cand_.data(), above_.data(), first, last, h);
+  Eigen::Vector3f centroid;
+  if (!keepGroup(g, count, sums, sensor_origin, centroid)) return;
+  Object& o = nextObject(objects, found, stamp);
+  std::uint32_t last_id = kNone;
+  for (const std::uint32_t* it = first; it != last; ++it) {
+    const std::uint32_t id = cand_[*it].segment;
+    if (id != last_id && std::find(o.segments.begin(), o.segments.end(), id) == o.segments.end())
+      o.segments.push_back(id);
+    last_id = id;
+  }
+  std::sort(o.segments.begin(), o.segments.end());
+  o.area = area;
+  o.centroid = centroid;
+  o.height = sums.top_above;
+  writeCells(g, first, last, h, sums, o);
+  describeTop(g, params_.flat_top_tolerance, o);
+}
+
+void ObjectDetection::emitIsolated(const GridGeometry& g, const float* h, Isolated& iso,
+                                   double stamp, const Eigen::Vector3f* sensor_origin,
+                                   std::vector<Object>& objects, std::size_t& found) {
+  const std::size_t count = iso.count;
+  const float area = count * cell_area_;
+  if (area < params_.min_area || area > params_.max_area || iso.sums.top_above < params_.min_rise)
+    return;
+  // Written first: the heights' sum (the centroid's height, which the range rise needs)
+  // comes with the cells; a group that then fails gives its place back.
+  Object& o = nextObject(objects, found, stamp);
+  iso.sums.h = writeIsolatedCells(g, h, iso, o);
+  Eigen::Vector3f centroid;
+  if (!keepGroup(g, count, iso.sums, sensor_origin, centroid)) {
+    --found;
+    return;
+  }
+  o.segments.assign(iso_segments_.begin() + iso.segments_begin,
+                    iso_segments_.begin() + iso.segments_end);
+  o.area = area;
+  o.centroid = centroid;
+  o.height = iso.sums.top_above;
+  describeTop(g, params_.flat_top_tolerance, o);
+}
+
+bool ObjectDetection::keepGroup(const GridGeometry& g, std::size_t count, const GroupSums& sums,
+                                const Eigen::Vector3f* sensor_origin,
+                                Eigen::Vector3f& centroid) const {
+  if (sums.top_above < params_.min_rise) return false;
+  const double inv = 1.0 / static_cast<double>(count);
+  const double res = g.resolution();
+  centroid = Eigen::Vector3f(
+      static_cast<float>(g.origin().x() + (static_cast<double>(sums.c) * inv + 0.5) * res),
+      static_cast<float>(g.origin().y() + (static_cast<double>(sums.r) * inv + 0.5) * res),
+      static_cast<float>(sums.h * inv));
+  // Within the depth noise at its range?
+  return !(sensor_origin &&
+           sums.top_above < params_.range_rise * (centroid - *sensor_origin).squaredNorm());
+}
+
+bool ObjectDetection::isKept(const Segment& s) {
+  // Touching candidate segments larger together than max_area are floor or wall (a
+  // striped far floor, a wall's fringe), not objects: none of their cells is a candidate.
+  return seg_parent_[s.id] != kNone &&
+         group_cells_[findRoot(seg_parent_, s.id)] * cell_area_ <= params_.max_area;
 }
 
 bool ObjectDetection::isFloorPiece(const Segment& s, const Segment* support,
@@ -202,12 +262,13 @@ void ObjectDetection::mergeTouchingSegments(const SegmentationResult& seg, const
   const auto join = [&](std::uint32_t a, std::uint32_t b) {
     if (b != a && isCandidate(b)) seg_parent_[findRoot(seg_parent_, a)] = findRoot(seg_parent_, b);
   };
+  const detail::RowOfOffset rowOf(cols, static_cast<std::uint64_t>(rows) * cols);
   for (const Segment& s : seg.segments) {
     if (!isCandidate(s.id)) continue;
     // A segment's cells come in the order its region grew: the row changes from one cell to
-    // the next, so each is divided (a multiplication by the inverse measured no faster).
+    // the next, so each has its row found anew.
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it) {
-      const std::uint32_t i = *it, r = i / cols;
+      const std::uint32_t i = *it, r = rowOf(i);
       if (i - r * cols + 1 < cols) join(s.id, l[i + 1]);
       if (r + 1 < rows) join(s.id, l[i + cols]);
     }
@@ -235,17 +296,12 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   const GridGeometry& g = grid.geometry();
   prepareSlots(g);
   const float connect = 0.5f * params_.min_rise;
-  const float cell_area = g.resolution() * g.resolution();
-  const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
-              y0 = g.origin().y() + 0.5f * res;
+  const detail::SupportHeight support_height(g, base);
   const std::uint32_t cols = static_cast<std::uint32_t>(g.cols());
+  const detail::RowOfOffset rowOf(cols, static_cast<std::uint64_t>(g.rows()) * cols);
   const float* h = grid.data().data();
-  // Touching candidate segments larger together than max_area are floor or wall (a
-  // striped far floor, a wall's fringe), not objects: none of their cells is a candidate.
-  auto kept = [&](const Segment& s) {
-    return seg_parent_[s.id] != kNone &&
-           group_cells_[findRoot(seg_parent_, s.id)] * cell_area <= params_.max_area;
-  };
+  // The isolated groups took their cells already.
+  auto kept = [&](const Segment& s) { return iso_of_[s.id] == kNone && isKept(s); };
   std::size_t count = 0;
   for (const Segment& s : seg.segments) count += kept(s) ? s.cell_count : 0;
   // Sized first and written field by field: push_back of a braced Candidate built it on
@@ -262,20 +318,22 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   group_low_.assign(seg_parent_.size(), INFINITY);
   group_high_.assign(seg_parent_.size(), -INFINITY);
   // Locals, not members: the stores below might alias a member, which would then be read
-  // again for every cell.
-  const float bx = base.x(), by = base.y(), bz = base.z();
+  // again for every cell (so is support_height).
   const std::uint32_t pcols = slot_cols_;
   std::uint32_t* slot = slot_.data();
   Candidate* cand = cand_.data();
   float* above_k = above_.data();
   std::uint32_t* parent = parent_.data();
+  reserveFor(seg_first_, seg_parent_.size());
+  seg_first_.resize(seg_parent_.size());
   for (const Segment& s : seg.segments) {
     if (!kept(s)) continue;
+    seg_first_[s.id] = k;
     float low = INFINITY, high = -INFINITY;
     const bool planar = s.cls == CellClass::Planar;
     for (auto it = seg.cellsBegin(s); it != seg.cellsEnd(s); ++it, ++k) {
-      const std::uint32_t i = *it, r = i / cols, c = i - r * cols;  // cells in growth order
-      const float above = h[i] - (bx * (x0 + c * res) + by * (y0 + r * res) + bz);
+      const std::uint32_t i = *it, r = rowOf(i), c = i - r * cols;  // cells in growth order
+      const float above = support_height.above(h[i], static_cast<float>(r), static_cast<float>(c));
       const bool raised = above >= connect;
       low = std::min(low, raised ? above : INFINITY);
       high = std::max(high, above);
@@ -323,8 +381,7 @@ void ObjectDetection::addRingCandidates(const HeightGrid& grid, const Eigen::Vec
   above_.resize(total);
   parent_.resize(total, kNone);  // low cells, placed by connectRaisedCells
   const float* h = grid.data().data();
-  const float res = g.resolution(), x0 = g.origin().x() + 0.5f * res,
-              y0 = g.origin().y() + 0.5f * res;
+  const detail::SupportHeight support_height(g, base);
   for (std::size_t n = 0; n < ring_.size(); ++n) {
     const RingCell& ring = ring_[n];
     const std::uint32_t i = ring.cell, r = ring.r, c = ring.c;
@@ -334,7 +391,7 @@ void ObjectDetection::addRingCandidates(const HeightGrid& grid, const Eigen::Vec
     cand.r = r;
     cand.c = c;
     cand.segment = ring.segment;  // the raised neighbour's: the support is no candidate
-    above_[count + n] = h[i] - (base.x() * (x0 + c * res) + base.y() * (y0 + r * res) + base.z());
+    above_[count + n] = support_height.above(h[i], static_cast<float>(r), static_cast<float>(c));
     cand.raised = false;
     cand.planar = true;
   }

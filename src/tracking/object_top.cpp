@@ -21,33 +21,50 @@ float highestCell(const std::vector<Object::Cell>& cells) {
   for (; i < n; ++i) m[0] = std::max(m[0], cells[i].h);
   return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
 }
+// Objects of up to this many cells have their cells' bins on the stack (4 KiB).
+constexpr std::size_t kMaxBinned = 4096;
 }  // namespace
 
 void describeTop(const GridGeometry& grid, float tolerance, Object& o) {
   if (o.cells.empty()) return;
   // The top's height: about the k-th highest cell (k = 5% of the cells), not the highest,
-  // so that a spike of a few noisy cells cannot move the top elsewhere. Found in two
-  // passes with a histogram of 1 cm bins below the highest cell, on the stack (nothing is
-  // allocated, no sort); cells more than kBins cm below share the last bin. The counts are
-  // kept over runs of one bin in a register (a flat top puts most cells in one bin, and an
-  // increment per cell of the same counter waits for the previous one).
+  // so that a spike of a few noisy cells cannot move the top elsewhere: the least bin of
+  // 1 cm below the highest cell that holds, with the bins above it, k cells (cells more than
+  // kBins cm below share the last bin). Nothing is allocated and nothing sorted.
   constexpr int kBins = 64;
   constexpr float kBin = 0.01f;
   const float highest = highestCell(o.cells);
-  std::array<std::uint32_t, kBins> count{};
-  std::size_t run_bin = 0;
-  std::uint32_t run = 0;
-  for (const Object::Cell& cell : o.cells) {
-    const auto bin =
-        static_cast<std::size_t>(std::min<float>(kBins - 1, (highest - cell.h) / kBin));
-    if (bin != run_bin) count[run_bin] += run, run_bin = bin, run = 0;
-    ++run;
-  }
-  count[run_bin] += run;
-  const std::size_t k = std::max<std::size_t>(1, o.cells.size() / 20);
-  std::size_t above = 0;
+  const std::size_t n = o.cells.size(), k = std::max<std::size_t>(1, n / 20);
+  const Object::Cell* cells = o.cells.data();
+  const auto binOf = [&](std::size_t j) {
+    return static_cast<std::uint8_t>(std::min<float>(kBins - 1, (highest - cells[j].h) / kBin));
+  };
   int bin = 0;
-  while (bin < kBins - 1 && (above += count[static_cast<std::size_t>(bin)]) < k) ++bin;
+  if (n <= kMaxBinned) {
+    // Each cell's bin (the divisions vectorize), then the cells up to bin b counted for
+    // b = 0, 1, ... (a count vectorizes too; a top's cells are in its first bins).
+    std::array<std::uint8_t, kMaxBinned> bins;
+    for (std::size_t j = 0; j < n; ++j) bins[j] = binOf(j);
+    for (; bin < kBins - 1; ++bin) {
+      std::size_t up_to = 0;
+      for (std::size_t j = 0; j < n; ++j) up_to += bins[j] <= bin;
+      if (up_to >= k) break;
+    }
+  } else {
+    // A histogram, its counts kept over runs of one bin in a register (an increment per cell
+    // of the same counter would wait for the previous one).
+    std::array<std::uint32_t, kBins> count{};
+    std::size_t run_bin = 0;
+    std::uint32_t run = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t b = binOf(j);
+      if (b != run_bin) count[run_bin] += run, run_bin = b, run = 0;
+      ++run;
+    }
+    count[run_bin] += run;
+    std::size_t above = 0;
+    while (bin < kBins - 1 && (above += count[static_cast<std::size_t>(bin)]) < k) ++bin;
+  }
   const float top = highest - bin * kBin;
   // The top's centre from integer sums of the cells' offsets (exact for any count).
   std::int64_t at_top = 0, sum_dr = 0, sum_dc = 0;

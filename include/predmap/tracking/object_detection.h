@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -126,6 +127,14 @@ public:
     float valley_depth = 0.4f;
     /// Cells this close below an object's highest cell count as its top (Object::top_share), m.
     float flat_top_tolerance = 0.03f;
+    /// A group of touching segments that stands apart (more than 3 cells from every other
+    /// group's cells, in rows plus columns), whose raised cells are one 4-connected piece
+    /// within step_height (and below valley_depth) of each other and whose low cells each
+    /// touch a raised one, is its object with the support's cells beside the raised ones,
+    /// without the cell-level passes: no step, saddle, corner join or search for low cells can
+    /// change it. The same objects, their cells in row order. false: every group through the
+    /// cell-level passes (to test the shortcut against them).
+    bool isolated_shortcut = true;
   };
 
   ObjectDetection() = default;
@@ -233,6 +242,66 @@ private:
                   const float* h, const GroupSums& sums, Object& o) const;
   static GroupSums sumGroup(const Candidate* cand, const float* above, const std::uint32_t* first,
                             const std::uint32_t* last, const float* h);
+  /// The object of cell-level group k (order_, group_begin_), into objects[found++] if it is
+  /// one.
+  void emitGroup(const GridGeometry& g, const float* h, std::size_t k, double stamp,
+                 const Eigen::Vector3f* sensor_origin, std::vector<Object>& objects,
+                 std::size_t& found);
+  /// Whether the group of count cells with these sums is an object (area, rise, and the
+  /// range rise from sensor_origin if given); its centroid.
+  bool keepGroup(const GridGeometry& g, std::size_t count, const GroupSums& sums,
+                 const Eigen::Vector3f* sensor_origin, Eigen::Vector3f& centroid) const;
+  /// Whether segment s is a candidate of a group within max_area (markCandidates' cells).
+  bool isKept(const Segment& s);
+
+  // The shortcut for groups that stand apart (object_detection_isolated.cpp,
+  // Parameters::isolated_shortcut).
+  struct Isolated {
+    std::uint32_t root;                          // its segment group's root
+    int r0, c0, r1, c1;                          // its segments' bounding box, cells
+    std::uint32_t segments_begin, segments_end;  // its segment ids in iso_segments_
+    std::uint32_t mask_begin;                    // its mask and ring in iso_mask_ and iso_ring_
+    std::uint32_t spans_begin;                   // the spans of its rows lo_r..hi_r in iso_spans_
+    std::uint32_t count;  // its cells: its segments' and the support's beside them
+    int lo_r, hi_r;       // its box's rows and one more on each side, within the grid
+    GroupSums sums;       // their sums (the heights' once written: writeIsolatedCells)
+  };
+  struct Span {
+    int first = INT32_MAX, last = INT32_MIN;  // columns (none: first > last)
+  };
+  /// Lists the kept groups that stand apart and takes their cells (isolated_, iso_of_):
+  /// markCandidates then leaves their segments out.
+  void selectIsolatedGroups(const HeightGrid& grid, const SegmentationResult& seg,
+                            const Eigen::Vector3f& base, std::uint32_t support);
+  /// Whether isolated_[index] qualifies (Parameters::isolated_shortcut); if so, its mask, its
+  /// ring of support cells, their count, spans and sums.
+  bool takeIsolatedCells(const HeightGrid& grid, const SegmentationResult& seg,
+                         const Eigen::Vector3f& base, std::uint32_t support, std::uint32_t index);
+  /// Whether the raised cells of a mask (rows x cols, a frame of kMargin around them, width w)
+  /// are one 4-connected piece (runs of each row joined with the previous row's).
+  bool maskIsOnePiece(const std::uint32_t* mask, std::uint32_t w, std::uint32_t rows,
+                      std::uint32_t cols);
+  /// The object of an isolated group, into objects[found++] if it is one.
+  void emitIsolated(const GridGeometry& g, const float* h, Isolated& iso, double stamp,
+                    const Eigen::Vector3f* sensor_origin, std::vector<Object>& objects,
+                    std::size_t& found);
+  /// An isolated group's cells into o.cells, relative to the centroid's cell, in row order;
+  /// o.cell and o's bounds. Returns the sum of their heights.
+  double writeIsolatedCells(const GridGeometry& g, const float* h, const Isolated& iso,
+                            Object& o) const;
+  std::vector<Isolated> isolated_;
+  std::vector<std::uint32_t> iso_of_;        // per segment id: its entry of isolated_, or kNone
+  std::vector<std::uint32_t> iso_segments_;  // the isolated groups' segment ids
+  // Per isolated group, over its box with a frame of kMargin cells: its segments' cells,
+  // raised or low (iso_mask_), and the support's cells beside the raised ones (iso_ring_), as
+  // the row kernels flag them (object_detection_detail.h).
+  std::vector<std::uint32_t> iso_mask_, iso_ring_;
+  std::vector<Span> iso_spans_;    // per isolated group's row: the span of its cells
+  std::vector<Span> member_span_;  // takeIsolatedCells: per row, the span of the raised cells
+  std::vector<std::uint32_t> run_begin_, run_end_, run_parent_;  // maskIsOnePiece
+  std::vector<std::uint32_t> near_;       // selectIsolatedGroups: the groups near another
+  std::vector<std::uint32_t> seg_first_;  // per segment id: its first candidate k
+
   std::vector<Candidate> cand_;            // per k
   std::vector<float> above_;               // per k: height above the support (apart: read most)
   std::vector<std::uint32_t> parent_;      // per k: union-find over candidates (kNone: unplaced)
