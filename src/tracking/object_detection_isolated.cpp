@@ -119,7 +119,7 @@ void ObjectDetection::selectIsolatedGroups(const HeightGrid& grid, const Segment
   // frame; the room they need much less).
   std::size_t mask_cells = 0, span_rows = 0;
   for (const Isolated& iso : isolated_) {
-    const std::size_t rows = static_cast<std::size_t>(iso.r1 - iso.r0 + 1 + 2 * kMargin);
+    const std::size_t rows = static_cast<std::size_t>(iso.r1 - iso.r0) + 1 + 2 * kMargin;
     mask_cells += rows * static_cast<std::size_t>(maskWidth(iso.c0, iso.c1));
     span_rows += rows;
   }
