@@ -297,15 +297,16 @@ double ObjectDetection::writeIsolatedCells(const GridGeometry& g, const float* h
     if (span.first > span.last) continue;
     lo_r = std::min(lo_r, r), hi_r = std::max(hi_r, r);
     lo_c = std::min(lo_c, span.first), hi_c = std::max(hi_c, span.last);
-    const std::size_t at =
-        iso.mask_begin + static_cast<std::size_t>(r - iso.r0 + kMargin) * w + kMargin - iso.c0;
+    // From the span's first cell (its mask index is never negative: the frame holds it).
+    const std::size_t at = iso.mask_begin + static_cast<std::size_t>(r - iso.r0 + kMargin) * w +
+                           static_cast<std::size_t>(kMargin + span.first - iso.c0);
     const std::uint32_t* m = iso_mask_.data() + at;
     const std::uint32_t* ring = iso_ring_.data() + at;
-    const float* hr = h + static_cast<std::size_t>(r) * cols;
-    const int dr = r - ci.row;
-    for (int c = span.first; c <= span.last; ++c) {
-      *out = {dr, c - ci.col, hr[c]};
-      out += (m[c] | ring[c]) != 0;
+    const float* hr = h + static_cast<std::size_t>(r) * cols + span.first;
+    const int dr = r - ci.row, dc0 = span.first - ci.col;
+    for (int x = 0; x <= span.last - span.first; ++x) {
+      *out = {dr, dc0 + x, hr[x]};
+      out += (m[x] | ring[x]) != 0;
     }
   }
   o.cells.resize(count);
