@@ -37,6 +37,12 @@ int maskWidth(int c0, int c1) { return c1 - c0 + 1 + 2 * kMargin + kLanes; }
 int wholeLanes(int n, int c, int cols) {
   return std::min((n + kLanes - 1) / kLanes * kLanes, cols - c);
 }
+// The index in the masks of cell (r, c) of a group whose mask starts at mask_begin, its box's
+// first row r0 and columns c0..c1 (r and c within kMargin of the box: never negative).
+std::size_t maskIndex(std::uint32_t mask_begin, int r0, int c0, int c1, int r, int c) {
+  return mask_begin + static_cast<std::size_t>(r - r0 + kMargin) * maskWidth(c0, c1) +
+         static_cast<std::size_t>(kMargin + c - c0);
+}
 // The most segments a group may have (detail::memberRow compares each cell's label with
 // each of them).
 constexpr std::uint32_t kMaxSegments = 8;
@@ -161,13 +167,12 @@ bool ObjectDetection::takeIsolatedCells(const HeightGrid& grid, const Segmentati
   iso_mask_.resize(mask_end, 0u);
   iso_ring_.resize(mask_end, 0u);
   const auto at = [&](int r, int c) {
-    return iso.mask_begin + static_cast<std::size_t>(r - iso.r0 + kMargin) * w + kMargin + c -
-           iso.c0;
+    return maskIndex(iso.mask_begin, iso.r0, iso.c0, iso.c1, r, c);
   };
   // Each row's span of its raised cells (the rows above and below its box too: none there).
-  reserveFor(member_span_, static_cast<std::size_t>(box_rows) + 4);
-  member_span_.assign(static_cast<std::size_t>(box_rows) + 4, Span{});
-  const auto raisedSpan = [&](int r) -> Span& { return member_span_[r - iso.r0 + 2]; };
+  reserveFor(raised_span_, static_cast<std::size_t>(box_rows) + 4);
+  raised_span_.assign(static_cast<std::size_t>(box_rows) + 4, Span{});
+  const auto raisedSpan = [&](int r) -> Span& { return raised_span_[r - iso.r0 + 2]; };
   // The rows' spans of all its cells, for the writing.
   iso.spans_begin = static_cast<std::uint32_t>(iso_spans_.size());
   iso.lo_r = std::max(0, iso.r0 - 1), iso.hi_r = std::min(g.rows() - 1, iso.r1 + 1);
@@ -290,16 +295,13 @@ double ObjectDetection::writeIsolatedCells(const GridGeometry& g, const float* h
   o.cells.resize(count + 1);
   Object::Cell* out = o.cells.data();
   const auto cols = static_cast<std::size_t>(g.cols());
-  const int w = maskWidth(iso.c0, iso.c1);
   int lo_r = INT32_MAX, hi_r = INT32_MIN, lo_c = INT32_MAX, hi_c = INT32_MIN;  // the bounds
   for (int r = iso.lo_r; r <= iso.hi_r; ++r) {
     const Span& span = iso_spans_[iso.spans_begin + (r - iso.lo_r)];
     if (span.first > span.last) continue;
     lo_r = std::min(lo_r, r), hi_r = std::max(hi_r, r);
     lo_c = std::min(lo_c, span.first), hi_c = std::max(hi_c, span.last);
-    // From the span's first cell (its mask index is never negative: the frame holds it).
-    const std::size_t at = iso.mask_begin + static_cast<std::size_t>(r - iso.r0 + kMargin) * w +
-                           static_cast<std::size_t>(kMargin + span.first - iso.c0);
+    const std::size_t at = maskIndex(iso.mask_begin, iso.r0, iso.c0, iso.c1, r, span.first);
     const std::uint32_t* m = iso_mask_.data() + at;
     const std::uint32_t* ring = iso_ring_.data() + at;
     const float* hr = h + static_cast<std::size_t>(r) * cols + span.first;

@@ -297,7 +297,7 @@ private:
   // the row kernels flag them (object_detection_detail.h).
   std::vector<std::uint32_t> iso_mask_, iso_ring_;
   std::vector<Span> iso_spans_;    // per isolated group's row: the span of its cells
-  std::vector<Span> member_span_;  // takeIsolatedCells: per row, the span of the raised cells
+  std::vector<Span> raised_span_;  // takeIsolatedCells: per row, the span of the raised cells
   std::vector<std::uint32_t> run_begin_, run_end_, run_parent_;  // maskIsOnePiece
   std::vector<std::uint32_t> near_;       // selectIsolatedGroups: the groups near another
   std::vector<std::uint32_t> seg_first_;  // per segment id: its first candidate k
