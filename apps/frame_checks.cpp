@@ -32,6 +32,7 @@ std::string pixels(float v) {
 
 Eigen::Isometry3f ViewpointPoses::pose(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                        const std::filesystem::path& file) {
+  last_in_map_frame_ = false;
   if (predmap::hasViewpoint(cloud)) {
     last_levelled_ = false;
     return predmap::viewpointPose(cloud);
@@ -58,6 +59,7 @@ Eigen::Isometry3f ViewpointPoses::pose(const pcl::PointCloud<pcl::PointXYZ>& clo
   }
   if (display || camera) return levelled(cloud, file);
   last_levelled_ = false;
+  last_in_map_frame_ = true;
   return predmap::viewpointPose(cloud);
 }
 

@@ -49,12 +49,16 @@ public:
                              const std::filesystem::path& file);
   /// Whether the last pose() or levelled() levelled its cloud.
   bool lastLevelled() const { return last_levelled_; }
+  /// Whether the last pose() took its cloud as in the map frame already (no camera pose and
+  /// not a camera's own cloud): its points have no rays from the origin to smooth along.
+  bool lastInMapFrame() const { return last_in_map_frame_; }
 
 private:
   std::string prefix_, identity_hint_;
   predmap::LevelPoseSmoother level_;
   bool warned_ = false;
   bool last_levelled_ = false;
+  bool last_in_map_frame_ = false;
 };
 
 /// Where the programs put a levelled recording's grid when --origin is not given. The

@@ -19,6 +19,10 @@ const char* const kPipelineHelp =
     "                         levelled first frame's points are nearer)\n"
     "  --band min max         keep points with min <= z <= max in the map frame (default -1 2.5)\n"
     "  --no-median            skip the 3x3 median filter\n"
+    "  --depth-noise K        the camera's depth noise, K z^2 at depth z: where it exceeds\n"
+    "                         half a cell, an organized cloud's depth is averaged over\n"
+    "                         like 3x3 neighbours before the projection (default 0.0025;\n"
+    "                         0: off, for noise-free clouds)\n"
     "  --follow               move the grid with the camera (by whole cells, its centre kept\n"
     "                         --follow-ahead M ahead, default 2.5, once it is off by more than\n"
     "                         --follow-margin M, default 0.25); --origin is where it starts\n"
@@ -58,6 +62,7 @@ bool parsePipelineOption(const std::string& a, ArgReader& args, GridOptions& gri
       {"--seed-angle", {0, 90, [&](double v) { c.segmentation.seed_angle_deg = v; }}},
       {"--grow-angle", {0, 90, [&](double v) { c.segmentation.grow_angle_deg = v; }}},
       {"--max-slope", {0, 90, [&](double v) { c.segmentation.max_slope_deg = v; }}},
+      {"--depth-noise", {0, 1, [&](double v) { c.depth_smoothing = static_cast<float>(v); }}},
       {"--max-deviation", {0, 1, [&](double v) { c.segmentation.max_deviation = v; }}},
       {"--min-area", {0, 1e4, [&](double v) { c.detection.min_area = v; }}},
       {"--max-area", {0, 1e4, [&](double v) { c.detection.max_area = v; }}},

@@ -121,6 +121,8 @@ PredictionMapSet::ConstPtr observePcds(const Options& o) {
       if (poses.empty()) {
         const Eigen::Isometry3f pose = viewpoints.pose(*cloud, files[i]);
         first_grid.place(pipeline, *cloud, pose, viewpoints.lastLevelled());
+        // A cloud already in the map frame has no camera rays to smooth its depth along.
+        pipeline.setDepthSmoothing(viewpoints.lastInMapFrame() ? 0.f : o.config.depth_smoothing);
         set = pipeline.update<pcl::PointXYZ>(cloud, pose, named.empty() ? i / fps : named[i]);
       } else
         set = pipeline.update<pcl::PointXYZ>(cloud, poses[i].pose, poses[i].stamp);

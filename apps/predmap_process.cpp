@@ -40,6 +40,10 @@ public:
   }
   /// Whether the last pose was levelled on the frame's floor.
   bool levelled() const { return o_.poses.empty() && !o_.has_pose && viewpoints_.lastLevelled(); }
+  /// Whether the last cloud was taken as in the map frame (no pose of its camera).
+  bool inMapFrame() const {
+    return o_.poses.empty() && !o_.has_pose && !o_.level && viewpoints_.lastInMapFrame();
+  }
 
 private:
   const Options& o_;
@@ -155,6 +159,8 @@ bool processFrame(const Options& o, std::size_t i, predmap::Pipeline& pipeline, 
                                 : static_cast<double>(i) / o.fps;
     const Eigen::Isometry3f pose = poses.pose(i, *cloud, o.files[i]);
     first_grid.place(pipeline, *cloud, pose, poses.levelled());
+    // A cloud already in the map frame has no camera rays to smooth its depth along.
+    pipeline.setDepthSmoothing(poses.inMapFrame() ? 0.f : o.config.depth_smoothing);
     set = pipeline.update<pcl::PointXYZ>(cloud, pose, stamp);
     missed =
         predmap_apps::gridMissedWarning(pipeline.rawHeights(), *cloud, "--poses, --pose, --level");

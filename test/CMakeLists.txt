@@ -12,6 +12,7 @@ add_executable(predmap_tests
   grid/test_grid_layer.cpp
   grid/test_oriented_rectangle.cpp
   filters/test_grid_cloud.cpp
+  filters/test_depth_smoothing.cpp
   filters/test_height_grid_projection.cpp
   filters/test_median_filter_3x3.cpp
   filters/test_hole_filling.cpp

@@ -11,6 +11,14 @@
 
 namespace predmap {
 
+namespace {
+void checkDepthSmoothing(float noise) {
+  if (!(noise >= 0.f && noise <= 1.f))
+    detail::throwInvalid("Pipeline", "config.depth_smoothing", noise,
+                         "must be in [0, 1] (sigma = depth_smoothing z^2)");
+}
+}  // namespace
+
 Pipeline::Pipeline(const PipelineConfig& config) : config_(config), grid_(config.grid) {
   if (config.grid.size() == 0) throw Error("Pipeline: config.grid has no cells");
   const GridFollowing& f = config.follow;
@@ -23,6 +31,7 @@ Pipeline::Pipeline(const PipelineConfig& config) : config_(config), grid_(config
                          "must be in [0, 1000]");
   if (!(config.height_band_min < config.height_band_max))
     throw Error("Pipeline: config.height_band_min must be below config.height_band_max");
+  checkDepthSmoothing(config.depth_smoothing);
   segmentation_.setParameters(config.segmentation);
   detection_.setParameters(config.detection);
   splitting_.setParameters(config.splitting);
@@ -134,6 +143,11 @@ PredictionMapSet::ConstPtr Pipeline::update(const HeightGrid& raw, double stamp)
   if (&raw != &raw_) raw_ = raw;
   edge_cells_.clear();  // a top view has no image border
   return runFromRaw(stamp, 0.0, nullptr, false);
+}
+
+void Pipeline::setDepthSmoothing(float noise) {
+  checkDepthSmoothing(noise);
+  config_.depth_smoothing = noise;
 }
 
 PredictionMapSet::ConstPtr Pipeline::runFromRaw(double stamp, double projection_ms,

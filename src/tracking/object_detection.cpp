@@ -302,13 +302,19 @@ void ObjectDetection::markCandidates(const HeightGrid& grid, const SegmentationR
   const float* h = grid.data().data();
   // The isolated groups took their cells already.
   auto kept = [&](const Segment& s) { return iso_of_[s.id] == kNone && isKept(s); };
-  std::size_t count = 0;
-  for (const Segment& s : seg.segments) count += kept(s) ? s.cell_count : 0;
+  std::size_t count = 0, all = 0;
+  for (const Segment& s : seg.segments) {
+    count += kept(s) ? s.cell_count : 0;
+    all += isKept(s) ? s.cell_count : 0;
+  }
   // Sized first and written field by field: push_back of a braced Candidate built it on
-  // the stack in pieces and read it back whole, a store-forwarding stall per cell.
-  reserveCandidates(count);
-  reserveFor(bin_start_, 512);                             // 1 cm bins: up to 5 m above the support
-  reserveFor(ring_, 4 * static_cast<std::size_t>(count));  // each cell has 4 neighbours
+  // the stack in pieces and read it back whole, a store-forwarding stall per cell. Reserved
+  // for every kept cell, the isolated groups' too: a group that stops standing apart (or
+  // whose shape stops qualifying) comes back to these passes, and a warm cycle must not
+  // allocate for it.
+  reserveCandidates(all);
+  reserveFor(bin_start_, 512);                           // 1 cm bins: up to 5 m above the support
+  reserveFor(ring_, 4 * static_cast<std::size_t>(all));  // each cell has 4 neighbours
   cand_.resize(count);
   above_.resize(count);
   parent_.resize(count);

@@ -35,6 +35,42 @@ void BM_Projection(benchmark::State& state) {
 }
 BENCHMARK(BM_Projection)->Unit(benchmark::kMillisecond);
 
+// The same with the Pipeline's depth smoothing (the 3x3 mean of like depths where the noise
+// exceeds half a cell: rows beyond 2 m at 0.0025 z^2 on a 2 cm grid).
+void BM_ProjectionSmoothed(benchmark::State& state) {
+  predmap::HeightGridProjection<pcl::PointXYZ> proj;
+  proj.setInputCloud(sceneCloud());
+  proj.setSensorPose(scenario().camera_pose);
+  proj.setGridGeometry(scenario().grid);
+  proj.setDepthSmoothing(0.0025f);
+  predmap::HeightGrid grid;
+  for (auto _ : state) {
+    proj.filter(grid);
+    benchmark::DoNotOptimize(grid.data().data());
+  }
+}
+BENCHMARK(BM_ProjectionSmoothed)->Unit(benchmark::kMillisecond);
+
+// What a PCL user would write for it: PCL's MedianFilter over the organized cloud's depths
+// (a 3 x 3 window, each point's z only), then the projection.
+void BM_PclMedianDepthProjection(benchmark::State& state) {
+  pcl::MedianFilter<pcl::PointXYZ> median;
+  median.setInputCloud(sceneCloud());
+  median.setWindowSize(3);
+  auto smoothed = std::make_shared<Cloud>();
+  predmap::HeightGridProjection<pcl::PointXYZ> proj;
+  proj.setInputCloud(smoothed);
+  proj.setSensorPose(scenario().camera_pose);
+  proj.setGridGeometry(scenario().grid);
+  predmap::HeightGrid grid;
+  for (auto _ : state) {
+    median.filter(*smoothed);
+    proj.filter(grid);
+    benchmark::DoNotOptimize(grid.data().data());
+  }
+}
+BENCHMARK(BM_PclMedianDepthProjection)->Unit(benchmark::kMillisecond);
+
 // What a PCL user would write: transform into the map frame, crop to the window, then the
 // highest point per cell as GridMinimum of the negated heights.
 void BM_PclProjection(benchmark::State& state) {

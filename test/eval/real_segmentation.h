@@ -8,6 +8,7 @@
 #include <predmap/filters/median_filter_3x3.h>
 #include <predmap/io/pcd_file.h>
 #include <predmap/mapping/level_pose.h>
+#include <predmap/pipeline/pipeline_config.h>
 #include <predmap/segmentation/grid_normals.h>
 #include <predmap/segmentation/planar_segmentation.h>
 
@@ -51,6 +52,7 @@ RealSegmentation segmentRecording(const pcl::PointCloud<PointT>& cloud, float re
   proj.setSensorPose(lp.pose);
   proj.setGridGeometry(out.grid);
   proj.setHeightBand(-0.05f, 1.f);
+  proj.setDepthSmoothing(predmap::PipelineConfig().depth_smoothing);  // as the Pipeline does
   predmap::HeightGrid raw;
   proj.filter(raw);
   predmap::MedianFilter3x3().filter(raw, out.heights);

@@ -2,6 +2,7 @@
 // friends are interposed (glibc's __libc_* entry points) and counted around the cycles.
 // Its own executable, because the interposition covers the whole process; not built under
 // sanitizers, which interpose malloc themselves.
+#include <predmap/filters/height_grid_projection.h>
 #include <predmap/pipeline/pipeline.h>
 #include <predmap/sim/depth_camera.h>
 #include <predmap/sim/scenarios.h>
@@ -93,6 +94,9 @@ TEST(PipelineAllocation, NoHeapAllocationPerCycleAfterTheFirst) {
   PipelineConfig config;
   config.grid = sc.grid;
   config.mapping.enabled = false;
+  // Noise-free clouds: no depth smoothing (it would blend small depth jumps there; its own
+  // scratch is checked in ProjectionWithDepthSmoothing below).
+  config.depth_smoothing = 0.f;
   Pipeline pipeline(config);
   pipeline.setGlobalMap(
       std::make_shared<GlobalMap>(sim::buildStaticMap(sc.scene, {sc.camera_pose})));
@@ -108,6 +112,7 @@ TEST(PipelineAllocation, OnlineMappingStopsAllocatingOnceTheSceneIsMapped) {
   const sim::Scenario sc = sim::fig5Scenario();
   PipelineConfig config;
   config.grid = sc.grid;
+  config.depth_smoothing = 0.f;  // noise-free clouds
   Pipeline pipeline(config);
   const Allocations a = countAllocations(pipeline, 60, 90, false);
   // A new voxel costs a handful of allocations (the tree's nodes down to it, its measured
@@ -115,4 +120,32 @@ TEST(PipelineAllocation, OnlineMappingStopsAllocatingOnceTheSceneIsMapped) {
   EXPECT_LE(a.cycles, 3);
   EXPECT_LE(a.total, 40);
   EXPECT_EQ(pipeline.integratedFrames(), 45u) << "every second frame";
+}
+
+// The depth smoothing's scratch rows are sized by the first cloud and kept: projecting the
+// next noisy VGA cloud of the same size allocates nothing.
+TEST(PipelineAllocation, ProjectionWithDepthSmoothing) {
+  const sim::Scenario sc = sim::fig5Scenario();
+  sim::DepthCamera camera;
+  sim::DepthNoise noise;
+  noise.sigma_quadratic = 0.002f;
+  camera.setNoise(noise);
+  auto first = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  auto second = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  camera.render(sc.scene, sc.camera_pose, *first);
+  noise.seed = 2;
+  camera.setNoise(noise);
+  camera.render(sc.scene, sc.camera_pose, *second);
+  HeightGridProjection<pcl::PointXYZ> proj;
+  proj.setSensorPose(sc.camera_pose);
+  proj.setGridGeometry(sc.grid);
+  proj.setDepthSmoothing(0.0025f);
+  HeightGrid grid;
+  proj.setInputCloud(first);
+  proj.filter(grid);
+  proj.setInputCloud(second);
+  const long before = g_allocations.load();
+  proj.filter(grid);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(grid.countKnown(), 20000u);
 }

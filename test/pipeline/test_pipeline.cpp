@@ -124,6 +124,11 @@ TEST(Pipeline, ObjectsCutByTheImageBorderAreFlaggedAndLeftOutOfTheFit) {
   PipelineConfig bad = configFor(sc);
   bad.view_edge_pixels = -1;
   EXPECT_THROW(Pipeline p(bad), Error);
+  bad = configFor(sc);
+  for (const float noise : {-0.001f, 2.f, std::nanf("")}) {
+    bad.depth_smoothing = noise;
+    EXPECT_THROW(Pipeline p(bad), Error) << noise;
+  }
 }
 
 // A head turning past standing boxes (the bundled survey: the camera circles the grid once
@@ -135,7 +140,9 @@ TEST(Pipeline, ATurningHeadDoesNotMoveStandingBoxes) {
   const sim::Scenario sc = sim::fig5Scenario();
   const sim::Scene still = sim::surveyScene(sc);
   sim::DepthCamera camera(sim::CameraIntrinsics::qvga());
-  Pipeline pipeline(configFor(sc));
+  PipelineConfig config = configFor(sc);
+  config.depth_smoothing = 0.f;  // noise-free clouds
+  Pipeline pipeline(config);
   int cut_frames = 0, dynamic_frames = 0;
   for (int f = 0; f < 72; ++f) {
     sim::DepthNoise noise;  // the survey's: predmap_sim --qvga --noise 0.002 --quantize 0.001

@@ -35,6 +35,10 @@ public:
   /// Throws predmap::Error naming a parameter out of range.
   explicit Pipeline(const PipelineConfig& config = PipelineConfig());
   const PipelineConfig& config() const { return config_; }
+  /// Changes config.depth_smoothing for the next cloud updates: 0 for clouds that are not
+  /// in their camera's frame (a cloud already in the map frame has no rays to smooth along).
+  /// Throws predmap::Error outside [0, 1].
+  void setDepthSmoothing(float noise);
 
   /// The static environment for shadow filling (nullptr: none, or one the pipeline starts
   /// itself when config.mapping is enabled). With online mapping the pipeline updates it

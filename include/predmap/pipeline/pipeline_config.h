@@ -68,6 +68,13 @@ struct PipelineConfig {
   /// cut by it (Object::at_view_edge), and its track fits its motion without such frames
   /// once it has seen it whole (ObjectTracker::Parameters::whole_samples); 0: never.
   int view_edge_pixels = 2;
+  /// The camera's depth noise, sigma = depth_smoothing z^2 at depth z (m): an organized
+  /// cloud's depth is smoothed (each pixel's 3 x 3 window's mean of like depths) where that
+  /// noise exceeds half a cell, before the projection (HeightGridProjection::setDepthSmoothing),
+  /// which keeps a face seen beyond 3 m from smearing over the floor in front of it. 0: off
+  /// (noise-free clouds, such as predmap_sim's without --noise; a cloud not in its camera's
+  /// frame: Pipeline::setDepthSmoothing changes it per cloud).
+  float depth_smoothing = 0.0025f;
   /// The 3x3 median filter (off only for noise-free input such as the simulator's).
   bool median_filter = true;
   /// Fill unknown cells from the global map (when one is set) and use its raster for the

@@ -29,6 +29,7 @@ PredictionMapSet::ConstPtr Pipeline::update(const typename pcl::PointCloud<Point
     projector_ = std::move(fresh);
   }
   p->projection.setSensorPose(sensor_pose);  // throws for a non-finite pose
+  p->projection.setDepthSmoothing(config_.depth_smoothing);
   // A grid that follows the sensor moves before the projection, but only once the cloud is
   // accepted: a rejected frame leaves the grid where it was.
   const Index move = config_.follow.enabled ? followMove(sensor_pose) : Index::Zero();
