@@ -95,6 +95,13 @@ predmap_layer(pcl
 )
 target_link_libraries(predmap_layer_pcl PUBLIC predmap_layer_core predmap_layer_mapping pcl_common
                                         PRIVATE pcl_io pcl_filters pcl_segmentation)
+# The depth smoothing's kernel selects with float comparisons, which may raise FP exceptions
+# on NaN; GCC will not turn such a select into a blend under -ftrapping-math unless the target
+# has masked adds (AVX-512), so its AVX2 and SSE2 clones ran scalar with a branch per
+# neighbour (1.02 against 0.42 ms for a VGA cloud). Nothing of ours enables FP traps, and the
+# option changes no value (bit-identical grids).
+set_source_files_properties(filters/height_grid_projection.cpp PROPERTIES COMPILE_OPTIONS
+                                                                        -fno-trapping-math)
 
 # io: PNG renderings, the per-frame JSON and the JSON pieces every writer uses.
 predmap_layer(io

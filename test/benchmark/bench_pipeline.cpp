@@ -16,6 +16,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdint>
 
 namespace {
 
@@ -102,7 +103,9 @@ BENCHMARK(BM_FullCycle)
 // frame), so each iteration times frames 10 and 11 and reports their mean (the amortized
 // cycle, mapping included). The argument: 1 with hole filling (the default), 0 without; 2:
 // the set-up before online mapping existed, for comparisons with older runs (a static map
-// built offline, no online mapping, hole filling on; one cycle, frame 10).
+// built offline, no online mapping, hole filling on; one cycle, frame 10); 3: as 1 with the
+// camera's depth noise (0.002 z^2, as the bundled samples and the evaluations have it),
+// which a user's camera always has: more unknown cells and partial windows downstream.
 void BM_FullCycleFromCloud(benchmark::State& state) {
   const auto sc = predmap::sim::fig5Scenario();
   const predmap::sim::Simulation sim(sc.scene);
@@ -113,8 +116,15 @@ void BM_FullCycleFromCloud(benchmark::State& state) {
   if (offline_map) config.mapping.enabled = false;
   std::vector<pcl::PointCloud<pcl::PointXYZ>::ConstPtr> clouds;
   for (int f = 0; f <= kWarmup + 1; ++f) {
+    predmap::sim::DepthCamera camera;
+    if (state.range(0) == 3) {
+      predmap::sim::DepthNoise noise;
+      noise.sigma_quadratic = 0.002f;
+      noise.seed = static_cast<std::uint32_t>(f + 1);
+      camera.setNoise(noise);
+    }
     auto c = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    predmap::sim::DepthCamera().render(sim.sceneAt(f / 30.0), sc.camera_pose, *c);
+    camera.render(sim.sceneAt(f / 30.0), sc.camera_pose, *c);
     clouds.push_back(c);
   }
   predmap::StageTimes sum;
@@ -142,6 +152,7 @@ BENCHMARK(BM_FullCycleFromCloud)
     ->Arg(1)
     ->Arg(0)
     ->Arg(2)
+    ->Arg(3)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
