@@ -47,15 +47,10 @@ void placeRow(const ProjectionParams& p, const float* __restrict col, const floa
               const float* __restrict up, const float* __restrict scale, int n,
               int* __restrict cell, float* __restrict height) {
   const float ox = p.ox, oy = p.oy, oz = p.oz;
-  const float cols = p.cols, rows = p.rows, min_z = p.min_z, max_z = p.max_z;
-  const int stride = p.stride;
+  const CellOffset offset(p);
   // As projectChunk's loop: a NaN factor or coordinate fails the single range test.
   const auto place = [&](int i, float fc, float fr, float h) {
-    const bool inside =
-        (fc >= 0.f) & (fc < cols) & (fr >= 0.f) & (fr < rows) & (h >= min_z) & (h <= max_z);
-    const int c = static_cast<int>(inside ? fc : 0.f);
-    const int r = static_cast<int>(inside ? fr : 0.f);
-    cell[i] = inside ? r * stride + c : -1;
+    cell[i] = offset(fc, fr, h);
     height[i] = h;
   };
   if (scale)

@@ -28,10 +28,28 @@ struct ProjectionParams {
 /// Points are projected in chunks of this many, so the scratch arrays stay in L1.
 constexpr int kProjectionChunk = 256;
 
-/// Pass 1 over a chunk: the cell offset (or -1) and map height of every point. Branchless
-/// over plain arrays so that it vectorizes. Non-finite coordinates make fc or fr NaN or
-/// infinite, so the single range test rejects them together with the points outside the
-/// grid or the band: no separate finiteness check.
+/// The cell offset of a point (fc, fr in cells, h its height), or -1 for one outside the
+/// grid or the band. Non-finite coordinates make fc, fr or h NaN or infinite, so the single
+/// range test rejects them too: no separate finiteness check. Branchless (bitwise &, not &&,
+/// and selects), so that the loops that call it vectorize.
+struct CellOffset {
+  explicit CellOffset(const ProjectionParams& p)
+      : cols(p.cols), rows(p.rows), min_z(p.min_z), max_z(p.max_z), stride(p.stride) {}
+  int operator()(float fc, float fr, float h) const {
+    const bool inside =
+        (fc >= 0.f) & (fc < cols) & (fr >= 0.f) & (fr < rows) & (h >= min_z) & (h <= max_z);
+    // Select before converting so that rejected NaN/huge values never overflow the int.
+    const int c = static_cast<int>(inside ? fc : 0.f);
+    const int r = static_cast<int>(inside ? fr : 0.f);
+    return inside ? r * stride + c : -1;
+  }
+  // Copies, so that the kernels need not reload them after each store.
+  float cols, rows, min_z, max_z;
+  int stride;
+};
+
+/// Pass 1 over a chunk: the cell offset (or -1) and map height of every point, over plain
+/// arrays so that it vectorizes.
 template <typename PointT>
 PREDMAP_SIMD_CLONES void projectChunk(const ProjectionParams& p, const PointT* __restrict pts,
                                       int n, int* __restrict cell, float* __restrict height) {
@@ -39,20 +57,11 @@ PREDMAP_SIMD_CLONES void projectChunk(const ProjectionParams& p, const PointT* _
   const float cx0 = p.cx[0], cx1 = p.cx[1], cx2 = p.cx[2], ox = p.ox;
   const float cy0 = p.cy[0], cy1 = p.cy[1], cy2 = p.cy[2], oy = p.oy;
   const float cz0 = p.cz[0], cz1 = p.cz[1], cz2 = p.cz[2], oz = p.oz;
-  const float cols = p.cols, rows = p.rows, min_z = p.min_z, max_z = p.max_z;
-  const int stride = p.stride;
+  const CellOffset offset(p);
   for (int i = 0; i < n; ++i) {
     const float x = pts[i].x, y = pts[i].y, z = pts[i].z;
-    const float fc = cx0 * x + cx1 * y + cx2 * z + ox;
-    const float fr = cy0 * x + cy1 * y + cy2 * z + oy;
     const float h = cz0 * x + cz1 * y + cz2 * z + oz;
-    // Bitwise &, not &&: no branches, so the loop vectorizes.
-    const bool inside =
-        (fc >= 0.f) & (fc < cols) & (fr >= 0.f) & (fr < rows) & (h >= min_z) & (h <= max_z);
-    // Select before converting so that rejected NaN/huge values never overflow the int.
-    const int c = static_cast<int>(inside ? fc : 0.f);
-    const int r = static_cast<int>(inside ? fr : 0.f);
-    cell[i] = inside ? r * stride + c : -1;
+    cell[i] = offset(cx0 * x + cx1 * y + cx2 * z + ox, cy0 * x + cy1 * y + cy2 * z + oy, h);
     height[i] = h;
   }
 }
