@@ -23,8 +23,10 @@ void unknownWhereEmpty(float* __restrict cells, std::size_t n) {
 // tolerance z^2 from the centre's depth z (or missing) counting as the centre itself, as the
 // factor z_mean / z that moves its point there along its ray; a missing pixel's factor is
 // NaN (its point is not finite either). The differences to the centre are summed, with -0
-// for a neighbour left out: adding -0 changes nothing, so the compilers mask the adds (one
-// instruction a neighbour) instead of selecting.
+// for a neighbour left out: adding -0 changes nothing, so AVX-512 masks the adds (one
+// instruction a neighbour) instead of selecting. AVX2 and SSE2 select with blends, which GCC
+// emits here only because this file is compiled with -fno-trapping-math (src/CMakeLists.txt);
+// scripts/check-vectorization fails if that is lost.
 PREDMAP_SIMD_CLONES
 void smoothDepthRow(const float* __restrict up, const float* __restrict mid,
                     const float* __restrict down, int n, float tolerance, float* __restrict scale) {
