@@ -173,14 +173,17 @@ std::uint64_t GlobalMap::revision() const { return impl_->revision; }
 
 // The measured heights follow the OcTree in the file, after its last byte, where OctoMap's
 // readers stop (octovis and octomap tools load such a file as it is):
-//   "predmap-surface-heights 1 N\n" then N records of kx, ky, kz (uint16), z (float32), n (uint8).
+//   "predmap-surface-heights 2 N\n" then N records of kx, ky, kz (uint16), z (float32),
+//   n (uint8), beside (uint64, Surface::beside), below_z (float32, NaN if none), below_n (uint8).
+// Version 1 (before Surface::beside) has none: its voxels cover their columns whole.
 namespace {
 constexpr const char* kSurfaceTag = "predmap-surface-heights";
-constexpr std::size_t kSurfaceRecord = 3 * sizeof(std::uint16_t) + sizeof(float) + 1;
+constexpr std::size_t kSurfaceRecordV1 = 3 * sizeof(std::uint16_t) + sizeof(float) + 1;
+constexpr std::size_t kSurfaceRecord = kSurfaceRecordV1 + sizeof(std::uint64_t) + sizeof(float) + 1;
 }  // namespace
 
 void GlobalMap::Impl::writeSurfaces(std::ostream& out) const {
-  out << kSurfaceTag << " 1 " << surface.size() << "\n";
+  out << kSurfaceTag << " 2 " << surface.size() << "\n";
   // In key order, so that the same map always gives the same bytes.
   std::vector<std::pair<octomap::OcTreeKey, Surface>> sorted;
   sorted.reserve(surface.size());
@@ -195,7 +198,10 @@ void GlobalMap::Impl::writeSurfaces(std::ostream& out) const {
     const std::uint16_t k[3] = {key[0], key[1], key[2]};
     std::memcpy(rec, k, sizeof k);
     std::memcpy(rec + sizeof k, &s.z, sizeof s.z);
-    rec[kSurfaceRecord - 1] = static_cast<char>(s.n);
+    rec[kSurfaceRecordV1 - 1] = static_cast<char>(s.n);
+    std::memcpy(rec + kSurfaceRecordV1, &s.beside, sizeof s.beside);
+    std::memcpy(rec + kSurfaceRecordV1 + 8, &s.below_z, sizeof s.below_z);
+    rec[kSurfaceRecord - 1] = static_cast<char>(s.below_n);
     out.write(rec, sizeof rec);
   }
 }
@@ -207,39 +213,59 @@ void GlobalMap::Impl::readSurfaces(std::istream& in, const std::string& what) {
   int version = 0;
   long long n = -1;
   in >> version >> n;
-  if (!in || version != 1 || n < 0)
+  if (!in || (version != 1 && version != 2) || n < 0)
     throw Error(what + "the measured-height block's header is corrupt");
+  const std::size_t record = version == 1 ? kSurfaceRecordV1 : kSurfaceRecord;
   in.get();  // the newline
   const std::streamoff here = in.tellg();
   in.seekg(0, std::ios::end);
   const std::streamoff left = in.tellg() - here;
   in.seekg(here);
-  if (static_cast<unsigned long long>(n) * kSurfaceRecord > static_cast<unsigned long long>(left))
+  if (static_cast<unsigned long long>(n) * record > static_cast<unsigned long long>(left))
     throw Error(what + "the measured-height block is truncated (" + std::to_string(n) +
                 " records declared)");
   const double res = tree.getResolution();
   for (long long i = 0; i < n; ++i) {
     char rec[kSurfaceRecord];
-    in.read(rec, sizeof rec);
+    in.read(rec, static_cast<std::streamsize>(record));
     std::uint16_t k[3];
     float z;
     std::memcpy(k, rec, sizeof k);
     std::memcpy(&z, rec + sizeof k, sizeof z);
-    const int count = static_cast<unsigned char>(rec[kSurfaceRecord - 1]);
+    const int count = static_cast<unsigned char>(rec[kSurfaceRecordV1 - 1]);
+    Surface s;
+    s.z = z;
+    s.n = static_cast<std::int16_t>(count);
+    if (version >= 2) {
+      std::memcpy(&s.beside, rec + kSurfaceRecordV1, sizeof s.beside);
+      std::memcpy(&s.below_z, rec + kSurfaceRecordV1 + 8, sizeof s.below_z);
+      s.below_n = static_cast<unsigned char>(rec[kSurfaceRecord - 1]);
+    }
     const octomap::OcTreeKey key(k[0], k[1], k[2]);
-    // A measured height lies in its voxel; anything else is a corrupt record.
+    // A measured height lies in its voxel, a surface below it under its voxel's top (and
+    // wherever a cell was measured below it, there is one); anything else is corrupt.
+    const bool below_ok = std::isnan(s.below_z) ? s.beside == 0 && s.below_n == 0
+                                                : s.below_z < z + 0.5 * res && s.below_n >= 1 &&
+                                                      s.below_n <= kMaxSurfaceSamples;
     if (!std::isfinite(z) || std::abs(z - tree.keyToCoord(key[2])) > 0.5 * res + 1e-4 ||
-        count < 1 || count > kMaxSurfaceSamples)
+        count < 1 || count > kMaxSurfaceSamples || !below_ok)
       throw Error(what + "measured-height record " + std::to_string(i) + " is corrupt");
-    surface[key] = Surface{z, count};
+    surface[key] = s;
   }
 }
 
-GlobalMap::Impl::Surface& GlobalMap::Impl::addSurfaceSample(const octomap::OcTreeKey& key,
-                                                            float z) {
+GlobalMap::Impl::Surface& GlobalMap::Impl::addSurfaceSample(const octomap::OcTreeKey& key, float z,
+                                                            const Column* col) {
   Surface& s = surface[key];
-  s.n = std::min(s.n + 1, kMaxSurfaceSamples);
+  s.n = static_cast<std::int16_t>(std::min(s.n + 1, kMaxSurfaceSamples));
   s.z += (z - s.z) / static_cast<float>(s.n);
+  if (!col) return s;
+  s.beside = (s.beside | col->below_cells) & ~col->near_cells;  // each as last measured
+  if (col->below_n > 0) {
+    const float below = col->below_sum / static_cast<float>(col->below_n);
+    s.below_n = static_cast<std::int16_t>(std::min(s.below_n + 1, kMaxSurfaceSamples));
+    s.below_z = s.below_n == 1 ? below : s.below_z + (below - s.below_z) / s.below_n;
+  }
   return s;
 }
 
@@ -247,11 +273,6 @@ int GlobalMap::Impl::saturatingHits() const {
   const double range =
       octomap::logodds(tree.getClampingThresMax()) - octomap::logodds(tree.getClampingThresMin());
   return static_cast<int>(std::ceil(range / octomap::logodds(tree.getProbHit())));
-}
-
-float GlobalMap::Impl::surfaceHeight(const octomap::OcTreeKey& key) const {
-  const Surface* s = surface.find(key);
-  return s ? s->z : static_cast<float>(tree.keyToCoord(key[2]));
 }
 
 }  // namespace predmap

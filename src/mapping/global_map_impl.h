@@ -19,12 +19,24 @@ struct GlobalMap::Impl {
 
   /// The mean measured height of the measurements that ended in a voxel.
   struct Surface {
+    // Which of the voxel's 8 x 8 sub-cells (bit 8 * y + x, each an eighth of the voxel on
+    // a side) were last measured below it, at another surface (the floor beside an
+    // object's edge voxel, which holds the object over part of its 5 cm only), and that
+    // surface's mean measured height. The raster gives a cell whose centre lies in such a
+    // sub-cell that height instead of the voxel's: a voxel's whole column of cells took
+    // the object's height (a remembered box grew by up to 4 cm into the floor beside it
+    // once a head camera no longer saw that floor, and the swing of a foot set down there
+    // was blocked). Cells never measured (a sparse far floor's rows, a shadow) keep the
+    // voxel's height. Offline insertion and maps saved before this existed: none.
+    std::uint64_t beside = 0;
     float z = 0.f;
-    int n = 0;  // samples in the mean, capped so that the mean follows slow changes
+    float below_z = HeightGrid::kUnknown;
+    std::int16_t n = 0;        // samples in the mean, capped so that the mean follows slow changes
+    std::int16_t below_n = 0;  // the same for below_z
     // Hits since the voxel's last miss (or since offline insertion / loading): once they
     // reach the clamping range, the voxel sits at clamp_max and a hit changes nothing, so
     // integrateHeights skips the tree descent.
-    int hits = 0;
+    std::int16_t hits = 0;
   };
   static constexpr int kMaxSurfaceSamples = 8;
 
@@ -41,9 +53,15 @@ struct GlobalMap::Impl {
   // Scratch of integrateHeights, kept to avoid allocations per call.
   struct Column {
     int top = -1;  // z key of the measured surface's voxel (of the mean below)
-    float max = -std::numeric_limits<float>::infinity();  // the highest cell in range
-    float sum = 0.f;                                      // the cells near max
+    float max = -std::numeric_limits<float>::infinity();          // the highest cell in range
+    float negated_min = -std::numeric_limits<float>::infinity();  // minus the lowest
+    float sum = 0.f;                                              // the cells near max
     int n = 0;
+    // The used cells below those near max and near the lowest: their sum and count; the
+    // sub-cells (Surface::beside) of the cells near max and of all below them.
+    float below_sum = 0.f;
+    int below_n = 0;
+    std::uint64_t near_cells = 0, below_cells = 0;
     bool missed = false;  // one of its voxels took a miss
   };
   std::vector<Column> columns;
@@ -52,8 +70,10 @@ struct GlobalMap::Impl {
   std::vector<std::uint8_t> across;        // per cell, the known cells of its row's three
   // measureColumns' scratch: per cell column (row_*) and per voxel column of one voxel row
   // (acc_*, row_gathered).
-  std::vector<float> row_x2, row_top, row_value, row_gathered, acc_max, acc_sum;
-  std::vector<int> acc_count;
+  std::vector<float> row_x2, row_top, row_bottom, row_value, row_below, row_gathered,
+      row_gathered_below, acc_max, acc_negated_min, acc_sum, acc_below_sum;
+  std::vector<int> acc_count, acc_below_count;
+  std::vector<std::uint64_t> acc_near, acc_below;
   // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
   // back, computed once per window so that every path (full raster, integration, column
   // updates) agrees on cells whose centres lie on a voxel border.
@@ -73,7 +93,21 @@ struct GlobalMap::Impl {
     // the longest run; cell_column[c] is cell column c's x key - key_x0.
     std::vector<int> run_cells, cell_column;
     int run_width = 1;
+    // Sub-cell bits (Surface::beside) per cell column and row in its voxel: the sub-cells
+    // its area overlaps (a measurement marks them, so that a voxel whose cells were all
+    // measured is marked whole wherever the grid's cells fall in it) and the sub-cell of
+    // its centre (the raster's test: with sub-cells under half a cell, a measured cell's
+    // marks never reach a neighbour's centre). Columns: the x bits in every byte; rows:
+    // whole bytes.
+    std::vector<std::uint64_t> col_area, row_area, col_centre, row_centre;
+    std::vector<std::uint64_t> run_area;  // col_area of run_cells, 0 for the pad cell
+    /// Whether cell (r, c)'s centre lies in a sub-cell of beside (Surface::beside).
+    bool inSubCells(std::uint64_t beside, int r, int c) const {
+      return (beside & col_centre[static_cast<std::size_t>(c)] &
+              row_centre[static_cast<std::size_t>(r)]) != 0;
+    }
     void build(const GridGeometry& g, const octomap::OcTree& tree);
+    void buildSubCellBits(const GridGeometry& g, double res);
     int keysX() const { return static_cast<int>(first_col.size()); }
     int keysY() const { return static_cast<int>(first_row.size()); }
     /// The cells of the voxel columns with keys kx0..kx1, ky0..ky1 (clamped to the window).
@@ -90,12 +124,16 @@ struct GlobalMap::Impl {
   /// Reads the measured heights that follow the tree, if any; throws predmap::Error
   /// (prefixed by what) for a corrupt block.
   void readSurfaces(std::istream& in, const std::string& what);
-  /// Adds a measured height to the voxel's mean; returns the entry.
-  Surface& addSurfaceSample(const octomap::OcTreeKey& key, float z);
+  /// Adds a measured height to the voxel's mean; with a column's hit (col), also the
+  /// surface measured below it (Surface::beside, below_z). Returns the entry.
+  Surface& addSurfaceSample(const octomap::OcTreeKey& key, float z, const Column* col = nullptr);
   /// Hits that take a voxel from clamp_min to clamp_max under the current model.
   int saturatingHits() const;
-  /// The raster height of an occupied voxel: its measured mean, else its centre.
-  float surfaceHeight(const octomap::OcTreeKey& key) const;
+  /// The raster height of raster cell (r, c) whose column's top is an occupied voxel with
+  /// entry s (nullptr: never measured, or a pruned leaf): the voxel's measured mean, or
+  /// below_z where the cell was measured below it (Surface::beside); its centre if never
+  /// measured.
+  float rasterHeight(const Surface* s, const octomap::OcTreeKey& key, int r, int c) const;
   bool rasterMatches(const GridGeometry& window, float min_z, float max_z) const;
   /// The raster of window g: shifted from the cached one when g is that window moved by
   /// whole cells (same size and band), else computed in full.
@@ -109,10 +147,9 @@ struct GlobalMap::Impl {
   /// previous top or hit_top (the z key of a new hit, -1 none), whichever is higher, and
   /// writes it to the raster cells whose centres lie in the column.
   void updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top);
-  /// Writes the top z key (-1 none) and its height (NaN: looked up) to the raster cells of
-  /// a voxel column.
-  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top,
-                   float height = HeightGrid::kUnknown);
+  /// Writes the top z key (-1 none) and rasterHeight to the raster cells of a voxel
+  /// column; s: the top voxel's entry, if known (else looked up).
+  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top, const Surface* s = nullptr);
   /// Step 1 of integrateHeights (global_map_columns.cpp): per voxel column of the window
   /// (columns, sized for it), the highest used cell within max_range (max), and the sum and
   /// count of the used cells within 2 clear_margin below it. Used: in [min_z, max_z], not
@@ -127,13 +164,17 @@ struct GlobalMap::Impl {
     double max_range2 = 0.0;
     std::uint8_t min_support = 0;
   };
-  /// Grid row r's cells for a pass of measureColumns (0: the highest; 1: near the
-  /// highest, row_top): their heights where used, else -inf (pass 0) or NaN (pass 1), and
-  /// the pad cell value[cols] the same.
+  /// Grid row r's cells for a pass of measureColumns (0: the highest and, in below, the
+  /// lowest, negated; 1: near the highest, row_top, and in below those under them, near
+  /// the lowest, row_bottom, or -inf above that): their heights where used, else -inf
+  /// (pass 0) or NaN (pass 1), and the pad cell value[cols] the same.
   void judgeRow(const HeightGrid& heights, const MaskGrid* exclude, int r, int pass,
-                const MeasureBand& band, float* value) const;
-  /// Adds a judged row to the voxel row's columns (acc_*), each column its cells in order.
-  void reduceRow(int pass, const float* value);
+                const MeasureBand& band, float* value, float* below) const;
+  /// A voxel row's columns to and from the accumulators of measureColumns (acc_*).
+  void loadAccumulators(const Column* row_columns, std::size_t nx);
+  void storeAccumulators(Column* row_columns, std::size_t nx) const;
+  /// Adds a judged row r to the voxel row's columns (acc_*), each column its cells in order.
+  void reduceRow(int pass, int r, const float* value, const float* below);
   /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
   int windowTop(int kx, int ky) const;
   /// Whether the ray from the sensor o through the voxel centre p ends on a surface that

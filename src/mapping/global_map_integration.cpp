@@ -131,7 +131,7 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
       const auto kx = static_cast<octomap::key_type>(k0[0] + x),
                  ky = static_cast<octomap::key_type>(k0[1] + y);
       const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(col.top));
-      Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n);
+      Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n, &col);
       bool occupied = true;  // a saturated voxel: the hit changes nothing in the tree
       if (s.hits < saturating) {
         const octomap::OcTreeNode* node = tree.updateNode(key, true, true);
@@ -142,7 +142,7 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
       if (col.missed)
         m.updateColumn(kx, ky, col.top);
       else if (col.top == top || (col.top > top && occupied))
-        m.writeColumn(kx, ky, col.top, s.z);
+        m.writeColumn(kx, ky, col.top, &s);
     }
   ++m.revision;
   return stats;

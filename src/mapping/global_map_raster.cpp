@@ -127,6 +127,7 @@ void GlobalMap::Impl::computeCells(const CellRange& cells) {
     const CellRange leaf =
         keys.cells(tree.coordToKey(it.getX() - inner), tree.coordToKey(it.getX() + inner),
                    tree.coordToKey(it.getY() - inner), tree.coordToKey(it.getY() + inner));
+    const bool pruned = it.getSize() > 1.5 * res;  // a block of voxels: each covers its column
     for (int r = std::max(leaf.r0, cells.r0); r <= std::min(leaf.r1, cells.r1); ++r)
       for (int c = std::max(leaf.c0, cells.c0); c <= std::min(leaf.c1, cells.c1); ++c) {
         const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
@@ -135,7 +136,7 @@ void GlobalMap::Impl::computeCells(const CellRange& cells) {
         const octomap::OcTreeKey key(static_cast<octomap::key_type>(keys.col_key[c]),
                                      static_cast<octomap::key_type>(keys.row_key[r]),
                                      static_cast<octomap::key_type>(kz));
-        raster.data().data()[i] = surfaceHeight(key);
+        raster.data().data()[i] = rasterHeight(pruned ? nullptr : surface.find(key), key, r, c);
       }
   }
 }
@@ -182,6 +183,39 @@ void GlobalMap::Impl::WindowKeys::build(const GridGeometry& g, const octomap::Oc
     }
   cell_column.resize(col_key.size());
   for (std::size_t c = 0; c < col_key.size(); ++c) cell_column[c] = col_key[c] - key_x0;
+  buildSubCellBits(g, tree.getResolution());
+}
+
+void GlobalMap::Impl::WindowKeys::buildSubCellBits(const GridGeometry& g, double res) {
+  // Sub-cell i of a voxel spans [i, i + 1) res / 8 from its low border, (key - 32768) res.
+  const double sub = res / 8.0, half = 0.5 * g.resolution();
+  const auto bits = [&](double centre, int key, std::uint64_t& area, std::uint64_t& at) {
+    const double x = centre - (key - 32768) * res;  // within the voxel (a hair below 0 on
+                                                    // a border: WindowKeys' slack)
+    unsigned a = 0;
+    for (int i = 0; i < 8; ++i) a |= (i * sub < x + half && (i + 1) * sub > x - half) << i;
+    area = a;
+    at = 1u << std::clamp(static_cast<int>(std::floor(x / sub)), 0, 7);
+  };
+  constexpr std::uint64_t kEveryByte = 0x0101010101010101ull;
+  const auto rowBytes = [](std::uint64_t m) {  // bit i -> byte i all ones
+    std::uint64_t out = 0;
+    for (int i = 0; i < 8; ++i) out |= ((m >> i) & 1u) * (std::uint64_t{0xff} << (8 * i));
+    return out;
+  };
+  const auto nc = col_key.size(), nr = row_key.size();
+  col_area.resize(nc), col_centre.resize(nc), row_area.resize(nr), row_centre.resize(nr);
+  for (std::size_t c = 0; c < nc; ++c) {
+    bits(g.cellCentre(Index(0, static_cast<int>(c))).x(), col_key[c], col_area[c], col_centre[c]);
+    col_area[c] *= kEveryByte, col_centre[c] *= kEveryByte;
+  }
+  for (std::size_t r = 0; r < nr; ++r) {
+    bits(g.cellCentre(Index(static_cast<int>(r), 0)).y(), row_key[r], row_area[r], row_centre[r]);
+    row_area[r] = rowBytes(row_area[r]), row_centre[r] = rowBytes(row_centre[r]);
+  }
+  run_area.resize(run_cells.size());
+  for (std::size_t j = 0; j < run_cells.size(); ++j)
+    run_area[j] = run_cells[j] < g.cols() ? col_area[static_cast<std::size_t>(run_cells[j])] : 0;
 }
 
 GlobalMap::Impl::CellRange GlobalMap::Impl::WindowKeys::cells(int kx0, int kx1, int ky0,
@@ -214,19 +248,22 @@ void GlobalMap::Impl::updateColumn(octomap::key_type kx, octomap::key_type ky, i
 }
 
 void GlobalMap::Impl::writeColumn(octomap::key_type kx, octomap::key_type ky, int top,
-                                  float height) {
+                                  const Surface* s) {
   const CellRange cells = keys.cells(kx, kx, ky, ky);
-  const float h =
-      top < 0 ? HeightGrid::kUnknown
-      : !std::isnan(height)
-          ? height
-          : surfaceHeight(octomap::OcTreeKey(kx, ky, static_cast<octomap::key_type>(top)));
+  const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(std::max(top, 0)));
+  if (top >= 0 && !s) s = surface.find(key);
   for (int r = cells.r0; r <= cells.r1; ++r)
     for (int c = cells.c0; c <= cells.c1; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * raster.cols() + c;
       top_key[i] = top;
-      raster.data().data()[i] = h;
+      raster.data().data()[i] = top >= 0 ? rasterHeight(s, key, r, c) : HeightGrid::kUnknown;
     }
+}
+
+float GlobalMap::Impl::rasterHeight(const Surface* s, const octomap::OcTreeKey& key, int r,
+                                    int c) const {
+  if (!s) return static_cast<float>(tree.keyToCoord(key[2]));
+  return keys.inSubCells(s->beside, r, c) ? s->below_z : s->z;
 }
 
 }  // namespace predmap

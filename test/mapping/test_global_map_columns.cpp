@@ -2,17 +2,21 @@
 // cell-by-cell reference: per voxel column, the mean of the used cells within 2 clear_margin
 // of its highest used cell within range, for voxels finer than, as fine as and coarser than
 // the cells (runs of 1 to 13 cells per voxel column), with unknown, excluded, lone, out of
-// band and out of range cells.
+// band and out of range cells; and the raster's cells, which show a hit, or the mean of
+// the cells below it where a cell was measured there.
 #include <predmap/mapping/global_map.h>
 
 #include <octomap/OcTree.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
+#include <set>
 #include <utility>
+#include <vector>
 
 using namespace predmap;
 
@@ -34,11 +38,37 @@ HeightGrid randomHeights(const GridGeometry& g, std::uint32_t seed) {
   return h;
 }
 
+// A voxel column's hit: the mean height and, of its 8 x 8 sub-cells, those that the
+// cells in the mean overlap (near) and those that the used cells below them overlap; and
+// the mean of those below that lie near the column's lowest used cell in range.
+struct Hit {
+  float z = 0.f, below_z = NAN;  // the mean of the cells near the top, and below them
+  std::set<std::pair<int, int>> near, below;
+  bool beside(const std::pair<int, int>& sub_cell) const {  // GlobalMap's Surface::beside
+    return below.count(sub_cell) && !near.count(sub_cell);
+  }
+};
+
+// The sub-cell (along one axis) of a coordinate in its voxel.
+int subCell(double x, const octomap::OcTree& keys) {
+  const double res = keys.getResolution(), low = keys.keyToCoord(keys.coordToKey(x)) - 0.5 * res;
+  return std::clamp(static_cast<int>(std::floor((x - low) / (res / 8))), 0, 7);
+}
+
+// The sub-cells of x's voxel (along one axis) that [x - half, x + half) overlaps.
+std::vector<int> subCellsOverlapped(double x, double half, const octomap::OcTree& keys) {
+  const double res = keys.getResolution(), low = keys.keyToCoord(keys.coordToKey(x)) - 0.5 * res;
+  std::vector<int> out;
+  for (int i = 0; i < 8; ++i)
+    if (low + i * res / 8 < x + half && low + (i + 1) * res / 8 > x - half) out.push_back(i);
+  return out;
+}
+
 // The hit of every voxel column (x, y key), computed cell by cell in row-major order.
-std::map<std::pair<int, int>, float> referenceHits(const HeightGrid& h, const MaskGrid& exclude,
-                                                   const Eigen::Vector3f& origin,
-                                                   const GlobalMap::Integration& p,
-                                                   const octomap::OcTree& keys) {
+std::map<std::pair<int, int>, Hit> referenceHits(const HeightGrid& h, const MaskGrid& exclude,
+                                                 const Eigen::Vector3f& origin,
+                                                 const GlobalMap::Integration& p,
+                                                 const octomap::OcTree& keys) {
   const GridGeometry& g = h.geometry();
   const auto known = [&](int r, int c) {
     return r >= 0 && c >= 0 && r < g.rows() && c < g.cols() && !std::isnan(h(r, c));
@@ -55,7 +85,7 @@ std::map<std::pair<int, int>, float> referenceHits(const HeightGrid& h, const Ma
     return std::make_pair(static_cast<int>(keys.coordToKey(q.x())),
                           static_cast<int>(keys.coordToKey(q.y())));
   };
-  std::map<std::pair<int, int>, float> top;
+  std::map<std::pair<int, int>, float> top, bottom;  // the highest and lowest used in range
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c) {
       const Position q = g.cellCentre(Index(r, c));
@@ -63,20 +93,31 @@ std::map<std::pair<int, int>, float> referenceHits(const HeightGrid& h, const Ma
         continue;
       const auto it = top.emplace(column(r, c), h(r, c)).first;
       it->second = std::max(it->second, h(r, c));
+      const auto low = bottom.emplace(column(r, c), h(r, c)).first;
+      low->second = std::min(low->second, h(r, c));
     }
-  std::map<std::pair<int, int>, std::pair<float, int>> sum;
+  std::map<std::pair<int, int>, std::pair<float, int>> sum, below_sum;
+  std::map<std::pair<int, int>, Hit> hits;
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c) {
       const auto t = top.find(column(r, c));
-      if (!used(r, c) || t == top.end()) continue;
-      if (h(r, c) < t->second - 2.f * p.clear_margin || h(r, c) > t->second) continue;
-      auto& s = sum[column(r, c)];
+      if (!used(r, c) || t == top.end() || h(r, c) > t->second) continue;
+      const bool below = h(r, c) < t->second - 2.f * p.clear_margin;
+      const Position q = g.cellCentre(Index(r, c));
+      const double half = 0.5 * g.resolution();
+      Hit& hit = hits[column(r, c)];
+      for (const int j : subCellsOverlapped(q.y(), half, keys))
+        for (const int i : subCellsOverlapped(q.x(), half, keys))
+          (below ? hit.below : hit.near).emplace(i, j);
+      // Below: into the mean of the cells near the lowest only (not a face between the two).
+      if (below && h(r, c) > bottom[column(r, c)] + 2.f * p.clear_margin) continue;
+      auto& s = (below ? below_sum : sum)[column(r, c)];
       s.first += h(r, c);
       ++s.second;
     }
-  std::map<std::pair<int, int>, float> mean;
-  for (const auto& [key, s] : sum) mean[key] = s.first / static_cast<float>(s.second);
-  return mean;
+  for (const auto& [key, s] : sum) hits[key].z = s.first / static_cast<float>(s.second);
+  for (const auto& [key, s] : below_sum) hits[key].below_z = s.first / static_cast<float>(s.second);
+  return hits;
 }
 
 }  // namespace
@@ -99,9 +140,10 @@ TEST(GlobalMapColumns, EachColumnsHitIsTheMeanOfItsCellsNearItsHighest) {
     const auto hits = referenceHits(h, exclude, origin, p, map.tree());
     ASSERT_GT(hits.size(), 10u);
     // In a map that held nothing, each hit is its column's only voxel, at its measured height:
-    // the raster shows it on every cell of the column, and nothing where no hit was.
+    // the raster shows it on the cells of the column but those whose centres were measured
+    // below it, which show that surface's mean height; nothing where no hit was.
     const HeightGrid& raster = map.heightRaster(g, kMinZ, kMaxZ);
-    std::size_t shown = 0;
+    std::size_t shown = 0, beside = 0;
     for (int r = 0; r < g.rows(); ++r)
       for (int c = 0; c < g.cols(); ++c) {
         const Position q = g.cellCentre(Index(r, c));
@@ -111,9 +153,18 @@ TEST(GlobalMapColumns, EachColumnsHitIsTheMeanOfItsCellsNearItsHighest) {
           EXPECT_TRUE(std::isnan(raster(r, c))) << "cell " << r << ", " << c;
           continue;
         }
-        EXPECT_NEAR(raster(r, c), it->second, 1e-6f) << "cell " << r << ", " << c;
-        ++shown;
+        const bool below =
+            it->second.beside({subCell(q.x(), map.tree()), subCell(q.y(), map.tree())});
+        EXPECT_NEAR(raster(r, c), below ? it->second.below_z : it->second.z, 1e-6f)
+            << "cell " << r << ", " << c;
+        shown += !below;
+        beside += below;
       }
     EXPECT_GE(shown, hits.size());
+    // The slope's steps of 0.16 m every 17 rows and the noise's 0.1 m put cells below a
+    // column's top (more than 2 clear_margin) wherever a column holds a step.
+    if (voxel > 0.03) {
+      EXPECT_GT(beside, 0u);
+    }
   }
 }

@@ -108,6 +108,48 @@ TEST(GlobalMapOnline, HeightsAreMeasuredNotVoxelCentres) {
   EXPECT_GT(static_cast<double>(close) / both, 0.97);
 }
 
+// A box whose far edges lie a little past a voxel border, 1.5 and 3.5 cm short of the
+// voxel's far side: the voxel columns over those edges hold the box on part of their cells
+// only, and the camera sees the floor beside its +y side. The raster shows the box's height
+// where a measurement did, and the floor's on the floor seen beside it (those columns' cells
+// took the box's height whole: the box grew 3.5 cm over that floor). Cells never measured
+// (its shadow behind the +x side) keep their column's height.
+TEST(GlobalMapOnline, ARememberedBoxKeepsItsOutlineNotItsVoxelColumns) {
+  const sim::Primitive box = sim::Primitive::box({2.185f, 0.285f, 0.15f}, {0.34f, 0.34f, 0.3f});
+  GlobalMap map(0.05);
+  MaskGrid raised_seen(kGrid, 0), floor_seen(kGrid, 0);  // some frame measured the cell so
+  for (std::uint32_t f = 0; f < 4; ++f) {
+    const HeightGrid h = measure(floorWith({box}), 0.002f, f + 1);
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      raised_seen.data().data()[i] |= h.data().data()[i] > 0.1f;
+      floor_seen.data().data()[i] |= h.data().data()[i] < 0.05f;
+    }
+    integrate(map, h);
+  }
+  const HeightGrid& raster = map.heightRaster(kGrid, kMinZ, kMaxZ);
+  int floor_beside = 0, raised_on_floor = 0, raised_unseen = 0, inside = 0, top_inside = 0;
+  for (int r = 0; r < kGrid.rows(); ++r)
+    for (int c = 0; c < kGrid.cols(); ++c) {
+      const Position p = kGrid.cellCentre(Index(r, c));
+      // Distance outside the box's outline (negative inside), by the larger axis.
+      const float out = std::max(std::abs(p.x() - 2.185f), std::abs(p.y() - 0.285f)) - 0.17f;
+      const bool raised = raster(r, c) > 0.1f;
+      if (out > 0.011f && out < 0.06f) {
+        const bool floor_only = floor_seen(r, c) && !raised_seen(r, c);
+        floor_beside += floor_only;
+        raised_on_floor += floor_only && !(raster(r, c) < 0.05f);
+        raised_unseen += !floor_seen(r, c) && !raised_seen(r, c) && raised;
+      } else if (out < -0.021f) {
+        ++inside;
+        top_inside += std::abs(raster(r, c) - 0.3f) < 0.02f;
+      }
+    }
+  EXPECT_GT(floor_beside, 20);
+  EXPECT_EQ(raised_on_floor, 0) << "of " << floor_beside << " floor cells 1-6 cm beside the box";
+  EXPECT_GT(raised_unseen, 0) << "the shadow's cells in the edge voxels";
+  EXPECT_GT(top_inside, 0.97 * inside) << "of " << inside << " cells inside the box";
+}
+
 TEST(GlobalMapOnline, AVanishedBoxLeavesWithinFourIntegrationsAndANewOneJoinsAtOnce) {
   GlobalMap map(0.05);
   const HeightGrid with_box = measure(floorWith({kBox}));
@@ -216,7 +258,7 @@ TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
   }
   {
     std::string bad = bytes;
-    const std::size_t tag = bad.rfind("predmap-surface-heights 1 ");
+    const std::size_t tag = bad.rfind("predmap-surface-heights 2 ");
     ASSERT_NE(tag, std::string::npos);
     const std::size_t first = bad.find('\n', tag) + 1;
     const float wrong = 7.f;  // the first record's height, far outside its voxel
@@ -225,6 +267,46 @@ TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
         .write(bad.data(), static_cast<std::streamsize>(bad.size()));
   }
   EXPECT_THROW(GlobalMap::load(cut), Error);
+}
+
+// A file of the first version of the height block (no Surface::beside) still loads: its
+// voxels cover their whole columns, as they did then.
+TEST(GlobalMapOnline, MapsSavedBeforeSubCellsLoadWithWholeColumns) {
+  GlobalMap map(0.05);
+  integrate(
+      map,
+      measure(floorWith({sim::Primitive::box({2.185f, 0.285f, 0.15f}, {0.34f, 0.34f, 0.3f})})));
+  const HeightGrid now = map.heightRaster(kGrid, kMinZ, kMaxZ);
+  const auto dir = std::filesystem::temp_directory_path() / "predmap_test_global_map_online";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "v2.bt").string(), old = (dir / "v1.bt").string();
+  map.save(path);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // The same block in version 1: records of 11 bytes, without version 2's 13 (the surface
+  // measured beside a voxel: its sub-cells, height and sample count).
+  const std::size_t tag = bytes.rfind("predmap-surface-heights 2 ");
+  ASSERT_NE(tag, std::string::npos);
+  const std::size_t first = bytes.find('\n', tag) + 1;
+  std::string v1 = bytes.substr(0, tag) + "predmap-surface-heights 1 " +
+                   bytes.substr(tag + 26, first - tag - 26);
+  for (std::size_t at = first; at + 24 <= bytes.size(); at += 24) v1 += bytes.substr(at, 11);
+  std::ofstream(old, std::ios::binary).write(v1.data(), static_cast<std::streamsize>(v1.size()));
+  GlobalMap back = GlobalMap::load(old);
+  const HeightGrid& whole = back.heightRaster(kGrid, kMinZ, kMaxZ);
+  // The same raster, but that the box's edge columns show it on the floor beside it (and
+  // on its sides' cells, measured between floor and top) too.
+  std::size_t grown = 0;
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    const float a = now.data().data()[i], b = whole.data().data()[i];
+    if (a == b || (std::isnan(a) && std::isnan(b))) continue;
+    EXPECT_TRUE(a < b - 0.1f && b > 0.25f) << "cell " << i << ": " << a << " against " << b;
+    ++grown;
+  }
+  EXPECT_GT(grown, 0u);
 }
 
 TEST(GlobalMapOnline, BadInputIsAnError) {

@@ -106,7 +106,8 @@ public:
 
   /// Online update from a height grid (map frame; NaN unknown) measured from the sensor
   /// origin. Per voxel column of the grid, the measured cells near its highest one give one
-  /// hit, at their mean height (kept per voxel as its measured height). An occupied voxel
+  /// hit, at their mean height (kept per voxel as its measured height, with the parts of
+  /// its column measured at a surface below it). An occupied voxel
   /// above a column's measurement (by more than clear_margin) takes a miss when the ray
   /// from the sensor through it goes on to end on a surface measured behind it: the map's
   /// obstacles that vanished (a moved box) are cleared, those out of view are kept. Cells
@@ -124,11 +125,13 @@ public:
   /// Per cell of the window, the height of the highest occupied voxel (with min_z <= its
   /// centre <= max_z, to leave out ceilings) in the voxel column that holds the cell's
   /// centre: the voxel's mean measured height, or its centre if it was never measured; NaN
-  /// where the column holds no occupied voxel. Cached: integrateHeights updates it in
-  /// place; a window of the same size moved by whole cells (a grid that follows the robot)
-  /// shifts it and computes only the strips it entered; another window, another band or
-  /// insertCloud recompute it in full. The reference stays valid until the next call with
-  /// another window.
+  /// where the column holds no occupied voxel, or where integrateHeights last measured the
+  /// cell's centre (to an eighth of a voxel) at a surface below that voxel (an object's
+  /// edge voxel does not lend its height to the floor seen beside the object). Cached:
+  /// integrateHeights updates it in place; a window of the same size moved by whole cells (a grid
+  /// that follows the robot) shifts it and computes only the strips it entered; another window,
+  /// another band or insertCloud recompute it in full. The reference stays valid until the next
+  /// call with another window.
   const HeightGrid& heightRaster(const GridGeometry& window,
                                  float min_z = -std::numeric_limits<float>::infinity(),
                                  float max_z = std::numeric_limits<float>::infinity());
