@@ -192,19 +192,19 @@ endif()
 # The camera path's floor segmentation on a simulated sequence with ground truth, and as a
 # test on the bundled demo data as scripts/demo runs it (with the survey's global map):
 # issue 13's bars: known cells, segments, and 98% of the floor that no object covers in
-# part in the floor segment (98.4% today); over every floor cell of the label grid (cells
-# labelled by their centres, 97.6% today) a bar of today's figure (docs/results.md).
-# Without the map: the shadows stay unknown.
+# part in the floor segment (99.5% today); over every floor cell of the label grid (cells
+# labelled by their centres, 98.8% today) and for the segments a bar near today's figure
+# (docs/results.md). Without the map: the shadows stay unknown.
 add_executable(predmap_eval_camera eval/predmap_eval_camera.cpp)
 target_link_libraries(predmap_eval_camera PRIVATE predmap JsonCpp::JsonCpp)
 predmap_target_options(predmap_eval_camera)
 add_test(NAME camera.fig5_floor
          COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5
                  --global-map ${PROJECT_SOURCE_DIR}/pcd/fig5/global_map.bt
-                 --min-floor 97.4 --min-floor-untouched 98 --min-known 97 --max-segments 40)
+                 --min-floor 98.5 --min-floor-untouched 99.2 --min-known 99.5 --max-segments 24)
 add_test(NAME camera.fig5_floor_without_map
-         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 87 --min-known 89
-                 --max-segments 55)
+         COMMAND predmap_eval_camera ${PROJECT_SOURCE_DIR}/pcd/fig5 --min-floor 88.5 --min-known 89.5
+                 --max-segments 30)
 
 # Tracking (MOTA, identity switches) on top views and through the simulated camera, side
 # by side; the camera bars make it a test (docs/results.md).

@@ -254,19 +254,20 @@ void GlobalMap::Impl::readSurfaces(std::istream& in, const std::string& what) {
   }
 }
 
-GlobalMap::Impl::Surface& GlobalMap::Impl::addSurfaceSample(const octomap::OcTreeKey& key, float z,
-                                                            const Column* col) {
+GlobalMap::Impl::Surface& GlobalMap::Impl::addSurfaceSample(const octomap::OcTreeKey& key,
+                                                            float z) {
   Surface& s = surface[key];
   s.n = static_cast<std::int16_t>(std::min(s.n + 1, kMaxSurfaceSamples));
   s.z += (z - s.z) / static_cast<float>(s.n);
-  if (!col) return s;
-  s.beside = (s.beside | col->below_cells) & ~col->near_cells;  // each as last measured
-  if (col->below_n > 0) {
-    const float below = col->below_sum / static_cast<float>(col->below_n);
-    s.below_n = static_cast<std::int16_t>(std::min(s.below_n + 1, kMaxSurfaceSamples));
-    s.below_z = s.below_n == 1 ? below : s.below_z + (below - s.below_z) / s.below_n;
-  }
   return s;
+}
+
+void GlobalMap::Impl::addBeside(Surface& s, const Beside& b) {
+  s.beside = (s.beside | b.below_cells) & ~b.near_cells;  // each sub-cell as last measured
+  if (b.below_n == 0) return;
+  const float below = b.below_sum / static_cast<float>(b.below_n);
+  s.below_n = static_cast<std::int16_t>(std::min(s.below_n + 1, kMaxSurfaceSamples));
+  s.below_z = s.below_n == 1 ? below : s.below_z + (below - s.below_z) / s.below_n;
 }
 
 int GlobalMap::Impl::saturatingHits() const {

@@ -53,27 +53,28 @@ struct GlobalMap::Impl {
   // Scratch of integrateHeights, kept to avoid allocations per call.
   struct Column {
     int top = -1;  // z key of the measured surface's voxel (of the mean below)
-    float max = -std::numeric_limits<float>::infinity();          // the highest cell in range
-    float negated_min = -std::numeric_limits<float>::infinity();  // minus the lowest
-    float sum = 0.f;                                              // the cells near max
+    float max = -std::numeric_limits<float>::infinity();  // the highest cell in range
+    float min = std::numeric_limits<float>::infinity();   // the lowest
+    float sum = 0.f;                                      // the cells near max
     int n = 0;
-    // The used cells below those near max and near the lowest: their sum and count; the
-    // sub-cells (Surface::beside) of the cells near max and of all below them.
-    float below_sum = 0.f;
-    int below_n = 0;
-    std::uint64_t near_cells = 0, below_cells = 0;
     bool missed = false;  // one of its voxels took a miss
   };
   std::vector<Column> columns;
+  /// measureBeside's: of a column, the sub-cells (Surface::beside) of the cells near its
+  /// highest and of all the used cells in range below those; the sum and count of the
+  /// latter that lie near its lowest.
+  struct Beside {
+    std::uint64_t near_cells = 0, below_cells = 0;
+    float below_sum = 0.f;
+    int below_n = 0;
+  };
   std::vector<octomap::OcTreeKey> misses;  // the voxels seen through, each once
   std::vector<std::uint8_t> support;       // per cell, the known cells of its 3x3 window
   std::vector<std::uint8_t> across;        // per cell, the known cells of its row's three
   // measureColumns' scratch: per cell column (row_*) and per voxel column of one voxel row
   // (acc_*, row_gathered).
-  std::vector<float> row_x2, row_top, row_bottom, row_value, row_below, row_gathered,
-      row_gathered_below, acc_max, acc_negated_min, acc_sum, acc_below_sum;
-  std::vector<int> acc_count, acc_below_count;
-  std::vector<std::uint64_t> acc_near, acc_below;
+  std::vector<float> row_x2, row_top, row_value, row_gathered, acc_max, acc_min, acc_sum;
+  std::vector<int> acc_count;
   // Which voxel column each raster cell belongs to (the one holding the cell's centre) and
   // back, computed once per window so that every path (full raster, integration, column
   // updates) agrees on cells whose centres lie on a voxel border.
@@ -124,9 +125,10 @@ struct GlobalMap::Impl {
   /// Reads the measured heights that follow the tree, if any; throws predmap::Error
   /// (prefixed by what) for a corrupt block.
   void readSurfaces(std::istream& in, const std::string& what);
-  /// Adds a measured height to the voxel's mean; with a column's hit (col), also the
-  /// surface measured below it (Surface::beside, below_z). Returns the entry.
-  Surface& addSurfaceSample(const octomap::OcTreeKey& key, float z, const Column* col = nullptr);
+  /// Adds a measured height to the voxel's mean; returns the entry.
+  Surface& addSurfaceSample(const octomap::OcTreeKey& key, float z);
+  /// Adds a column's measureBeside to its hit voxel's entry (Surface::beside, below_z).
+  static void addBeside(Surface& s, const Beside& b);
   /// Hits that take a voxel from clamp_min to clamp_max under the current model.
   int saturatingHits() const;
   /// The raster height of raster cell (r, c) whose column's top is an occupied voxel with
@@ -149,9 +151,12 @@ struct GlobalMap::Impl {
   void updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top);
   /// Writes the top z key (-1 none) and rasterHeight to the raster cells of a voxel
   /// column; s: the top voxel's entry, if known (else looked up).
-  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top, const Surface* s = nullptr);
-  /// Step 1 of integrateHeights (global_map_columns.cpp): per voxel column of the window
-  /// (columns, sized for it), the highest used cell within max_range (max), and the sum and
+  void writeColumn(
+      octomap::key_type kx, octomap::key_type ky, int top,
+      const Surface* s = nullptr);  /// Step 1 of integrateHeights (global_map_columns.cpp): per
+                                    /// voxel column of the window
+  /// (columns, sized for it), the highest and lowest used cell within max_range (max,
+  /// min), and the sum and
   /// count of the used cells within 2 clear_margin below it. Used: in [min_z, max_z], not
   /// excluded, and with min_support known cells in its 3x3 window.
   void measureColumns(const HeightGrid& heights, const MaskGrid* exclude,
@@ -164,17 +169,20 @@ struct GlobalMap::Impl {
     double max_range2 = 0.0;
     std::uint8_t min_support = 0;
   };
-  /// Grid row r's cells for a pass of measureColumns (0: the highest and, in below, the
-  /// lowest, negated; 1: near the highest, row_top, and in below those under them, near
-  /// the lowest, row_bottom, or -inf above that): their heights where used, else -inf
-  /// (pass 0) or NaN (pass 1), and the pad cell value[cols] the same.
+  MeasureBand band_;  // the last measureColumns'
+  /// Grid row r's cells for a pass of measureColumns (0: the highest and lowest; 1: near
+  /// the highest, row_top): their heights where used, else NaN, and the pad cell
+  /// value[cols] the same.
   void judgeRow(const HeightGrid& heights, const MaskGrid* exclude, int r, int pass,
-                const MeasureBand& band, float* value, float* below) const;
-  /// A voxel row's columns to and from the accumulators of measureColumns (acc_*).
-  void loadAccumulators(const Column* row_columns, std::size_t nx);
-  void storeAccumulators(Column* row_columns, std::size_t nx) const;
-  /// Adds a judged row r to the voxel row's columns (acc_*), each column its cells in order.
-  void reduceRow(int pass, int r, const float* value, const float* below);
+                const MeasureBand& band, float* value) const;
+  /// Adds a judged row to the voxel row's columns (acc_*), each column its cells in order.
+  void reduceRow(int pass, const float* value);
+  /// After measureColumns, which cells of voxel column (x, y) of the window (x, y from its
+  /// first keys) are which, cell by cell: for a column whose cells span more than the cells
+  /// near its highest (an object's edge: a few percent of the columns), or whose voxel
+  /// holds sub-cells measured below it. Uses measureColumns' band and support.
+  Beside measureBeside(const HeightGrid& heights, const MaskGrid* exclude, int x, int y,
+                       const Column& col) const;
   /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
   int windowTop(int kx, int ky) const;
   /// Whether the ray from the sensor o through the voxel centre p ends on a surface that

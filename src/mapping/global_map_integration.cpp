@@ -131,7 +131,12 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
       const auto kx = static_cast<octomap::key_type>(k0[0] + x),
                  ky = static_cast<octomap::key_type>(k0[1] + y);
       const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(col.top));
-      Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n, &col);
+      Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n);
+      // A column that spans an edge, or whose voxel knows cells below it: which cells are
+      // which (Surface::beside), cell by cell.
+      if (col.min < col.max - 2.f * params.clear_margin || s.beside != 0) {
+        m.addBeside(s, m.measureBeside(heights, exclude, x, y, col));
+      }
       bool occupied = true;  // a saturated voxel: the hit changes nothing in the tree
       if (s.hits < saturating) {
         const octomap::OcTreeNode* node = tree.updateNode(key, true, true);

@@ -252,12 +252,21 @@ void GlobalMap::Impl::writeColumn(octomap::key_type kx, octomap::key_type ky, in
   const CellRange cells = keys.cells(kx, kx, ky, ky);
   const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(std::max(top, 0)));
   if (top >= 0 && !s) s = surface.find(key);
+  const float h = top < 0 ? HeightGrid::kUnknown
+                  : s     ? s->z
+                          : static_cast<float>(tree.keyToCoord(key[2]));
   for (int r = cells.r0; r <= cells.r1; ++r)
     for (int c = cells.c0; c <= cells.c1; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * raster.cols() + c;
       top_key[i] = top;
-      raster.data().data()[i] = top >= 0 ? rasterHeight(s, key, r, c) : HeightGrid::kUnknown;
+      raster.data().data()[i] = h;
     }
+  if (top < 0 || !s || !s->beside) return;
+  // An edge voxel (a few percent of the columns): the cells measured below it.
+  for (int r = cells.r0; r <= cells.r1; ++r)
+    for (int c = cells.c0; c <= cells.c1; ++c)
+      if (keys.inSubCells(s->beside, r, c))
+        raster.data().data()[static_cast<std::size_t>(r) * raster.cols() + c] = s->below_z;
 }
 
 float GlobalMap::Impl::rasterHeight(const Surface* s, const octomap::OcTreeKey& key, int r,

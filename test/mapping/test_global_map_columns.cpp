@@ -39,8 +39,8 @@ HeightGrid randomHeights(const GridGeometry& g, std::uint32_t seed) {
 }
 
 // A voxel column's hit: the mean height and, of its 8 x 8 sub-cells, those that the
-// cells in the mean overlap (near) and those that the used cells below them overlap; and
-// the mean of those below that lie near the column's lowest used cell in range.
+// cells in the mean overlap (near) and those that the used cells in range below them
+// overlap; and the mean of those below that lie near the column's lowest used cell in range.
 struct Hit {
   float z = 0.f, below_z = NAN;  // the mean of the cells near the top, and below them
   std::set<std::pair<int, int>> near, below;
@@ -104,6 +104,8 @@ std::map<std::pair<int, int>, Hit> referenceHits(const HeightGrid& h, const Mask
       if (!used(r, c) || t == top.end() || h(r, c) > t->second) continue;
       const bool below = h(r, c) < t->second - 2.f * p.clear_margin;
       const Position q = g.cellCentre(Index(r, c));
+      if (below && (Eigen::Vector3f(q.x(), q.y(), h(r, c)) - origin).norm() > p.max_range)
+        continue;  // below: within range only
       const double half = 0.5 * g.resolution();
       Hit& hit = hits[column(r, c)];
       for (const int j : subCellsOverlapped(q.y(), half, keys))
