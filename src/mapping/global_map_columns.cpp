@@ -168,9 +168,9 @@ void GlobalMap::Impl::measureColumns(const HeightGrid& heights, const MaskGrid* 
   }
   band_ = band;  // for measureBeside
   // Two passes: the column's highest (and lowest) cell, then the mean of the cells near the
-  // highest. On a flat
-  // surface that is every cell of the column (the mean of the cells in the highest voxel
-  // alone would lean up wherever noise straddles a voxel border); at a step, the top side.
+  // highest. On a flat surface that is every cell of the column (the mean of the cells in
+  // the highest voxel alone would lean up wherever noise straddles a voxel border); at a
+  // step, the top side.
   for (int pass = 0; pass < 2; ++pass)
     for (std::size_t y = 0; y < ny; ++y) {
       if (w.first_row[y] > w.last_row[y]) continue;  // no grid row in this voxel row

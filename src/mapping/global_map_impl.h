@@ -101,7 +101,6 @@ struct GlobalMap::Impl {
     // marks never reach a neighbour's centre). Columns: the x bits in every byte; rows:
     // whole bytes.
     std::vector<std::uint64_t> col_area, row_area, col_centre, row_centre;
-    std::vector<std::uint64_t> run_area;  // col_area of run_cells, 0 for the pad cell
     /// Whether cell (r, c)'s centre lies in a sub-cell of beside (Surface::beside).
     bool inSubCells(std::uint64_t beside, int r, int c) const {
       return (beside & col_centre[static_cast<std::size_t>(c)] &
@@ -151,14 +150,12 @@ struct GlobalMap::Impl {
   void updateColumn(octomap::key_type kx, octomap::key_type ky, int hit_top);
   /// Writes the top z key (-1 none) and rasterHeight to the raster cells of a voxel
   /// column; s: the top voxel's entry, if known (else looked up).
-  void writeColumn(
-      octomap::key_type kx, octomap::key_type ky, int top,
-      const Surface* s = nullptr);  /// Step 1 of integrateHeights (global_map_columns.cpp): per
-                                    /// voxel column of the window
+  void writeColumn(octomap::key_type kx, octomap::key_type ky, int top, const Surface* s = nullptr);
+  /// Step 1 of integrateHeights (global_map_columns.cpp): per voxel column of the window
   /// (columns, sized for it), the highest and lowest used cell within max_range (max,
-  /// min), and the sum and
-  /// count of the used cells within 2 clear_margin below it. Used: in [min_z, max_z], not
-  /// excluded, and with min_support known cells in its 3x3 window.
+  /// min), and the sum and count of the used cells within 2 clear_margin below the
+  /// highest. Used: in [min_z, max_z], not excluded, and with min_support known cells in
+  /// its 3x3 window.
   void measureColumns(const HeightGrid& heights, const MaskGrid* exclude,
                       const Eigen::Vector3f& sensor_origin, float min_z, float max_z,
                       const Integration& params);

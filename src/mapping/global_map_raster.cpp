@@ -127,7 +127,9 @@ void GlobalMap::Impl::computeCells(const CellRange& cells) {
     const CellRange leaf =
         keys.cells(tree.coordToKey(it.getX() - inner), tree.coordToKey(it.getX() + inner),
                    tree.coordToKey(it.getY() - inner), tree.coordToKey(it.getY() + inner));
-    const bool pruned = it.getSize() > 1.5 * res;  // a block of voxels: each covers its column
+    // A pruned leaf (a block of voxels) holds no measured entries of its own: its height
+    // covers its columns whole.
+    const bool pruned = it.getSize() > 1.5 * res;
     for (int r = std::max(leaf.r0, cells.r0); r <= std::min(leaf.r1, cells.r1); ++r)
       for (int c = std::max(leaf.c0, cells.c0); c <= std::min(leaf.c1, cells.c1); ++c) {
         const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
@@ -213,9 +215,6 @@ void GlobalMap::Impl::WindowKeys::buildSubCellBits(const GridGeometry& g, double
     bits(g.cellCentre(Index(static_cast<int>(r), 0)).y(), row_key[r], row_area[r], row_centre[r]);
     row_area[r] = rowBytes(row_area[r]), row_centre[r] = rowBytes(row_centre[r]);
   }
-  run_area.resize(run_cells.size());
-  for (std::size_t j = 0; j < run_cells.size(); ++j)
-    run_area[j] = run_cells[j] < g.cols() ? col_area[static_cast<std::size_t>(run_cells[j])] : 0;
 }
 
 GlobalMap::Impl::CellRange GlobalMap::Impl::WindowKeys::cells(int kx0, int kx1, int ky0,
