@@ -173,17 +173,22 @@ std::uint64_t GlobalMap::revision() const { return impl_->revision; }
 
 // The measured heights follow the OcTree in the file, after its last byte, where OctoMap's
 // readers stop (octovis and octomap tools load such a file as it is):
-//   "predmap-surface-heights 2 N\n" then N records of kx, ky, kz (uint16), z (float32),
-//   n (uint8), beside (uint64, Surface::beside), below_z (float32, NaN if none), below_n (uint8).
-// Version 1 (before Surface::beside) has none: its voxels cover their columns whole.
+//   "predmap-surface-heights 3 N\n" then N records of kx, ky, kz (uint16), z (float32),
+//   n (uint8), beside (uint64, Surface::beside), below_z (float32, NaN if none), below_n
+//   (uint8), unseen (uint64, Surface::unseen).
+// Version 2 (before Surface::unseen) has no unseen: its voxels show their height on every
+// sub-cell not measured below them. Version 1 (before Surface::beside) has neither: its
+// voxels cover their columns whole.
 namespace {
 constexpr const char* kSurfaceTag = "predmap-surface-heights";
 constexpr std::size_t kSurfaceRecordV1 = 3 * sizeof(std::uint16_t) + sizeof(float) + 1;
-constexpr std::size_t kSurfaceRecord = kSurfaceRecordV1 + sizeof(std::uint64_t) + sizeof(float) + 1;
+constexpr std::size_t kSurfaceRecordV2 =
+    kSurfaceRecordV1 + sizeof(std::uint64_t) + sizeof(float) + 1;
+constexpr std::size_t kSurfaceRecord = kSurfaceRecordV2 + sizeof(std::uint64_t);
 }  // namespace
 
 void GlobalMap::Impl::writeSurfaces(std::ostream& out) const {
-  out << kSurfaceTag << " 2 " << surface.size() << "\n";
+  out << kSurfaceTag << " 3 " << surface.size() << "\n";
   // In key order, so that the same map always gives the same bytes.
   std::vector<std::pair<octomap::OcTreeKey, Surface>> sorted;
   sorted.reserve(surface.size());
@@ -201,7 +206,8 @@ void GlobalMap::Impl::writeSurfaces(std::ostream& out) const {
     rec[kSurfaceRecordV1 - 1] = static_cast<char>(s.n);
     std::memcpy(rec + kSurfaceRecordV1, &s.beside, sizeof s.beside);
     std::memcpy(rec + kSurfaceRecordV1 + 8, &s.below_z, sizeof s.below_z);
-    rec[kSurfaceRecord - 1] = static_cast<char>(s.below_n);
+    rec[kSurfaceRecordV2 - 1] = static_cast<char>(s.below_n);
+    std::memcpy(rec + kSurfaceRecordV2, &s.unseen, sizeof s.unseen);
     out.write(rec, sizeof rec);
   }
 }
@@ -213,9 +219,11 @@ void GlobalMap::Impl::readSurfaces(std::istream& in, const std::string& what) {
   int version = 0;
   long long n = -1;
   in >> version >> n;
-  if (!in || (version != 1 && version != 2) || n < 0)
+  if (!in || version < 1 || version > 3 || n < 0)
     throw Error(what + "the measured-height block's header is corrupt");
-  const std::size_t record = version == 1 ? kSurfaceRecordV1 : kSurfaceRecord;
+  const std::size_t record = version == 1   ? kSurfaceRecordV1
+                             : version == 2 ? kSurfaceRecordV2
+                                            : kSurfaceRecord;
   in.get();  // the newline
   const std::streamoff here = in.tellg();
   in.seekg(0, std::ios::end);
@@ -239,16 +247,20 @@ void GlobalMap::Impl::readSurfaces(std::istream& in, const std::string& what) {
     if (version >= 2) {
       std::memcpy(&s.beside, rec + kSurfaceRecordV1, sizeof s.beside);
       std::memcpy(&s.below_z, rec + kSurfaceRecordV1 + 8, sizeof s.below_z);
-      s.below_n = static_cast<unsigned char>(rec[kSurfaceRecord - 1]);
+      s.below_n = static_cast<unsigned char>(rec[kSurfaceRecordV2 - 1]);
     }
+    if (version >= 3) std::memcpy(&s.unseen, rec + kSurfaceRecordV2, sizeof s.unseen);
     const octomap::OcTreeKey key(k[0], k[1], k[2]);
     // A measured height lies in its voxel, a surface below it under its voxel's top (and
     // wherever a cell was measured below it, there is one); anything else is corrupt.
     const bool below_ok = std::isnan(s.below_z) ? s.beside == 0 && s.below_n == 0
                                                 : s.below_z < z + 0.5 * res && s.below_n >= 1 &&
                                                       s.below_n <= kMaxSurfaceSamples;
+    // A sub-cell no measurement reached was not measured below the voxel either, and some
+    // measurement reached the voxel.
+    const bool unseen_ok = (s.unseen & s.beside) == 0 && s.unseen != ~std::uint64_t{0};
     if (!std::isfinite(z) || std::abs(z - tree.keyToCoord(key[2])) > 0.5 * res + 1e-4 ||
-        count < 1 || count > kMaxSurfaceSamples || !below_ok)
+        count < 1 || count > kMaxSurfaceSamples || !below_ok || !unseen_ok)
       throw Error(what + "measured-height record " + std::to_string(i) + " is corrupt");
     surface[key] = s;
   }
@@ -264,6 +276,10 @@ GlobalMap::Impl::Surface& GlobalMap::Impl::addSurfaceSample(const octomap::OcTre
 
 void GlobalMap::Impl::addBeside(Surface& s, const Beside& b) {
   s.beside = (s.beside | b.below_cells) & ~b.near_cells;  // each sub-cell as last measured
+  // s.n == 1: the voxel's first measurement; later ones only clear sub-cells (what an
+  // earlier view saw is not hidden by a later shadow).
+  const std::uint64_t reached = b.near_cells | b.below_cells;
+  s.unseen = (s.n == 1 ? b.shadow_cells : s.unseen) & ~reached;
   if (b.below_n == 0) return;
   const float below = b.below_sum / static_cast<float>(b.below_n);
   s.below_n = static_cast<std::int16_t>(std::min(s.below_n + 1, kMaxSurfaceSamples));

@@ -209,11 +209,16 @@ GlobalMap::Impl::Beside GlobalMap::Impl::measureBeside(const HeightGrid& heights
     for (int c = keys.first_col[ux]; c <= keys.last_col[ux]; ++c) {
       const float h = heights(r, c);
       const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
+      const std::uint64_t cells =
+          keys.col_area[static_cast<std::size_t>(c)] & keys.row_area[static_cast<std::size_t>(r)];
+      if (std::isnan(h)) {
+        if (!(exclude && exclude->data().data()[i]) && inShadowOf(heights, r, c, col.max))
+          b.shadow_cells |= cells;
+        continue;
+      }
       if (!(h >= band.min_z && h <= band.max_z) || (exclude && exclude->data().data()[i]) ||
           (band.min_support > 1 && support[i] < band.min_support))
         continue;
-      const std::uint64_t cells =
-          keys.col_area[static_cast<std::size_t>(c)] & keys.row_area[static_cast<std::size_t>(r)];
       if (h >= col.max - band.near_top) {
         if (h <= col.max) b.near_cells |= cells;
         continue;
@@ -228,6 +233,37 @@ GlobalMap::Impl::Beside GlobalMap::Impl::measureBeside(const HeightGrid& heights
     }
   }
   return b;
+}
+
+bool GlobalMap::Impl::inShadowOf(const HeightGrid& heights, int r, int c, float top) const {
+  const GridGeometry& g = heights.geometry();
+  const Position p = g.cellCentre(Index(r, c));
+  const Eigen::Vector2f to(band_.origin.x() - p.x(), band_.origin.y() - p.y());
+  const float d = to.norm();
+  if (!(d > g.resolution())) return false;
+  const Eigen::Vector2f step = to * (g.resolution() / d);
+  // The first measured cell toward the sensor is at the top's height: it hides this one ...
+  bool hidden = false;
+  for (int s = 1; s <= kShadowReach; ++s) {
+    Index i;
+    if (!g.index(p + static_cast<float>(s) * step, i)) return false;
+    const float h = heights(i);
+    if (std::isnan(h)) continue;
+    hidden = h >= top - band_.near_top;
+    break;
+  }
+  if (!hidden) return false;
+  // ... and the first known cell beyond it lies lower: the floor where the rays over the
+  // top come down. (None: the view's border, or the grid's. One as high: a gap between the
+  // rows of a surface that goes on.)
+  for (int s = 1; s <= kFloorReach; ++s) {
+    Index i;
+    if (!g.index(p - static_cast<float>(s) * step, i)) return false;
+    const float h = heights(i);
+    if (std::isnan(h)) continue;
+    return h < top - band_.near_top;
+  }
+  return false;
 }
 
 }  // namespace predmap

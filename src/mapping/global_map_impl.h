@@ -26,9 +26,18 @@ struct GlobalMap::Impl {
     // sub-cell that height instead of the voxel's: a voxel's whole column of cells took
     // the object's height (a remembered box grew by up to 4 cm into the floor beside it
     // once a head camera no longer saw that floor, and the swing of a foot set down there
-    // was blocked). Cells never measured (a sparse far floor's rows, a shadow) keep the
-    // voxel's height. Offline insertion and maps saved before this existed: none.
+    // was blocked). Cells never measured: see unseen. Offline insertion and maps saved
+    // before this existed: none.
     std::uint64_t beside = 0;
+    // Which sub-cells the voxel's first measurement left unknown in the shadow of its top
+    // (inShadowOf: behind an object's far face), cleared sub-cell by sub-cell as later
+    // measurements reach them; the raster leaves such a sub-cell's cell unknown. The voxel's
+    // height there is a guess, and a wrong one: behind a box seen from its front it grew the
+    // box by up to 4 cm into its own shadow, an object of its own once a walking camera had
+    // left the box behind. Cells unknown for other reasons (past the view's border, a gap
+    // between a far floor's rows) keep the voxel's height, a fair guess there. Voxels first
+    // measured whole, offline insertion and maps saved before this existed: none.
+    std::uint64_t unseen = 0;
     float z = 0.f;
     float below_z = HeightGrid::kUnknown;
     std::int16_t n = 0;        // samples in the mean, capped so that the mean follows slow changes
@@ -61,10 +70,11 @@ struct GlobalMap::Impl {
   };
   std::vector<Column> columns;
   /// measureBeside's: of a column, the sub-cells (Surface::beside) of the cells near its
-  /// highest and of all the used cells in range below those; the sum and count of the
-  /// latter that lie near its lowest.
+  /// highest, of all the used cells in range below those and of its unknown cells in the
+  /// shadow of its highest (inShadowOf); the sum and count of the used cells below that lie
+  /// near its lowest.
   struct Beside {
-    std::uint64_t near_cells = 0, below_cells = 0;
+    std::uint64_t near_cells = 0, below_cells = 0, shadow_cells = 0;
     float below_sum = 0.f;
     int below_n = 0;
   };
@@ -108,6 +118,11 @@ struct GlobalMap::Impl {
     }
     void build(const GridGeometry& g, const octomap::OcTree& tree);
     void buildSubCellBits(const GridGeometry& g, double res);
+    /// The cells of voxel column (x, y) of the window (x, y from its first keys).
+    int cellCount(int x, int y) const {
+      return (last_col[static_cast<std::size_t>(x)] - first_col[static_cast<std::size_t>(x)] + 1) *
+             (last_row[static_cast<std::size_t>(y)] - first_row[static_cast<std::size_t>(y)] + 1);
+    }
     int keysX() const { return static_cast<int>(first_col.size()); }
     int keysY() const { return static_cast<int>(first_row.size()); }
     /// The cells of the voxel columns with keys kx0..kx1, ky0..ky1 (clamped to the window).
@@ -126,14 +141,15 @@ struct GlobalMap::Impl {
   void readSurfaces(std::istream& in, const std::string& what);
   /// Adds a measured height to the voxel's mean; returns the entry.
   Surface& addSurfaceSample(const octomap::OcTreeKey& key, float z);
-  /// Adds a column's measureBeside to its hit voxel's entry (Surface::beside, below_z).
+  /// Adds a column's measureBeside to its hit voxel's entry (Surface::beside, below_z,
+  /// unseen), just after addSurfaceSample.
   static void addBeside(Surface& s, const Beside& b);
   /// Hits that take a voxel from clamp_min to clamp_max under the current model.
   int saturatingHits() const;
   /// The raster height of raster cell (r, c) whose column's top is an occupied voxel with
-  /// entry s (nullptr: never measured, or a pruned leaf): the voxel's measured mean, or
-  /// below_z where the cell was measured below it (Surface::beside); its centre if never
-  /// measured.
+  /// entry s (nullptr: never measured, or a pruned leaf): the voxel's measured mean,
+  /// below_z where the cell was measured below it (Surface::beside), unknown where no
+  /// measurement reached it (Surface::unseen); its centre if never measured.
   float rasterHeight(const Surface* s, const octomap::OcTreeKey& key, int r, int c) const;
   bool rasterMatches(const GridGeometry& window, float min_z, float max_z) const;
   /// The raster of window g: shifted from the cached one when g is that window moved by
@@ -175,11 +191,21 @@ struct GlobalMap::Impl {
   /// Adds a judged row to the voxel row's columns (acc_*), each column its cells in order.
   void reduceRow(int pass, const float* value);
   /// After measureColumns, which cells of voxel column (x, y) of the window (x, y from its
-  /// first keys) are which, cell by cell: for a column whose cells span more than the cells
-  /// near its highest (an object's edge: a few percent of the columns), or whose voxel
-  /// holds sub-cells measured below it. Uses measureColumns' band and support.
+  /// first keys) are which, cell by cell: for a column whose cells are not all near its
+  /// highest (an object's edge, a shadow, the view's border: a few percent of the columns),
+  /// or whose voxel holds sub-cells measured below it or not reached. Uses measureColumns'
+  /// band and support.
   Beside measureBeside(const HeightGrid& heights, const MaskGrid* exclude, int x, int y,
                        const Column& col) const;
+  /// Whether unknown cell (r, c) lies in the shadow of a surface at height top: the first
+  /// known cell toward the sensor (within kShadowReach cells: a side face seen obliquely
+  /// casts its shadow along the ray) is at top's height (within near_top), and the first
+  /// known cell beyond it (within kFloorReach: a 0.6 m box seen from 3 m casts a 2 m
+  /// shadow) lies lower. Cells unknown for another reason (past the view's border, a gap
+  /// between the rows of a surface seen at a grazing angle) are not: their voxel's height
+  /// there stays a fair guess.
+  bool inShadowOf(const HeightGrid& heights, int r, int c, float top) const;
+  static constexpr int kShadowReach = 8, kFloorReach = 150;
   /// The raster's top z key of the voxel column (kx, ky), -1 none or outside the window.
   int windowTop(int kx, int ky) const;
   /// Whether the ray from the sensor o through the voxel centre p ends on a surface that

@@ -132,9 +132,11 @@ GlobalMap::IntegrationStats GlobalMap::integrateHeights(const HeightGrid& height
                  ky = static_cast<octomap::key_type>(k0[1] + y);
       const octomap::OcTreeKey key(kx, ky, static_cast<octomap::key_type>(col.top));
       Impl::Surface& s = m.addSurfaceSample(key, col.sum / col.n);
-      // A column that spans an edge, or whose voxel knows cells below it: which cells are
-      // which (Surface::beside), cell by cell.
-      if (col.min < col.max - 2.f * params.clear_margin || s.beside != 0) {
+      // A column that spans an edge, a voxel's first measurement that leaves cells of its
+      // column unused (a shadow, the view's border), or a voxel that knows cells below it or
+      // cells not reached: which cells are which (Surface::beside, unseen), cell by cell.
+      if (col.min < col.max - 2.f * params.clear_margin ||
+          (s.n == 1 && col.n < m.keys.cellCount(x, y)) || (s.beside | s.unseen) != 0) {
         m.addBeside(s, m.measureBeside(heights, exclude, x, y, col));
       }
       bool occupied = true;  // a saturated voxel: the hit changes nothing in the tree

@@ -260,17 +260,20 @@ void GlobalMap::Impl::writeColumn(octomap::key_type kx, octomap::key_type ky, in
       top_key[i] = top;
       raster.data().data()[i] = h;
     }
-  if (top < 0 || !s || !s->beside) return;
-  // An edge voxel (a few percent of the columns): the cells measured below it.
+  if (top < 0 || !s || !(s->beside | s->unseen)) return;
+  // An edge voxel (a few percent of the columns): the cells measured below it, and those
+  // no measurement reached.
   for (int r = cells.r0; r <= cells.r1; ++r)
     for (int c = cells.c0; c <= cells.c1; ++c)
-      if (keys.inSubCells(s->beside, r, c))
-        raster.data().data()[static_cast<std::size_t>(r) * raster.cols() + c] = s->below_z;
+      if (keys.inSubCells(s->beside | s->unseen, r, c))
+        raster.data().data()[static_cast<std::size_t>(r) * raster.cols() + c] =
+            rasterHeight(s, key, r, c);
 }
 
 float GlobalMap::Impl::rasterHeight(const Surface* s, const octomap::OcTreeKey& key, int r,
                                     int c) const {
   if (!s) return static_cast<float>(tree.keyToCoord(key[2]));
+  if (keys.inSubCells(s->unseen, r, c)) return HeightGrid::kUnknown;
   return keys.inSubCells(s->beside, r, c) ? s->below_z : s->z;
 }
 

@@ -2,8 +2,8 @@
 // cell-by-cell reference: per voxel column, the mean of the used cells within 2 clear_margin
 // of its highest used cell within range, for voxels finer than, as fine as and coarser than
 // the cells (runs of 1 to 13 cells per voxel column), with unknown, excluded, lone, out of
-// band and out of range cells; and the raster's cells, which show a hit, or the mean of
-// the cells below it where a cell was measured there.
+// band and out of range cells; and the raster's cells, which show a hit, the mean of the
+// cells below it where a cell was measured there, or nothing where no cell reached.
 #include <predmap/mapping/global_map.h>
 
 #include <octomap/OcTree.h>
@@ -43,9 +43,14 @@ HeightGrid randomHeights(const GridGeometry& g, std::uint32_t seed) {
 // overlap; and the mean of those below that lie near the column's lowest used cell in range.
 struct Hit {
   float z = 0.f, below_z = NAN;  // the mean of the cells near the top, and below them
-  std::set<std::pair<int, int>> near, below;
+  std::set<std::pair<int, int>> near, below, shadow;  // shadow: unknown cells hidden by the top
   bool beside(const std::pair<int, int>& sub_cell) const {  // GlobalMap's Surface::beside
     return below.count(sub_cell) && !near.count(sub_cell);
+  }
+  // GlobalMap's Surface::unseen in a map that held nothing: the shadow's, where no used cell
+  // reached.
+  bool unseen(const std::pair<int, int>& sub_cell) const {
+    return shadow.count(sub_cell) && !near.count(sub_cell) && !below.count(sub_cell);
   }
 };
 
@@ -62,6 +67,30 @@ std::vector<int> subCellsOverlapped(double x, double half, const octomap::OcTree
   for (int i = 0; i < 8; ++i)
     if (low + i * res / 8 < x + half && low + (i + 1) * res / 8 > x - half) out.push_back(i);
   return out;
+}
+
+// Whether unknown cell (r, c) is hidden by a surface at least at height level: the first
+// known cell toward the sensor, up to 8 cells away, is that high, and the first known cell
+// beyond it, up to 150 cells away, is lower.
+bool shadowed(const HeightGrid& h, int r, int c, const Eigen::Vector3f& origin, float level) {
+  const GridGeometry& g = h.geometry();
+  const Position p = g.cellCentre(Index(r, c));
+  const Eigen::Vector2f to(origin.x() - p.x(), origin.y() - p.y());
+  const float d = to.norm();
+  if (!(d > g.resolution())) return false;
+  const Eigen::Vector2f step = to * (g.resolution() / d);
+  int first_known = 0;
+  Index i;
+  for (int s = 1; s <= 8 && !first_known; ++s) {
+    if (!g.index(p + static_cast<float>(s) * step, i)) return false;
+    if (!std::isnan(h(i))) first_known = s;
+  }
+  if (!first_known || !(h(i) >= level)) return false;
+  for (int s = 1; s <= 150; ++s) {
+    if (!g.index(p - static_cast<float>(s) * step, i)) return false;
+    if (!std::isnan(h(i))) return h(i) < level;
+  }
+  return false;
 }
 
 // The hit of every voxel column (x, y key), computed cell by cell in row-major order.
@@ -101,12 +130,18 @@ std::map<std::pair<int, int>, Hit> referenceHits(const HeightGrid& h, const Mask
   for (int r = 0; r < g.rows(); ++r)
     for (int c = 0; c < g.cols(); ++c) {
       const auto t = top.find(column(r, c));
+      const Position q = g.cellCentre(Index(r, c));
+      const double half = 0.5 * g.resolution();
+      if (std::isnan(h(r, c)) && !exclude(r, c) && t != top.end() &&
+          shadowed(h, r, c, origin, t->second - 2.f * p.clear_margin)) {
+        Hit& hit = hits[column(r, c)];
+        for (const int j : subCellsOverlapped(q.y(), half, keys))
+          for (const int i : subCellsOverlapped(q.x(), half, keys)) hit.shadow.emplace(i, j);
+      }
       if (!used(r, c) || t == top.end() || h(r, c) > t->second) continue;
       const bool below = h(r, c) < t->second - 2.f * p.clear_margin;
-      const Position q = g.cellCentre(Index(r, c));
       if (below && (Eigen::Vector3f(q.x(), q.y(), h(r, c)) - origin).norm() > p.max_range)
         continue;  // below: within range only
-      const double half = 0.5 * g.resolution();
       Hit& hit = hits[column(r, c)];
       for (const int j : subCellsOverlapped(q.y(), half, keys))
         for (const int i : subCellsOverlapped(q.x(), half, keys))
@@ -143,9 +178,10 @@ TEST(GlobalMapColumns, EachColumnsHitIsTheMeanOfItsCellsNearItsHighest) {
     ASSERT_GT(hits.size(), 10u);
     // In a map that held nothing, each hit is its column's only voxel, at its measured height:
     // the raster shows it on the cells of the column but those whose centres were measured
-    // below it, which show that surface's mean height; nothing where no hit was.
+    // below it, which show that surface's mean height, and those whose centres no cell
+    // reached, which stay unknown; nothing where no hit was.
     const HeightGrid& raster = map.heightRaster(g, kMinZ, kMaxZ);
-    std::size_t shown = 0, beside = 0;
+    std::size_t shown = 0, beside = 0, unseen = 0;
     for (int r = 0; r < g.rows(); ++r)
       for (int c = 0; c < g.cols(); ++c) {
         const Position q = g.cellCentre(Index(r, c));
@@ -155,8 +191,13 @@ TEST(GlobalMapColumns, EachColumnsHitIsTheMeanOfItsCellsNearItsHighest) {
           EXPECT_TRUE(std::isnan(raster(r, c))) << "cell " << r << ", " << c;
           continue;
         }
-        const bool below =
-            it->second.beside({subCell(q.x(), map.tree()), subCell(q.y(), map.tree())});
+        const std::pair<int, int> sub{subCell(q.x(), map.tree()), subCell(q.y(), map.tree())};
+        if (it->second.unseen(sub)) {
+          EXPECT_TRUE(std::isnan(raster(r, c))) << "cell " << r << ", " << c;
+          ++unseen;
+          continue;
+        }
+        const bool below = it->second.beside(sub);
         EXPECT_NEAR(raster(r, c), below ? it->second.below_z : it->second.z, 1e-6f)
             << "cell " << r << ", " << c;
         shown += !below;
@@ -167,6 +208,11 @@ TEST(GlobalMapColumns, EachColumnsHitIsTheMeanOfItsCellsNearItsHighest) {
     // column's top (more than 2 clear_margin) wherever a column holds a step.
     if (voxel > 0.03) {
       EXPECT_GT(beside, 0u);
+    }
+    // A quarter of the cells are unknown: coarser voxels than cells hold some in the shadow
+    // of their column's top.
+    if (voxel > 0.03) {
+      EXPECT_GT(unseen, 0u);
     }
   }
 }

@@ -113,7 +113,8 @@ TEST(GlobalMapOnline, HeightsAreMeasuredNotVoxelCentres) {
 // only, and the camera sees the floor beside its +y side. The raster shows the box's height
 // where a measurement did, and the floor's on the floor seen beside it (those columns' cells
 // took the box's height whole: the box grew 3.5 cm over that floor). Cells never measured
-// (its shadow behind the +x side) keep their column's height.
+// (its shadow behind the +x side) stay unknown: they took the box's height too, and a head
+// camera that no longer saw the box then met a 3.5 cm strip of it behind the box.
 TEST(GlobalMapOnline, ARememberedBoxKeepsItsOutlineNotItsVoxelColumns) {
   const sim::Primitive box = sim::Primitive::box({2.185f, 0.285f, 0.15f}, {0.34f, 0.34f, 0.3f});
   GlobalMap map(0.05);
@@ -127,7 +128,8 @@ TEST(GlobalMapOnline, ARememberedBoxKeepsItsOutlineNotItsVoxelColumns) {
     integrate(map, h);
   }
   const HeightGrid& raster = map.heightRaster(kGrid, kMinZ, kMaxZ);
-  int floor_beside = 0, raised_on_floor = 0, raised_unseen = 0, inside = 0, top_inside = 0;
+  int floor_beside = 0, raised_on_floor = 0, raised_unseen = 0, unknown_unseen = 0, inside = 0,
+      top_inside = 0, unseen_all = 0;
   for (int r = 0; r < kGrid.rows(); ++r)
     for (int c = 0; c < kGrid.cols(); ++c) {
       const Position p = kGrid.cellCentre(Index(r, c));
@@ -138,7 +140,11 @@ TEST(GlobalMapOnline, ARememberedBoxKeepsItsOutlineNotItsVoxelColumns) {
         const bool floor_only = floor_seen(r, c) && !raised_seen(r, c);
         floor_beside += floor_only;
         raised_on_floor += floor_only && !(raster(r, c) < 0.05f);
-        raised_unseen += !floor_seen(r, c) && !raised_seen(r, c) && raised;
+        const bool unseen = !floor_seen(r, c) && !raised_seen(r, c);
+        raised_unseen += unseen && raised;
+        unseen_all += unseen;
+        // In the voxel columns the box's cells reach (within 5 cm of its outline).
+        unknown_unseen += unseen && out < 0.035f && std::isnan(raster(r, c));
       } else if (out < -0.021f) {
         ++inside;
         top_inside += std::abs(raster(r, c) - 0.3f) < 0.02f;
@@ -146,7 +152,11 @@ TEST(GlobalMapOnline, ARememberedBoxKeepsItsOutlineNotItsVoxelColumns) {
     }
   EXPECT_GT(floor_beside, 20);
   EXPECT_EQ(raised_on_floor, 0) << "of " << floor_beside << " floor cells 1-6 cm beside the box";
-  EXPECT_GT(raised_unseen, 0) << "the shadow's cells in the edge voxels";
+  // (A few at the +y side's far end, whose ray toward the camera runs along the side's
+  // shadow for more than 16 cm, keep it.)
+  EXPECT_LE(raised_unseen, unseen_all / 10)
+      << "of " << unseen_all << " cells never measured 1-6 cm beside the box";
+  EXPECT_GT(unknown_unseen, 10) << "the shadow's cells in the edge voxels";
   EXPECT_GT(top_inside, 0.97 * inside) << "of " << inside << " cells inside the box";
 }
 
@@ -258,7 +268,7 @@ TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
   }
   {
     std::string bad = bytes;
-    const std::size_t tag = bad.rfind("predmap-surface-heights 2 ");
+    const std::size_t tag = bad.rfind("predmap-surface-heights 3 ");
     ASSERT_NE(tag, std::string::npos);
     const std::size_t first = bad.find('\n', tag) + 1;
     const float wrong = 7.f;  // the first record's height, far outside its voxel
@@ -267,10 +277,21 @@ TEST(GlobalMapOnline, SavedMapsKeepTheMeasuredHeightsAndStayOctomapFiles) {
         .write(bad.data(), static_cast<std::streamsize>(bad.size()));
   }
   EXPECT_THROW(GlobalMap::load(cut), Error);
+  {
+    // A record whose every sub-cell is unseen (a voxel no measurement reached).
+    std::string bad = bytes;
+    const std::size_t first = bad.find('\n', bad.rfind("predmap-surface-heights 3 ")) + 1;
+    const std::uint64_t all = ~std::uint64_t{0};
+    std::memcpy(&bad[first + 24], &all, sizeof all);
+    std::ofstream(cut, std::ios::binary)
+        .write(bad.data(), static_cast<std::streamsize>(bad.size()));
+  }
+  EXPECT_THROW(GlobalMap::load(cut), Error);
 }
 
-// A file of the first version of the height block (no Surface::beside) still loads: its
-// voxels cover their whole columns, as they did then.
+// Files of the first versions of the height block still load: version 1's voxels (no
+// Surface::beside) cover their whole columns, as they did then; version 2's (no
+// Surface::unseen) every cell that was not measured below them.
 TEST(GlobalMapOnline, MapsSavedBeforeSubCellsLoadWithWholeColumns) {
   GlobalMap map(0.05);
   integrate(
@@ -279,34 +300,49 @@ TEST(GlobalMapOnline, MapsSavedBeforeSubCellsLoadWithWholeColumns) {
   const HeightGrid now = map.heightRaster(kGrid, kMinZ, kMaxZ);
   const auto dir = std::filesystem::temp_directory_path() / "predmap_test_global_map_online";
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / "v2.bt").string(), old = (dir / "v1.bt").string();
+  const std::string path = (dir / "v3.bt").string();
   map.save(path);
   std::string bytes;
   {
     std::ifstream in(path, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), {});
   }
-  // The same block in version 1: records of 11 bytes, without version 2's 13 (the surface
-  // measured beside a voxel: its sub-cells, height and sample count).
-  const std::size_t tag = bytes.rfind("predmap-surface-heights 2 ");
+  // The same block in versions 1 and 2: the first 11 and 24 bytes of version 3's 32-byte
+  // records (2 added the surface measured beside a voxel: its sub-cells, height and sample
+  // count; 3 the sub-cells no measurement reached).
+  const std::size_t tag = bytes.rfind("predmap-surface-heights 3 ");
   ASSERT_NE(tag, std::string::npos);
   const std::size_t first = bytes.find('\n', tag) + 1;
-  std::string v1 = bytes.substr(0, tag) + "predmap-surface-heights 1 " +
-                   bytes.substr(tag + 26, first - tag - 26);
-  for (std::size_t at = first; at + 24 <= bytes.size(); at += 24) v1 += bytes.substr(at, 11);
-  std::ofstream(old, std::ios::binary).write(v1.data(), static_cast<std::streamsize>(v1.size()));
-  GlobalMap back = GlobalMap::load(old);
-  const HeightGrid& whole = back.heightRaster(kGrid, kMinZ, kMaxZ);
-  // The same raster, but that the box's edge columns show it on the floor beside it (and
-  // on its sides' cells, measured between floor and top) too.
-  std::size_t grown = 0;
-  for (std::size_t i = 0; i < now.size(); ++i) {
-    const float a = now.data().data()[i], b = whole.data().data()[i];
-    if (a == b || (std::isnan(a) && std::isnan(b))) continue;
-    EXPECT_TRUE(a < b - 0.1f && b > 0.25f) << "cell " << i << ": " << a << " against " << b;
-    ++grown;
+  for (const int version : {1, 2}) {
+    SCOPED_TRACE("version " + std::to_string(version));
+    const std::size_t record = version == 1 ? 11 : 24;
+    std::string older = bytes.substr(0, tag) + "predmap-surface-heights " +
+                        std::to_string(version) + " " + bytes.substr(tag + 26, first - tag - 26);
+    for (std::size_t at = first; at + 32 <= bytes.size(); at += 32)
+      older += bytes.substr(at, record);
+    const std::string old = (dir / ("v" + std::to_string(version) + ".bt")).string();
+    std::ofstream(old, std::ios::binary)
+        .write(older.data(), static_cast<std::streamsize>(older.size()));
+    GlobalMap back = GlobalMap::load(old);
+    const HeightGrid& then = back.heightRaster(kGrid, kMinZ, kMaxZ);
+    // The same raster, but that the voxels show their height where nothing was measured
+    // (the box's shadow, the floor's cells past the view's border) and, in version 1, the
+    // box's edge columns on the floor beside it (and on its sides' cells, measured between
+    // floor and top) too.
+    std::size_t grown = 0, below = 0;
+    for (std::size_t i = 0; i < now.size(); ++i) {
+      const float a = now.data().data()[i], b = then.data().data()[i];
+      if (a == b || (std::isnan(a) && std::isnan(b))) continue;
+      EXPECT_TRUE(std::isnan(a) ? !std::isnan(b) : version == 1 && a < b - 0.1f && b > 0.25f)
+          << "cell " << i << ": " << a << " against " << b;
+      ++grown;
+      below += !std::isnan(a);
+    }
+    EXPECT_GT(grown, 0u);
+    if (version == 1) {
+      EXPECT_GT(below, 0u);
+    }
   }
-  EXPECT_GT(grown, 0u);
 }
 
 TEST(GlobalMapOnline, BadInputIsAnError) {
