@@ -143,7 +143,7 @@ TEST(GlobalMapOnline, ARememberedBoxKeepsItsOutlineNotItsVoxelColumns) {
         const bool unseen = !floor_seen(r, c) && !raised_seen(r, c);
         raised_unseen += unseen && raised;
         unseen_all += unseen;
-        // In the voxel columns the box's cells reach (within 5 cm of its outline).
+        // In the box's edge voxels (its far sides lie 1.5 and 3.5 cm short of theirs).
         unknown_unseen += unseen && out < 0.035f && std::isnan(raster(r, c));
       } else if (out < -0.021f) {
         ++inside;
