@@ -211,12 +211,12 @@ GlobalMap::Impl::Beside GlobalMap::Impl::measureBeside(const HeightGrid& heights
       const std::size_t i = static_cast<std::size_t>(r) * g.cols() + c;
       const std::uint64_t cells =
           keys.col_area[static_cast<std::size_t>(c)] & keys.row_area[static_cast<std::size_t>(r)];
+      const bool excluded = exclude && exclude->data().data()[i];
       if (std::isnan(h)) {
-        if (!(exclude && exclude->data().data()[i]) && inShadowOf(heights, r, c, col.max))
-          b.shadow_cells |= cells;
+        if (!excluded && inShadowOf(heights, r, c, col.max)) b.shadow_cells |= cells;
         continue;
       }
-      if (!(h >= band.min_z && h <= band.max_z) || (exclude && exclude->data().data()[i]) ||
+      if (!(h >= band.min_z && h <= band.max_z) || excluded ||
           (band.min_support > 1 && support[i] < band.min_support))
         continue;
       if (h >= col.max - band.near_top) {
@@ -235,6 +235,20 @@ GlobalMap::Impl::Beside GlobalMap::Impl::measureBeside(const HeightGrid& heights
   return b;
 }
 
+namespace {
+// The height of the first known cell of heights from p along step, within reach steps; NaN
+// if none, or the walk leaves the grid first.
+float firstKnownAlong(const HeightGrid& heights, const Position& p, const Eigen::Vector2f& step,
+                      int reach) {
+  for (int s = 1; s <= reach; ++s) {
+    Index i;
+    if (!heights.geometry().index(p + static_cast<float>(s) * step, i)) break;
+    if (!std::isnan(heights(i))) return heights(i);
+  }
+  return HeightGrid::kUnknown;
+}
+}  // namespace
+
 bool GlobalMap::Impl::inShadowOf(const HeightGrid& heights, int r, int c, float top) const {
   const GridGeometry& g = heights.geometry();
   const Position p = g.cellCentre(Index(r, c));
@@ -242,28 +256,13 @@ bool GlobalMap::Impl::inShadowOf(const HeightGrid& heights, int r, int c, float 
   const float d = to.norm();
   if (!(d > g.resolution())) return false;
   const Eigen::Vector2f step = to * (g.resolution() / d);
-  // The first measured cell toward the sensor is at the top's height: it hides this one ...
-  bool hidden = false;
-  for (int s = 1; s <= kShadowReach; ++s) {
-    Index i;
-    if (!g.index(p + static_cast<float>(s) * step, i)) return false;
-    const float h = heights(i);
-    if (std::isnan(h)) continue;
-    hidden = h >= top - band_.near_top;
-    break;
-  }
-  if (!hidden) return false;
-  // ... and the first known cell beyond it lies lower: the floor where the rays over the
-  // top come down. (None: the view's border, or the grid's. One as high: a gap between the
-  // rows of a surface that goes on.)
-  for (int s = 1; s <= kFloorReach; ++s) {
-    Index i;
-    if (!g.index(p - static_cast<float>(s) * step, i)) return false;
-    const float h = heights(i);
-    if (std::isnan(h)) continue;
-    return h < top - band_.near_top;
-  }
-  return false;
+  const float level = top - band_.near_top;
+  // The first known cell toward the sensor is at the top's height: it hides this one; and
+  // the first known cell beyond it lies lower: the floor where the rays over the top come
+  // down. (None beyond: the view's border, or the grid's. One as high: a gap between the
+  // rows of a surface that goes on.) NaN fails both comparisons.
+  return firstKnownAlong(heights, p, step, kShadowReach) >= level &&
+         firstKnownAlong(heights, p, -step, kFloorReach) < level;
 }
 
 }  // namespace predmap
