@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <queue>
 #include <unordered_map>
 #include <unordered_set>
@@ -101,14 +102,19 @@ bool FootstepSearch::rejoin(const std::vector<Node>& nodes, int id, double t_lan
   return false;
 }
 
-void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, Plan& best) {
-  if (best.found() && cost >= best.cost) return;
+std::vector<Footstep> FootstepSearch::path(const std::vector<Node>& nodes, int id) {
   std::vector<Footstep> rev;
   for (int i = id; i >= 0; i = nodes[i].parent) {
     rev.push_back(nodes[i].stance);
     if (nodes[i].parent < 0) rev.push_back(nodes[i].swing_from);
   }
-  best.footsteps.assign(rev.rbegin(), rev.rend());
+  return {rev.rbegin(), rev.rend()};
+}
+
+void FootstepSearch::trace(const std::vector<Node>& nodes, int id, float cost, Plan& best) {
+  if (best.found() && cost >= best.cost) return;
+  best.footsteps = path(nodes, id);
+  best.partial.clear();
   best.rejoined = false;
   best.cost = cost;
   best.status = Plan::Status::Found;
@@ -155,8 +161,10 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     open.push({w * h.steps(stance), static_cast<int>(nodes.size()) - 1});
   }
   while (!open.empty()) {
-    if (best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms)
+    if (best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms) {
+      keepPartial(nodes, best);
       return Plan::Status::BudgetExhausted;
+    }
     const int id = open.top().second;
     open.pop();
     if (best.found() && nodes[id].g + h.steps(nodes[id].stance) >= best.cost) continue;
@@ -176,7 +184,10 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
       const auto seen = generated.find(k);
       const bool dominated = seen != generated.end() && seen->second <= f;
       if (dominated && !atGoal(n, cur)) continue;  // the goal test is on generation
-      if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land)) continue;
+      // The first two steps lift the start feet, where the robot stands.
+      const auto lift = cur.step < 2 ? StepValidator::Lift::Standing : StepValidator::Lift::Planned;
+      if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land, lift))
+        continue;
       if (!dominated) generated[k] = f;
       nodes.push_back(n);
       const int nid = static_cast<int>(nodes.size()) - 1;
@@ -187,7 +198,45 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
       open.push({f, nid});
     }
   }
+  keepPartial(nodes, best);
   return Plan::Status::Unreachable;
+}
+
+// The candidates in order of the steps the heuristic leaves (ties: the feet's midpoint
+// nearest the goal); the first whose two feet no predicted object reaches while the robot
+// would stand there, to the last map (the guarantee a goal has: the walk may end there).
+void FootstepSearch::keepPartial(const std::vector<Node>& nodes, Plan& best) const {
+  if (best.found() || nodes.size() <= 2) return;
+  const FootstepHeuristic& h = *p_.heuristic;
+  struct Candidate {
+    float steps, distance;
+    int id;
+    bool operator<(const Candidate& o) const {
+      return steps < o.steps || (steps == o.steps && distance < o.distance);
+    }
+  };
+  std::vector<Candidate> order;
+  order.reserve(nodes.size() - 2);
+  for (std::size_t i = 2; i < nodes.size(); ++i) {  // 0 and 1: the start feet
+    const Node& n = nodes[i];
+    order.push_back({h.steps(n.stance),
+                     std::hypot(0.5f * (n.stance.x + n.swing_from.x) - p_.goal.x,
+                                0.5f * (n.stance.y + n.swing_from.y) - p_.goal.y),
+                     static_cast<int>(i)});
+  }
+  std::sort(order.begin(), order.end());
+  const float start_steps = std::min(h.steps(nodes[0].stance), h.steps(nodes[1].stance));
+  constexpr double kForever = std::numeric_limits<double>::infinity();
+  for (const Candidate& c : order) {
+    if (!(c.steps < start_steps)) return;  // no nearer state stays free
+    const Node& n = nodes[c.id];
+    if (!p_.validator->standClear(n.stance, n.stance.time, kForever) ||
+        !p_.validator->standClear(n.swing_from, n.stance.time, kForever))
+      continue;
+    best.partial = path(nodes, c.id);
+    best.partial_gain = start_steps - c.steps;
+    return;
+  }
 }
 
 }  // namespace predmap

@@ -81,7 +81,13 @@ private:
   /// goes into best.
   bool rejoin(const std::vector<Node>& nodes, int id, double t_land, Plan& best) const;
   bool withinReach(const Footstep& stance, const Footstep& landing) const;
+  /// The footsteps from the start feet to node id.
+  static std::vector<Footstep> path(const std::vector<Node>& nodes, int id);
   static void trace(const std::vector<Node>& nodes, int id, float cost, Plan& best);
+  /// A pass that ends without a plan: into best.partial, the path to the state nearest the
+  /// goal by the heuristic whose feet stay clear of predicted objects from then on, if it
+  /// is nearer than the start feet (none if best holds a plan).
+  void keepPartial(const std::vector<Node>& nodes, Plan& best) const;
 
   const Problem& p_;
 };

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
 
 namespace predmap {
 
@@ -63,6 +66,9 @@ ReplanningPlanner::ReplanningPlanner(const Parameters& p) : params_(p), planner_
   if (!(p.approach_distance >= 0.5f && p.approach_distance <= 100.f))
     detail::throwInvalid("ReplanningPlanner", "approach_distance", p.approach_distance,
                          "must lie in [0.5, 100] m");
+  if (!(p.walk_on_after >= 0.0))  // +inf: never
+    detail::throwInvalid("ReplanningPlanner", "walk_on_after", p.walk_on_after,
+                         "must be >= 0 s (infinite: never walk on)");
 }
 
 void ReplanningPlanner::start(const Footstep& left, const Footstep& right, const RobotPose& goal,
@@ -80,6 +86,7 @@ void ReplanningPlanner::start(const Footstep& left, const Footstep& right, const
   last_time_ = t;
   started_ = true;
   approaching_ = false;
+  failing_since_ = std::numeric_limits<double>::quiet_NaN();
   replans_ = stops_ = 0;
 }
 
@@ -103,6 +110,16 @@ void ReplanningPlanner::checkReplan(const PredictionMapSet::ConstPtr& maps, doub
 ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::ConstPtr& maps,
                                                     double now) {
   checkReplan(maps, now);
+  walking_on_ = false;
+  const Status status = replanWalk(maps, now);
+  // A plan (or a walk kept) ends the failed searches' wait; walking on does not.
+  if (status != Status::Stopped && !walking_on_)
+    failing_since_ = std::numeric_limits<double>::quiet_NaN();
+  return status;
+}
+
+ReplanningPlanner::Status ReplanningPlanner::replanWalk(const PredictionMapSet::ConstPtr& maps,
+                                                        double now) {
   std::vector<Footstep> walk(walk_.begin(),
                              walk_.begin() + static_cast<std::ptrdiff_t>(keptSteps(now)));
   const bool has_rest = walk_.size() > walk.size();
@@ -158,6 +175,12 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
   last_ = std::move(plan);
   approaching_ = false;
   if (!last_.found()) {
+    if (std::isnan(failing_since_)) failing_since_ = now;
+    if (now - failing_since_ >= params_.walk_on_after && walkPartWay()) {
+      adopt(std::move(walk));
+      approaching_ = walking_on_ = true;
+      return Status::Approaching;
+    }
     ++stops_;
     walk_ = std::move(walk);
     return Status::Stopped;
@@ -165,6 +188,24 @@ ReplanningPlanner::Status ReplanningPlanner::replan(const PredictionMapSet::Cons
   adopt(std::move(walk));
   approaching_ = beyond;
   return beyond ? Status::Approaching : Status::Replanned;
+}
+
+// A search that fails far from the goal (its budget spent, or every state it can reach
+// explored) has still found a way nearer: last_ takes its path to the state nearest the
+// goal, so that the robot walks on and looks again, instead of standing where its view of
+// the goal's surroundings never changes (a goal beside a post, its approach in the post's
+// shadow). Only a way at least kMinGain steps nearer by the heuristic is taken: near the
+// goal, a shuffle on the spot would show nothing new.
+bool ReplanningPlanner::walkPartWay() {
+  constexpr float kMinGain = 1.f;
+  if (last_.partial.size() <= 2 || !(last_.partial_gain >= kMinGain)) return false;
+  last_.footsteps = std::move(last_.partial);
+  last_.partial.clear();
+  char gain[32];
+  std::snprintf(gain, sizeof gain, "%.1f", last_.partial_gain);
+  last_.reason += "; walking on to the state nearest the goal that the search reached (" +
+                  std::string(gain) + " steps nearer)";
+  return true;
 }
 
 // walk (the kept steps) followed by last_'s new steps; the plan's first two entries are
@@ -190,7 +231,7 @@ bool ReplanningPlanner::restHolds(const PredictionMapSet& maps, std::size_t firs
   const auto [left, right] = latestFeet(kept, kept.back().time);
   std::vector<Footstep> rest;
   if (!validator_.walkHolds(left, right, walk_.data() + first, walk_.data() + walk_.size(), 0.0,
-                            &rest))
+                            &rest, StepValidator::Lift::Standing))
     return false;
   std::copy(rest.begin(), rest.end(), walk_.begin() + static_cast<std::ptrdiff_t>(first));
   return true;

@@ -86,7 +86,7 @@ bool StepValidator::cornersFit(const Footstep& landing, const PredictionMapSet::
 }
 
 bool StepValidator::accept(const Footstep& stance, const Footstep& swing_from, Footstep& landing,
-                           double t_lift, double t_land) const {
+                           double t_lift, double t_land, Lift lift) const {
   const double t = mapTime(t_land);
   // Cheap rejection first: the centre cell alone fails most candidates; then the corners,
   // then the whole sole.
@@ -99,20 +99,22 @@ bool StepValidator::accept(const Footstep& stance, const Footstep& swing_from, F
   if (!r.ok() || std::abs(r.height - stance.z) > robot_.max_step_height) return false;
   landing.z = r.height;
   return standClear(landing, t_land, t_land + robot_.step_duration) &&
-         swingClear(swing_from, landing, stance.z, t_lift, t_land);
+         swingClear(swing_from, landing, stance.z, t_lift, t_land, lift);
 }
 
 bool StepValidator::walkHolds(Footstep left, Footstep right, const Footstep* first,
-                              const Footstep* last, double shift,
-                              std::vector<Footstep>* out) const {
+                              const Footstep* last, double shift, std::vector<Footstep>* out,
+                              Lift lift) const {
   if (out) out->clear();
+  Lift lifts[2] = {lift, lift};  // left, right: until a side's first step
   for (const Footstep* step = first; step != last; ++step) {
     Footstep landing = *step;
     landing.time += shift;
     const bool is_left = landing.foot == Foot::Left;
     if (!accept(is_left ? right : left, is_left ? left : right, landing,
-                landing.time - robot_.step_duration, landing.time))
+                landing.time - robot_.step_duration, landing.time, lifts[is_left ? 0 : 1]))
       return false;
+    lifts[is_left ? 0 : 1] = Lift::Planned;
     (is_left ? left : right) = landing;
     if (out) out->push_back(landing);
   }
@@ -120,7 +122,7 @@ bool StepValidator::walkHolds(Footstep left, Footstep right, const Footstep* fir
 }
 
 bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float stance_z,
-                               double t_lift, double t_land) const {
+                               double t_lift, double t_land, Lift lift) const {
   const PredictionMapSet& maps = *maps_;
   const GridGeometry& g = maps.geometry();
   const float top = std::max({from.z, to.z, stance_z}) + robot_.max_step_height;
@@ -139,10 +141,19 @@ bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float s
   // is only known to a cell) and by half a cell (the cells it touches), sweeps from a to b:
   // the hull of the two placements. A turning foot's corners bulge out of that hull by at
   // most r (1 - cos(dyaw / 2)): 2 mm for one turn (0.3 rad), 7 mm for two, inside the 3 cm
-  // growth.
+  // growth. A foot lifting from where the robot stands: see the class comment.
   const float grow = edge_margin_ + 0.5f * g.resolution();
-  const OrientedRectangle start = Sole(a, from.yaw, robot_).grown(grow);
-  const OrientedRectangle end = Sole(b, to.yaw, robot_).grown(grow);
+  if (sweepClear(from, grow, to, grow, top, mask, false)) return true;
+  return lift == Lift::Standing &&
+         sweepClear(from, 0.5f * g.resolution(), to, grow, top, mask, true);
+}
+
+bool StepValidator::sweepClear(const Footstep& from, float from_grow, const Footstep& to,
+                               float to_grow, float top, std::uint64_t mask, bool standing) const {
+  const PredictionMapSet& maps = *maps_;
+  const GridGeometry& g = maps.geometry();
+  const OrientedRectangle start = Sole(Position(from.x, from.y), from.yaw, robot_).grown(from_grow);
+  const OrientedRectangle end = Sole(Position(to.x, to.y), to.yaw, robot_).grown(to_grow);
   if (!start.insideOf(g) || !end.insideOf(g))
     return false;  // out of the map: anything may be there
   Position corners[8];
@@ -158,7 +169,8 @@ bool StepValidator::swingClear(const Footstep& from, const Footstep& to, float s
     for (int c = c0; c <= c1 && (tall || occupied); ++c) {
       const Index i(row, c);
       const float z = heights[g.offset(i)];
-      if ((occupied && (maps.occupancy(i) & mask)) || (tall && std::isfinite(z) && z > top))
+      if ((occupied && (maps.occupancy(i) & mask)) ||
+          (tall && std::isfinite(z) && z > top && !(standing && start.contains(g.cellCentre(i)))))
         return clear = false;
     }
     return true;

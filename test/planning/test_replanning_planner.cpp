@@ -119,6 +119,47 @@ TEST(ReplanningPlanner, StopsWithoutAPlanAndWalksOnWhenOneAppears) {
   EXPECT_TRUE(r.endsAtGoal());
 }
 
+// Each search with too small a budget to reach the goal (6 expansions, 3 m of open floor)
+// leaves the way to the state nearest the goal it reached. The robot stands while its
+// searches fail, for walk_on_after (2 s: a passing object may clear the way), then walks
+// that way and searches again from there, instead of standing where it is for good, and so
+// arrives. With walk_on_after infinite it never walks on.
+TEST(ReplanningPlanner, WalksOnWhenItsSearchRunsOutFarFromTheGoal) {
+  const auto open = observe(sceneWith({}), 0.2);
+  ReplanningPlanner::Parameters p = testParameters();
+  p.planner.max_expansions = 6;
+  ReplanningPlanner r = started(p);
+  EXPECT_EQ(r.replan(open, 0.5), ReplanningPlanner::Status::Stopped);
+  EXPECT_EQ(r.replan(open, 2.4), ReplanningPlanner::Status::Stopped) << "1.9 s of failures";
+  EXPECT_EQ(r.stops(), 2);
+  EXPECT_EQ(r.lastPlan().partial.size() > 2, true) << "a way nearer was there";
+  ASSERT_EQ(r.replan(open, 2.5), ReplanningPlanner::Status::Approaching) << r.lastPlan().reason;
+  EXPECT_EQ(r.lastPlan().status, Plan::Status::BudgetExhausted);
+  EXPECT_NE(r.lastPlan().reason.find("walking on"), std::string::npos) << r.lastPlan().reason;
+  EXPECT_FALSE(r.endsAtGoal());
+  EXPECT_EQ(r.stops(), 2);
+  const float start_distance = taskGoal().x - taskStart().x;
+  const auto distance = [&] {
+    const auto& w = r.footsteps();
+    return std::hypot(0.5f * (w[w.size() - 1].x + w[w.size() - 2].x) - taskGoal().x,
+                      0.5f * (w[w.size() - 1].y + w[w.size() - 2].y) - taskGoal().y);
+  };
+  EXPECT_LT(distance(), start_distance - 0.3f);
+  double t = 2.5;
+  for (int k = 0; k < 40 && !r.arrived(t); ++k) {
+    t += 0.5;
+    const auto status = r.replan(open, t);
+    ASSERT_NE(status, ReplanningPlanner::Status::Stopped) << t << ": " << r.lastPlan().reason;
+  }
+  EXPECT_TRUE(r.arrived(t)) << "at " << t << " s, " << distance() << " m from the goal";
+  EXPECT_FALSE(sim::executePlan(sceneWith({}).scene, r.footsteps(), p.planner.robot).collided);
+
+  p.walk_on_after = INFINITY;
+  ReplanningPlanner never = started(p);
+  for (double s = 0.5; s < 10.0; s += 0.5)
+    ASSERT_EQ(never.replan(open, s), ReplanningPlanner::Status::Stopped) << s;
+}
+
 // A goal 8 m away, beyond the grid (x up to 4.5 m): the walk heads for a pose on the way,
 // approach_distance (2.5 m) ahead, facing the goal; once the maps' grid holds the goal (a
 // grid that moved on), the walk is replanned to the goal itself.
@@ -203,6 +244,12 @@ TEST(ReplanningPlanner, BadInput) {
   p.committed_steps = -1;
   EXPECT_THROW(ReplanningPlanner{p}, Error);
   p.committed_steps = 0;
+  p.walk_on_after = -1.0;
+  EXPECT_THROW(ReplanningPlanner{p}, Error);
+  p.walk_on_after = NAN;
+  EXPECT_THROW(ReplanningPlanner{p}, Error);
+  p.walk_on_after = INFINITY;  // never
+  EXPECT_NO_THROW(ReplanningPlanner{p});
   p.planner.max_expansions = 0;
   EXPECT_THROW(ReplanningPlanner{p}, Error);
   const auto set = observe(sceneWith({}), 0.2);

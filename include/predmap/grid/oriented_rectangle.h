@@ -28,6 +28,13 @@ struct OrientedRectangle {
     const Position v = 0.5f * width * Position(-std::sin(yaw), std::cos(yaw));
     return {centre - u - v, centre + u - v, centre + u + v, centre - u + v};
   }
+  /// Whether p lies inside (or on the border).
+  bool contains(const Position& p) const {
+    const Position d = p - centre;
+    const float c = std::cos(yaw), s = std::sin(yaw);
+    return std::abs(c * d.x() + s * d.y()) <= 0.5f * length &&
+           std::abs(-s * d.x() + c * d.y()) <= 0.5f * width;
+  }
   /// Whether all four corners lie in g (so the whole rectangle does: g is convex).
   bool insideOf(const GridGeometry& g) const {
     Index unused;

@@ -34,7 +34,14 @@ struct Plan {
   bool has_nearest_goal = false;
   RobotPose nearest_goal;
   std::vector<Footstep> footsteps;  ///< the two start feet first, then one per step
-  double cost = 0.0;                ///< steps plus the penalties of the action set
+  /// With status BudgetExhausted or Unreachable: the footsteps (the two start feet first)
+  /// to the state the search reached nearest the goal by its heuristic among those whose
+  /// two feet no predicted object reaches from then on, and how many steps nearer than the
+  /// start feet the heuristic puts it; empty when no such state is nearer. A closed loop
+  /// can walk there and look again (ReplanningPlanner::Parameters::walk_on_after).
+  std::vector<Footstep> partial;
+  float partial_gain = 0.f;
+  double cost = 0.0;  ///< steps plus the penalties of the action set
   long expansions = 0;
   double planning_ms = 0.0;
   /// The anytime search's first plan (the greedy pass): when it was found, and how many

@@ -6,6 +6,7 @@
 #include <predmap/planning/footstep_planner.h>
 #include <predmap/planning/step_validator.h>
 
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -24,10 +25,15 @@ namespace predmap {
 /// lifting when the last kept one has landed (or now, when the robot stands): the search ends
 /// as soon as it can step back onto the old rest where that holds again (a detour around
 /// the step a new prediction blocks: BM_Replan on gap, 3.5 ms instead of 16 ms for a
-/// whole new search), or at the goal. When no plan is found
-/// the walk ends after the kept steps: the robot stops and stands, and a later replan may
-/// find a way again. A goal the maps do not show as a foothold (a head camera sees it only
-/// as it comes nearer; it may lie in a shadow) is approached: the walk heads for the nearest
+/// whole new search), or at the goal. When no plan is found the walk ends after the kept
+/// steps: the robot stops and stands, and a later replan may find a way again (a passing
+/// object has cleared it). Once its searches have failed for walk_on_after seconds, a
+/// search that reached a state at least a step nearer the goal (by its heuristic) where no
+/// predicted object comes (Plan::partial) sends the walk there, and the next replan
+/// searches again from nearer (Approaching): a goal whose approach the robot cannot see
+/// from where it stands (in a post's shadow) is seen once it has walked on. A goal the
+/// maps do not show as a foothold (a head camera sees it only as it comes nearer; it may
+/// lie in a shadow) is approached: the walk heads for the nearest
 /// pose within 1 m of it whose feet fit (Plan::nearest_goal), replanning to the goal itself
 /// as soon as it fits. A goal beyond the maps' grid (a far goal; a grid that moves with the
 /// robot, PipelineConfig::follow) is approached the same way, through a pose on the way to
@@ -42,21 +48,27 @@ public:
     /// How far ahead, m, the pose toward a goal beyond the grid is put (nearer if the grid
     /// ends sooner: it keeps 0.3 m inside): within the camera's good range.
     float approach_distance = 2.5f;
+    /// How long, s, the robot stands while its searches fail before it walks on to the
+    /// state nearest the goal that a search reached (Plan::partial); infinite: never. Short
+    /// waits are for a way that a passing object blocks (at 0.5 m/s it clears a 1 m wide
+    /// path in 2 s), where a detour would cost more than the wait.
+    double walk_on_after = 2.0;
   };
   enum class Status {
     Kept,       ///< the current plan's rest holds in the new maps: it stays
     Replanned,  ///< a new plan to the goal from the kept steps (lastPlan().rejoined: a repair)
     AtGoal,     ///< the kept steps end at the goal: nothing to plan
-    /// the goal does not fit in the maps (unseen, in a shadow) or lies beyond their grid:
-    /// walking toward the nearest pose that does (Plan::nearest_goal) or toward the goal,
-    /// to look again from there
+    /// the goal does not fit in the maps (unseen, in a shadow) or lies beyond their grid,
+    /// or the search failed: walking toward the nearest pose that fits
+    /// (Plan::nearest_goal), toward the goal, or to the state nearest the goal that the
+    /// search reached (Plan::partial), to look again from there
     Approaching,
     Stopped,  ///< no plan: the walk ends after the kept steps (see lastPlan().reason)
   };
 
   ReplanningPlanner() : ReplanningPlanner(Parameters()) {}
   /// Throws predmap::Error for parameters out of range (FootstepPlanner's, committed_steps
-  /// < 0 or > 100, approach_distance outside [0.5, 100] m).
+  /// < 0 or > 100, approach_distance outside [0.5, 100] m, walk_on_after negative or NaN).
   explicit ReplanningPlanner(const Parameters& p);
 
   /// Begins a walk to goal from the robot's feet at time t (taken as given, as in
@@ -94,6 +106,11 @@ private:
   std::size_t keptSteps(double now) const;
   /// Whether walk_'s steps from index first on all hold in maps; their heights updated.
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
+  /// replan() but for checking its input and the failed searches' clock.
+  Status replanWalk(const PredictionMapSet::ConstPtr& maps, double now);
+  /// Whether last_, a failed search, leaves a way nearer the goal to walk (see the .cpp);
+  /// if so, last_.footsteps holds it.
+  bool walkPartWay();
   /// walk_ = walk (the kept steps) and the new steps of last_.
   void adopt(std::vector<Footstep> walk);
 
@@ -106,6 +123,8 @@ private:
   double last_time_ = 0.0;
   bool started_ = false;
   bool approaching_ = false;  // walk_ ends at a nearest goal, not at goal_
+  double failing_since_ = std::numeric_limits<double>::quiet_NaN();  // searches fail since
+  bool walking_on_ = false;  // this replan took a failed search's Plan::partial
   long replans_ = 0, stops_ = 0;
 };
 

@@ -22,6 +22,15 @@ namespace predmap {
 ///   three feet, and no predicted dynamic object covers it in the maps bracketing the swing.
 /// In static mode every test uses the current map (the baseline that ignores prediction).
 ///
+/// A foot that lifts from where the robot stands now (Lift::Standing: one of the feet a
+/// plan starts from) is swept, when the full growth meets something, from its sole grown
+/// by half a cell (the cells it touches), and the heights the map shows in those cells do
+/// not count: the robot stands there, whatever newer maps say of that margin or of those
+/// cells (a post seen a cell nearer once the foot has landed), and a foot that could never
+/// lift again would hold the robot there for good. Predicted objects there still count
+/// (they are what will come, not what is). The rest of the sweep, every landing and every
+/// lift from a planned landing keep the full growth.
+///
 /// prepare() builds summed-area tables of the tall and the occupied cells, so that most
 /// stand and swing tests are answered by a box count; its storage is kept between sets.
 class StepValidator {
@@ -35,23 +44,27 @@ public:
   /// The map time a step at time t is checked in: t, or the set's stamp in static mode.
   double mapTime(double t) const { return predict_ ? t : maps_->stamp(); }
 
+  /// Where a swing foot lifts from: a planned landing, or where the robot stands now.
+  enum class Lift { Planned, Standing };
+
   /// The step lifting the swing foot from swing_from at t_lift and landing it at landing
   /// (x, y, yaw) at t_land, while stance stands. On true, landing.z is its foothold height.
   bool accept(const Footstep& stance, const Footstep& swing_from, Footstep& landing, double t_lift,
-              double t_land) const;
+              double t_land, Lift lift = Lift::Planned) const;
 
   /// Whether the steps [first, last) (landing order) can be taken one after another from
   /// the feet left and right, each with the latest foot of the other side standing, landed
   /// shift seconds later than its own time and checked in the map of that time (lifting one
   /// step duration before). On true, out (if not null) receives the steps with their
-  /// foothold heights and new times.
+  /// foothold heights and new times. lift: where left and right are (Lift::Standing: the
+  /// first step of each side lifts from where the robot stands).
   bool walkHolds(Footstep left, Footstep right, const Footstep* first, const Footstep* last,
-                 double shift, std::vector<Footstep>* out) const;
+                 double shift, std::vector<Footstep>* out, Lift lift = Lift::Planned) const;
 
   /// The swing part alone: the sole's sweep from from to to clears everything (stance_z:
   /// the standing foot's height).
   bool swingClear(const Footstep& from, const Footstep& to, float stance_z, double t_lift,
-                  double t_land) const;
+                  double t_land, Lift lift = Lift::Planned) const;
   /// The stand part alone: no predicted object reaches the sole of foot during [t_land, t_lift].
   bool standClear(const Footstep& foot, double t_land, double t_lift) const;
 
@@ -69,6 +82,11 @@ private:
   };
   bool cornersFit(const Footstep& landing, const PredictionMapSet::CellState& centre,
                   double t) const;
+  /// Whether the hull of the sole at from grown by from_grow and at to grown by to_grow
+  /// holds no cell above top and none that mask's maps predict an object in (standing:
+  /// no cell above top counts whose centre the grown sole at from covers).
+  bool sweepClear(const Footstep& from, float from_grow, const Footstep& to, float to_grow,
+                  float top, std::uint64_t mask, bool standing) const;
 
   const PredictionMapSet* maps_ = nullptr;
   RobotModel robot_;
