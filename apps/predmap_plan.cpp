@@ -72,7 +72,9 @@ void printHelp(const char* argv0) {
       "  --budget MS        also a planning time limit (default none)\n"
       "  -h, --help         this text\n"
       "plan.json: status, reason, cost, expansions, planning_ms and the footsteps (foot, x, y,\n"
-      "z, yaw, time). plan.png: the footsteps (left magenta, right white) over the predicted\n"
+      "z, yaw, time); when no plan is found, partial: the steps to the state the search\n"
+      "reached nearest the goal (where no predicted object comes), partial_gain steps nearer\n"
+      "than the start. plan.png: the footsteps (left magenta, right white) over the predicted\n"
       "footprints (red now to blue at the 10 s horizon). Exit 0 when a plan is found, 1 when\n"
       "none is (with the reason), 2 on bad arguments or input.\n",
       argv0);
@@ -181,15 +183,25 @@ void writeJson(const fs::path& path, const Plan& plan, const sim::ExecutionResul
     o << ",\n  \"execution\": {\"collided\": " << (exec->collided ? "true" : "false")
       << ", \"what\": " << predmap::jsonString(exec->what)
       << ", \"time\": " << JsonNumber{exec->time} << "}";
-  o << ",\n  \"footsteps\": [";
-  for (std::size_t k = 0; k < plan.footsteps.size(); ++k) {
-    const Footstep& f = plan.footsteps[k];
-    o << (k ? ",\n" : "\n") << "    {\"foot\": \"" << (f.foot == Foot::Left ? "left" : "right")
-      << "\", \"x\": " << JsonNumber{f.x} << ", \"y\": " << JsonNumber{f.y}
-      << ", \"z\": " << JsonNumber{f.z} << ", \"yaw\": " << JsonNumber{f.yaw}
-      << ", \"time\": " << JsonNumber{f.time} << "}";
+  const auto steps = [&](const char* name, const std::vector<Footstep>& footsteps) {
+    o << ",\n  \"" << name << "\": [";
+    for (std::size_t k = 0; k < footsteps.size(); ++k) {
+      const Footstep& f = footsteps[k];
+      o << (k ? ",\n" : "\n") << "    {\"foot\": \"" << (f.foot == Foot::Left ? "left" : "right")
+        << "\", \"x\": " << JsonNumber{f.x} << ", \"y\": " << JsonNumber{f.y}
+        << ", \"z\": " << JsonNumber{f.z} << ", \"yaw\": " << JsonNumber{f.yaw}
+        << ", \"time\": " << JsonNumber{f.time} << "}";
+    }
+    o << "\n  ]";
+  };
+  steps("footsteps", plan.footsteps);
+  // A failed search's way to the nearest state it reached (Plan::partial), for a closed
+  // loop of the user's own that walks on.
+  if (!plan.partial.empty()) {
+    o << ",\n  \"partial_gain\": " << JsonNumber{plan.partial_gain};
+    steps("partial", plan.partial);
   }
-  o << "\n  ]\n}\n";
+  o << "\n}\n";
   predmap_apps::writeTextAtomically(path.string(), o.str());
 }
 

@@ -192,6 +192,7 @@ if [ -n "$plan" ]; then
   expect_exit 2 "predmap_plan zero expansions" "$plan" --scenario gap --expansions 0 --out "$work/plan5"
   expect_exit 1 "predmap_plan with too few expansions" "$plan" --scenario gap --expansions 5 --out "$work/plan5"
   check 'grep -q "no path within the budget (5 expansions" "$work/out.txt"' "the budget is an expansion count"
+  check 'grep -q "\"partial_gain\": " "$work/plan5/plan.json" && grep -q "\"partial\": \[" "$work/plan5/plan.json"' "plan.json holds the way to the nearest state reached"
   expect_exit 0 "predmap_plan --help" "$plan" --help
   expect_exit 0 "predmap_plan --pcd with a seeded global map" "$plan" --pcd "$pcd" --fps 15 --global-map "$work/map1.bt" --start 1.0 0 0 --goal 2.0 0 0 --out "$work/plan6" --save-global-map "$work/plan6.bt"
   expect_exit 0 "predmap_plan --pcd from the default start, whose feet the camera does not see" "$plan" --pcd "$pcd" --poses "$pcd/poses.txt" --out "$work/plan8"
