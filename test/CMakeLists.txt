@@ -47,6 +47,7 @@ add_executable(predmap_tests
   pipeline/test_moving_grid.cpp
   planning/test_footstep_planner.cpp
   planning/test_replanning_planner.cpp
+  planning/test_step_validator.cpp
   eval/test_tracking_score.cpp
 )
 # (and the library's sources, for the unit tests of internal helpers: mapping/voxel_table.h)

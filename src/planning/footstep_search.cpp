@@ -160,11 +160,10 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     nodes.push_back(n);
     open.push({w * h.steps(stance), static_cast<int>(nodes.size()) - 1});
   }
-  while (!open.empty()) {
-    if (best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms) {
-      keepPartial(nodes, best);
-      return Plan::Status::BudgetExhausted;
-    }
+  const auto spent = [&] {
+    return best.expansions >= p_.max_expansions || elapsedMs() > p_.time_budget_ms;
+  };
+  while (!open.empty() && !spent()) {
     const int id = open.top().second;
     open.pop();
     if (best.found() && nodes[id].g + h.steps(nodes[id].stance) >= best.cost) continue;
@@ -184,10 +183,7 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
       const auto seen = generated.find(k);
       const bool dominated = seen != generated.end() && seen->second <= f;
       if (dominated && !atGoal(n, cur)) continue;  // the goal test is on generation
-      // The first two steps lift the start feet, where the robot stands.
-      const auto lift = cur.step < 2 ? StepValidator::Lift::Standing : StepValidator::Lift::Planned;
-      if (!p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land, lift))
-        continue;
+      if (!accepts(cur, n, t_lift, t_land)) continue;
       if (!dominated) generated[k] = f;
       nodes.push_back(n);
       const int nid = static_cast<int>(nodes.size()) - 1;
@@ -199,7 +195,13 @@ Plan::Status FootstepSearch::run(float w, Plan& best) const {
     }
   }
   keepPartial(nodes, best);
-  return Plan::Status::Unreachable;
+  return open.empty() ? Plan::Status::Unreachable : Plan::Status::BudgetExhausted;
+}
+
+// The first two steps lift the start feet, where the robot stands.
+bool FootstepSearch::accepts(const Node& cur, Node& n, double t_lift, double t_land) const {
+  const auto lift = cur.step < 2 ? StepValidator::Lift::Standing : StepValidator::Lift::Planned;
+  return p_.validator->accept(cur.stance, cur.swing_from, n.stance, t_lift, t_land, lift);
 }
 
 // The candidates in order of the steps the heuristic leaves (ties: the feet's midpoint

@@ -81,6 +81,8 @@ private:
   /// goes into best.
   bool rejoin(const std::vector<Node>& nodes, int id, double t_land, Plan& best) const;
   bool withinReach(const Footstep& stance, const Footstep& landing) const;
+  /// The StepValidator's test of the step from cur to n (n.stance.z set on true).
+  bool accepts(const Node& cur, Node& n, double t_lift, double t_land) const;
   /// The footsteps from the start feet to node id.
   static std::vector<Footstep> path(const std::vector<Node>& nodes, int id);
   static void trace(const std::vector<Node>& nodes, int id, float cost, Plan& best);

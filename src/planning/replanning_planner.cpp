@@ -174,20 +174,24 @@ ReplanningPlanner::Status ReplanningPlanner::replanWalk(const PredictionMapSet::
   }
   last_ = std::move(plan);
   approaching_ = false;
-  if (!last_.found()) {
-    if (std::isnan(failing_since_)) failing_since_ = now;
-    if (now - failing_since_ >= params_.walk_on_after && walkPartWay()) {
-      adopt(std::move(walk));
-      approaching_ = walking_on_ = true;
-      return Status::Approaching;
-    }
-    ++stops_;
-    walk_ = std::move(walk);
-    return Status::Stopped;
-  }
+  if (!last_.found()) return noPlan(std::move(walk), now);
   adopt(std::move(walk));
   approaching_ = beyond;
   return beyond ? Status::Approaching : Status::Replanned;
+}
+
+// The search failed: the walk ends after the kept steps, or, once the searches have failed
+// for walk_on_after, goes on to the nearest state that this one reached.
+ReplanningPlanner::Status ReplanningPlanner::noPlan(std::vector<Footstep> walk, double now) {
+  if (std::isnan(failing_since_)) failing_since_ = now;
+  if (now - failing_since_ >= params_.walk_on_after && walkPartWay()) {
+    adopt(std::move(walk));
+    approaching_ = walking_on_ = true;
+    return Status::Approaching;
+  }
+  ++stops_;
+  walk_ = std::move(walk);
+  return Status::Stopped;
 }
 
 // A search that fails far from the goal (its budget spent, or every state it can reach

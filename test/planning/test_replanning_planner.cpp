@@ -132,7 +132,7 @@ TEST(ReplanningPlanner, WalksOnWhenItsSearchRunsOutFarFromTheGoal) {
   EXPECT_EQ(r.replan(open, 0.5), ReplanningPlanner::Status::Stopped);
   EXPECT_EQ(r.replan(open, 2.4), ReplanningPlanner::Status::Stopped) << "1.9 s of failures";
   EXPECT_EQ(r.stops(), 2);
-  EXPECT_EQ(r.lastPlan().partial.size() > 2, true) << "a way nearer was there";
+  EXPECT_GT(r.lastPlan().partial.size(), 2u) << "a way nearer was there";
   ASSERT_EQ(r.replan(open, 2.5), ReplanningPlanner::Status::Approaching) << r.lastPlan().reason;
   EXPECT_EQ(r.lastPlan().status, Plan::Status::BudgetExhausted);
   EXPECT_NE(r.lastPlan().reason.find("walking on"), std::string::npos) << r.lastPlan().reason;

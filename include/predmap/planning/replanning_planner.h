@@ -108,6 +108,8 @@ private:
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
   /// replan() but for checking its input and the failed searches' clock.
   Status replanWalk(const PredictionMapSet::ConstPtr& maps, double now);
+  /// After a failed search (last_): the walk (the kept steps) stops, or walks on.
+  Status noPlan(std::vector<Footstep> walk, double now);
   /// Whether last_, a failed search, leaves a way nearer the goal to walk (see the .cpp);
   /// if so, last_.footsteps holds it.
   bool walkPartWay();
