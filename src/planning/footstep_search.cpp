@@ -39,11 +39,18 @@ std::uint64_t FootstepSearch::key(const Node& n) const {
          static_cast<std::uint64_t>(n.stance.foot);
 }
 
+namespace {
+// How far the feet's midpoint lies from the goal.
+float midpointDistance(const Footstep& a, const Footstep& b, const RobotPose& goal) {
+  const Eigen::Vector2f mid = 0.5f * Eigen::Vector2f(a.x + b.x, a.y + b.y);
+  return (mid - Eigen::Vector2f(goal.x, goal.y)).norm();
+}
+}  // namespace
+
 // The feet's midpoint within goal_tolerance of the goal, heading within 0.5 rad.
 bool feetAtGoal(const Footstep& latest, const Footstep& other, const RobotPose& goal,
                 float tolerance) {
-  const Eigen::Vector2f mid = 0.5f * Eigen::Vector2f(latest.x + other.x, latest.y + other.y);
-  return (mid - Eigen::Vector2f(goal.x, goal.y)).norm() <= tolerance &&
+  return midpointDistance(latest, other, goal) <= tolerance &&
          std::abs(wrapAngle(latest.yaw - goal.yaw)) <= 0.5f;
 }
 
@@ -221,9 +228,7 @@ void FootstepSearch::keepPartial(const std::vector<Node>& nodes, Plan& best) con
   order.reserve(nodes.size() - 2);
   for (std::size_t i = 2; i < nodes.size(); ++i) {  // 0 and 1: the start feet
     const Node& n = nodes[i];
-    order.push_back({h.steps(n.stance),
-                     std::hypot(0.5f * (n.stance.x + n.swing_from.x) - p_.goal.x,
-                                0.5f * (n.stance.y + n.swing_from.y) - p_.goal.y),
+    order.push_back({h.steps(n.stance), midpointDistance(n.stance, n.swing_from, p_.goal),
                      static_cast<int>(i)});
   }
   std::sort(order.begin(), order.end());

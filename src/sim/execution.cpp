@@ -1,3 +1,4 @@
+#include <predmap/grid/oriented_rectangle.h>
 #include <predmap/sim/execution.h>
 #include <predmap/sim/simulation.h>
 
@@ -11,11 +12,8 @@ bool footprintContains(const Primitive& o, const Eigen::Vector2f& p) {
   switch (o.shape) {
     case Primitive::Shape::Sphere:
     case Primitive::Shape::Cylinder: return d.norm() <= o.size.x();
-    case Primitive::Shape::Box: {
-      const float c = std::cos(o.yaw), s = std::sin(o.yaw);
-      return std::abs(c * d.x() + s * d.y()) <= 0.5f * o.size.x() &&
-             std::abs(-s * d.x() + c * d.y()) <= 0.5f * o.size.y();
-    }
+    case Primitive::Shape::Box:
+      return OrientedRectangle{o.position.head<2>(), o.yaw, o.size.x(), o.size.y()}.contains(p);
     default: return false;  // ramps are terrain
   }
 }
