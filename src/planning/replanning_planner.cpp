@@ -171,6 +171,10 @@ ReplanningPlanner::Status ReplanningPlanner::replanWalk(const PredictionMapSet::
       approaching_ = true;
       return Status::Approaching;
     }
+    // The way toward that pose did not get through either: what it reached is the way
+    // that walking on takes (the search to the goal itself ran no steps).
+    plan.partial = std::move(toward.partial);
+    plan.partial_gain = toward.partial_gain;
   }
   last_ = std::move(plan);
   approaching_ = false;

@@ -225,6 +225,50 @@ TEST(ReplanningPlanner, WalksTowardAGoalItCannotSeeYet) {
   EXPECT_NEAR(r.footsteps().back().x, taskGoal().x, 0.2f);
 }
 
+// The goal unseen (floor beyond x = 3.2 m unknown) and a budget too small (6 expansions) for
+// the search toward the nearest pose that fits: the robot stands for walk_on_after, then
+// walks the way that search reached toward that pose, and once the floor is seen, it
+// arrives. (Before, the goal's search had run no steps, left no way, and it stood for good.)
+TEST(ReplanningPlanner, WalksOnTowardAnUnseenGoalWhenThatSearchRunsOut) {
+  const sim::Scenario sc = sceneWith({});
+  const sim::Simulation sim(sc.scene);
+  HeightGrid near = sim::renderTopView(sim.sceneAt(0.0), sc.grid).heights;
+  for (int r = 0; r < near.geometry().rows(); ++r)
+    for (int c = 0; c < near.geometry().cols(); ++c)
+      if (near.geometry().cellCentre(Index(r, c)).x() > 3.2f)
+        near.data()(r, c) = HeightGrid::kUnknown;
+  PipelineConfig config;
+  config.grid = sc.grid;
+  Pipeline pipeline(config);
+  PredictionMapSet::ConstPtr unseen;
+  for (int f = 0; f <= 6; ++f) unseen = pipeline.update(near, f / 30.0);
+
+  ReplanningPlanner::Parameters p = testParameters();
+  p.planner.max_expansions = 6;
+  ReplanningPlanner r = started(p);
+  ASSERT_EQ(r.replan(unseen, 0.5), ReplanningPlanner::Status::Stopped);
+  ASSERT_EQ(r.lastPlan().status, Plan::Status::GoalNotFoothold) << r.lastPlan().reason;
+  ASSERT_TRUE(r.lastPlan().has_nearest_goal);
+  const float toward_x = r.lastPlan().nearest_goal.x;
+  EXPECT_LT(toward_x, 3.3f);
+  EXPECT_GT(r.lastPlan().partial.size(), 2u) << "the search toward it reached a way nearer";
+  ASSERT_EQ(r.replan(unseen, 2.5), ReplanningPlanner::Status::Approaching)
+      << r.lastPlan().reason;
+  EXPECT_NE(r.lastPlan().reason.find("walking on"), std::string::npos) << r.lastPlan().reason;
+  const auto reached_x = [&] {
+    const auto& w = r.footsteps();
+    return 0.5f * (w[w.size() - 1].x + w[w.size() - 2].x);
+  };
+  EXPECT_GT(reached_x(), taskStart().x + 0.3f);
+  double t = 2.5;
+  for (; t < 6.0; t += 0.5) r.replan(unseen, t);
+  EXPECT_GT(reached_x(), taskStart().x + 0.3f) << "it stays nearer";
+  const auto open = observe(sc, 0.2);
+  for (int k = 0; k < 60 && !r.arrived(t); ++k) r.replan(open, t += 0.5);
+  EXPECT_TRUE(r.arrived(t)) << "at " << t << " s: " << r.lastPlan().reason;
+  EXPECT_FALSE(sim::executePlan(sc.scene, r.footsteps(), p.planner.robot).collided);
+}
+
 TEST(ReplanningPlanner, CommittedStepsStayWhateverTheNewMaps) {
   ReplanningPlanner::Parameters p = testParameters();
   p.committed_steps = 2;

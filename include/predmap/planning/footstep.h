@@ -39,6 +39,8 @@ struct Plan {
   /// two feet no predicted object reaches from then on, and how many steps nearer than the
   /// start feet the heuristic puts it; empty when no such state is nearer. A closed loop
   /// can walk there and look again (ReplanningPlanner::Parameters::walk_on_after).
+  /// ReplanningPlanner::lastPlan() with status GoalNotFoothold carries here the partial
+  /// way of its search toward Plan::nearest_goal, when that one failed too.
   std::vector<Footstep> partial;
   float partial_gain = 0.f;
   double cost = 0.0;  ///< steps plus the penalties of the action set

@@ -35,7 +35,8 @@ namespace predmap {
 /// maps do not show as a foothold (a head camera sees it only as it comes nearer; it may
 /// lie in a shadow) is approached: the walk heads for the nearest
 /// pose within 1 m of it whose feet fit (Plan::nearest_goal), replanning to the goal itself
-/// as soon as it fits. A goal beyond the maps' grid (a far goal; a grid that moves with the
+/// as soon as it fits; when the search toward that pose fails too, its Plan::partial is
+/// the way that walking on takes. A goal beyond the maps' grid (a far goal; a grid that moves with the
 /// robot, PipelineConfig::follow) is approached the same way, through a pose on the way to
 /// it at most approach_distance ahead inside the grid. An old plan is not kept past a failed
 /// replan: it was made on older maps and may now walk into a predicted object.
