@@ -173,6 +173,9 @@ ReplanningPlanner::Status ReplanningPlanner::replanWalk(const PredictionMapSet::
     }
     // The way toward that pose did not get through either: what it reached is the way
     // that walking on takes (the search to the goal itself ran no steps).
+    plan.reason += "; toward it: " + toward.reason;
+    plan.expansions += toward.expansions;
+    plan.planning_ms += toward.planning_ms;
     plan.partial = std::move(toward.partial);
     plan.partial_gain = toward.partial_gain;
   }

@@ -252,6 +252,9 @@ TEST(ReplanningPlanner, WalksOnTowardAnUnseenGoalWhenThatSearchRunsOut) {
   const float toward_x = r.lastPlan().nearest_goal.x;
   EXPECT_LT(toward_x, 3.3f);
   EXPECT_GT(r.lastPlan().partial.size(), 2u) << "the search toward it reached a way nearer";
+  EXPECT_EQ(r.lastPlan().expansions, 6) << "that search's";
+  EXPECT_NE(r.lastPlan().reason.find("toward it: no path within the budget"), std::string::npos)
+      << r.lastPlan().reason;
   ASSERT_EQ(r.replan(unseen, 2.5), ReplanningPlanner::Status::Approaching)
       << r.lastPlan().reason;
   EXPECT_NE(r.lastPlan().reason.find("walking on"), std::string::npos) << r.lastPlan().reason;
