@@ -157,34 +157,44 @@ ReplanningPlanner::Status ReplanningPlanner::replanWalk(const PredictionMapSet::
   Plan plan = planner_.repairFromFeet(maps, left, right, target, from, old_rest);
   last_time_ = now;
   ++replans_;
-  if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal) {
-    // The goal does not fit in what the maps know (unseen, in a shadow, under an object):
-    // walk on toward the nearest pose that does, and look again from there.
-    if (!beyond && has_rest && approaching_ && restHolds(*maps, walk.size())) {
-      last_ = std::move(plan);
-      return Status::Approaching;
-    }
-    Plan toward = planner_.planFromFeet(maps, left, right, plan.nearest_goal, from);
-    if (toward.found()) {
-      last_ = std::move(toward);
-      adopt(std::move(walk));
-      approaching_ = true;
-      return Status::Approaching;
-    }
-    // The way toward that pose did not get through either: what it reached is the way
-    // that walking on takes (the search to the goal itself ran no steps).
-    plan.reason += "; toward it: " + toward.reason;
-    plan.expansions += toward.expansions;
-    plan.planning_ms += toward.planning_ms;
-    plan.partial = std::move(toward.partial);
-    plan.partial_gain = toward.partial_gain;
-  }
+  if (plan.status == Plan::Status::GoalNotFoothold && plan.has_nearest_goal &&
+      approachNearestGoal(maps, plan, walk, {left, right, from},
+                          !beyond && has_rest && approaching_))
+    return Status::Approaching;
   last_ = std::move(plan);
   approaching_ = false;
   if (!last_.found()) return noPlan(std::move(walk), now);
   adopt(std::move(walk));
   approaching_ = beyond;
   return beyond ? Status::Approaching : Status::Replanned;
+}
+
+// The goal does not fit in what the maps know (unseen, in a shadow, under an object): the
+// walk heads for the nearest pose that does, and looks again from there. True when that is
+// the walk now: the approach kept (keep_rest: the rest is one, and it holds) or a new one
+// to that pose (last_ holds its plan). False when the search toward it fails too: plan then
+// carries what that search reached (Plan::partial), the way that walking on takes (the
+// search to the goal itself ran no steps).
+bool ReplanningPlanner::approachNearestGoal(const PredictionMapSet::ConstPtr& maps, Plan& plan,
+                                            std::vector<Footstep>& walk, const Start& start,
+                                            bool keep_rest) {
+  if (keep_rest && restHolds(*maps, walk.size())) {
+    last_ = std::move(plan);
+    return true;
+  }
+  Plan toward = planner_.planFromFeet(maps, start.left, start.right, plan.nearest_goal, start.from);
+  if (toward.found()) {
+    last_ = std::move(toward);
+    adopt(std::move(walk));
+    approaching_ = true;
+    return true;
+  }
+  plan.reason += "; toward it: " + toward.reason;
+  plan.expansions += toward.expansions;
+  plan.planning_ms += toward.planning_ms;
+  plan.partial = std::move(toward.partial);
+  plan.partial_gain = toward.partial_gain;
+  return false;
 }
 
 // The search failed: the walk ends after the kept steps, or, once the searches have failed

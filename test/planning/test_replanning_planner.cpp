@@ -255,8 +255,7 @@ TEST(ReplanningPlanner, WalksOnTowardAnUnseenGoalWhenThatSearchRunsOut) {
   EXPECT_EQ(r.lastPlan().expansions, 6) << "that search's";
   EXPECT_NE(r.lastPlan().reason.find("toward it: no path within the budget"), std::string::npos)
       << r.lastPlan().reason;
-  ASSERT_EQ(r.replan(unseen, 2.5), ReplanningPlanner::Status::Approaching)
-      << r.lastPlan().reason;
+  ASSERT_EQ(r.replan(unseen, 2.5), ReplanningPlanner::Status::Approaching) << r.lastPlan().reason;
   EXPECT_NE(r.lastPlan().reason.find("walking on"), std::string::npos) << r.lastPlan().reason;
   const auto reached_x = [&] {
     const auto& w = r.footsteps();

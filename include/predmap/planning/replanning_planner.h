@@ -36,10 +36,10 @@ namespace predmap {
 /// lie in a shadow) is approached: the walk heads for the nearest
 /// pose within 1 m of it whose feet fit (Plan::nearest_goal), replanning to the goal itself
 /// as soon as it fits; when the search toward that pose fails too, its Plan::partial is
-/// the way that walking on takes. A goal beyond the maps' grid (a far goal; a grid that moves with the
-/// robot, PipelineConfig::follow) is approached the same way, through a pose on the way to
-/// it at most approach_distance ahead inside the grid. An old plan is not kept past a failed
-/// replan: it was made on older maps and may now walk into a predicted object.
+/// the way that walking on takes. A goal beyond the maps' grid (a far goal; a grid that moves with
+/// the robot, PipelineConfig::follow) is approached the same way, through a pose on the way to it
+/// at most approach_distance ahead inside the grid. An old plan is not kept past a failed replan:
+/// it was made on older maps and may now walk into a predicted object.
 class ReplanningPlanner {
 public:
   struct Parameters {
@@ -109,6 +109,15 @@ private:
   bool restHolds(const PredictionMapSet& maps, std::size_t first);
   /// replan() but for checking its input and the failed searches' clock.
   Status replanWalk(const PredictionMapSet::ConstPtr& maps, double now);
+  /// Where a new walk starts: the feet the kept steps leave, and when its first step lifts.
+  struct Start {
+    Footstep left, right;
+    double from = 0.0;
+  };
+  /// A goal that does not fit (plan): whether the walk now heads for plan.nearest_goal
+  /// (see the .cpp).
+  bool approachNearestGoal(const PredictionMapSet::ConstPtr& maps, Plan& plan,
+                           std::vector<Footstep>& walk, const Start& start, bool keep_rest);
   /// After a failed search (last_): the walk (the kept steps) stops, or walks on.
   Status noPlan(std::vector<Footstep> walk, double now);
   /// Whether last_, a failed search, leaves a way nearer the goal to walk (see the .cpp);
