@@ -40,6 +40,22 @@ ReplanningPlanner started(const ReplanningPlanner::Parameters& p = testParameter
   return r;
 }
 
+// The maps of sc's first frames on a top view whose floor beyond x (m) is unseen (the head
+// camera's far edge).
+PredictionMapSet::ConstPtr unseenBeyond(const sim::Scenario& sc, float x) {
+  const sim::Simulation sim(sc.scene);
+  HeightGrid near = sim::renderTopView(sim.sceneAt(0.0), sc.grid).heights;
+  for (int r = 0; r < near.geometry().rows(); ++r)
+    for (int c = 0; c < near.geometry().cols(); ++c)
+      if (near.geometry().cellCentre(Index(r, c)).x() > x) near.data()(r, c) = HeightGrid::kUnknown;
+  PipelineConfig config;
+  config.grid = sc.grid;
+  Pipeline pipeline(config);
+  PredictionMapSet::ConstPtr set;
+  for (int f = 0; f <= 6; ++f) set = pipeline.update(near, f / 30.0);
+  return set;
+}
+
 bool touches(const std::vector<Footstep>& walk, const sim::Primitive& box) {
   for (const Footstep& f : walk)
     if (sim::footprintContains(box, {f.x, f.y})) return true;
@@ -198,17 +214,7 @@ TEST(ReplanningPlanner, WalksTowardAGoalItCannotSeeYet) {
   // not fit, the walk heads for the nearest pose that does; once the floor there is seen,
   // the walk is replanned to the goal itself.
   const sim::Scenario sc = sceneWith({});
-  const sim::Simulation sim(sc.scene);
-  HeightGrid near = sim::renderTopView(sim.sceneAt(0.0), sc.grid).heights;
-  for (int r = 0; r < near.geometry().rows(); ++r)
-    for (int c = 0; c < near.geometry().cols(); ++c)
-      if (near.geometry().cellCentre(Index(r, c)).x() > 3.2f)
-        near.data()(r, c) = HeightGrid::kUnknown;
-  PipelineConfig config;
-  config.grid = sc.grid;
-  Pipeline pipeline(config);
-  PredictionMapSet::ConstPtr partial;
-  for (int f = 0; f <= 6; ++f) partial = pipeline.update(near, f / 30.0);
+  const PredictionMapSet::ConstPtr partial = unseenBeyond(sc, 3.2f);
   const auto open = observe(sc, 0.2);
 
   ReplanningPlanner r = started();
@@ -231,17 +237,7 @@ TEST(ReplanningPlanner, WalksTowardAGoalItCannotSeeYet) {
 // arrives. (Before, the goal's search had run no steps, left no way, and it stood for good.)
 TEST(ReplanningPlanner, WalksOnTowardAnUnseenGoalWhenThatSearchRunsOut) {
   const sim::Scenario sc = sceneWith({});
-  const sim::Simulation sim(sc.scene);
-  HeightGrid near = sim::renderTopView(sim.sceneAt(0.0), sc.grid).heights;
-  for (int r = 0; r < near.geometry().rows(); ++r)
-    for (int c = 0; c < near.geometry().cols(); ++c)
-      if (near.geometry().cellCentre(Index(r, c)).x() > 3.2f)
-        near.data()(r, c) = HeightGrid::kUnknown;
-  PipelineConfig config;
-  config.grid = sc.grid;
-  Pipeline pipeline(config);
-  PredictionMapSet::ConstPtr unseen;
-  for (int f = 0; f <= 6; ++f) unseen = pipeline.update(near, f / 30.0);
+  const PredictionMapSet::ConstPtr unseen = unseenBeyond(sc, 3.2f);
 
   ReplanningPlanner::Parameters p = testParameters();
   p.planner.max_expansions = 6;
